@@ -1,0 +1,52 @@
+//! Pure planning: the tasks for each mode, as plain serde values (a render farm or an MPI transport
+//! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
+
+mod complete;
+
+use serde::{Deserialize, Serialize};
+
+pub use complete::{CompletePlan, plan_complete};
+
+/// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FrameRange {
+    pub first: i64,
+    pub last: i64,
+}
+
+/// A window of rows and columns, 1-based and inclusive, as passed to POV-Ray (`+SR +ER +SC +EC`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Window {
+    pub start_row: u32,
+    pub end_row: u32,
+    pub start_col: u32,
+    pub end_col: u32,
+}
+
+impl Window {
+    pub fn pixels(&self) -> u64 {
+        u64::from(self.end_row + 1 - self.start_row) * u64::from(self.end_col + 1 - self.start_col)
+    }
+}
+
+/// One unit of work for one POV-Ray worker.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Task {
+    /// Index into the plan's task list.
+    pub id: usize,
+    /// The frames this run renders; None for a still.
+    pub frames: Option<FrameRange>,
+    /// The window it renders; the user's whole render window when None.
+    pub window: Option<Window>,
+    /// Relative cost used to hand out the largest tasks first (pixels x frames).
+    pub weight: u64,
+}
+
+/// Why a plan renders some frames differently from the default; shown to the user and reported.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlanNote {
+    /// The scene writes files: its frames render in order in one POV-Ray run.
+    InOrder { why: String },
+    /// Frames are rendered whole (no split windows), and why.
+    WholeFrames { why: String },
+}

@@ -1,0 +1,142 @@
+//! Every POV-Ray command line pipov starts is built here: the user's arguments verbatim, so that
+//! POV-Ray resolves them itself, followed by pipov's overrides (later arguments win in POV-Ray).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::plan::Task;
+
+/// A program with its arguments and working directory; started directly, never through a shell.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Invocation {
+    pub program: PathBuf,
+    pub args: Vec<String>,
+    pub cwd: PathBuf,
+}
+
+/// What every worker of one run shares.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WorkerArgs {
+    pub povray: PathBuf,
+    /// The directory POV-Ray runs in: the one pipov was started in, as in a stock run.
+    pub cwd: PathBuf,
+    /// The user's POV-Ray arguments, verbatim.
+    pub user_args: Vec<String>,
+    /// `+WT`: render threads per worker.
+    pub threads: u32,
+    /// The scene is an animation: frame tasks pass `+SF/+EF`.
+    pub animation: bool,
+}
+
+/// The file, relative to the task's output directory, that receives POV-Ray's debug stream.
+pub const DEBUG_FILE: &str = "debug.txt";
+
+/// The command line for one attempt at `task`, writing its images into `out_dir`.
+pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocation {
+    let mut args = w.user_args.clone();
+    // No display or pause, no continue-trace in a fresh directory; output always to a file there.
+    args.push("-D".into());
+    args.push("-P".into());
+    args.push("-C".into());
+    args.push("Output_to_File=on".into());
+    let mut out = out_dir.as_os_str().to_string_lossy().into_owned();
+    if !out.ends_with('/') {
+        out.push('/');
+    }
+    args.push(format!("+O{out}"));
+    // POV-Ray accepts stream files only as plain names inside the output directory.
+    args.push(format!("Debug_File={DEBUG_FILE}"));
+    args.push(format!("+WT{}", w.threads.max(1)));
+    if w.animation
+        && let Some(frames) = task.frames
+    {
+        args.push(format!("+SF{}", frames.first));
+        args.push(format!("+EF{}", frames.last));
+    }
+    if let Some(win) = task.window {
+        // Whole pixel numbers >= 1 are read as pixels, except an end of exactly 1 (a fraction).
+        // The planner's windows never end on row or column 1 unless the image is that small.
+        args.push(format!("+SR{}", win.start_row));
+        args.push(format!("+ER{}", win.end_row));
+        args.push(format!("+SC{}", win.start_col));
+        args.push(format!("+EC{}", win.end_col));
+    }
+    Invocation {
+        program: w.povray.clone(),
+        args,
+        cwd: w.cwd.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::{FrameRange, Window};
+
+    fn setup() -> WorkerArgs {
+        WorkerArgs {
+            povray: "/usr/bin/povray".into(),
+            cwd: "/home/u/anim".into(),
+            user_args: vec!["scene.ini".into(), "+W64".into(), "-j".into()],
+            threads: 1,
+            animation: true,
+        }
+    }
+
+    #[test]
+    fn user_args_first_then_overrides() {
+        let task = Task {
+            id: 3,
+            frames: Some(FrameRange { first: 7, last: 7 }),
+            window: Some(Window {
+                start_row: 33,
+                end_row: 48,
+                start_col: 1,
+                end_col: 64,
+            }),
+            weight: 1,
+        };
+        let inv = worker_invocation(&setup(), &task, Path::new("/tmp/p/t3"));
+        assert_eq!(inv.program, PathBuf::from("/usr/bin/povray"));
+        assert_eq!(inv.cwd, PathBuf::from("/home/u/anim"));
+        assert_eq!(
+            inv.args,
+            [
+                "scene.ini",
+                "+W64",
+                "-j",
+                "-D",
+                "-P",
+                "-C",
+                "Output_to_File=on",
+                "+O/tmp/p/t3/",
+                "Debug_File=debug.txt",
+                "+WT1",
+                "+SF7",
+                "+EF7",
+                "+SR33",
+                "+ER48",
+                "+SC1",
+                "+EC64"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_still_gets_no_frame_switches() {
+        let mut w = setup();
+        w.animation = false;
+        w.threads = 2;
+        let task = Task {
+            id: 0,
+            frames: None,
+            window: None,
+            weight: 1,
+        };
+        let inv = worker_invocation(&w, &task, Path::new("/tmp/p/t0/"));
+        assert!(inv.args.contains(&"+O/tmp/p/t0/".to_string()));
+        assert!(inv.args.contains(&"+WT2".to_string()));
+        assert!(!inv.args.iter().any(|a| a.starts_with("+SF") || a.starts_with("+SR")));
+    }
+}

@@ -1,0 +1,152 @@
+//! How a POV-Ray attempt can fail, and the error message POV-Ray printed.
+
+use serde::{Deserialize, Serialize};
+
+/// An error POV-Ray reported: `File 'x.pov' line N: Parse Error: ...`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PovrayMessage {
+    pub file: Option<String>,
+    pub line: Option<u32>,
+    /// The message, continuation lines joined.
+    pub message: String,
+}
+
+impl std::fmt::Display for PovrayMessage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (&self.file, self.line) {
+            (Some(file), Some(line)) => write!(f, "File '{file}' line {line}: {}", self.message),
+            (Some(file), None) => write!(f, "File '{file}': {}", self.message),
+            _ => write!(f, "{}", self.message),
+        }
+    }
+}
+
+/// Why one attempt at a task did not produce its images.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Failure {
+    /// POV-Ray could not be started.
+    Spawn { error: String },
+    /// POV-Ray reported an error (parse error, missing file, ...): deterministic, not retried.
+    Povray { message: PovrayMessage },
+    /// POV-Ray died from a signal or exited without saying why.
+    Crashed {
+        code: Option<i32>,
+        signal: Option<i32>,
+        stderr_tail: String,
+    },
+    /// The attempt ran longer than the task time-out and was killed.
+    TimedOut { seconds: f64 },
+    /// POV-Ray exited 0 but its images are missing or unreadable.
+    BadOutput { why: String },
+    /// pipov stopped it (interrupt or a failure elsewhere).
+    Cancelled,
+}
+
+impl Failure {
+    /// Whether another attempt could succeed.
+    pub fn retryable(&self) -> bool {
+        matches!(
+            self,
+            Failure::Crashed { .. } | Failure::TimedOut { .. } | Failure::BadOutput { .. }
+        )
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Spawn { error } => write!(f, "cannot start povray: {error}"),
+            Failure::Povray { message } => write!(f, "{message}"),
+            Failure::Crashed {
+                signal: Some(sig), ..
+            } => write!(f, "povray was killed by signal {sig}"),
+            Failure::Crashed {
+                code, stderr_tail, ..
+            } => {
+                write!(f, "povray exited with code {}", code.unwrap_or(-1))?;
+                if !stderr_tail.is_empty() {
+                    write!(f, ": {stderr_tail}")?;
+                }
+                Ok(())
+            }
+            Failure::TimedOut { seconds } => write!(f, "povray ran over {seconds:.0} s and was killed"),
+            Failure::BadOutput { why } => write!(f, "povray's output is unusable: {why}"),
+            Failure::Cancelled => write!(f, "cancelled"),
+        }
+    }
+}
+
+/// Find the error POV-Ray printed on stderr, if any.
+pub fn parse_povray_message(stderr: &str) -> Option<PovrayMessage> {
+    let lines: Vec<&str> = stderr.lines().collect();
+    let is_error = |l: &str| {
+        l.contains("Parse Error:")
+            || l.contains("Fatal error")
+            || l.contains("Error:")
+            || l.contains("Possible Parse Error")
+    };
+    let start = lines.iter().position(|l| {
+        is_error(l) && !l.trim_start().starts_with("Fatal error in parser: Cannot parse input")
+    })?;
+    let first = lines[start];
+    let mut message = String::new();
+    let (file, line, rest) = match split_place(first) {
+        Some((file, line, rest)) => (Some(file), line, rest),
+        None => (None, None, first.trim().to_string()),
+    };
+    message.push_str(&rest);
+    // POV-Ray wraps long messages; continuation lines start with a space.
+    for l in &lines[start + 1..] {
+        if l.starts_with(' ') && !l.trim().is_empty() {
+            message.push(' ');
+            message.push_str(l.trim());
+        } else {
+            break;
+        }
+    }
+    Some(PovrayMessage {
+        file,
+        line,
+        message,
+    })
+}
+
+/// `File 'x.pov' line 3: rest` -> (x.pov, 3, rest).
+fn split_place(l: &str) -> Option<(String, Option<u32>, String)> {
+    let after = l.trim_start().strip_prefix("File '")?;
+    let end = after.find('\'')?;
+    let file = after[..end].to_string();
+    let tail = &after[end + 1..];
+    if let Some(t) = tail.trim_start().strip_prefix("line ") {
+        let digits: String = t.chars().take_while(char::is_ascii_digit).collect();
+        let rest = t[digits.len()..].trim_start_matches(':').trim().to_string();
+        return Some((file, digits.parse().ok(), rest));
+    }
+    Some((file, None, tail.trim_start_matches(':').trim().to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_error_with_continuation() {
+        let stderr = "==== [Parsing...] ====\nframe 3\nFile 's.pov' line 3: Parse Warning: Pigment type unspecified or not 1st item.\nFile 's.pov' line 3: Parse Error: No matching } in 'pigment', undeclared\n identifier 'colr' found instead\nFatal error in parser: Cannot parse input.\nRender failed\n";
+        let m = parse_povray_message(stderr).unwrap();
+        assert_eq!(m.file.as_deref(), Some("s.pov"));
+        assert_eq!(m.line, Some(3));
+        assert_eq!(
+            m.message,
+            "Parse Error: No matching } in 'pigment', undeclared identifier 'colr' found instead"
+        );
+        assert_eq!(
+            m.to_string(),
+            "File 's.pov' line 3: Parse Error: No matching } in 'pigment', undeclared identifier 'colr' found instead"
+        );
+    }
+
+    #[test]
+    fn no_error_no_message() {
+        assert_eq!(parse_povray_message("Parse Warning: x\nPOV-Ray finished\n"), None);
+    }
+}

@@ -1,0 +1,12 @@
+//! Running POV-Ray: the one pure function that builds every worker command line, and the
+//! manager/worker pool that keeps `jobs` POV-Ray processes busy, hands out tasks in plan order
+//! (largest first), retries crashed, hung or garbled attempts, and stops every child on SIGINT or
+//! SIGTERM. It emits events and prints nothing; tokio lives here and nowhere else.
+
+mod command;
+mod failure;
+mod pool;
+
+pub use command::{Invocation, WorkerArgs, worker_invocation};
+pub use failure::{Failure, PovrayMessage, parse_povray_message};
+pub use pool::{Control, Event, PoolConfig, PoolOutcome, Validator, run_pool};

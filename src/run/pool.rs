@@ -1,0 +1,337 @@
+//! The manager/worker pool. One task owns the run state in a `select!` loop; each attempt is a
+//! future that waits for its child, its time-out and a kill request at once. Children write their
+//! console text to files in their attempt directory, so no pipe can fill up and stall them.
+
+use std::collections::{HashMap, VecDeque};
+use std::path::PathBuf;
+use std::process::Stdio;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+use tokio::signal::unix::{SignalKind, signal};
+use tokio::sync::{mpsc, oneshot};
+use tokio::task::JoinSet;
+
+use super::command::Invocation;
+use super::failure::{Failure, parse_povray_message};
+use crate::plan::Task;
+
+/// Checks an attempt's images after POV-Ray exited 0 (runs off the async loop).
+pub type Validator = Arc<dyn Fn(&Task, &std::path::Path) -> Result<(), String> + Send + Sync>;
+
+/// Builds the command line for an attempt at a task that writes into the given directory.
+pub type Builder = Arc<dyn Fn(&Task, &std::path::Path) -> Invocation + Send + Sync>;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PoolConfig {
+    /// POV-Ray processes at once.
+    pub jobs: usize,
+    /// Attempts per task before the task fails (crash, hang and bad output are retried).
+    pub max_attempts: u32,
+    /// Kill an attempt that runs longer than this.
+    pub task_timeout: Option<Duration>,
+    /// Private scratch directory; each attempt gets a fresh directory inside it.
+    pub scratch: PathBuf,
+}
+
+/// What happens in the pool, in order; the only output of this module.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum Event {
+    Started {
+        task: usize,
+        worker: usize,
+        attempt: u32,
+        args: Vec<String>,
+    },
+    /// The attempt's images are in `dir` (validated).
+    Succeeded {
+        task: usize,
+        worker: usize,
+        attempt: u32,
+        seconds: f64,
+        dir: PathBuf,
+    },
+    Failed {
+        task: usize,
+        worker: usize,
+        attempt: u32,
+        seconds: f64,
+        failure: Failure,
+        /// Whether the task goes back on the agenda for another attempt.
+        will_retry: bool,
+    },
+    /// SIGINT or SIGTERM arrived: every child has been stopped.
+    Interrupted { signal: i32 },
+}
+
+/// Requests from the manager's consumer to the pool.
+pub enum Control {
+    /// Drop queued tasks, and kill running ones, for which the predicate holds.
+    Cancel(Box<dyn Fn(&Task) -> bool + Send>),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoolOutcome {
+    /// Every task ran (succeeded, failed or was cancelled).
+    Finished,
+    /// Stopped by this signal.
+    Interrupted(i32),
+}
+
+struct AttemptResult {
+    task: Task,
+    worker: usize,
+    attempt: u32,
+    seconds: f64,
+    dir: PathBuf,
+    result: Result<(), Failure>,
+}
+
+/// Run `tasks` in order over `config.jobs` workers until all are done.
+pub async fn run_pool(
+    tasks: Vec<Task>,
+    config: PoolConfig,
+    build: Builder,
+    validate: Validator,
+    events: std::sync::mpsc::Sender<Event>,
+    mut control: mpsc::UnboundedReceiver<Control>,
+) -> PoolOutcome {
+    let mut agenda: VecDeque<(Task, u32)> = tasks.into_iter().map(|t| (t, 1)).collect();
+    let mut free: Vec<usize> = (0..config.jobs.max(1)).rev().collect();
+    let mut running: JoinSet<AttemptResult> = JoinSet::new();
+    let mut kills: HashMap<(usize, usize), oneshot::Sender<()>> = HashMap::new();
+    let mut running_tasks: HashMap<(usize, usize), Task> = HashMap::new();
+    let mut sigint = signal(SignalKind::interrupt()).ok();
+    let mut sigterm = signal(SignalKind::terminate()).ok();
+    let mut control_open = true;
+    let send = |e: Event| {
+        let _ = events.send(e);
+    };
+    loop {
+        while !agenda.is_empty() && !free.is_empty() {
+            let (task, attempt) = agenda.pop_front().expect("agenda is not empty");
+            let worker = free.pop().expect("a worker is free");
+            let dir = config.scratch.join(format!("t{}-a{}", task.id, attempt));
+            let invocation = build(&task, &dir);
+            send(Event::Started {
+                task: task.id,
+                worker,
+                attempt,
+                args: invocation.args.clone(),
+            });
+            let (kill_tx, kill_rx) = oneshot::channel();
+            kills.insert((task.id, worker), kill_tx);
+            running_tasks.insert((task.id, worker), task.clone());
+            let validate = validate.clone();
+            let timeout = config.task_timeout;
+            running.spawn(async move {
+                let started = Instant::now();
+                let result = attempt_task(&task, &dir, invocation, timeout, kill_rx, validate).await;
+                AttemptResult {
+                    task,
+                    worker,
+                    attempt,
+                    seconds: started.elapsed().as_secs_f64(),
+                    dir,
+                    result,
+                }
+            });
+        }
+        if running.is_empty() && agenda.is_empty() {
+            return PoolOutcome::Finished;
+        }
+        tokio::select! {
+            Some(joined) = running.join_next() => {
+                let Ok(done) = joined else { continue };
+                kills.remove(&(done.task.id, done.worker));
+                running_tasks.remove(&(done.task.id, done.worker));
+                free.push(done.worker);
+                match done.result {
+                    Ok(()) => send(Event::Succeeded {
+                        task: done.task.id,
+                        worker: done.worker,
+                        attempt: done.attempt,
+                        seconds: done.seconds,
+                        dir: done.dir,
+                    }),
+                    Err(failure) => {
+                        let will_retry = failure.retryable() && done.attempt < config.max_attempts;
+                        let id = done.task.id;
+                        if will_retry {
+                            // Retry next: it was among the largest when it started.
+                            agenda.push_front((done.task, done.attempt + 1));
+                        }
+                        send(Event::Failed {
+                            task: id,
+                            worker: done.worker,
+                            attempt: done.attempt,
+                            seconds: done.seconds,
+                            failure,
+                            will_retry,
+                        });
+                    }
+                }
+            }
+            msg = control.recv(), if control_open => {
+                match msg {
+                    Some(Control::Cancel(pred)) => {
+                        agenda.retain(|(t, _)| !pred(t));
+                        let doomed: Vec<(usize, usize)> = running_tasks
+                            .iter()
+                            .filter(|(_, t)| pred(t))
+                            .map(|(k, _)| *k)
+                            .collect();
+                        for key in doomed {
+                            if let Some(kill) = kills.remove(&key) {
+                                let _ = kill.send(());
+                            }
+                        }
+                    }
+                    None => control_open = false,
+                }
+            }
+            _ = recv_signal(&mut sigint) => {
+                stop_all(&mut running, &mut kills).await;
+                send(Event::Interrupted { signal: libc::SIGINT });
+                return PoolOutcome::Interrupted(libc::SIGINT);
+            }
+            _ = recv_signal(&mut sigterm) => {
+                stop_all(&mut running, &mut kills).await;
+                send(Event::Interrupted { signal: libc::SIGTERM });
+                return PoolOutcome::Interrupted(libc::SIGTERM);
+            }
+        }
+    }
+}
+
+async fn recv_signal(s: &mut Option<tokio::signal::unix::Signal>) {
+    match s {
+        Some(s) => {
+            s.recv().await;
+        }
+        None => std::future::pending().await,
+    }
+}
+
+async fn stop_all(
+    running: &mut JoinSet<AttemptResult>,
+    kills: &mut HashMap<(usize, usize), oneshot::Sender<()>>,
+) {
+    for (_, kill) in kills.drain() {
+        let _ = kill.send(());
+    }
+    // Each attempt kills its child and waits for it: no child outlives the pool.
+    while running.join_next().await.is_some() {}
+}
+
+async fn attempt_task(
+    task: &Task,
+    dir: &std::path::Path,
+    inv: Invocation,
+    timeout: Option<Duration>,
+    kill: oneshot::Receiver<()>,
+    validate: Validator,
+) -> Result<(), Failure> {
+    let spawn_error = |e: std::io::Error| Failure::Spawn {
+        error: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(spawn_error)?;
+    let stdout = std::fs::File::create(dir.join("stdout.txt")).map_err(spawn_error)?;
+    let stderr = std::fs::File::create(dir.join("stderr.txt")).map_err(spawn_error)?;
+    let mut cmd = tokio::process::Command::new(&inv.program);
+    cmd.args(&inv.args)
+        .current_dir(&inv.cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::from(stdout))
+        .stderr(Stdio::from(stderr))
+        .kill_on_drop(true)
+        // Its own process group: a terminal's Ctrl-C reaches pipov, which stops the children.
+        .process_group(0);
+    // SAFETY: prctl is async-signal-safe; it only asks the kernel to kill the child if the
+    // thread that started it dies, so no POV-Ray outlives a killed pipov.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().map_err(|e| Failure::Spawn {
+        error: format!("{}: {e}", inv.program.display()),
+    })?;
+    let started = Instant::now();
+    let sleep = async {
+        match timeout {
+            Some(t) => tokio::time::sleep(t).await,
+            None => std::future::pending().await,
+        }
+    };
+    enum End {
+        Exited(std::io::Result<std::process::ExitStatus>),
+        TimedOut,
+        Killed,
+    }
+    let end = tokio::select! {
+        status = child.wait() => End::Exited(status),
+        _ = sleep => End::TimedOut,
+        _ = kill => End::Killed,
+    };
+    let status = match end {
+        End::Exited(status) => status.map_err(spawn_error)?,
+        End::TimedOut | End::Killed => {
+            stop_child(&mut child).await;
+            return Err(match end {
+                End::TimedOut => Failure::TimedOut {
+                    seconds: started.elapsed().as_secs_f64(),
+                },
+                _ => Failure::Cancelled,
+            });
+        }
+    };
+    use std::os::unix::process::ExitStatusExt;
+    if status.success() {
+        let (task, dir) = (task.clone(), dir.to_path_buf());
+        return match tokio::task::spawn_blocking(move || validate(&task, &dir)).await {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(why)) => Err(Failure::BadOutput { why }),
+            Err(e) => Err(Failure::BadOutput { why: e.to_string() }),
+        };
+    }
+    let text = std::fs::read(dir.join("stderr.txt")).unwrap_or_default();
+    let text = String::from_utf8_lossy(&text);
+    if status.code() == Some(1)
+        && let Some(message) = parse_povray_message(&text)
+    {
+        return Err(Failure::Povray { message });
+    }
+    Err(Failure::Crashed {
+        code: status.code(),
+        signal: status.signal(),
+        stderr_tail: tail(&text, 3),
+    })
+}
+
+/// SIGTERM to the child's process group, then SIGKILL if it has not gone within a second.
+async fn stop_child(child: &mut tokio::process::Child) {
+    if let Some(pid) = child.id() {
+        // SAFETY: plain kill(2) on the group this child leads.
+        unsafe {
+            libc::kill(-(pid as i32), libc::SIGTERM);
+        }
+        if tokio::time::timeout(Duration::from_secs(1), child.wait())
+            .await
+            .is_ok()
+        {
+            return;
+        }
+        unsafe {
+            libc::kill(-(pid as i32), libc::SIGKILL);
+        }
+    }
+    let _ = child.kill().await;
+}
+
+fn tail(text: &str, lines: usize) -> String {
+    let all: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    all[all.len().saturating_sub(lines)..].join(" / ")
+}
