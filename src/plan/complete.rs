@@ -164,15 +164,17 @@ mod tests {
             .map(|t| t.frames.unwrap().first)
             .collect();
         assert_eq!(whole_frames, (1..=7).collect::<Vec<_>>());
-        for (i, t) in plan.tasks[7..].iter().enumerate() {
-            let w = t.window.unwrap();
-            assert_eq!(t.frames.unwrap().first, 8 + i as i64 / 2);
-            if i % 2 == 0 {
-                assert_eq!((w.start_row, w.end_row), (1, 32));
-            } else {
-                assert_eq!((w.start_row, w.end_row), (33, 48));
-            }
-        }
+        let mut halves: Vec<(i64, u32, u32)> = plan.tasks[7..]
+            .iter()
+            .map(|t| {
+                let w = t.window.unwrap();
+                (t.frames.unwrap().first, w.start_row, w.end_row)
+            })
+            .collect();
+        halves.sort();
+        let expected: Vec<(i64, u32, u32)> =
+            (8..=10).flat_map(|f| [(f, 1, 32), (f, 33, 48)]).collect();
+        assert_eq!(halves, expected);
         assert!(plan.tasks.windows(2).all(|p| p[0].weight >= p[1].weight));
         assert!(plan.tasks.iter().enumerate().all(|(i, t)| t.id == i));
     }

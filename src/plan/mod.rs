@@ -5,7 +5,7 @@ mod complete;
 
 use serde::{Deserialize, Serialize};
 
-pub use complete::{CompletePlan, plan_complete};
+pub use complete::{CompleteInput, CompletePlan, plan_complete, split_rows};
 
 /// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

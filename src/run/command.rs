@@ -69,6 +69,35 @@ pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocat
     }
 }
 
+/// The reference run for `verify`: stock `povray` with the user's arguments, writing into
+/// `out_dir`, with `+WT1` where only a single-threaded stock run is repeatable.
+pub fn stock_invocation(
+    povray: &Path,
+    cwd: &Path,
+    user_args: &[String],
+    out_dir: &Path,
+    single_thread: bool,
+) -> Invocation {
+    let mut args = user_args.to_vec();
+    args.push("-D".into());
+    args.push("-P".into());
+    args.push("-C".into());
+    args.push("Output_to_File=on".into());
+    let mut out = out_dir.as_os_str().to_string_lossy().into_owned();
+    if !out.ends_with('/') {
+        out.push('/');
+    }
+    args.push(format!("+O{out}"));
+    if single_thread {
+        args.push("+WT1".into());
+    }
+    Invocation {
+        program: povray.to_path_buf(),
+        args,
+        cwd: cwd.to_path_buf(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,6 +153,38 @@ mod tests {
     }
 
     #[test]
+    fn stock_reference_keeps_everything_but_the_output_place() {
+        let inv = stock_invocation(
+            Path::new("povray"),
+            Path::new("/w"),
+            &["a.ini".to_string(), "+A0.1".to_string()],
+            Path::new("/tmp/stock"),
+            true,
+        );
+        assert_eq!(
+            inv.args,
+            [
+                "a.ini",
+                "+A0.1",
+                "-D",
+                "-P",
+                "-C",
+                "Output_to_File=on",
+                "+O/tmp/stock/",
+                "+WT1"
+            ]
+        );
+        let inv = stock_invocation(
+            Path::new("povray"),
+            Path::new("/w"),
+            &[],
+            Path::new("/s/"),
+            false,
+        );
+        assert_eq!(inv.args.last().unwrap(), "+O/s/");
+    }
+
+    #[test]
     fn a_still_gets_no_frame_switches() {
         let mut w = setup();
         w.animation = false;
@@ -137,6 +198,10 @@ mod tests {
         let inv = worker_invocation(&w, &task, Path::new("/tmp/p/t0/"));
         assert!(inv.args.contains(&"+O/tmp/p/t0/".to_string()));
         assert!(inv.args.contains(&"+WT2".to_string()));
-        assert!(!inv.args.iter().any(|a| a.starts_with("+SF") || a.starts_with("+SR")));
+        assert!(
+            !inv.args
+                .iter()
+                .any(|a| a.starts_with("+SF") || a.starts_with("+SR"))
+        );
     }
 }

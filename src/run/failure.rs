@@ -69,7 +69,9 @@ impl std::fmt::Display for Failure {
                 }
                 Ok(())
             }
-            Failure::TimedOut { seconds } => write!(f, "povray ran over {seconds:.0} s and was killed"),
+            Failure::TimedOut { seconds } => {
+                write!(f, "povray ran over {seconds:.0} s and was killed")
+            }
             Failure::BadOutput { why } => write!(f, "povray's output is unusable: {why}"),
             Failure::Cancelled => write!(f, "cancelled"),
         }
@@ -86,7 +88,10 @@ pub fn parse_povray_message(stderr: &str) -> Option<PovrayMessage> {
             || l.contains("Possible Parse Error")
     };
     let start = lines.iter().position(|l| {
-        is_error(l) && !l.trim_start().starts_with("Fatal error in parser: Cannot parse input")
+        is_error(l)
+            && !l
+                .trim_start()
+                .starts_with("Fatal error in parser: Cannot parse input")
     })?;
     let first = lines[start];
     let mut message = String::new();
@@ -147,6 +152,9 @@ mod tests {
 
     #[test]
     fn no_error_no_message() {
-        assert_eq!(parse_povray_message("Parse Warning: x\nPOV-Ray finished\n"), None);
+        assert_eq!(
+            parse_povray_message("Parse Warning: x\nPOV-Ray finished\n"),
+            None
+        );
     }
 }

@@ -5,8 +5,8 @@
 
 mod command;
 mod failure;
-mod pool;
+pub mod pool;
 
-pub use command::{Invocation, WorkerArgs, worker_invocation};
+pub use command::{DEBUG_FILE, Invocation, WorkerArgs, stock_invocation, worker_invocation};
 pub use failure::{Failure, PovrayMessage, parse_povray_message};
 pub use pool::{Control, Event, PoolConfig, PoolOutcome, Validator, run_pool};

@@ -60,6 +60,8 @@ pub enum Event {
         failure: Failure,
         /// Whether the task goes back on the agenda for another attempt.
         will_retry: bool,
+        /// The attempt's directory (frames it finished before failing are there).
+        dir: PathBuf,
     },
     /// SIGINT or SIGTERM arrived: every child has been stopped.
     Interrupted { signal: i32 },
@@ -127,7 +129,8 @@ pub async fn run_pool(
             let timeout = config.task_timeout;
             running.spawn(async move {
                 let started = Instant::now();
-                let result = attempt_task(&task, &dir, invocation, timeout, kill_rx, validate).await;
+                let result =
+                    attempt_task(&task, &dir, invocation, timeout, kill_rx, validate).await;
                 AttemptResult {
                     task,
                     worker,
@@ -169,6 +172,7 @@ pub async fn run_pool(
                             seconds: done.seconds,
                             failure,
                             will_retry,
+                            dir: done.dir,
                         });
                     }
                 }

@@ -86,7 +86,9 @@ pub fn scan(
         let text = String::from_utf8_lossy(&text);
         facts.files.push(path.clone());
         let found = scan_tokens(&tokenize(&text), &path);
-        facts.not_window_invariant.extend(found.not_window_invariant);
+        facts
+            .not_window_invariant
+            .extend(found.not_window_invariant);
         facts.writes_files.extend(found.writes_files);
         for (name, place) in found.includes {
             match name.and_then(|n| resolve_include(&n, &path, cwd, library_paths)) {
@@ -166,9 +168,11 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     .iter()
                     .take(32)
                     .find(|t| {
-                        t.kind == TokenKind::Word && matches!(t.text.as_str(), "write" | "append")
+                        t.kind == TokenKind::Word
+                            && matches!(t.text.as_str(), "read" | "write" | "append")
                     })
-                    .map(|t| t.text.clone());
+                    .map(|t| t.text.clone())
+                    .filter(|m| m != "read");
                 if let Some(mode) = mode {
                     scan.writes_files.push(Finding {
                         what: format!("#fopen ... {mode}"),

@@ -101,13 +101,17 @@ pub fn tokenize(text: &str) -> Vec<Token> {
                 text: chars[start..i].iter().collect(),
                 line,
             });
-        } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit)) {
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit))
+        {
             let start = i;
             while i < chars.len()
                 && (chars[i].is_ascii_digit()
                     || chars[i] == '.'
                     || ((chars[i] == 'e' || chars[i] == 'E')
-                        && chars.get(i + 1).is_some_and(|n| n.is_ascii_digit() || *n == '-' || *n == '+')))
+                        && chars
+                            .get(i + 1)
+                            .is_some_and(|n| n.is_ascii_digit() || *n == '-' || *n == '+')))
             {
                 if chars[i] == 'e' || chars[i] == 'E' {
                     i += 1;
@@ -144,6 +148,9 @@ mod tests {
         assert_eq!(t[5].text, "sphere");
         assert_eq!(t[5].line, 2);
         let last = t.last().unwrap();
-        assert_eq!((last.kind, last.text.as_str(), last.line), (TokenKind::Str, "a\\\"b", 3));
+        assert_eq!(
+            (last.kind, last.text.as_str(), last.line),
+            (TokenKind::Str, "a\\\"b", 3)
+        );
     }
 }

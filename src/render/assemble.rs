@@ -1,0 +1,297 @@
+//! Turning finished tasks into frames: collect each frame's parts, composite split frames into the
+//! container of their first part, commit each frame as soon as it is complete, and write `#debug`
+//! text and `+O-` images in frame order.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::commit::Committer;
+use super::{Prepared, RenderError, RenderEvent};
+use crate::image::{self, ImageError, Rect};
+use crate::plan::{Task, Window};
+
+struct FrameState {
+    expected: usize,
+    parts: Vec<(PathBuf, Option<Window>)>,
+    /// The task whose `#debug` text stands for this frame (the first part of it).
+    debug_task: Option<usize>,
+    debug: String,
+    done: bool,
+    /// The image bytes waiting for their turn on stdout.
+    stdout: Option<Vec<u8>>,
+}
+
+pub struct Assembler<'a> {
+    prepared: &'a Prepared,
+    order: Vec<Option<i64>>,
+    index: HashMap<Option<i64>, usize>,
+    states: Vec<FrameState>,
+    next_out: usize,
+    committer: Committer,
+    written: usize,
+}
+
+/// The frames a task renders, in order.
+fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
+    match task.frames {
+        None => vec![None],
+        Some(r) => order
+            .iter()
+            .copied()
+            .filter(|f| f.is_some_and(|n| n >= r.first && n <= r.last))
+            .collect(),
+    }
+}
+
+/// Where POV-Ray put a frame's image in an attempt directory.
+fn locate(p: &Prepared, dir: &Path, frame: Option<i64>) -> PathBuf {
+    p.options.output_path_in(dir, frame)
+}
+
+fn rect(w: Window) -> Rect {
+    Rect {
+        x0: w.start_col - 1,
+        y0: w.start_row - 1,
+        x1: w.end_col,
+        y1: w.end_row,
+    }
+}
+
+/// Is every image an attempt was to write there and whole? Runs in the pool, so a garbled result
+/// is retried like a crash.
+pub fn validate(p: &Prepared, task: &Task, dir: &Path) -> Result<(), String> {
+    let order = if p.frames.is_empty() {
+        vec![None]
+    } else {
+        p.frames.iter().map(|&f| Some(f)).collect()
+    };
+    for frame in task_frames(task, &order) {
+        check_image(p, &locate(p, dir, frame))?;
+    }
+    Ok(())
+}
+
+fn check_image(p: &Prepared, file: &Path) -> Result<(), String> {
+    let meta =
+        std::fs::metadata(file).map_err(|_| format!("{} was not written", file.display()))?;
+    if meta.len() == 0 {
+        return Err(format!("{} is empty", file.display()));
+    }
+    match image::read_frame(file) {
+        Ok(img) => {
+            if (img.width(), img.height()) != (p.options.width, p.options.height) {
+                return Err(format!(
+                    "{} is {}x{}, not {}x{}",
+                    file.display(),
+                    img.width(),
+                    img.height(),
+                    p.options.width,
+                    p.options.height
+                ));
+            }
+            Ok(())
+        }
+        Err(ImageError::Unsupported { .. }) => Ok(()),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+impl<'a> Assembler<'a> {
+    pub fn new(prepared: &'a Prepared, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
+        let order: Vec<Option<i64>> = if prepared.frames.is_empty() {
+            vec![None]
+        } else {
+            frames.iter().map(|&f| Some(f)).collect()
+        };
+        let index = order.iter().enumerate().map(|(i, f)| (*f, i)).collect();
+        let mut states: Vec<FrameState> = order
+            .iter()
+            .map(|_| FrameState {
+                expected: 0,
+                parts: Vec::new(),
+                debug_task: None,
+                debug: String::new(),
+                done: false,
+                stdout: None,
+            })
+            .collect();
+        // The debug text of a frame comes from its top part; that of a run of frames from the
+        // run, kept with its first frame.
+        let mut debug_row: Vec<u32> = vec![u32::MAX; order.len()];
+        for task in tasks {
+            let covered = task_frames(task, &order);
+            for (n, f) in covered.iter().enumerate() {
+                let Some(i) = order.iter().position(|g| g == f) else {
+                    continue;
+                };
+                let s = &mut states[i];
+                s.expected += 1;
+                let row = task.window.map_or(0, |w| w.start_row);
+                if n == 0 && row < debug_row[i] {
+                    debug_row[i] = row;
+                    s.debug_task = Some(task.id);
+                }
+            }
+        }
+        Assembler {
+            prepared,
+            order,
+            index,
+            states,
+            next_out: 0,
+            committer: Committer::default(),
+            written: 0,
+        }
+    }
+
+    pub fn task_done(
+        &mut self,
+        task: &Task,
+        dir: &Path,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        for frame in task_frames(task, &self.order) {
+            self.part_done(task, dir, frame, on_event)?;
+        }
+        self.flush(on_event)
+    }
+
+    fn part_done(
+        &mut self,
+        task: &Task,
+        dir: &Path,
+        frame: Option<i64>,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        let Some(&i) = self.index.get(&frame) else {
+            return Ok(());
+        };
+        let file = locate(self.prepared, dir, frame);
+        let s = &mut self.states[i];
+        if s.debug_task == Some(task.id) {
+            s.debug = read_debug(dir);
+        }
+        s.parts.push((file, task.window));
+        if s.parts.len() == s.expected {
+            self.finish_frame(i, on_event)?;
+        }
+        Ok(())
+    }
+
+    fn finish_frame(
+        &mut self,
+        i: usize,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        let frame = self.order[i];
+        let s = &mut self.states[i];
+        let bytes = if let [(file, None)] = s.parts.as_slice() {
+            std::fs::read(file)
+                .map_err(|e| RenderError::Assemble(format!("{}: {e}", file.display())))?
+        } else {
+            s.parts
+                .sort_by_key(|(_, w)| w.map(|w| (w.start_row, w.start_col)));
+            let err = |e: ImageError| RenderError::Assemble(e.to_string());
+            let mut base = image::read_frame(&s.parts[0].0).map_err(err)?;
+            for (file, window) in &s.parts[1..] {
+                let part = image::read_frame(file).map_err(err)?;
+                let w = window.expect("split frames have windows");
+                base.copy_rect_from(&part, rect(w)).map_err(err)?;
+            }
+            base.encode().map_err(err)?
+        };
+        s.done = true;
+        let out = &self.prepared.options.output;
+        if out.to_stdout {
+            s.stdout = Some(bytes);
+            on_event(RenderEvent::FrameWritten { frame, path: None });
+        } else if out.to_file {
+            let path = self
+                .prepared
+                .final_path(frame)
+                .expect("file output has a name");
+            self.committer
+                .commit_bytes(frame.unwrap_or(i64::MIN), &path, &bytes)?;
+            on_event(RenderEvent::FrameWritten {
+                frame,
+                path: Some(&path),
+            });
+        } else {
+            on_event(RenderEvent::FrameWritten { frame, path: None });
+        }
+        self.written += 1;
+        Ok(())
+    }
+
+    /// `#debug` text and stdout images go out in frame order.
+    fn flush(&mut self, on_event: &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> {
+        while self.next_out < self.states.len() && self.states[self.next_out].done {
+            let s = &mut self.states[self.next_out];
+            if self.prepared.options.debug_console && !s.debug.is_empty() {
+                on_event(RenderEvent::Debug { text: &s.debug });
+            }
+            if let Some(bytes) = s.stdout.take() {
+                let mut out = std::io::stdout().lock();
+                out.write_all(&bytes)
+                    .and_then(|_| out.flush())
+                    .map_err(RenderError::Stdout)?;
+            }
+            self.next_out += 1;
+        }
+        Ok(())
+    }
+
+    /// A task failed for good. For a run of frames, keep the frames it completed (as stock
+    /// would have) and return the first frame it did not complete.
+    pub fn salvage(
+        &mut self,
+        task: &Task,
+        dir: &Path,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<Option<i64>, RenderError> {
+        let frames = task_frames(task, &self.order);
+        if frames.len() > 1 {
+            let debug = read_debug(dir);
+            for &frame in &frames {
+                let file = locate(self.prepared, dir, frame);
+                if check_image(self.prepared, &file).is_err() {
+                    self.flush(on_event)?;
+                    if self.prepared.options.debug_console && !debug.is_empty() {
+                        on_event(RenderEvent::Debug { text: &debug });
+                    }
+                    return Ok(frame);
+                }
+                if let Some(&i) = self.index.get(&frame) {
+                    self.states[i].debug_task = None;
+                }
+                self.part_done(task, dir, frame, on_event)?;
+            }
+        }
+        let first = frames.first().copied().flatten();
+        Ok(if task.frames.is_some() { first } else { None })
+    }
+
+    /// Frames at and after `first` go back to what they were before this run.
+    pub fn roll_back_from(&mut self, first: i64) {
+        self.committer.roll_back_from(first);
+    }
+
+    /// All tasks are in: check every frame was written; returns how many were.
+    pub fn finish(&mut self) -> Result<usize, RenderError> {
+        if let Some(i) = self.states.iter().position(|s| !s.done) {
+            return Err(RenderError::Assemble(format!(
+                "frame {:?} was never completed",
+                self.order[i]
+            )));
+        }
+        self.committer.finish();
+        Ok(self.written)
+    }
+}
+
+fn read_debug(dir: &Path) -> String {
+    std::fs::read(dir.join(crate::run::DEBUG_FILE))
+        .map(|b| String::from_utf8_lossy(&b).into_owned())
+        .unwrap_or_default()
+}

@@ -1,0 +1,453 @@
+//! The manager: resolve the options, scan the scene, plan, run the pool, and assemble and commit
+//! each frame as soon as its parts are in. Image work happens here, on the calling thread; the
+//! pool runs on a thread of its own with its own tokio runtime and talks in events.
+
+mod assemble;
+mod commit;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use crate::options::{self, Environment, FileType, Options};
+use crate::plan::{self, PlanNote, Task, Window};
+use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::scene::{self, SceneFacts};
+
+pub use assemble::Assembler;
+pub use commit::{CommitError, Committer};
+
+/// The debian package that provides `povray`.
+pub const POVRAY_PACKAGE: &str = "povray";
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Options(#[from] options::OptionsError),
+    #[error(transparent)]
+    Scene(#[from] scene::SceneError),
+    #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
+    PovrayMissing { program: PathBuf },
+    #[error("cannot create a private temporary directory: {0}")]
+    Scratch(std::io::Error),
+    #[error("{}: {failure}", frame_label(*.frame))]
+    Frame {
+        frame: Option<i64>,
+        failure: Failure,
+    },
+    #[error(transparent)]
+    Commit(#[from] CommitError),
+    #[error("{0}")]
+    Assemble(String),
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    #[error("interrupted")]
+    Interrupted,
+}
+
+fn frame_label(frame: Option<i64>) -> String {
+    match frame {
+        Some(n) => format!("frame {n}"),
+        None => "image".into(),
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    /// The best mode for the scene (today: complete).
+    Auto,
+    /// The paper's complete-animation mode.
+    Complete,
+}
+
+/// A validated render request (the CLI builds it; nothing here knows clap).
+#[derive(Debug, Clone)]
+pub struct RenderConfig {
+    /// The POV-Ray arguments, verbatim.
+    pub povray_args: Vec<String>,
+    /// Worker processes; None: [`default_jobs`].
+    pub jobs: Option<usize>,
+    pub mode: Mode,
+    /// The POV-Ray binary (a name is looked up on PATH).
+    pub povray: PathBuf,
+    pub max_attempts: u32,
+    pub task_timeout: Option<Duration>,
+}
+
+/// Two POV-Ray processes per core: each spends ~0.7 s of its life idle in start-up, so one per
+/// core leaves cores idle between tasks (see docs/BENCHMARKS.md).
+pub fn default_jobs() -> usize {
+    2 * cores()
+}
+
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// What pipov learnt about an invocation before rendering; `verify` uses it too.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Prepared {
+    pub env: Environment,
+    pub options: Options,
+    pub facts: SceneFacts,
+    /// Why a window of this scene can differ from the same window of a full render (empty: it
+    /// cannot, and plain stock `povray` is the reference; otherwise stock with `+WT1` is).
+    pub not_window_invariant: Vec<String>,
+    /// Frame numbers to render in order (empty for a still).
+    pub frames: Vec<i64>,
+}
+
+impl Prepared {
+    pub fn window_invariant(&self) -> bool {
+        self.not_window_invariant.is_empty()
+    }
+
+    /// The final file of a frame, absolute.
+    pub fn final_path(&self, frame: Option<i64>) -> Option<PathBuf> {
+        self.options
+            .output_path(frame)
+            .map(|p| self.env.cwd.join(p))
+    }
+
+    /// The frame keys in order: the frames of an animation, or the one image of a still.
+    pub fn frame_keys(&self) -> Vec<Option<i64>> {
+        if self.frames.is_empty() {
+            vec![None]
+        } else {
+            self.frames.iter().map(|&f| Some(f)).collect()
+        }
+    }
+}
+
+pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
+    let env = Environment::from_process().map_err(RenderError::Scratch)?;
+    prepare_in(povray_args, env)
+}
+
+pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, RenderError> {
+    let options = options::resolve(povray_args, &env)?;
+    let facts = scene::scan(
+        &options.input_file,
+        options.include_header.as_deref(),
+        &env.cwd,
+        &options.library_paths,
+    )?;
+    let mut not_window_invariant: Vec<String> = facts
+        .not_window_invariant
+        .iter()
+        .map(|f| f.to_string())
+        .collect();
+    if options.dither {
+        not_window_invariant.push("dithering (Dither=on)".into());
+    }
+    let frames = if options.is_animation() {
+        options.frames().iter().map(|f| f.number).collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Prepared {
+        env,
+        options,
+        facts,
+        not_window_invariant,
+        frames,
+    })
+}
+
+/// What happened, for the reporters.
+#[derive(Debug)]
+pub enum RenderEvent<'a> {
+    Planned {
+        frames: usize,
+        tasks: &'a [Task],
+        jobs: usize,
+        notes: &'a [PlanNote],
+    },
+    Skipped {
+        frame: i64,
+        path: &'a Path,
+    },
+    Pool(&'a Event),
+    FrameWritten {
+        frame: Option<i64>,
+        path: Option<&'a Path>,
+    },
+    /// `#debug` text of one or more frames, once each, in frame order.
+    Debug {
+        text: &'a str,
+    },
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RenderSummary {
+    pub frames_written: usize,
+    pub tasks: usize,
+    pub jobs: usize,
+    pub seconds: f64,
+}
+
+/// Look `program` up as a shell would (without running one).
+pub fn find_program(program: &Path) -> Option<PathBuf> {
+    if program.components().count() > 1 {
+        return program.is_file().then(|| program.to_path_buf());
+    }
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join(program))
+            .find(|p| p.is_file())
+    })
+}
+
+/// Can pipov composite windows of this output into a frame identical to stock's?
+fn compositable(o: &Options) -> Result<(), String> {
+    match o.output.file_type {
+        FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
+            Ok(())
+        }
+        other => Err(format!(
+            "{} output cannot be composited exactly",
+            other.extension()
+        )),
+    }
+}
+
+pub fn render(
+    cfg: &RenderConfig,
+    prepared: &Prepared,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<RenderSummary, RenderError> {
+    let started = Instant::now();
+    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+        program: cfg.povray.clone(),
+    })?;
+    let o = &prepared.options;
+    let jobs = cfg.jobs.unwrap_or_else(default_jobs).max(1);
+
+    // Continue_Trace: like stock, skip frames whose file exists and is not empty.
+    let mut frames = prepared.frames.clone();
+    if o.continue_trace && o.output.to_file && !o.output.to_stdout {
+        frames.retain(|&f| {
+            let done = prepared
+                .final_path(Some(f))
+                .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() > 0));
+            if let Some(p) = &done {
+                on_event(RenderEvent::Skipped { frame: f, path: p });
+            }
+            done.is_none()
+        });
+        if frames.is_empty() && !prepared.frames.is_empty() {
+            return Ok(RenderSummary {
+                frames_written: 0,
+                tasks: 0,
+                jobs,
+                seconds: started.elapsed().as_secs_f64(),
+            });
+        }
+    }
+
+    let split = if !prepared.window_invariant() {
+        Err(format!(
+            "not window-invariant: {}",
+            prepared.not_window_invariant.join(", ")
+        ))
+    } else if o.animation.field_render {
+        Err("field rendering".into())
+    } else {
+        compositable(o)
+    };
+    let in_order = (!prepared.facts.writes_files.is_empty()).then(|| {
+        let places: Vec<String> = prepared
+            .facts
+            .writes_files
+            .iter()
+            .map(|f| f.to_string())
+            .collect();
+        format!("the scene writes files: {}", places.join(", "))
+    });
+    let window = Window {
+        start_row: o.window.start_row,
+        end_row: o.window.end_row,
+        start_col: o.window.start_col,
+        end_col: o.window.end_col,
+    };
+    let plan = plan::plan_complete(&plan::CompleteInput {
+        frames: frames.clone(),
+        window,
+        block_size: o.render_block_size,
+        workers: jobs,
+        split,
+        in_order,
+    });
+    on_event(RenderEvent::Planned {
+        frames: frames.len().max(1),
+        tasks: &plan.tasks,
+        jobs,
+        notes: &plan.notes,
+    });
+
+    let scratch = tempfile::Builder::new()
+        .prefix("pipov-")
+        .tempdir()
+        .map_err(RenderError::Scratch)?;
+    let threads = if prepared.window_invariant() {
+        (cores() / jobs).max(1) as u32
+    } else {
+        // Stock POV-Ray itself is only repeatable with one thread on these scenes.
+        1
+    };
+    let worker = WorkerArgs {
+        povray,
+        cwd: prepared.env.cwd.clone(),
+        user_args: o.args.clone(),
+        threads,
+        animation: !prepared.frames.is_empty(),
+    };
+    let build: run::pool::Builder = {
+        let worker = worker.clone();
+        std::sync::Arc::new(move |task: &Task, dir: &Path| {
+            run::worker_invocation(&worker, task, dir)
+        })
+    };
+    let validate: run::Validator = {
+        let p = prepared.clone();
+        std::sync::Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
+    };
+    let config = PoolConfig {
+        jobs,
+        max_attempts: cfg.max_attempts.max(1),
+        task_timeout: cfg.task_timeout,
+        scratch: scratch.path().to_path_buf(),
+    };
+    let mut assembler = Assembler::new(prepared, &frames, &plan.tasks);
+    let (events_tx, events_rx) = std::sync::mpsc::channel();
+    let (control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
+    let tasks = plan.tasks.clone();
+    let pool = std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("a tokio runtime");
+        rt.block_on(run::run_pool(
+            tasks, config, build, validate, events_tx, control_rx,
+        ))
+    });
+
+    // The earliest frame that failed for good, and why.
+    let mut failed: Option<(Option<i64>, Failure)> = None;
+    let mut assembly_error: Option<RenderError> = None;
+    for event in events_rx {
+        on_event(RenderEvent::Pool(&event));
+        match &event {
+            Event::Succeeded { task, dir, .. } => {
+                let task = &plan.tasks[*task];
+                if let Err(e) = assembler.task_done(task, dir, on_event) {
+                    assembly_error.get_or_insert(e);
+                    let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                }
+            }
+            Event::Failed {
+                task,
+                failure,
+                will_retry: false,
+                dir,
+                ..
+            } if *failure != Failure::Cancelled => {
+                let task = &plan.tasks[*task];
+                // A run of frames in one process: keep the frames it finished, as stock would.
+                let frame = assembler.salvage(task, dir, on_event)?;
+                if failed.as_ref().is_none_or(|(f, _)| key(*f) > key(frame)) {
+                    failed = Some((frame, failure.clone()));
+                    let from = key(frame);
+                    let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
+                        t.frames.is_none_or(|r| r.last >= from)
+                    })));
+                }
+            }
+            _ => {}
+        }
+    }
+    let outcome = pool.join().expect("the pool thread does not panic");
+    if let Some((frame, failure)) = failed {
+        assembler.roll_back_from(key(frame));
+        return Err(RenderError::Frame { frame, failure });
+    }
+    if let Some(e) = assembly_error {
+        assembler.roll_back_from(i64::MIN);
+        return Err(e);
+    }
+    if let PoolOutcome::Interrupted(_) = outcome {
+        return Err(RenderError::Interrupted);
+    }
+    let frames_written = assembler.finish()?;
+    Ok(RenderSummary {
+        frames_written,
+        tasks: plan.tasks.len(),
+        jobs,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+fn key(frame: Option<i64>) -> i64 {
+    frame.unwrap_or(i64::MIN)
+}
+
+/// Run one POV-Ray process to the end under the pool (so that SIGINT and SIGTERM stop it too).
+pub fn run_one(
+    invocation: run::Invocation,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<(), RenderError> {
+    let scratch = tempfile::Builder::new()
+        .prefix("pipov-")
+        .tempdir()
+        .map_err(RenderError::Scratch)?;
+    let task = Task {
+        id: 0,
+        frames: None,
+        window: None,
+        weight: 1,
+    };
+    let build: run::pool::Builder =
+        std::sync::Arc::new(move |_: &Task, _: &Path| invocation.clone());
+    let validate: run::Validator = std::sync::Arc::new(|_: &Task, _: &Path| Ok(()));
+    let config = PoolConfig {
+        jobs: 1,
+        max_attempts: 1,
+        task_timeout: None,
+        scratch: scratch.path().to_path_buf(),
+    };
+    let (events_tx, events_rx) = std::sync::mpsc::channel();
+    let (_control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
+    let pool = std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("a tokio runtime");
+        rt.block_on(run::run_pool(
+            vec![task],
+            config,
+            build,
+            validate,
+            events_tx,
+            control_rx,
+        ))
+    });
+    let mut failure = None;
+    for event in events_rx {
+        on_event(RenderEvent::Pool(&event));
+        if let Event::Failed { failure: f, .. } = &event {
+            failure = Some(f.clone());
+        }
+    }
+    let outcome = pool.join().expect("the pool thread does not panic");
+    if let PoolOutcome::Interrupted(_) = outcome {
+        return Err(RenderError::Interrupted);
+    }
+    match failure {
+        Some(failure) => Err(RenderError::Frame {
+            frame: None,
+            failure,
+        }),
+        None => Ok(()),
+    }
+}

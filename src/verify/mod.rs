@@ -1,0 +1,190 @@
+//! `pipov verify`: render the same frames with stock `povray` and compare them with pipov's,
+//! frame by frame (decoded samples and container chunks). The reference is plain stock POV-Ray
+//! for window-invariant scenes, and stock POV-Ray with `+WT1` for the others.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::image::{self, Comparison};
+use crate::render::{self, Prepared, RenderError, RenderEvent};
+use crate::run;
+
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    #[error("verify needs the frames in files; this run writes {0}")]
+    NoFiles(&'static str),
+    #[error("cannot create the stock directory {path}: {source}")]
+    StockDir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("stock povray failed: {0}")]
+    Stock(RenderError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+}
+
+/// One frame's verdict.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrameVerdict {
+    pub frame: Option<i64>,
+    pub pipov: PathBuf,
+    pub stock: PathBuf,
+    pub comparison: Option<Comparison>,
+    /// Why the frames could not be compared (missing, unreadable).
+    pub error: Option<String>,
+    pub pass: bool,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct VerifyReport {
+    /// "stock povray" or "stock povray +WT1" (and why).
+    pub reference: String,
+    pub stock_dir: PathBuf,
+    pub tolerance: u32,
+    pub pipov_seconds: Option<f64>,
+    pub stock_seconds: f64,
+    pub frames: Vec<FrameVerdict>,
+    pub pass: bool,
+}
+
+/// Run stock POV-Ray into `stock_dir`; returns the wall time.
+pub fn render_stock(
+    prepared: &Prepared,
+    povray: &Path,
+    stock_dir: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<f64, VerifyError> {
+    let program = render::find_program(povray).ok_or_else(|| {
+        VerifyError::Render(RenderError::PovrayMissing {
+            program: povray.to_path_buf(),
+        })
+    })?;
+    std::fs::create_dir_all(stock_dir).map_err(|source| VerifyError::StockDir {
+        path: stock_dir.to_path_buf(),
+        source,
+    })?;
+    let inv = run::stock_invocation(
+        &program,
+        &prepared.env.cwd,
+        &prepared.options.args,
+        stock_dir,
+        !prepared.window_invariant(),
+    );
+    let started = Instant::now();
+    render::run_one(inv, on_event).map_err(|e| match e {
+        RenderError::Interrupted => VerifyError::Render(e),
+        other => VerifyError::Stock(other),
+    })?;
+    Ok(started.elapsed().as_secs_f64())
+}
+
+/// Compare pipov's frames with the stock frames in `stock_dir`.
+pub fn compare_frames(prepared: &Prepared, stock_dir: &Path, tolerance: u32) -> Vec<FrameVerdict> {
+    prepared
+        .frame_keys()
+        .into_iter()
+        .map(|frame| {
+            let pipov = prepared
+                .final_path(frame)
+                .unwrap_or_else(|| PathBuf::from("-"));
+            let stock = prepared.options.output_path_in(stock_dir, frame);
+            match image::compare(&pipov, &stock) {
+                Ok(c) => {
+                    let pass = c.max_channel_diff <= tolerance && c.chunk_differences.is_empty();
+                    FrameVerdict {
+                        frame,
+                        pipov,
+                        stock,
+                        comparison: Some(c),
+                        error: None,
+                        pass,
+                    }
+                }
+                Err(e) => FrameVerdict {
+                    frame,
+                    pipov,
+                    stock,
+                    comparison: None,
+                    error: Some(e.to_string()),
+                    pass: false,
+                },
+            }
+        })
+        .collect()
+}
+
+/// Which stock run is the reference for this scene, in words.
+pub fn reference_name(prepared: &Prepared) -> String {
+    if prepared.window_invariant() {
+        "stock povray".into()
+    } else {
+        format!(
+            "stock povray +WT1 (not window-invariant: {})",
+            prepared.not_window_invariant.join(", ")
+        )
+    }
+}
+
+pub fn check_outputs(prepared: &Prepared) -> Result<(), VerifyError> {
+    let out = &prepared.options.output;
+    if out.to_stdout {
+        return Err(VerifyError::NoFiles("to standard output (+O-)"));
+    }
+    if !out.to_file {
+        return Err(VerifyError::NoFiles("no files (Output_to_File=off)"));
+    }
+    Ok(())
+}
+
+/// Human table of a report.
+pub fn format_table(r: &VerifyReport) -> String {
+    let mut s = String::new();
+    s.push_str(&format!("reference: {}\n", r.reference));
+    s.push_str(&format!(
+        "{:>8}  {:>10}  {:>8}  {:>9}  {:<8}  {}\n",
+        "frame", "differing", "max diff", "PSNR dB", "chunks", "verdict"
+    ));
+    for f in &r.frames {
+        let frame = f.frame.map_or("-".to_string(), |n| n.to_string());
+        match (&f.comparison, &f.error) {
+            (Some(c), _) => {
+                let psnr = c.psnr.map_or("inf".to_string(), |p| format!("{p:.2}"));
+                let chunks = if c.chunk_differences.is_empty() {
+                    "same".to_string()
+                } else {
+                    c.chunk_differences.join("; ")
+                };
+                s.push_str(&format!(
+                    "{:>8}  {:>10}  {:>8}  {:>9}  {:<8}  {}\n",
+                    frame,
+                    c.differing_pixels,
+                    c.max_channel_diff,
+                    psnr,
+                    chunks,
+                    if f.pass { "ok" } else { "DIFFERENT" }
+                ));
+            }
+            (None, Some(e)) => s.push_str(&format!("{frame:>8}  {e}\n")),
+            (None, None) => {}
+        }
+    }
+    let bad = r.frames.iter().filter(|f| !f.pass).count();
+    s.push_str(&format!(
+        "{} of {} frames equal to the reference (tolerance {})",
+        r.frames.len() - bad,
+        r.frames.len(),
+        r.tolerance
+    ));
+    if let Some(p) = r.pipov_seconds {
+        s.push_str(&format!(
+            "; pipov {p:.2} s, stock {:.2} s, speed-up {:.2}x",
+            r.stock_seconds,
+            r.stock_seconds / p.max(1e-9)
+        ));
+    }
+    s.push('\n');
+    s
+}
