@@ -2,10 +2,37 @@
 //! rectangles from partial renders into a base frame, write the result under the base's container
 //! (PNG chunks, TGA/BMP/PPM headers) so it is what POV-Ray would have written, and compare frames.
 //! Synchronous code only: no tokio here.
+//!
+//! Formats that composite: PNG (8/16-bit gray, gray+alpha, RGB, RGBA, not interlaced), TGA
+//! (uncompressed and RLE, 24/32-bit true colour, 8-bit gray), BMP (uncompressed 24/32-bit) and
+//! binary PPM/PGM (8/16-bit). JPEG and other kinds are decoded for comparison only.
 
-use std::path::Path;
+mod bmp;
+mod compare;
+mod frame;
+mod png;
+mod pnm;
+mod samples;
+mod tga;
 
 use serde::{Deserialize, Serialize};
+
+pub use compare::{compare, compare_frames};
+pub use frame::{FrameImage, composite, read_frame};
+pub use samples::{ColorLayout, Samples};
+
+/// The chunk types of a PNG file in order, consecutive IDAT chunks shown once.
+pub fn png_chunk_types(path: &std::path::Path) -> Result<Vec<String>, ImageError> {
+    let bytes = std::fs::read(path).map_err(|source| ImageError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    png::chunk_types(&bytes).map_err(|why| ImageError::Invalid {
+        path: path.to_path_buf(),
+        format: "PNG".into(),
+        why,
+    })
+}
 
 /// A pixel rectangle, 0-based, half-open: columns `x0..x1`, rows `y0..y1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -36,6 +63,10 @@ pub enum ImageError {
     },
     #[error("cannot composite {format} images")]
     Unsupported { format: String },
+    #[error("sample layouts differ: {a} against {b}")]
+    LayoutMismatch { a: String, b: String },
+    #[error("rectangle {rect:?} is not inside the {width}x{height} image")]
+    RectOutOfBounds { rect: Rect, width: u32, height: u32 },
     #[error("image sizes differ: {a_width}x{a_height} against {b_width}x{b_height}")]
     SizeMismatch {
         a_width: u32,

@@ -143,8 +143,7 @@ impl Samples {
                 b: other.describe(),
             });
         }
-        if rect.x0 > rect.x1 || rect.y0 > rect.y1 || rect.x1 > self.width || rect.y1 > self.height
-        {
+        if rect.x0 > rect.x1 || rect.y0 > rect.y1 || rect.x1 > self.width || rect.y1 > self.height {
             return Err(ImageError::RectOutOfBounds {
                 rect,
                 width: self.width,
@@ -188,7 +187,11 @@ mod tests {
         for y in 0..4 {
             for x in 0..5 {
                 let inside = (1..3).contains(&x) && (1..4).contains(&y);
-                let expected = if inside { b.pixel(x, y) } else { orig.pixel(x, y) };
+                let expected = if inside {
+                    b.pixel(x, y)
+                } else {
+                    orig.pixel(x, y)
+                };
                 assert_eq!(a.pixel(x, y), expected, "pixel {x},{y}");
             }
         }

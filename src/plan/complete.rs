@@ -91,7 +91,7 @@ pub fn plan_complete(input: &CompleteInput) -> CompletePlan {
         }
     }
     // Largest first; a stable sort keeps frame order among equals.
-    tasks.sort_by(|a, b| b.weight.cmp(&a.weight));
+    tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
     for (id, task) in tasks.iter_mut().enumerate() {
         task.id = id;
     }
@@ -117,7 +117,8 @@ pub fn split_rows(window: Window, block_size: u32) -> Option<(Window, Window)> {
     } else {
         above
     };
-    if cut <= window.start_row - 1 || cut >= window.end_row {
+    // A cut after row 1 would need `+ER1`, which POV-Ray reads as "the last row".
+    if cut < window.start_row || cut < 2 || cut >= window.end_row {
         return None;
     }
     let top = Window {

@@ -2,10 +2,12 @@
 //! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
 
 mod complete;
+mod single;
 
 use serde::{Deserialize, Serialize};
 
 pub use complete::{CompleteInput, CompletePlan, plan_complete, split_rows};
+pub use single::plan_rows;
 
 /// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

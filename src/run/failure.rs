@@ -81,11 +81,10 @@ impl std::fmt::Display for Failure {
 /// Find the error POV-Ray printed on stderr, if any.
 pub fn parse_povray_message(stderr: &str) -> Option<PovrayMessage> {
     let lines: Vec<&str> = stderr.lines().collect();
+    // "Possible Parse Error" is a warning.
     let is_error = |l: &str| {
-        l.contains("Parse Error:")
-            || l.contains("Fatal error")
-            || l.contains("Error:")
-            || l.contains("Possible Parse Error")
+        !l.contains("Possible Parse Error")
+            && (l.contains("Parse Error:") || l.contains("Fatal error") || l.contains("Error:"))
     };
     let start = lines.iter().position(|l| {
         is_error(l)
@@ -136,7 +135,7 @@ mod tests {
 
     #[test]
     fn parse_error_with_continuation() {
-        let stderr = "==== [Parsing...] ====\nframe 3\nFile 's.pov' line 3: Parse Warning: Pigment type unspecified or not 1st item.\nFile 's.pov' line 3: Parse Error: No matching } in 'pigment', undeclared\n identifier 'colr' found instead\nFatal error in parser: Cannot parse input.\nRender failed\n";
+        let stderr = "==== [Parsing...] ====\nframe 3\nPossible Parse Error: assumed_gamma not specified\nFile 's.pov' line 3: Parse Warning: Pigment type unspecified or not 1st item.\nFile 's.pov' line 3: Parse Error: No matching } in 'pigment', undeclared\n identifier 'colr' found instead\nFatal error in parser: Cannot parse input.\nRender failed\n";
         let m = parse_povray_message(stderr).unwrap();
         assert_eq!(m.file.as_deref(), Some("s.pov"));
         assert_eq!(m.line, Some(3));

@@ -1,0 +1,196 @@
+//! Complete-animation mode against stock POV-Ray, with the real povray.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn orbit_equals_stock_at_several_job_counts() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let s = stock(d, &["orbit.ini"], &d.join("stock"), false);
+    assert!(s.status.success(), "{}", stderr(&s));
+    for jobs in ["1", "3", "8"] {
+        let out = d.join(format!("out{jobs}"));
+        std::fs::create_dir_all(&out).unwrap();
+        let o = format!("+O{}/", out.display());
+        let r = pipov(
+            d,
+            &[
+                "render",
+                "orbit.ini",
+                &o,
+                "--jobs",
+                jobs,
+                "--mode",
+                "complete",
+            ],
+        );
+        assert!(r.status.success(), "jobs {jobs}: {}", stderr(&r));
+        assert_same_frames(&out, &d.join("stock"));
+        assert!(leftovers(&out).is_empty());
+    }
+}
+
+#[test]
+fn default_names_and_debug_text_once_per_frame() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    // 12 frames: two-digit padding, named after the input file, in the working directory.
+    let r = pipov(d, &["orbit.ini", "+KFF12", "--jobs", "4"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let names = images(d);
+    let expected: Vec<String> = (1..=12).map(|n| format!("orbit{n:02}.png")).collect();
+    assert_eq!(names, expected);
+    let text = stderr(&r);
+    for n in 1..=12 {
+        let line = format!("orbit frame {n} clock");
+        assert_eq!(text.matches(&line).count(), 1, "{line:?} in:\n{text}");
+    }
+    let s = stock(d, &["orbit.ini", "+KFF12"], &d.join("stock"), false);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn other_formats_bit_depths_and_alpha() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    for (i, extra) in [
+        vec!["+FN16"],
+        vec!["+UA", "+FN"],
+        vec!["+FT"],
+        vec!["+FC"],
+        vec!["+FP"],
+        vec!["+FB"],
+        vec!["+AM2", "+R2"],
+        vec!["-A"],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut args = vec!["orbit.ini", "+KFF3"];
+        args.extend(extra.iter().copied());
+        let out = d.join(format!("ours{i}"));
+        std::fs::create_dir_all(&out).unwrap();
+        let o = format!("+O{}/", out.display());
+        let mut ours = args.clone();
+        ours.extend(["--jobs", "4", o.as_str()]);
+        let r = pipov(d, &ours);
+        assert!(r.status.success(), "{extra:?}: {}", stderr(&r));
+        let s = stock(d, &args, &d.join(format!("stock{i}")), false);
+        assert!(s.status.success(), "{}", stderr(&s));
+        assert_same_frames(&out, &d.join(format!("stock{i}")));
+    }
+}
+
+#[test]
+fn stdout_output_in_frame_order() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = pipov(d, &["orbit.ini", "+KFF4", "+O-", "--jobs", "4"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let s = std::process::Command::new("povray")
+        .args(["orbit.ini", "+KFF4", "+O-", "-D"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(s.status.success());
+    let ours = split_pngs(&r.stdout);
+    let theirs = split_pngs(&s.stdout);
+    assert_eq!(ours.len(), 4);
+    assert_eq!(theirs.len(), 4);
+    for (i, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+        let pa = d.join(format!("a{i}.png"));
+        let pb = d.join(format!("b{i}.png"));
+        std::fs::write(&pa, a).unwrap();
+        std::fs::write(&pb, b).unwrap();
+        let c = pipov::image::compare(&pa, &pb).unwrap();
+        assert_eq!(c.differing_pixels, 0, "frame {i}");
+    }
+    assert!(
+        images(d)
+            .iter()
+            .all(|n| n.starts_with('a') || n.starts_with('b'))
+    );
+}
+
+/// Split a stream of concatenated PNG files.
+fn split_pngs(bytes: &[u8]) -> Vec<Vec<u8>> {
+    let mut files = Vec::new();
+    let mut start = 0;
+    let mut p = 8;
+    while p + 8 <= bytes.len() {
+        let len = u32::from_be_bytes(bytes[p..p + 4].try_into().unwrap()) as usize;
+        let kind = &bytes[p + 4..p + 8];
+        p += 12 + len;
+        if kind == b"IEND" {
+            files.push(bytes[start..p].to_vec());
+            start = p;
+            p += 8;
+        }
+    }
+    files
+}
+
+#[test]
+fn radiosity_renders_whole_frames_against_stock_single_thread() {
+    let dir = copy_scene("scenes/test/radiosity");
+    let d = dir.path();
+    let r = pipov(d, &["radiosity.ini", "--jobs", "3"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("radiosity"), "says why: {}", stderr(&r));
+    let s = stock(d, &["radiosity.ini"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn a_scene_that_writes_a_file_writes_it_as_stock_does() {
+    let dir = copy_scene("scenes/test/writer");
+    let d = dir.path();
+    let r = pipov(d, &["writer.ini", "--jobs", "4"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("in order"), "{}", stderr(&r));
+    let ours = std::fs::read_to_string(d.join("writer-log.txt")).unwrap();
+    let s = stock(d, &["writer.ini"], &d.join("stock"), false);
+    assert!(s.status.success());
+    let theirs = std::fs::read_to_string(d.join("writer-log.txt")).unwrap();
+    assert_eq!(ours, theirs);
+    assert_eq!(ours.lines().count(), 5);
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn a_scene_that_reads_a_data_file_works() {
+    let dir = copy_scene("scenes/test/reader");
+    let d = dir.path();
+    let r = pipov(d, &["reader.ini", "--jobs", "4"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let s = stock(d, &["reader.ini"], &d.join("stock"), false);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn a_parse_error_at_one_frame_fails_like_stock() {
+    let dir = copy_scene("scenes/test/parse-error");
+    let d = dir.path();
+    // An earlier run's frame 4 is there: like stock, the failed run must leave it alone.
+    std::fs::write(d.join("parse-error4.png"), b"earlier frame").unwrap();
+    let r = pipov(d, &["parse-error.ini", "--jobs", "4"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("frame 3"), "{text}");
+    assert!(text.contains("parse-error.pov' line 6"), "{text}");
+    assert!(text.contains("Parse Error"), "{text}");
+    assert_eq!(
+        std::fs::read(d.join("parse-error4.png")).unwrap(),
+        b"earlier frame"
+    );
+    std::fs::remove_file(d.join("parse-error4.png")).unwrap();
+    let s = stock(d, &["parse-error.ini"], &d.join("stock"), false);
+    assert_eq!(s.status.code(), Some(1));
+    assert_same_frames(d, &d.join("stock"));
+    assert!(leftovers(d).is_empty());
+}

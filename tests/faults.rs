@@ -1,0 +1,164 @@
+//! Faults: crashed, hung and garbled workers (a stand-in povray injects them), a missing povray,
+//! bad options, and interruption. Every good outcome is checked against stock POV-Ray.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::*;
+
+fn fault_run(d: &Path, fault: &str, times: u32, extra: &[&str]) -> std::process::Output {
+    let state = d.join(format!("state-{fault}-{times}"));
+    std::fs::create_dir_all(&state).unwrap();
+    let fake = repo().join("tests/support/fault-povray");
+    let mut args = vec!["render", "orbit.ini", "+KFF4", "--jobs", "2"];
+    args.extend_from_slice(extra);
+    let povray = format!("--povray={}", fake.display());
+    args.push(&povray);
+    Command::new(pipov_bin())
+        .args(&args)
+        .current_dir(d)
+        .env("FAULT", fault)
+        .env("FAULT_TIMES", times.to_string())
+        .env("FAULT_STATE", &state)
+        .output()
+        .unwrap()
+}
+
+fn stock_orbit(d: &Path) {
+    let s = stock(d, &["orbit.ini", "+KFF4"], &d.join("stock"), false);
+    assert!(s.status.success());
+}
+
+#[test]
+fn a_crashed_worker_is_retried() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = fault_run(d, "crash", 1, &[]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("retrying"), "{}", stderr(&r));
+    stock_orbit(d);
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn a_worker_that_keeps_crashing_fails_the_run_cleanly() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    std::fs::write(d.join("orbit2.png"), b"an earlier frame").unwrap();
+    let r = fault_run(d, "crash", 1000, &["--attempts", "2"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("frame 1"), "{text}");
+    assert!(text.contains("signal 11"), "{text}");
+    assert_eq!(
+        std::fs::read(d.join("orbit2.png")).unwrap(),
+        b"an earlier frame"
+    );
+    assert!(leftovers(d).is_empty());
+}
+
+#[test]
+fn a_hung_worker_is_killed_and_retried() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let started = Instant::now();
+    let r = fault_run(d, "hang", 1, &["--task-timeout", "4"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(started.elapsed() < Duration::from_secs(60));
+    assert!(stderr(&r).contains("killed"), "{}", stderr(&r));
+    stock_orbit(d);
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn garbage_output_is_retried_then_fails() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = fault_run(d, "garbage", 2, &[]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    stock_orbit(d);
+    assert_same_frames(d, &d.join("stock"));
+
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = fault_run(d, "garbage", 1000, &[]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(stderr(&r).contains("unusable"), "{}", stderr(&r));
+    assert!(
+        images(d).is_empty(),
+        "no frame from garbage: {:?}",
+        images(d)
+    );
+}
+
+#[test]
+fn missing_povray_names_the_package() {
+    let dir = copy_scene("scenes/test/orbit");
+    let r = pipov(
+        dir.path(),
+        &["orbit.ini", "--povray", "/nonexistent/povray"],
+    );
+    assert_eq!(r.status.code(), Some(1));
+    assert!(
+        stderr(&r).contains("apt-get install povray"),
+        "{}",
+        stderr(&r)
+    );
+}
+
+#[test]
+fn unknown_option_is_rejected_by_name() {
+    let dir = copy_scene("scenes/test/orbit");
+    let r = pipov(dir.path(), &["render", "orbit.ini", "--frobnicate"]);
+    assert_ne!(r.status.code(), Some(0));
+    assert!(stderr(&r).contains("--frobnicate"), "{}", stderr(&r));
+    assert!(images(dir.path()).is_empty());
+}
+
+/// Processes whose working directory is `dir`.
+fn processes_in(dir: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        if let Ok(cwd) = std::fs::read_link(e.path().join("cwd"))
+            && cwd == dir
+        {
+            found.push(e.file_name().to_string_lossy().into_owned());
+        }
+    }
+    found
+}
+
+#[test]
+fn sigint_stops_every_child_and_leaves_no_partial_frame() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    std::fs::write(d.join("demo24.png"), b"an earlier frame").unwrap();
+    let mut child = Command::new(pipov_bin())
+        .args(["demo.ini", "+W640", "+H480", "--jobs", "4"])
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2500));
+    assert!(processes_in(&d).len() > 1, "povray workers are running");
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(2));
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
+    assert!(leftovers(&d).is_empty(), "{:?}", leftovers(&d));
+    assert_eq!(
+        std::fs::read(d.join("demo24.png")).unwrap(),
+        b"an earlier frame"
+    );
+    // Every frame that is there is whole.
+    for name in images(&d) {
+        if name != "demo24.png" {
+            pipov::image::read_frame(&d.join(&name)).unwrap();
+        }
+    }
+}
