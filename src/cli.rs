@@ -40,6 +40,7 @@ enum Command {
 enum ModeArg {
     Auto,
     Complete,
+    Single,
 }
 
 #[derive(Debug, Args)]
@@ -178,6 +179,7 @@ impl RenderArgs {
             mode: match self.mode {
                 ModeArg::Auto => Mode::Auto,
                 ModeArg::Complete => Mode::Complete,
+                ModeArg::Single => Mode::Single,
             },
             povray: self.povray.clone(),
             max_attempts: self.attempts.max(1),

@@ -7,7 +7,7 @@ use super::{FrameRange, PlanNote, Task, Window};
 
 /// What the complete-mode planner needs to know, already decided by the caller.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct CompleteInput {
+pub struct PlanInput {
     /// Frame numbers to render, in order; empty for a still.
     pub frames: Vec<i64>,
     /// The render window of every frame (the whole image unless the user gave one).
@@ -29,10 +29,12 @@ pub struct CompletePlan {
     pub notes: Vec<PlanNote>,
 }
 
-pub fn plan_complete(input: &CompleteInput) -> CompletePlan {
+/// The plan for a scene with side effects: every frame in order in one POV-Ray run.
+pub(super) fn plan_in_order(input: &PlanInput) -> Option<CompletePlan> {
+    let why = input.in_order.as_ref()?;
     let mut notes = Vec::new();
     let full = input.window.pixels();
-    if let Some(why) = &input.in_order {
+    {
         notes.push(PlanNote::InOrder { why: why.clone() });
         let frames = match (input.frames.first(), input.frames.last()) {
             (Some(&first), Some(&last)) => Some(FrameRange { first, last }),
@@ -45,8 +47,16 @@ pub fn plan_complete(input: &CompleteInput) -> CompletePlan {
             window: None,
             weight,
         }];
-        return CompletePlan { tasks, notes };
+        Some(CompletePlan { tasks, notes })
     }
+}
+
+pub fn plan_complete(input: &PlanInput) -> CompletePlan {
+    if let Some(plan) = plan_in_order(input) {
+        return plan;
+    }
+    let mut notes = Vec::new();
+    let full = input.window.pixels();
     if let Err(why) = &input.split {
         notes.push(PlanNote::WholeFrames { why: why.clone() });
     }
@@ -145,8 +155,8 @@ mod tests {
         }
     }
 
-    fn input(frames: usize, workers: usize) -> CompleteInput {
-        CompleteInput {
+    fn input(frames: usize, workers: usize) -> PlanInput {
+        PlanInput {
             frames: (1..=frames as i64).collect(),
             window: whole(64, 48),
             block_size: 32,

@@ -6,8 +6,8 @@ mod single;
 
 use serde::{Deserialize, Serialize};
 
-pub use complete::{CompleteInput, CompletePlan, plan_complete, split_rows};
-pub use single::plan_rows;
+pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
+pub use single::{plan_rows, plan_single};
 
 /// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,7 +3,54 @@
 //! recursion (its first half in equal chunks, its second half subdivided again) down to a
 //! threshold. Every cut lies on the render-block grid, so each window is exact.
 
-use super::Window;
+use super::complete::plan_in_order;
+use super::{CompletePlan, FrameRange, PlanInput, PlanNote, Task, Window};
+
+/// Single-image mode for every frame (a still is one frame): each frame's rows by
+/// [`plan_rows`], frame after frame.
+pub fn plan_single(input: &PlanInput) -> CompletePlan {
+    if let Some(plan) = plan_in_order(input) {
+        return plan;
+    }
+    let mut notes = Vec::new();
+    let rows = input.window.end_row + 1 - input.window.start_row;
+    let workers = input.workers.max(1);
+    let windows: Vec<Option<Window>> = match &input.split {
+        Ok(()) => {
+            // Below a few block rows per task, start-up latency outweighs the balance gained.
+            let min_rows = (rows / (4 * workers as u32)).max(input.block_size);
+            plan_rows(input.window, input.block_size, workers, min_rows)
+                .into_iter()
+                .map(Some)
+                .collect()
+        }
+        Err(why) => {
+            notes.push(PlanNote::WholeFrames { why: why.clone() });
+            vec![None]
+        }
+    };
+    let frames: Vec<Option<FrameRange>> = if input.frames.is_empty() {
+        vec![None]
+    } else {
+        input
+            .frames
+            .iter()
+            .map(|&f| Some(FrameRange { first: f, last: f }))
+            .collect()
+    };
+    let mut tasks = Vec::new();
+    for frames in frames {
+        for w in &windows {
+            tasks.push(Task {
+                id: tasks.len(),
+                frames,
+                window: *w,
+                weight: w.map_or(input.window.pixels(), |w| w.pixels()),
+            });
+        }
+    }
+    CompletePlan { tasks, notes }
+}
 
 /// Row windows covering `window`, in hand-out order (largest first).
 ///
@@ -30,12 +77,8 @@ pub fn plan_rows(window: Window, block_size: u32, workers: usize, min_rows: u32)
     let mut start = 0u32; // block offset of the part still to plan
     let mut remaining = blocks;
     loop {
-        let half = if out.is_empty() {
-            // The first level: half the image, one chunk per worker.
-            remaining.div_ceil(2)
-        } else {
-            remaining.div_ceil(2)
-        };
+        // Each level: half of what is left, one chunk per worker.
+        let half = remaining.div_ceil(2);
         let chunk = half / workers;
         if chunk < min_blocks || remaining <= min_blocks {
             // Below the threshold: the rest in chunks of min_blocks.
@@ -100,6 +143,37 @@ mod tests {
         assert_eq!(sizes, [8, 8, 8, 4, 4, 4, 2, 2, 2, 2, 2, 2]);
         check_cover(rows(384), &parts, 8);
         assert!(sizes.windows(2).all(|s| s[0] >= s[1]), "largest first");
+    }
+
+    #[test]
+    fn single_mode_plans_each_frame_and_falls_back_to_whole_frames() {
+        let mut input = PlanInput {
+            frames: vec![],
+            window: rows(600),
+            block_size: 32,
+            workers: 2,
+            split: Ok(()),
+            in_order: None,
+        };
+        let plan = plan_single(&input);
+        assert!(plan.tasks.len() > 2);
+        assert!(plan.tasks.iter().all(|t| t.frames.is_none()));
+        check_cover(
+            rows(600),
+            &plan
+                .tasks
+                .iter()
+                .map(|t| t.window.unwrap())
+                .collect::<Vec<_>>(),
+            32,
+        );
+        input.frames = vec![1, 2];
+        let n = plan_single(&input).tasks.len();
+        assert_eq!(n, 2 * plan.tasks.len());
+        input.split = Err("radiosity".into());
+        let plan = plan_single(&input);
+        assert_eq!(plan.tasks.len(), 2);
+        assert!(plan.tasks.iter().all(|t| t.window.is_none()));
     }
 
     #[test]

@@ -30,6 +30,7 @@ pub struct Assembler<'a> {
     next_out: usize,
     committer: Committer,
     written: usize,
+    warnings_seen: std::collections::HashSet<String>,
 }
 
 /// The frames a task renders, in order.
@@ -142,6 +143,7 @@ impl<'a> Assembler<'a> {
             next_out: 0,
             committer: Committer::default(),
             written: 0,
+            warnings_seen: Default::default(),
         }
     }
 
@@ -171,7 +173,9 @@ impl<'a> Assembler<'a> {
         let s = &mut self.states[i];
         if s.debug_task == Some(task.id) {
             s.debug = read_debug(dir);
+            self.warnings(dir, on_event);
         }
+        let s = &mut self.states[i];
         s.parts.push((file, task.window));
         if s.parts.len() == s.expected {
             self.finish_frame(i, on_event)?;
@@ -251,6 +255,7 @@ impl<'a> Assembler<'a> {
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<Option<i64>, RenderError> {
         let frames = task_frames(task, &self.order);
+        self.warnings(dir, on_event);
         if frames.len() > 1 {
             let debug = read_debug(dir);
             for &frame in &frames {
@@ -270,6 +275,16 @@ impl<'a> Assembler<'a> {
         }
         let first = frames.first().copied().flatten();
         Ok(if task.frames.is_some() { first } else { None })
+    }
+
+    /// Each warning POV-Ray gave, once per run (stock repeats them every frame).
+    fn warnings(&mut self, dir: &Path, on_event: &mut dyn FnMut(RenderEvent)) {
+        let text = std::fs::read(dir.join(crate::run::WARNING_FILE)).unwrap_or_default();
+        for w in crate::run::parse_warnings(&String::from_utf8_lossy(&text)) {
+            if self.warnings_seen.insert(w.clone()) {
+                on_event(RenderEvent::Warning { text: &w });
+            }
+        }
     }
 
     /// Frames at and after `first` go back to what they were before this run.

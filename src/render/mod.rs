@@ -55,10 +55,12 @@ fn frame_label(frame: Option<i64>) -> String {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Mode {
-    /// The best mode for the scene (today: complete).
+    /// The best mode for the scene: single-image mode for a still, complete mode for animations.
     Auto,
     /// The paper's complete-animation mode.
     Complete,
+    /// The paper's single-image mode (adaptive recursive subdivision), frame after frame.
+    Single,
 }
 
 /// A validated render request (the CLI builds it; nothing here knows clap).
@@ -159,6 +161,7 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
 #[derive(Debug)]
 pub enum RenderEvent<'a> {
     Planned {
+        mode: Mode,
         frames: usize,
         tasks: &'a [Task],
         jobs: usize,
@@ -175,6 +178,10 @@ pub enum RenderEvent<'a> {
     },
     /// `#debug` text of one or more frames, once each, in frame order.
     Debug {
+        text: &'a str,
+    },
+    /// A warning POV-Ray gave, the first time it gave it.
+    Warning {
         text: &'a str,
     },
 }
@@ -271,15 +278,25 @@ pub fn render(
         start_col: o.window.start_col,
         end_col: o.window.end_col,
     };
-    let plan = plan::plan_complete(&plan::CompleteInput {
+    let input = plan::PlanInput {
         frames: frames.clone(),
         window,
         block_size: o.render_block_size,
         workers: jobs,
         split,
         in_order,
-    });
+    };
+    let mode = match cfg.mode {
+        Mode::Auto if prepared.frames.is_empty() => Mode::Single,
+        Mode::Auto => Mode::Complete,
+        m => m,
+    };
+    let plan = match mode {
+        Mode::Single => plan::plan_single(&input),
+        _ => plan::plan_complete(&input),
+    };
     on_event(RenderEvent::Planned {
+        mode,
         frames: frames.len().max(1),
         tasks: &plan.tasks,
         jobs,

@@ -37,6 +37,7 @@ impl Reporter {
     pub fn event(&mut self, e: &RenderEvent) {
         match e {
             RenderEvent::Planned {
+                mode,
                 frames,
                 tasks,
                 jobs,
@@ -44,7 +45,7 @@ impl Reporter {
             } => {
                 self.tasks = tasks.to_vec();
                 self.say(&format!(
-                    "{frames} frame(s) in {} task(s) on {jobs} worker(s)",
+                    "{frames} frame(s) in {} task(s) on {jobs} worker(s), {mode:?} mode",
                     tasks.len()
                 ));
                 for n in notes.iter() {
@@ -76,6 +77,8 @@ impl Reporter {
                     self.task_label(*task)
                 ));
             }
+            // The scene's own output is shown even with --quiet, as povray shows it.
+            RenderEvent::Warning { text } => eprintln!("pipov: povray warning: {text}"),
             RenderEvent::Debug { text } => {
                 let mut err = std::io::stderr().lock();
                 let _ = err.write_all(text.as_bytes());

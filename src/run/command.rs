@@ -31,6 +31,8 @@ pub struct WorkerArgs {
 
 /// The file, relative to the task's output directory, that receives POV-Ray's debug stream.
 pub const DEBUG_FILE: &str = "debug.txt";
+/// The file, relative to the task's output directory, that receives POV-Ray's warning stream.
+pub const WARNING_FILE: &str = "warning.txt";
 
 /// The command line for one attempt at `task`, writing its images into `out_dir`.
 pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocation {
@@ -47,6 +49,7 @@ pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocat
     args.push(format!("+O{out}"));
     // POV-Ray accepts stream files only as plain names inside the output directory.
     args.push(format!("Debug_File={DEBUG_FILE}"));
+    args.push(format!("Warning_File={WARNING_FILE}"));
     args.push(format!("+WT{}", w.threads.max(1)));
     if w.animation
         && let Some(frames) = task.frames
@@ -141,6 +144,7 @@ mod tests {
                 "Output_to_File=on",
                 "+O/tmp/p/t3/",
                 "Debug_File=debug.txt",
+                "Warning_File=warning.txt",
                 "+WT1",
                 "+SF7",
                 "+EF7",

@@ -115,6 +115,35 @@ pub fn parse_povray_message(stderr: &str) -> Option<PovrayMessage> {
     })
 }
 
+/// The messages in a POV-Ray warning stream file, each with its continuation lines joined.
+pub fn parse_warnings(text: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let mut place: Option<String> = None;
+    for line in text.lines() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with("=====") || t.starts_with("= ") {
+            continue;
+        }
+        if let Some(rest) = t.strip_prefix("File: ") {
+            // "File: w.pov  Line: 2" introduces the next message.
+            place = Some(rest.split_whitespace().collect::<Vec<_>>().join(" "));
+            continue;
+        }
+        if line.starts_with(' ') {
+            if let Some(last) = out.last_mut() {
+                last.push(' ');
+                last.push_str(t);
+            }
+            continue;
+        }
+        out.push(match place.take() {
+            Some(p) => format!("File: {p}: {t}"),
+            None => t.to_string(),
+        });
+    }
+    out
+}
+
 /// `File 'x.pov' line 3: rest` -> (x.pov, 3, rest).
 fn split_place(l: &str) -> Option<(String, Option<u32>, String)> {
     let after = l.trim_start().strip_prefix("File '")?;
@@ -146,6 +175,18 @@ mod tests {
         assert_eq!(
             m.to_string(),
             "File 's.pov' line 3: Parse Error: No matching } in 'pigment', undeclared identifier 'colr' found instead"
+        );
+    }
+
+    #[test]
+    fn warnings_with_places_and_continuations() {
+        let text = "File: w.pov  Line: 2\nParse Warning: custom warning \nParse Warning: assumed_gamma not specified, so\n gamma_correction is turned off\n\n=====\n=   Appending to stream output file   =\n=====\n";
+        assert_eq!(
+            parse_warnings(text),
+            [
+                "File: w.pov Line: 2: Parse Warning: custom warning",
+                "Parse Warning: assumed_gamma not specified, so gamma_correction is turned off"
+            ]
         );
     }
 

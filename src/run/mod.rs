@@ -7,6 +7,8 @@ mod command;
 mod failure;
 pub mod pool;
 
-pub use command::{DEBUG_FILE, Invocation, WorkerArgs, stock_invocation, worker_invocation};
-pub use failure::{Failure, PovrayMessage, parse_povray_message};
+pub use command::{
+    DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
+};
+pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
 pub use pool::{Control, Event, PoolConfig, PoolOutcome, Validator, run_pool};

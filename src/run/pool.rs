@@ -42,6 +42,8 @@ pub enum Event {
         task: usize,
         worker: usize,
         attempt: u32,
+        /// Seconds since the pool started.
+        at: f64,
         args: Vec<String>,
     },
     /// The attempt's images are in `dir` (validated).
@@ -49,6 +51,8 @@ pub enum Event {
         task: usize,
         worker: usize,
         attempt: u32,
+        /// Seconds since the pool started, at the end of the attempt.
+        at: f64,
         seconds: f64,
         dir: PathBuf,
     },
@@ -56,6 +60,8 @@ pub enum Event {
         task: usize,
         worker: usize,
         attempt: u32,
+        /// Seconds since the pool started, at the end of the attempt.
+        at: f64,
         seconds: f64,
         failure: Failure,
         /// Whether the task goes back on the agenda for another attempt.
@@ -107,6 +113,7 @@ pub async fn run_pool(
     let mut sigint = signal(SignalKind::interrupt()).ok();
     let mut sigterm = signal(SignalKind::terminate()).ok();
     let mut control_open = true;
+    let t0 = Instant::now();
     let send = |e: Event| {
         let _ = events.send(e);
     };
@@ -120,6 +127,7 @@ pub async fn run_pool(
                 task: task.id,
                 worker,
                 attempt,
+                at: t0.elapsed().as_secs_f64(),
                 args: invocation.args.clone(),
             });
             let (kill_tx, kill_rx) = oneshot::channel();
@@ -155,6 +163,7 @@ pub async fn run_pool(
                         task: done.task.id,
                         worker: done.worker,
                         attempt: done.attempt,
+                        at: t0.elapsed().as_secs_f64(),
                         seconds: done.seconds,
                         dir: done.dir,
                     }),
@@ -169,6 +178,7 @@ pub async fn run_pool(
                             task: id,
                             worker: done.worker,
                             attempt: done.attempt,
+                            at: t0.elapsed().as_secs_f64(),
                             seconds: done.seconds,
                             failure,
                             will_retry,
