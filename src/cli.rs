@@ -11,6 +11,7 @@ use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use crate::error::Error;
 use crate::render::{self, Mode, RenderConfig};
 use crate::report::Reporter;
+use crate::report::json::{self, ReportBuilder};
 use crate::verify;
 
 #[derive(Debug, Parser)]
@@ -43,7 +44,7 @@ enum ModeArg {
     Single,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 struct RenderArgs {
     /// POV-Ray processes at once [default: two per core]
     #[arg(long)]
@@ -60,9 +61,12 @@ struct RenderArgs {
     /// Kill and retry a POV-Ray run that takes longer than this many seconds
     #[arg(long)]
     task_timeout: Option<f64>,
-    /// Print nothing but errors and the scene's own #debug text
+    /// Print nothing but errors and the scene's own #debug text and warnings
     #[arg(long)]
     quiet: bool,
+    /// Write a JSON report of the run (schema: docs/report-schema.json)
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
     /// POV-Ray's arguments
     #[arg(hide = true)]
     povray_args: Vec<String>,
@@ -211,24 +215,28 @@ fn run(command: Command) -> Result<(), Error> {
     match command {
         Command::Render(a) => {
             let cfg = a.config()?;
-            let prepared = render::prepare(&cfg.povray_args)?;
-            let mut reporter = Reporter::new(a.quiet);
-            let summary = render::render(&cfg, &prepared, &mut |e| reporter.event(&e))?;
-            reporter.summary(&summary);
-            Ok(())
+            render_reported(&cfg, &a).map(|_| ())
         }
         Command::Verify(v) => {
             let cfg = v.render.config()?;
             let prepared = render::prepare(&cfg.povray_args)?;
             verify::check_outputs(&prepared)?;
-            let mut reporter = Reporter::new(v.render.quiet || v.json);
             let pipov_seconds = if v.no_render {
                 None
             } else {
-                let summary = render::render(&cfg, &prepared, &mut |e| reporter.event(&e))?;
-                reporter.summary(&summary);
-                Some(summary.seconds)
+                let quiet = v.render.quiet || v.json;
+                Some(
+                    render_reported(
+                        &cfg,
+                        &RenderArgs {
+                            quiet,
+                            ..v.render.clone()
+                        },
+                    )?
+                    .seconds,
+                )
             };
+            let mut reporter = Reporter::new(v.render.quiet || v.json);
             let temp;
             let stock_dir = match &v.stock_dir {
                 Some(d) => prepared.env.cwd.join(d),
@@ -279,6 +287,32 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// Render with progress output and, when asked, the JSON report (written whatever the outcome).
+fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderSummary, Error> {
+    let mut reporter = Reporter::new(a.quiet);
+    let mut report = ReportBuilder::new(&cfg.povray_args, None);
+    let result = render::prepare(&cfg.povray_args).and_then(|prepared| {
+        report.set_options(&prepared.options);
+        render::render(cfg, &prepared, &mut |e| {
+            reporter.event(&e);
+            report.event(&e);
+        })
+    });
+    match &result {
+        Ok(summary) => reporter.summary(summary),
+        Err(_) => reporter.abandon(),
+    }
+    if let Some(path) = &a.report {
+        let (outcome, error) = match &result {
+            Ok(_) => ("ok", None),
+            Err(render::RenderError::Interrupted) => ("interrupted", None),
+            Err(e) => ("failed", Some(e.to_string())),
+        };
+        json::write_report(report.finish(outcome, error), path)?;
+    }
+    Ok(result?)
 }
 
 #[cfg(test)]

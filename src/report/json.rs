@@ -1,0 +1,260 @@
+//! The machine-readable run report (`--report FILE`), built from the same events as the progress
+//! display. Its schema is `docs/report-schema.json`, versioned by `REPORT_VERSION`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::options::Options;
+use crate::plan::{FrameRange, PlanNote, Window};
+use crate::render::{Mode, RenderEvent};
+use crate::run::Event;
+
+/// Bumped whenever a field changes meaning or goes away (adding fields keeps the version).
+pub const REPORT_VERSION: u32 = 1;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AttemptRecord {
+    pub attempt: u32,
+    pub worker: usize,
+    /// Seconds from the start of the pool.
+    pub start: f64,
+    pub seconds: Option<f64>,
+    /// "running", "ok" or "failed".
+    pub status: String,
+    pub failure: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TaskRecord {
+    pub id: usize,
+    /// "frames" (whole frames) or "window" (part of a frame).
+    pub kind: String,
+    pub frames: Option<FrameRange>,
+    pub window: Option<Window>,
+    pub weight: u64,
+    /// The worker, start and duration of the last attempt.
+    pub worker: Option<usize>,
+    pub start: Option<f64>,
+    pub seconds: Option<f64>,
+    /// "pending", "ok", "failed" or "cancelled".
+    pub exit_status: String,
+    pub retries: u32,
+    pub attempts: Vec<AttemptRecord>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrameRecord {
+    pub frame: Option<i64>,
+    pub path: Option<PathBuf>,
+    /// Seconds from the start of the run.
+    pub written_at: f64,
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Totals {
+    pub wall_seconds: f64,
+    /// User plus system CPU time of every POV-Ray child.
+    pub children_cpu_seconds: f64,
+    /// Pixels rendered by successful attempts (window pixels times frames).
+    pub pixels_traced: u64,
+    pub frames_written: usize,
+    pub tasks: usize,
+    pub attempts: usize,
+    pub retries: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunReport {
+    pub schema: String,
+    pub version: u32,
+    pub pipov_version: String,
+    pub povray_args: Vec<String>,
+    pub options: Option<Options>,
+    pub mode: Option<Mode>,
+    pub jobs: Option<usize>,
+    pub notes: Vec<PlanNote>,
+    pub tasks: Vec<TaskRecord>,
+    pub frames: Vec<FrameRecord>,
+    pub warnings: Vec<String>,
+    pub totals: Totals,
+    /// "ok", "failed" or "interrupted".
+    pub outcome: String,
+    pub error: Option<String>,
+}
+
+/// Collects a [`RunReport`] from render events.
+pub struct ReportBuilder {
+    started: Instant,
+    cpu_at_start: f64,
+    report: RunReport,
+}
+
+/// CPU seconds (user + system) of all waited-for children of this process so far.
+pub fn children_cpu_seconds() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) } != 0 {
+        return 0.0;
+    }
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 / 1e6;
+    secs(usage.ru_utime) + secs(usage.ru_stime)
+}
+
+impl ReportBuilder {
+    pub fn new(povray_args: &[String], options: Option<&Options>) -> ReportBuilder {
+        ReportBuilder {
+            started: Instant::now(),
+            cpu_at_start: children_cpu_seconds(),
+            report: RunReport {
+                schema: "pipov-report".into(),
+                version: REPORT_VERSION,
+                pipov_version: env!("CARGO_PKG_VERSION").into(),
+                povray_args: povray_args.to_vec(),
+                options: options.cloned(),
+                mode: None,
+                jobs: None,
+                notes: Vec::new(),
+                tasks: Vec::new(),
+                frames: Vec::new(),
+                warnings: Vec::new(),
+                totals: Totals::default(),
+                outcome: "running".into(),
+                error: None,
+            },
+        }
+    }
+
+    pub fn set_options(&mut self, options: &Options) {
+        self.report.options = Some(options.clone());
+    }
+
+    pub fn event(&mut self, e: &RenderEvent) {
+        let r = &mut self.report;
+        match e {
+            RenderEvent::Planned {
+                mode,
+                tasks,
+                jobs,
+                notes,
+                ..
+            } => {
+                r.mode = Some(*mode);
+                r.jobs = Some(*jobs);
+                r.notes = notes.to_vec();
+                r.tasks = tasks
+                    .iter()
+                    .map(|t| TaskRecord {
+                        id: t.id,
+                        kind: if t.window.is_some() {
+                            "window"
+                        } else {
+                            "frames"
+                        }
+                        .into(),
+                        frames: t.frames,
+                        window: t.window,
+                        weight: t.weight,
+                        worker: None,
+                        start: None,
+                        seconds: None,
+                        exit_status: "pending".into(),
+                        retries: 0,
+                        attempts: Vec::new(),
+                    })
+                    .collect();
+            }
+            RenderEvent::Pool(Event::Started {
+                task,
+                worker,
+                attempt,
+                at,
+                ..
+            }) => {
+                if let Some(t) = r.tasks.get_mut(*task) {
+                    t.worker = Some(*worker);
+                    t.start = Some(*at);
+                    t.retries = attempt.saturating_sub(1);
+                    t.attempts.push(AttemptRecord {
+                        attempt: *attempt,
+                        worker: *worker,
+                        start: *at,
+                        seconds: None,
+                        status: "running".into(),
+                        failure: None,
+                    });
+                }
+            }
+            RenderEvent::Pool(Event::Succeeded { task, seconds, .. }) => {
+                if let Some(t) = r.tasks.get_mut(*task) {
+                    t.seconds = Some(*seconds);
+                    t.exit_status = "ok".into();
+                    if let Some(a) = t.attempts.last_mut() {
+                        a.seconds = Some(*seconds);
+                        a.status = "ok".into();
+                    }
+                }
+            }
+            RenderEvent::Pool(Event::Failed {
+                task,
+                seconds,
+                failure,
+                will_retry,
+                ..
+            }) => {
+                if let Some(t) = r.tasks.get_mut(*task) {
+                    t.seconds = Some(*seconds);
+                    let cancelled = *failure == crate::run::Failure::Cancelled;
+                    if !will_retry {
+                        t.exit_status = if cancelled { "cancelled" } else { "failed" }.into();
+                    }
+                    if let Some(a) = t.attempts.last_mut() {
+                        a.seconds = Some(*seconds);
+                        a.status = if cancelled { "cancelled" } else { "failed" }.into();
+                        a.failure = Some(failure.to_string());
+                    }
+                }
+            }
+            RenderEvent::FrameWritten { frame, path } => r.frames.push(FrameRecord {
+                frame: *frame,
+                path: path.map(Path::to_path_buf),
+                written_at: self.started.elapsed().as_secs_f64(),
+            }),
+            RenderEvent::Warning { text } => r.warnings.push(text.to_string()),
+            _ => {}
+        }
+    }
+
+    /// The report as it stands, closed with `outcome`.
+    pub fn finish(&mut self, outcome: &str, error: Option<String>) -> &RunReport {
+        let r = &mut self.report;
+        r.outcome = outcome.into();
+        r.error = error;
+        r.totals = Totals {
+            wall_seconds: self.started.elapsed().as_secs_f64(),
+            children_cpu_seconds: (children_cpu_seconds() - self.cpu_at_start).max(0.0),
+            pixels_traced: 0,
+            frames_written: r.frames.len(),
+            tasks: r.tasks.len(),
+            attempts: r.tasks.iter().map(|t| t.attempts.len()).sum(),
+            retries: r.tasks.iter().map(|t| t.retries as usize).sum(),
+        };
+        r.totals.pixels_traced = r
+            .tasks
+            .iter()
+            .filter(|t| t.exit_status == "ok")
+            // A task's weight is the pixels it renders, times its frames.
+            .map(|t| t.weight)
+            .sum();
+        &self.report
+    }
+}
+
+/// Write `report` to `path` (temporary name, then rename).
+pub fn write_report(report: &RunReport, path: &Path) -> std::io::Result<()> {
+    let bytes = serde_json::to_vec_pretty(report).map_err(std::io::Error::other)?;
+    let tmp = path.with_extension("pipov-tmp");
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
+}

@@ -1,0 +1,58 @@
+//! Single-image mode against stock POV-Ray: stills with and without antialiasing (methods 1 and
+//! 2) at several job counts, 0 differing pixels and the same chunks.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn stills_equal_stock_with_and_without_antialiasing() {
+    let dir = copy_scene("scenes/test/still");
+    let d = dir.path();
+    let cases: [&[&str]; 4] = [
+        &["-A"],
+        &["+A0.1"],
+        &["+A0.05", "+AM2", "+R3"],
+        &["+A0.1", "+J"],
+    ];
+    for (i, aa) in cases.iter().enumerate() {
+        let mut args = vec!["still.pov", "+W200", "+H150"];
+        args.extend_from_slice(aa);
+        let stock_dir = d.join(format!("stock{i}"));
+        let s = stock(d, &args, &stock_dir, false);
+        assert!(s.status.success(), "{}", stderr(&s));
+        for jobs in ["1", "2", "5"] {
+            let out = d.join(format!("ours{i}-{jobs}"));
+            std::fs::create_dir_all(&out).unwrap();
+            let o = format!("+O{}/", out.display());
+            let report = out.join("report.json");
+            let report_arg = format!("--report={}", report.display());
+            let mut ours = args.clone();
+            ours.extend(["--jobs", jobs, o.as_str(), report_arg.as_str()]);
+            let r = pipov(d, &ours);
+            assert!(r.status.success(), "{aa:?} jobs {jobs}: {}", stderr(&r));
+            assert_same_frames(&out, &stock_dir);
+            // A still goes to single-image mode, split into several windows.
+            let rep: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+            assert_eq!(rep["mode"], "Single");
+            let tasks = rep["tasks"].as_array().unwrap();
+            assert!(tasks.len() >= 2, "{} tasks", tasks.len());
+            assert!(tasks.iter().all(|t| t["kind"] == "window"));
+        }
+    }
+}
+
+#[test]
+fn an_animation_in_single_mode_equals_stock() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let s = stock(d, &["orbit.ini", "+KFF3"], &d.join("stock"), false);
+    assert!(s.status.success());
+    let r = pipov(
+        d,
+        &["orbit.ini", "+KFF3", "--mode", "single", "--jobs", "3"],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_same_frames(d, &d.join("stock"));
+}
