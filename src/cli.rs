@@ -35,6 +35,22 @@ enum Command {
     Verify(VerifyArgs),
     /// Print the options pipov resolved from POV-Ray's arguments, as JSON.
     Options(OptionsArgs),
+    /// Compare two images, or two directories of images (decoded pixels and chunks).
+    Compare(CompareArgs),
+}
+
+#[derive(Debug, Args)]
+struct CompareArgs {
+    /// An image, or a directory of images
+    a: PathBuf,
+    /// The image, or directory, to compare with
+    b: PathBuf,
+    /// Largest channel difference that still counts as equal
+    #[arg(long, default_value_t = 0)]
+    tolerance: u32,
+    /// Print the verdicts as JSON
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -136,6 +152,7 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let mut cmd = Cli::command();
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
+        Some("compare") => return Cli::try_parse_from(&args).map(|c| c.command),
         Some("render" | "verify" | "options" | "help") => (rest[0].clone(), &rest[1..]),
         Some(first) if first.starts_with("--") || first == "-h" || first == "-V" => {
             return Cli::try_parse_from(&args).map(|c| c.command);
@@ -272,6 +289,43 @@ fn run(command: Command) -> Result<(), Error> {
                 return Err(Error::Mismatch {
                     bad,
                     total: report.frames.len(),
+                });
+            }
+            Ok(())
+        }
+        Command::Compare(c) => {
+            let frames = verify::compare_paths(&c.a, &c.b, c.tolerance)?;
+            if frames.is_empty() {
+                return Err(Error::Usage(format!("no images in {}", c.a.display())));
+            }
+            if c.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&frames).expect("verdicts serialise")
+                );
+            } else {
+                for f in &frames {
+                    match (&f.comparison, &f.error) {
+                        (Some(cmp), _) => println!(
+                            "{}: {} differing pixels, max diff {}, chunks {}",
+                            f.pipov.display(),
+                            cmp.differing_pixels,
+                            cmp.max_channel_diff,
+                            if cmp.chunk_differences.is_empty() {
+                                "same".to_string()
+                            } else {
+                                cmp.chunk_differences.join("; ")
+                            }
+                        ),
+                        (None, e) => println!("{}: {}", f.pipov.display(), e.as_deref().unwrap_or("")),
+                    }
+                }
+            }
+            let bad = frames.iter().filter(|f| !f.pass).count();
+            if bad > 0 {
+                return Err(Error::Mismatch {
+                    bad,
+                    total: frames.len(),
                 });
             }
             Ok(())

@@ -77,11 +77,14 @@ pub struct RenderConfig {
     pub task_timeout: Option<Duration>,
 }
 
-/// Two POV-Ray processes per core: each spends ~0.7 s of its life idle in start-up, so one per
-/// core leaves cores idle between tasks (see docs/BENCHMARKS.md).
+/// Three POV-Ray processes per core: each spends ~0.7 s of its life idle in start-up, so one per
+/// core leaves cores idle between tasks (measured: docs/BENCHMARKS.md).
 pub fn default_jobs() -> usize {
-    2 * cores()
+    3 * cores()
 }
+
+/// The idle start-up time of one POV-Ray process (measured: ../shared/povray-notes.md).
+pub const POVRAY_STARTUP: Duration = Duration::from_millis(700);
 
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -293,7 +296,12 @@ pub fn render(
     };
     let plan = match mode {
         Mode::Single => plan::plan_single(&input),
-        _ => plan::plan_complete(&input),
+        // The paper's `w` is the number of processors: halving the last frames pays only when
+        // fewer frames than cores are left (more processes than cores already share them).
+        _ => plan::plan_complete(&plan::PlanInput {
+            workers: jobs.min(cores()),
+            ..input
+        }),
     };
     on_event(RenderEvent::Planned {
         mode,
@@ -335,6 +343,7 @@ pub fn render(
         max_attempts: cfg.max_attempts.max(1),
         task_timeout: cfg.task_timeout,
         scratch: scratch.path().to_path_buf(),
+        stagger: POVRAY_STARTUP / jobs as u32,
     };
     let mut assembler = Assembler::new(prepared, &frames, &plan.tasks);
     let (events_tx, events_rx) = std::sync::mpsc::channel();
@@ -432,6 +441,7 @@ pub fn run_one(
         max_attempts: 1,
         task_timeout: None,
         scratch: scratch.path().to_path_buf(),
+        stagger: Duration::ZERO,
     };
     let (events_tx, events_rx) = std::sync::mpsc::channel();
     let (_control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();

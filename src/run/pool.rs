@@ -33,6 +33,10 @@ pub struct PoolConfig {
     pub task_timeout: Option<Duration>,
     /// Private scratch directory; each attempt gets a fresh directory inside it.
     pub scratch: PathBuf,
+    /// Worker k starts its first task k times this late. POV-Ray idles ~0.7 s when it starts;
+    /// workers started together idle together and stay in step, leaving cores unused, while
+    /// staggered ones overlap one's start-up with another's tracing.
+    pub stagger: Duration,
 }
 
 /// What happens in the pool, in order; the only output of this module.
@@ -106,14 +110,19 @@ pub async fn run_pool(
     mut control: mpsc::UnboundedReceiver<Control>,
 ) -> PoolOutcome {
     let mut agenda: VecDeque<(Task, u32)> = tasks.into_iter().map(|t| (t, 1)).collect();
-    let mut free: Vec<usize> = (0..config.jobs.max(1)).rev().collect();
+    let jobs = config.jobs.max(1);
+    let t0 = Instant::now();
+    // Workers join one after another (see `PoolConfig::stagger`).
+    let mut joining: VecDeque<(tokio::time::Instant, usize)> = (1..jobs)
+        .map(|k| (tokio::time::Instant::now() + config.stagger * k as u32, k))
+        .collect();
+    let mut free: Vec<usize> = vec![0];
     let mut running: JoinSet<AttemptResult> = JoinSet::new();
     let mut kills: HashMap<(usize, usize), oneshot::Sender<()>> = HashMap::new();
     let mut running_tasks: HashMap<(usize, usize), Task> = HashMap::new();
     let mut sigint = signal(SignalKind::interrupt()).ok();
     let mut sigterm = signal(SignalKind::terminate()).ok();
     let mut control_open = true;
-    let t0 = Instant::now();
     let send = |e: Event| {
         let _ = events.send(e);
     };
@@ -152,7 +161,13 @@ pub async fn run_pool(
         if running.is_empty() && agenda.is_empty() {
             return PoolOutcome::Finished;
         }
+        let next_join = joining.front().map(|(at, _)| *at);
         tokio::select! {
+            _ = sleep_until(next_join), if !agenda.is_empty() => {
+                if let Some((_, k)) = joining.pop_front() {
+                    free.push(k);
+                }
+            }
             Some(joined) = running.join_next() => {
                 let Ok(done) = joined else { continue };
                 kills.remove(&(done.task.id, done.worker));
@@ -216,6 +231,13 @@ pub async fn run_pool(
                 return PoolOutcome::Interrupted(libc::SIGTERM);
             }
         }
+    }
+}
+
+async fn sleep_until(at: Option<tokio::time::Instant>) {
+    match at {
+        Some(at) => tokio::time::sleep_until(at).await,
+        None => std::future::pending().await,
     }
 }
 

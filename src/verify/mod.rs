@@ -91,29 +91,57 @@ pub fn compare_frames(prepared: &Prepared, stock_dir: &Path, tolerance: u32) -> 
                 .final_path(frame)
                 .unwrap_or_else(|| PathBuf::from("-"));
             let stock = prepared.options.output_path_in(stock_dir, frame);
-            match image::compare(&pipov, &stock) {
-                Ok(c) => {
-                    let pass = c.max_channel_diff <= tolerance && c.chunk_differences.is_empty();
-                    FrameVerdict {
-                        frame,
-                        pipov,
-                        stock,
-                        comparison: Some(c),
-                        error: None,
-                        pass,
-                    }
-                }
-                Err(e) => FrameVerdict {
-                    frame,
-                    pipov,
-                    stock,
-                    comparison: None,
-                    error: Some(e.to_string()),
-                    pass: false,
-                },
-            }
+            verdict(frame, pipov, stock, tolerance)
         })
         .collect()
+}
+
+/// Compare two images, or every image of directory `a` with the file of the same name in `b`.
+pub fn compare_paths(a: &Path, b: &Path, tolerance: u32) -> std::io::Result<Vec<FrameVerdict>> {
+    let pairs: Vec<(PathBuf, PathBuf)> = if a.is_dir() {
+        let mut names: Vec<_> = std::fs::read_dir(a)?
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name())
+            .filter(|n| {
+                let n = n.to_string_lossy();
+                [".png", ".tga", ".ppm", ".pgm", ".bmp", ".jpg"]
+                    .iter()
+                    .any(|ext| n.ends_with(ext))
+            })
+            .collect();
+        names.sort();
+        names.into_iter().map(|n| (a.join(&n), b.join(&n))).collect()
+    } else {
+        vec![(a.to_path_buf(), b.to_path_buf())]
+    };
+    Ok(pairs
+        .into_iter()
+        .map(|(pa, pb)| verdict(None, pa, pb, tolerance))
+        .collect())
+}
+
+fn verdict(frame: Option<i64>, pipov: PathBuf, stock: PathBuf, tolerance: u32) -> FrameVerdict {
+    match image::compare(&pipov, &stock) {
+        Ok(c) => {
+            let pass = c.max_channel_diff <= tolerance && c.chunk_differences.is_empty();
+            FrameVerdict {
+                frame,
+                pipov,
+                stock,
+                comparison: Some(c),
+                error: None,
+                pass,
+            }
+        }
+        Err(e) => FrameVerdict {
+            frame,
+            pipov,
+            stock,
+            comparison: None,
+            error: Some(e.to_string()),
+            pass: false,
+        },
+    }
 }
 
 /// Which stock run is the reference for this scene, in words.
@@ -148,7 +176,14 @@ pub fn format_table(r: &VerifyReport) -> String {
         "frame", "differing", "max diff", "PSNR dB", "chunks", "verdict"
     ));
     for f in &r.frames {
-        let frame = f.frame.map_or("-".to_string(), |n| n.to_string());
+        let frame = f.frame.map_or_else(
+            || {
+                f.pipov
+                    .file_name()
+                    .map_or("-".into(), |n| n.to_string_lossy().into_owned())
+            },
+            |n| n.to_string(),
+        );
         match (&f.comparison, &f.error) {
             (Some(c), _) => {
                 let psnr = c.psnr.map_or("inf".to_string(), |p| format!("{p:.2}"));
