@@ -317,7 +317,9 @@ fn run(command: Command) -> Result<(), Error> {
                                 cmp.chunk_differences.join("; ")
                             }
                         ),
-                        (None, e) => println!("{}: {}", f.pipov.display(), e.as_deref().unwrap_or("")),
+                        (None, e) => {
+                            println!("{}: {}", f.pipov.display(), e.as_deref().unwrap_or(""))
+                        }
                     }
                 }
             }

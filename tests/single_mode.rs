@@ -37,7 +37,9 @@ fn stills_equal_stock_with_and_without_antialiasing() {
                 serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
             assert_eq!(rep["mode"], "Single");
             let tasks = rep["tasks"].as_array().unwrap();
-            assert!(tasks.len() >= 2, "{} tasks", tasks.len());
+            // One row window per worker (150 rows are 5 blocks of 32).
+            let expected: usize = jobs.parse::<usize>().unwrap().min(5);
+            assert_eq!(tasks.len(), expected);
             assert!(tasks.iter().all(|t| t["kind"] == "window"));
         }
     }

@@ -7,23 +7,18 @@ use super::complete::plan_in_order;
 use super::{CompletePlan, FrameRange, PlanInput, PlanNote, Task, Window};
 
 /// Single-image mode for every frame (a still is one frame): each frame's rows by
-/// [`plan_rows`], frame after frame.
-pub fn plan_single(input: &PlanInput) -> CompletePlan {
+/// [`plan_rows`] down to `min_rows`, frame after frame.
+pub fn plan_single(input: &PlanInput, min_rows: u32) -> CompletePlan {
     if let Some(plan) = plan_in_order(input) {
         return plan;
     }
     let mut notes = Vec::new();
-    let rows = input.window.end_row + 1 - input.window.start_row;
     let workers = input.workers.max(1);
     let windows: Vec<Option<Window>> = match &input.split {
-        Ok(()) => {
-            // Below a few block rows per task, start-up latency outweighs the balance gained.
-            let min_rows = (rows / (4 * workers as u32)).max(input.block_size);
-            plan_rows(input.window, input.block_size, workers, min_rows)
-                .into_iter()
-                .map(Some)
-                .collect()
-        }
+        Ok(()) => plan_rows(input.window, input.block_size, workers, min_rows)
+            .into_iter()
+            .map(Some)
+            .collect(),
         Err(why) => {
             notes.push(PlanNote::WholeFrames { why: why.clone() });
             vec![None]
@@ -155,7 +150,7 @@ mod tests {
             split: Ok(()),
             in_order: None,
         };
-        let plan = plan_single(&input);
+        let plan = plan_single(&input, 64);
         assert!(plan.tasks.len() > 2);
         assert!(plan.tasks.iter().all(|t| t.frames.is_none()));
         check_cover(
@@ -168,10 +163,10 @@ mod tests {
             32,
         );
         input.frames = vec![1, 2];
-        let n = plan_single(&input).tasks.len();
+        let n = plan_single(&input, 64).tasks.len();
         assert_eq!(n, 2 * plan.tasks.len());
         input.split = Err("radiosity".into());
-        let plan = plan_single(&input);
+        let plan = plan_single(&input, 64);
         assert_eq!(plan.tasks.len(), 2);
         assert!(plan.tasks.iter().all(|t| t.window.is_none()));
     }

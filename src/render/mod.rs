@@ -77,10 +77,15 @@ pub struct RenderConfig {
     pub task_timeout: Option<Duration>,
 }
 
-/// Three POV-Ray processes per core: each spends ~0.7 s of its life idle in start-up, so one per
-/// core leaves cores idle between tasks (measured: docs/BENCHMARKS.md).
-pub fn default_jobs() -> usize {
-    3 * cores()
+/// Complete mode: three POV-Ray processes per core, one thread each: each process spends ~0.7 s
+/// of its life idle in start-up, so one per core leaves cores idle between tasks. Single-image
+/// mode: one process per core, each with a thread per core, so that the last window running
+/// still has every core (measured: docs/BENCHMARKS.md).
+pub fn default_jobs(mode: Mode) -> usize {
+    match mode {
+        Mode::Single => cores(),
+        _ => 3 * cores(),
+    }
 }
 
 /// The idle start-up time of one POV-Ray process (measured: ../shared/povray-notes.md).
@@ -232,7 +237,12 @@ pub fn render(
         program: cfg.povray.clone(),
     })?;
     let o = &prepared.options;
-    let jobs = cfg.jobs.unwrap_or_else(default_jobs).max(1);
+    let mode = match cfg.mode {
+        Mode::Auto if prepared.frames.is_empty() => Mode::Single,
+        Mode::Auto => Mode::Complete,
+        m => m,
+    };
+    let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
 
     // Continue_Trace: like stock, skip frames whose file exists and is not empty.
     let mut frames = prepared.frames.clone();
@@ -289,13 +299,12 @@ pub fn render(
         split,
         in_order,
     };
-    let mode = match cfg.mode {
-        Mode::Auto if prepared.frames.is_empty() => Mode::Single,
-        Mode::Auto => Mode::Complete,
-        m => m,
-    };
     let plan = match mode {
-        Mode::Single => plan::plan_single(&input),
+        // On one machine POV-Ray's own threads balance a window best: one window per worker.
+        Mode::Single => plan::plan_single(
+            &input,
+            (window.end_row + 1 - window.start_row) / jobs as u32,
+        ),
         // The paper's `w` is the number of processors: halving the last frames pays only when
         // fewer frames than cores are left (more processes than cores already share them).
         _ => plan::plan_complete(&plan::PlanInput {
@@ -315,11 +324,13 @@ pub fn render(
         .prefix("pipov-")
         .tempdir()
         .map_err(RenderError::Scratch)?;
-    let threads = if prepared.window_invariant() {
-        (cores() / jobs).max(1) as u32
-    } else {
+    let threads = if !prepared.window_invariant() {
         // Stock POV-Ray itself is only repeatable with one thread on these scenes.
         1
+    } else if mode == Mode::Single {
+        cores() as u32
+    } else {
+        (cores() / jobs).max(1) as u32
     };
     let worker = WorkerArgs {
         povray,

@@ -110,7 +110,10 @@ pub fn compare_paths(a: &Path, b: &Path, tolerance: u32) -> std::io::Result<Vec<
             })
             .collect();
         names.sort();
-        names.into_iter().map(|n| (a.join(&n), b.join(&n))).collect()
+        names
+            .into_iter()
+            .map(|n| (a.join(&n), b.join(&n)))
+            .collect()
     } else {
         vec![(a.to_path_buf(), b.to_path_buf())]
     };
