@@ -63,6 +63,9 @@ fn other_formats_bit_depths_and_alpha() {
         vec!["+FC"],
         vec!["+FP"],
         vec!["+FB"],
+        // JPEG is lossy, so pipov renders it in whole frames only; the decoded pixels are
+        // then POV-Ray's own.
+        vec!["+FJ"],
         vec!["+AM2", "+R2"],
         vec!["-A"],
     ]
@@ -82,6 +85,26 @@ fn other_formats_bit_depths_and_alpha() {
         assert!(s.status.success(), "{}", stderr(&s));
         assert_same_frames(&out, &d.join(format!("stock{i}")));
     }
+}
+
+#[test]
+fn an_input_in_a_subdirectory_resolves_and_names_output_as_stock() {
+    // Run from the parent: includes resolve against the working directory, output goes next to
+    // the input file.
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("sub")).unwrap();
+    std::fs::rename(d.join("orbit.pov"), d.join("sub/orbit.pov")).unwrap();
+    std::fs::write(d.join("extra.inc"), "sphere { <0, 2.5, 1>, 0.3 pigment { color rgb <1, 1, 0> } }\n").unwrap();
+    let mut pov = std::fs::read_to_string(d.join("sub/orbit.pov")).unwrap();
+    pov.push_str("#include \"extra.inc\"\n");
+    std::fs::write(d.join("sub/orbit.pov"), pov).unwrap();
+    let r = pipov(d, &["sub/orbit.pov", "+KFF3", "+W64", "+H48", "+A0.1", "--jobs", "3"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(images(&d.join("sub")), ["orbit1.png", "orbit2.png", "orbit3.png"]);
+    let s = stock(d, &["sub/orbit.pov", "+KFF3", "+W64", "+H48", "+A0.1"], &d.join("stock"), false);
+    assert!(s.status.success(), "{}", stderr(&s));
+    assert_same_frames(&d.join("sub"), &d.join("stock"));
 }
 
 #[test]

@@ -133,6 +133,15 @@ fn processes_in(dir: &Path) -> Vec<String> {
 
 #[test]
 fn sigint_stops_every_child_and_leaves_no_partial_frame() {
+    interrupt_with(libc::SIGINT);
+}
+
+#[test]
+fn sigterm_stops_every_child_and_leaves_no_partial_frame() {
+    interrupt_with(libc::SIGTERM);
+}
+
+fn interrupt_with(signal: i32) {
     let dir = copy_scene("scenes/demo");
     let d = dir.path().canonicalize().unwrap();
     std::fs::write(d.join("demo24.png"), b"an earlier frame").unwrap();
@@ -144,7 +153,7 @@ fn sigint_stops_every_child_and_leaves_no_partial_frame() {
     std::thread::sleep(Duration::from_millis(2500));
     assert!(processes_in(&d).len() > 1, "povray workers are running");
     unsafe {
-        libc::kill(child.id() as i32, libc::SIGINT);
+        libc::kill(child.id() as i32, signal);
     }
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(2));
