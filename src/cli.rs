@@ -58,6 +58,7 @@ enum ModeArg {
     Auto,
     Complete,
     Single,
+    Incremental,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -201,6 +202,7 @@ impl RenderArgs {
                 ModeArg::Auto => Mode::Auto,
                 ModeArg::Complete => Mode::Complete,
                 ModeArg::Single => Mode::Single,
+                ModeArg::Incremental => Mode::Incremental,
             },
             povray: self.povray.clone(),
             max_attempts: self.attempts.max(1),

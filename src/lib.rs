@@ -9,6 +9,7 @@ pub mod cli;
 pub mod error;
 pub mod image;
 pub mod options;
+pub mod passes;
 pub mod plan;
 pub mod render;
 pub mod report;

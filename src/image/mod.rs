@@ -10,6 +10,7 @@
 mod bmp;
 mod compare;
 mod frame;
+mod mask;
 mod png;
 mod pnm;
 mod samples;
@@ -19,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 pub use compare::{compare, compare_frames};
 pub use frame::{FrameImage, composite, read_frame};
+pub use mask::{BlockMask, Mask};
 pub use samples::{ColorLayout, Samples};
 
 /// The chunk types of a PNG file in order, consecutive IDAT chunks shown once.

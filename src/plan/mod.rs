@@ -2,11 +2,13 @@
 //! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
 
 mod complete;
+mod incremental;
 mod single;
 
 use serde::{Deserialize, Serialize};
 
 pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
+pub use incremental::cover;
 pub use single::{plan_rows, plan_single};
 
 /// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
@@ -51,4 +53,6 @@ pub enum PlanNote {
     InOrder { why: String },
     /// Frames are rendered whole (no split windows), and why.
     WholeFrames { why: String },
+    /// Frames are rendered completely, not incrementally, and why.
+    NotIncremental { why: String },
 }

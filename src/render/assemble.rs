@@ -31,7 +31,21 @@ pub struct Assembler<'a> {
     committer: Committer,
     written: usize,
     warnings_seen: std::collections::HashSet<String>,
+    /// Incremental frames are composited onto (a copy of) this reference frame.
+    base: Option<image::FrameImage>,
+    /// Pixels and 32x32 blocks that differ from the base, over all frames written on it.
+    pub changed: Changed,
 }
+
+/// How much of the frames written on a reference frame truly differs from it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Changed {
+    pub pixels: u64,
+    pub blocks: u64,
+}
+
+/// Block size of the changed-block measure (the issue's, independent of Render_Block_Size).
+pub const CHANGE_BLOCK: u32 = 32;
 
 /// The frames a task renders, in order.
 fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
@@ -144,6 +158,8 @@ impl<'a> Assembler<'a> {
             committer: Committer::default(),
             written: 0,
             warnings_seen: Default::default(),
+            base: None,
+            changed: Changed::default(),
         }
     }
 
@@ -183,6 +199,29 @@ impl<'a> Assembler<'a> {
         Ok(())
     }
 
+    /// Composite every frame onto `base` (a reference frame); frames no task covers are the
+    /// reference itself, and are written now, with `debug` as their `#debug` text.
+    pub fn set_base(
+        &mut self,
+        base: image::FrameImage,
+        debug: &std::collections::BTreeMap<i64, String>,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        self.base = Some(base);
+        for (i, f) in self.order.iter().enumerate() {
+            self.states[i].debug_task = None;
+            if let Some(text) = f.and_then(|n| debug.get(&n)) {
+                self.states[i].debug = text.clone();
+            }
+        }
+        for i in 0..self.order.len() {
+            if self.states[i].expected == 0 {
+                self.finish_frame(i, on_event)?;
+            }
+        }
+        self.flush(on_event)
+    }
+
     fn finish_frame(
         &mut self,
         i: usize,
@@ -190,7 +229,19 @@ impl<'a> Assembler<'a> {
     ) -> Result<(), RenderError> {
         let frame = self.order[i];
         let s = &mut self.states[i];
-        let bytes = if let [(file, None)] = s.parts.as_slice() {
+        let bytes = if let Some(base) = &self.base {
+            let err = |e: ImageError| RenderError::Assemble(e.to_string());
+            let mut img = base.clone();
+            for (file, window) in &s.parts {
+                let part = image::read_frame(file).map_err(err)?;
+                let w = window.expect("incremental parts have windows");
+                img.copy_rect_from(&part, rect(w)).map_err(err)?;
+            }
+            let diff = image::Mask::from_difference(&img, base).map_err(err)?;
+            self.changed.pixels += diff.count();
+            self.changed.blocks += diff.blocks(CHANGE_BLOCK).count() as u64;
+            img.encode().map_err(err)?
+        } else if let [(file, None)] = s.parts.as_slice() {
             std::fs::read(file)
                 .map_err(|e| RenderError::Assemble(format!("{}: {e}", file.display())))?
         } else {

@@ -4,6 +4,8 @@
 
 mod assemble;
 mod commit;
+#[cfg(feature = "wip")]
+mod incremental;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -17,6 +19,11 @@ use crate::scene::{self, SceneFacts};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
+#[cfg(feature = "wip")]
+pub use incremental::{IncrementalStats, eligibility, render_incremental};
+#[cfg(not(feature = "wip"))]
+#[derive(Debug, serde::Serialize)]
+pub struct IncrementalStats;
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";
@@ -61,6 +68,8 @@ pub enum Mode {
     Complete,
     /// The paper's single-image mode (adaptive recursive subdivision), frame after frame.
     Single,
+    /// Incremental rendering where the scene allows it (the rest completely, with the reason).
+    Incremental,
 }
 
 /// A validated render request (the CLI builds it; nothing here knows clap).
@@ -169,6 +178,8 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
 #[derive(Debug)]
 pub enum RenderEvent<'a> {
     Planned {
+        /// "complete", "single", or an incremental phase ("extents", "probes", "windows").
+        phase: &'a str,
         mode: Mode,
         frames: usize,
         tasks: &'a [Task],
@@ -191,6 +202,10 @@ pub enum RenderEvent<'a> {
     /// A warning POV-Ray gave, the first time it gave it.
     Warning {
         text: &'a str,
+    },
+    /// What an incremental run measured.
+    Incremental {
+        stats: &'a IncrementalStats,
     },
 }
 
@@ -266,6 +281,14 @@ pub fn render(
         }
     }
 
+    let mut incremental_note = None;
+    if mode == Mode::Incremental {
+        match incremental_path(cfg, prepared, jobs, &frames, on_event) {
+            Ok(summary) => return Ok(summary),
+            Err(Fallback::Fail(e)) => return Err(e),
+            Err(Fallback::Complete(why)) => incremental_note = Some(why),
+        }
+    }
     let split = if !prepared.window_invariant() {
         Err(format!(
             "not window-invariant: {}",
@@ -299,7 +322,7 @@ pub fn render(
         split,
         in_order,
     };
-    let plan = match mode {
+    let mut plan = match mode {
         // On one machine POV-Ray's own threads balance a window best: one window per worker.
         Mode::Single => plan::plan_single(
             &input,
@@ -312,7 +335,15 @@ pub fn render(
             ..input
         }),
     };
+    if let Some(why) = incremental_note {
+        plan.notes.insert(0, PlanNote::NotIncremental { why });
+    }
     on_event(RenderEvent::Planned {
+        phase: if mode == Mode::Single {
+            "single"
+        } else {
+            "complete"
+        },
         mode,
         frames: frames.len().max(1),
         tasks: &plan.tasks,
@@ -423,6 +454,58 @@ pub fn render(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// Why the incremental path did not produce the frames.
+#[cfg_attr(not(feature = "wip"), allow(dead_code))]
+enum Fallback {
+    /// Render completely instead, for this reason.
+    Complete(String),
+    /// A real failure (interrupt, or after frames were written).
+    Fail(RenderError),
+}
+
+#[cfg(feature = "wip")]
+fn incremental_path(
+    cfg: &RenderConfig,
+    prepared: &Prepared,
+    jobs: usize,
+    frames: &[i64],
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<RenderSummary, Fallback> {
+    let analysis = eligibility(prepared).map_err(Fallback::Complete)?;
+    if frames.is_empty() {
+        return Err(Fallback::Complete("no frames left to render".into()));
+    }
+    let mut wrote = false;
+    let mut events = |e: RenderEvent| {
+        if let RenderEvent::FrameWritten { .. } = e {
+            wrote = true;
+        }
+        on_event(e)
+    };
+    match render_incremental(cfg, prepared, &analysis, jobs, frames, &mut events) {
+        Ok(s) => Ok(s),
+        Err(RenderError::Interrupted) => Err(Fallback::Fail(RenderError::Interrupted)),
+        Err(e) if wrote => Err(Fallback::Fail(e)),
+        // Nothing written yet: the complete path reproduces stock's behaviour (parse errors...).
+        Err(e) => Err(Fallback::Complete(format!(
+            "the incremental passes failed: {e}"
+        ))),
+    }
+}
+
+#[cfg(not(feature = "wip"))]
+fn incremental_path(
+    _: &RenderConfig,
+    _: &Prepared,
+    _: usize,
+    _: &[i64],
+    _: &mut dyn FnMut(RenderEvent),
+) -> Result<RenderSummary, Fallback> {
+    Err(Fallback::Complete(
+        "incremental rendering is not built in yet".into(),
+    ))
 }
 
 fn key(frame: Option<i64>) -> i64 {

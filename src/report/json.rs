@@ -29,6 +29,8 @@ pub struct AttemptRecord {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TaskRecord {
     pub id: usize,
+    /// The phase it belongs to: "complete", "single", "extents", "probes", "windows".
+    pub phase: String,
     /// "frames" (whole frames) or "window" (part of a frame).
     pub kind: String,
     pub frames: Option<FrameRange>,
@@ -79,6 +81,8 @@ pub struct RunReport {
     pub frames: Vec<FrameRecord>,
     pub warnings: Vec<String>,
     pub totals: Totals,
+    /// What an incremental run measured: marked against truly changed pixels, per phase times.
+    pub incremental: Option<serde_json::Value>,
     /// "ok", "failed" or "interrupted".
     pub outcome: String,
     pub error: Option<String>,
@@ -120,6 +124,7 @@ impl ReportBuilder {
                 frames: Vec::new(),
                 warnings: Vec::new(),
                 totals: Totals::default(),
+                incremental: None,
                 outcome: "running".into(),
                 error: None,
             },
@@ -134,6 +139,7 @@ impl ReportBuilder {
         let r = &mut self.report;
         match e {
             RenderEvent::Planned {
+                phase,
                 mode,
                 tasks,
                 jobs,
@@ -142,11 +148,11 @@ impl ReportBuilder {
             } => {
                 r.mode = Some(*mode);
                 r.jobs = Some(*jobs);
-                r.notes = notes.to_vec();
-                r.tasks = tasks
-                    .iter()
-                    .map(|t| TaskRecord {
+                r.notes.extend(notes.iter().cloned());
+                r.tasks.extend(tasks.iter().map(|t| {
+                    TaskRecord {
                         id: t.id,
+                        phase: phase.to_string(),
                         kind: if t.window.is_some() {
                             "window"
                         } else {
@@ -162,8 +168,8 @@ impl ReportBuilder {
                         exit_status: "pending".into(),
                         retries: 0,
                         attempts: Vec::new(),
-                    })
-                    .collect();
+                    }
+                }));
             }
             RenderEvent::Pool(Event::Started {
                 task,
@@ -172,7 +178,7 @@ impl ReportBuilder {
                 at,
                 ..
             }) => {
-                if let Some(t) = r.tasks.get_mut(*task) {
+                if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.worker = Some(*worker);
                     t.start = Some(*at);
                     t.retries = attempt.saturating_sub(1);
@@ -187,7 +193,7 @@ impl ReportBuilder {
                 }
             }
             RenderEvent::Pool(Event::Succeeded { task, seconds, .. }) => {
-                if let Some(t) = r.tasks.get_mut(*task) {
+                if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.seconds = Some(*seconds);
                     t.exit_status = "ok".into();
                     if let Some(a) = t.attempts.last_mut() {
@@ -203,7 +209,7 @@ impl ReportBuilder {
                 will_retry,
                 ..
             }) => {
-                if let Some(t) = r.tasks.get_mut(*task) {
+                if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.seconds = Some(*seconds);
                     let cancelled = *failure == crate::run::Failure::Cancelled;
                     if !will_retry {
@@ -222,6 +228,9 @@ impl ReportBuilder {
                 written_at: self.started.elapsed().as_secs_f64(),
             }),
             RenderEvent::Warning { text } => r.warnings.push(text.to_string()),
+            RenderEvent::Incremental { stats } => {
+                r.incremental = serde_json::to_value(stats).ok();
+            }
             _ => {}
         }
     }

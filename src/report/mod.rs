@@ -68,7 +68,12 @@ impl Reporter {
     }
 
     fn task_label(&self, id: usize) -> String {
-        match self.tasks.get(id).and_then(|t| t.frames) {
+        match self
+            .tasks
+            .iter()
+            .find(|t| t.id == id)
+            .and_then(|t| t.frames)
+        {
             Some(r) if r.first == r.last => format!("frame {}", r.first),
             Some(r) => format!("frames {}-{}", r.first, r.last),
             None => "the image".into(),
@@ -78,17 +83,18 @@ impl Reporter {
     pub fn event(&mut self, e: &RenderEvent) {
         match e {
             RenderEvent::Planned {
+                phase,
                 mode,
                 frames,
                 tasks,
                 jobs,
                 notes,
             } => {
-                self.tasks = tasks.to_vec();
+                self.tasks.extend(tasks.iter().cloned());
                 self.frames_total = *frames;
-                self.pixels_total = tasks.iter().map(|t| t.weight).sum();
+                self.pixels_total += tasks.iter().map(|t| t.weight).sum::<u64>();
                 self.say(&format!(
-                    "{frames} frame(s) in {} task(s) on {jobs} worker(s), {mode:?} mode",
+                    "{frames} frame(s): {} {phase} task(s) on {jobs} worker(s), {mode:?} mode",
                     tasks.len()
                 ));
                 for n in notes.iter() {
@@ -99,9 +105,16 @@ impl Reporter {
                         PlanNote::WholeFrames { why } => {
                             self.say(&format!("rendering whole frames only: {why}"))
                         }
+                        PlanNote::NotIncremental { why } => {
+                            self.say(&format!("rendering completely, not incrementally: {why}"))
+                        }
                     }
                 }
-                if !self.quiet && std::io::stderr().is_terminal() {
+                if self.bar.is_some() {
+                    if let Some(bar) = &self.bar {
+                        bar.set_length(self.pixels_total);
+                    }
+                } else if !self.quiet && std::io::stderr().is_terminal() {
                     let bar = ProgressBar::with_draw_target(
                         Some(self.pixels_total),
                         ProgressDrawTarget::stderr(),
@@ -124,7 +137,11 @@ impl Reporter {
             RenderEvent::Pool(Event::Started { .. }) => self.busy += 1,
             RenderEvent::Pool(Event::Succeeded { task, .. }) => {
                 self.busy = self.busy.saturating_sub(1);
-                self.pixels_done += self.tasks.get(*task).map_or(0, |t| t.weight);
+                self.pixels_done += self
+                    .tasks
+                    .iter()
+                    .find(|t| t.id == *task)
+                    .map_or(0, |t| t.weight);
             }
             RenderEvent::Pool(Event::Failed {
                 task,

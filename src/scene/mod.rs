@@ -4,12 +4,15 @@
 //! (`#fopen` for writing, `save_file`). No POV-Ray runs here; POV-Ray stays the evaluator, so
 //! this is a conservative scan of tokens, not an interpreter.
 
+pub mod analysis;
+pub mod analysis;
 mod tokens;
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+pub use analysis::{Analysis, analyze};
 pub use tokens::{Token, TokenKind, tokenize};
 
 #[derive(Debug, thiserror::Error)]

@@ -1,0 +1,11 @@
+// pipov stability matrix, case no-shadow: A moving ball with no_shadow (it casts no shadow), in a scene with a mirror and shadows.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+// A static mirror behind the balls, and shadows from the point light.
+box { <-2.5, 0, 2.0>, <2.5, 2.4, 2.1> pigment { color rgb 0 } finish { diffuse 0 reflection 0.9 } }
+sphere { <-2 + 4 * clock, 0.5, -0.5>, 0.5 pigment { color rgb <0.2, 0.5, 0.9> } finish { phong 0.6 } no_shadow }

@@ -1,0 +1,18 @@
+// pipov stability matrix, case reads-data: Reads the ball's x position for each frame from positions.txt in its directory (#fopen/#read).
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+
+// One value per frame; read up to this frame's value.
+#fopen Data "positions.txt" read
+#declare I = 0;
+#while (I < frame_number)
+  #read (Data, X)
+  #declare I = I + 1;
+#end
+#fclose Data
+sphere { <X, 0.5, -0.5>, 0.5 pigment { color rgb <0.2, 0.5, 0.9> } finish { phong 0.6 } }

@@ -1,0 +1,11 @@
+// pipov stability matrix, case texture-change: Nothing moves; one ball's pigment changes colour with clock.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+
+// The dynamic object does not move: only its pigment depends on clock.
+sphere { <1.2, 0.6, 0>, 0.6 pigment { color rgb <clock, 0.3, 1 - clock> } finish { phong 0.5 } }

@@ -1,0 +1,11 @@
+// pipov stability matrix, case unbounded-dynamic: A plane (unbounded) that moves with clock: a rising water level.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+
+// The dynamic object is an infinite plane: its influence cannot be bounded.
+plane { y, 0.1 + 0.4 * clock pigment { color rgbf <0.3, 0.5, 0.8, 0.6> } finish { reflection 0.2 } }

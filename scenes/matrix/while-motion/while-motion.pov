@@ -1,0 +1,15 @@
+// pipov stability matrix, case while-motion: Three balls placed by a #while loop, their angle depending on clock.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+
+#declare I = 0;
+#while (I < 3)
+  #declare A = 2 * pi * (clock / 4 + I / 3);
+  sphere { <2 * cos(A), 0.35, 2 * sin(A) - 0.3>, 0.35 pigment { color rgb <0.2 + 0.3 * I, 0.6, 0.9 - 0.3 * I> } }
+  #declare I = I + 1;
+#end

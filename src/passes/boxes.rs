@@ -1,0 +1,159 @@
+//! Bounding boxes of dynamic objects, as POV-Ray printed them in the extents pass, and the
+//! scene's own `#debug` text of each frame, separated from pipov's markers.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::{EXTENT_MARKER, FRAME_MARKER};
+
+/// An axis-aligned box in scene units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Aabb {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// Beyond this POV-Ray's extents mean "unbounded" (its BOUND_HUGE is 2e10).
+const UNBOUNDED: f64 = 1e9;
+
+impl Aabb {
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        let mut b = *self;
+        for i in 0..3 {
+            b.min[i] = b.min[i].min(o.min[i]);
+            b.max[i] = b.max[i].max(o.max[i]);
+        }
+        b
+    }
+
+    pub fn is_unbounded(&self) -> bool {
+        self.min
+            .iter()
+            .chain(&self.max)
+            .any(|v| !v.is_finite() || v.abs() >= UNBOUNDED)
+    }
+
+    /// The box grown so that printing at 9 decimals can only have made it larger.
+    pub fn padded(&self) -> Aabb {
+        let mut b = *self;
+        for i in 0..3 {
+            let pad = 1e-6 + 1e-7 * (b.max[i] - b.min[i]).abs();
+            b.min[i] -= pad;
+            b.max[i] += pad;
+        }
+        b
+    }
+
+    /// SDL for a vector.
+    pub fn sdl(v: [f64; 3]) -> String {
+        format!("<{:.9}, {:.9}, {:.9}>", v[0], v[1], v[2])
+    }
+}
+
+/// What one frame of the extents pass printed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrameExtents {
+    /// (statement id, box) for every dynamic object instance added in this frame.
+    pub boxes: Vec<(usize, Aabb)>,
+    /// The scene's own `#debug` text of this frame, exactly as POV-Ray printed it.
+    pub debug: String,
+}
+
+/// Frame number -> what it printed.
+pub type Extents = BTreeMap<i64, FrameExtents>;
+
+/// Split the debug stream of an extents pass into frames.
+pub fn parse_extents(text: &str) -> Result<Extents, String> {
+    let mut out = Extents::new();
+    let mut current = FrameExtents::default();
+    let mut rest = text;
+    loop {
+        let ext = rest.find(&format!("\n{EXTENT_MARKER}"));
+        let frame = rest.find(&format!("\n{FRAME_MARKER}"));
+        let (at, is_frame) = match (ext, frame) {
+            (Some(e), Some(f)) if e < f => (e, false),
+            (_, Some(f)) => (f, true),
+            (Some(e), None) => (e, false),
+            (None, None) => break,
+        };
+        current.debug.push_str(&rest[..at]);
+        let after = &rest[at + 1..];
+        let end = after
+            .find('\n')
+            .ok_or_else(|| "unterminated pipov marker".to_string())?;
+        let line = &after[..end];
+        rest = &after[end + 1..];
+        if is_frame {
+            let n = line
+                .strip_prefix(FRAME_MARKER)
+                .and_then(|l| l.strip_suffix("@@"))
+                .and_then(|n| n.trim().parse::<i64>().ok())
+                .ok_or_else(|| format!("bad frame marker {line:?}"))?;
+            out.insert(n, std::mem::take(&mut current));
+        } else {
+            current.boxes.push(parse_extent_line(line)?);
+        }
+    }
+    Ok(out)
+}
+
+fn parse_extent_line(line: &str) -> Result<(usize, Aabb), String> {
+    let bad = || format!("bad extent line {line:?}");
+    let body = line.strip_prefix(EXTENT_MARKER).ok_or_else(bad)?;
+    let (id, rest) = body.split_once("@@").ok_or_else(bad)?;
+    let id = id.trim().parse().map_err(|_| bad())?;
+    let mut parts = rest.split_whitespace();
+    let mut vec3 = || -> Result<[f64; 3], String> {
+        let p = parts.next().ok_or_else(bad)?;
+        let v: Vec<f64> = p
+            .split(',')
+            .map(|c| c.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        <[f64; 3]>::try_from(v).map_err(|_| bad())
+    };
+    let min = vec3()?;
+    let max = vec3()?;
+    Ok((id, Aabb { min, max }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_boxes_and_user_debug_text_apart() {
+        let text = "hello 1\n@@pipov-ext 3@@ -1.000000000,0.000000000,-1.000000000 1.000000000,2.000000000,1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
+        let e = parse_extents(text).unwrap();
+        assert_eq!(e.len(), 2);
+        assert_eq!(e[&1].debug, "hello 1no newline");
+        assert_eq!(
+            e[&1].boxes,
+            [(
+                3,
+                Aabb {
+                    min: [-1.0, 0.0, -1.0],
+                    max: [1.0, 2.0, 1.0]
+                }
+            )]
+        );
+        assert!(e[&2].boxes.is_empty());
+        assert_eq!(e[&2].debug, "");
+    }
+
+    #[test]
+    fn unbounded_and_padding() {
+        let b = Aabb {
+            min: [-2e10, 0.0, 0.0],
+            max: [1.0, 1.0, 1.0],
+        };
+        assert!(b.is_unbounded());
+        let p = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        }
+        .padded();
+        assert!(p.min[0] < 0.0 && p.max[0] > 1.0);
+    }
+}

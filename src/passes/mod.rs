@@ -1,0 +1,29 @@
+//! The scene files pipov writes for incremental rendering, from the user's files and the scene
+//! analysis: the static scene (dynamic objects removed), the extents pass (each dynamic object's
+//! bounding box printed by POV-Ray itself), and the probe scenes (the static scene with the
+//! dynamic-object boxes, DOBs, made visible). The SDL pipov injects lives in `povray-templates/`.
+//! Files are rewritten by byte ranges: line numbers stay as in the user's files, so POV-Ray's
+//! messages still point at the user's lines.
+
+mod boxes;
+mod rewrite;
+
+pub use boxes::{Aabb, Extents, FrameExtents, parse_extents};
+pub use rewrite::{Variant, write_variant};
+
+/// Marker that ends each frame's debug text in the extents pass.
+pub const FRAME_MARKER: &str = "@@pipov-frame ";
+/// Marker that starts each extent line in the extents pass.
+pub const EXTENT_MARKER: &str = "@@pipov-ext ";
+
+/// The SDL templates, as files in `povray-templates/`, compiled in.
+pub mod templates {
+    /// Appended to the main file of the extents pass: marks the end of a frame's debug text.
+    pub const FRAME_END: &str = include_str!("../../povray-templates/frame-end.inc");
+    /// Wraps a dynamic object statement in the extents pass (`{ID}` and `{STATEMENT}`).
+    pub const EXTENT: &str = include_str!("../../povray-templates/extent.inc");
+    /// A DOB in the dark probe (`{MIN}`, `{MAX}`): opaque, black, casts shadows.
+    pub const DOB_DARK: &str = include_str!("../../povray-templates/dob-dark.inc");
+    /// A DOB in the bright probe (`{MIN}`, `{MAX}`): far brighter than anything, casts no shadow.
+    pub const DOB_BRIGHT: &str = include_str!("../../povray-templates/dob-bright.inc");
+}

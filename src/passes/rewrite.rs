@@ -1,0 +1,269 @@
+//! Rewriting the user's scene files into a variant: every file the scene reads is copied into a
+//! private directory with its edits applied, and `#include`s of those files point at the copies
+//! (POV-Ray resolves includes against the working directory and Library_Path, never against the
+//! including file's directory, so the copies must be named absolutely).
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use super::{FRAME_MARKER, templates};
+use crate::scene::analysis::{Analysis, Kind};
+
+/// Which scene to write.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Variant {
+    /// The static scene: every dynamic object removed.
+    Static,
+    /// The full scene, each dynamic object also printing its bounding box, each frame ending with
+    /// a marker in the debug stream.
+    Extents,
+    /// The static scene plus the DOBs in `dobs` (an include file pipov wrote).
+    Probe { dobs: PathBuf },
+}
+
+enum Edit {
+    /// Replace with spaces, keeping newlines (so later line numbers do not move).
+    Blank,
+    /// Put text before and after, on the same lines.
+    Wrap { before: String, after: String },
+    /// Replace with this text (an include's file name).
+    Replace(String),
+}
+
+/// Write `variant` of the scene into `dir`; returns the main file (named as the user's input,
+/// so POV-Ray names its output files as in a stock run).
+pub fn write_variant(
+    analysis: &Analysis,
+    variant: &Variant,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+    dir: &Path,
+) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir.join("files"))?;
+    let main = analysis
+        .files
+        .first()
+        .ok_or_else(|| std::io::Error::other("no scene files"))?;
+    let copy_of = |i: usize, f: &Path| -> PathBuf {
+        if i == 0 {
+            dir.join(f.file_name().unwrap_or_default())
+        } else {
+            dir.join("files").join(format!(
+                "{i}-{}",
+                f.file_name().unwrap_or_default().to_string_lossy()
+            ))
+        }
+    };
+    let copies: HashMap<PathBuf, PathBuf> = analysis
+        .files
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.clone(), copy_of(i, f)))
+        .collect();
+    let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
+    for s in &analysis.statements {
+        let Kind::Object { .. } = s.kind else {
+            continue;
+        };
+        if s.dynamic.is_none() {
+            continue;
+        }
+        let edit = match variant {
+            // Objects inside a macro body are removed where the macro is called.
+            Variant::Static | Variant::Probe { .. } if s.in_macro.is_some() => continue,
+            Variant::Static | Variant::Probe { .. } => Edit::Blank,
+            Variant::Extents => {
+                // The wrapped object is added back, so it works wherever the statement stood.
+                let t = templates::EXTENT
+                    .replace('\n', " ")
+                    .replace("{ID}", &s.id.to_string());
+                let (before, after) = t
+                    .split_once("{STATEMENT}")
+                    .expect("the template has a slot");
+                Edit::Wrap {
+                    before: before.to_string(),
+                    after: format!(" {}", after.trim_end()),
+                }
+            }
+        };
+        edits
+            .entry(s.file.clone())
+            .or_default()
+            .push((s.bytes.clone(), edit));
+    }
+    for (i, file) in analysis.files.iter().enumerate() {
+        let text = std::fs::read(file)?;
+        let text = String::from_utf8_lossy(&text).into_owned();
+        let mut file_edits = edits.remove(file).unwrap_or_default();
+        for (range, name) in include_literals(&text) {
+            if let Some(target) = resolve(&name, cwd, library_paths)
+                && let Some(copy) = copies.get(&target)
+            {
+                file_edits.push((range, Edit::Replace(copy.to_string_lossy().into_owned())));
+            }
+        }
+        let mut out = apply(&text, file_edits);
+        if i == 0 {
+            match variant {
+                Variant::Static => {}
+                Variant::Extents => {
+                    out.push('\n');
+                    out.push_str(templates::FRAME_END);
+                    debug_assert!(templates::FRAME_END.contains(FRAME_MARKER.trim()));
+                }
+                Variant::Probe { dobs } => {
+                    out.push_str(&format!("\n#include \"{}\"\n", dobs.display()));
+                }
+            }
+        }
+        std::fs::write(copy_of(i, file), out)?;
+    }
+    Ok(copy_of(0, main))
+}
+
+fn resolve(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
+    let direct = cwd.join(name);
+    if direct.is_file() {
+        return Some(direct);
+    }
+    library_paths
+        .iter()
+        .map(|d| cwd.join(d).join(name))
+        .find(|p| p.is_file())
+}
+
+fn apply(text: &str, mut edits: Vec<(Range<usize>, Edit)>) -> String {
+    edits.sort_by_key(|(r, _)| r.start);
+    let mut out = String::with_capacity(text.len() + 256);
+    let mut at = 0;
+    for (range, edit) in edits {
+        if range.start < at || range.end > text.len() {
+            // Overlapping edits cannot happen for outermost statements; keep the text as is.
+            continue;
+        }
+        out.push_str(&text[at..range.start]);
+        let body = &text[range.clone()];
+        match edit {
+            Edit::Blank => out.extend(body.chars().map(|c| if c == '\n' { '\n' } else { ' ' })),
+            Edit::Wrap { before, after } => {
+                out.push_str(&before);
+                out.push_str(body);
+                out.push_str(&after);
+            }
+            Edit::Replace(t) => out.push_str(&t),
+        }
+        at = range.end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
+/// The string literals of `#include "name"` directives: (byte range inside the quotes, name).
+fn include_literals(text: &str) -> Vec<(Range<usize>, String)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    let mut depth = 0usize;
+    while i < b.len() {
+        if depth > 0 {
+            if b[i..].starts_with(b"/*") {
+                depth += 1;
+                i += 2;
+            } else if b[i..].starts_with(b"*/") {
+                depth -= 1;
+                i += 2;
+            } else {
+                i += 1;
+            }
+            continue;
+        }
+        if b[i..].starts_with(b"//") {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if b[i..].starts_with(b"/*") {
+            depth = 1;
+            i += 2;
+        } else if b[i] == b'"' {
+            i = skip_string(b, i);
+        } else if b[i] == b'#' {
+            let mut j = i + 1;
+            while j < b.len() && (b[j] == b' ' || b[j] == b'\t') {
+                j += 1;
+            }
+            if b[j..].starts_with(b"include")
+                && !b
+                    .get(j + 7)
+                    .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_')
+            {
+                let mut k = j + 7;
+                while k < b.len() && b[k].is_ascii_whitespace() {
+                    k += 1;
+                }
+                if k < b.len() && b[k] == b'"' {
+                    let end = skip_string(b, k);
+                    let inner = k + 1..end.saturating_sub(1).max(k + 1);
+                    // Only a literal that is the whole file name (no concat after it).
+                    let mut m = end;
+                    while m < b.len() && (b[m] == b' ' || b[m] == b'\t') {
+                        m += 1;
+                    }
+                    out.push((inner.clone(), text[inner].to_string()));
+                    i = end;
+                    continue;
+                }
+            }
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Index just past the string literal starting at `start` (a `"`).
+fn skip_string(b: &[u8], start: usize) -> usize {
+    let mut i = start + 1;
+    while i < b.len() && b[i] != b'"' {
+        if b[i] == b'\\' {
+            i += 1;
+        }
+        i += 1;
+    }
+    (i + 1).min(b.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn include_literals_outside_comments() {
+        let t = "// #include \"no.inc\"\n#include \"a.inc\"\n/* #include \"b\" */ # include \"c.inc\"\n#declare S = \"#include \\\"x\\\"\";";
+        let found: Vec<String> = include_literals(t).into_iter().map(|(_, n)| n).collect();
+        assert_eq!(found, ["a.inc", "c.inc"]);
+        let (r, _) = &include_literals(t)[0];
+        assert_eq!(&t[r.clone()], "a.inc");
+    }
+
+    #[test]
+    fn edits_keep_lines() {
+        let t = "a\nsphere { 0,\n 1 }\nb";
+        let out = apply(t, vec![(2..17, Edit::Blank)]);
+        assert_eq!(out.lines().count(), t.lines().count());
+        assert!(out.starts_with("a\n") && out.ends_with("\nb"));
+        assert!(!out.contains("sphere"));
+        let out = apply(
+            t,
+            vec![(
+                2..17,
+                Edit::Wrap {
+                    before: "#declare X = ".into(),
+                    after: " #debug \"x\"".into(),
+                },
+            )],
+        );
+        assert_eq!(out, "a\n#declare X = sphere { 0,\n 1 } #debug \"x\"\nb");
+    }
+}

@@ -1,0 +1,574 @@
+//! Incremental rendering (the paper's third mode, adapted to stock POV-Ray): render the static
+//! scene once as the reference frame; find, with probe renders, every pixel a dynamic object can
+//! influence in each frame; re-render only the render blocks holding such pixels; composite them
+//! onto the reference.
+//!
+//! Why the marks are conservative: a probe renders the static scene with every dynamic object
+//! replaced by its bounding box (DOB), with the final antialiasing method, depth and jitter but
+//! threshold 0, so that it traces every sample position the final render may trace. A pixel's
+//! final value is a monotone function of the radiance of each of its samples; a dynamic object
+//! changes the radiance of a sample only along paths that reach its box. The dark probe (boxes
+//! opaque black, casting shadows) lowers every such path at least as much as any object can; the
+//! bright probe (boxes far brighter than anything, casting no shadow) raises it at least as much.
+//! So a pixel that can change differs from the probe reference in one of the two probes, or has a
+//! neighbour that does (antialiasing decides from neighbours): marks are that difference, dilated
+//! by one pixel.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use super::assemble::{self, Assembler};
+use super::{
+    POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
+    find_program,
+};
+use crate::image::{self, Mask};
+use crate::options::FileType;
+use crate::passes::{self, Aabb, Extents, Variant};
+use crate::plan::{self, FrameRange, PlanNote, Task, Window};
+use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::scene::analysis::{self, Analysis, Kind};
+
+/// Frames per probe: each probe's boxes cover every frame of its segment.
+pub const PROBE_SEGMENT: usize = 4;
+
+/// What the incremental run measured (marked against truly changed).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct IncrementalStats {
+    pub frames: usize,
+    pub pixels_per_frame: u64,
+    /// Pixels marked for re-rendering, over all frames.
+    pub marked_pixels: u64,
+    /// Pixels that truly differ from the reference frame, over all frames.
+    pub changed_pixels: u64,
+    /// 32x32 blocks that truly differ from the reference, over all frames.
+    pub changed_blocks: u64,
+    /// Pixels re-rendered (the windows' area), over all frames.
+    pub rendered_pixels: u64,
+    pub blocks_per_frame: u64,
+    /// Seconds per phase.
+    pub phase_seconds: BTreeMap<String, f64>,
+}
+
+/// Whether the whole animation can be rendered incrementally; the analysis if so.
+pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
+    if p.frames.is_empty() {
+        return Err("a still has nothing to reuse".into());
+    }
+    if !p.window_invariant() {
+        return Err(format!(
+            "not window-invariant: {}",
+            p.not_window_invariant.join(", ")
+        ));
+    }
+    if !p.facts.writes_files.is_empty() {
+        return Err("the scene writes files".into());
+    }
+    match p.options.output.file_type {
+        FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
+        }
+        other => {
+            return Err(format!(
+                "{} output cannot be composited exactly",
+                other.extension()
+            ));
+        }
+    }
+    if p.options.animation.field_render {
+        return Err("field rendering".into());
+    }
+    if p.options.include_header.is_some() {
+        return Err("an Include_Header is not analysed yet".into());
+    }
+    let a = analysis::analyze(
+        &p.options.input_file,
+        None,
+        &p.env.cwd,
+        &p.options.library_paths,
+    )
+    .map_err(|e| e.to_string())?;
+    for s in &a.statements {
+        let Some(why) = &s.dynamic else { continue };
+        let at = format!("{} line {}", s.file.display(), s.line);
+        match &s.kind {
+            Kind::Camera => return Err(format!("the camera moves ({at}: {})", why.text)),
+            Kind::Light { .. } => return Err(format!("a light changes ({at}: {})", why.text)),
+            Kind::Global { keyword } => {
+                return Err(format!("{keyword} changes ({at}: {})", why.text));
+            }
+            Kind::Object { keyword } => {
+                if s.unbounded {
+                    return Err(format!("an unbounded {keyword} changes ({at})"));
+                }
+                if s.contains_light {
+                    return Err(format!("a light inside a {keyword} changes ({at})"));
+                }
+            }
+        }
+    }
+    if !a.statements.iter().any(|s| s.dynamic.is_some()) {
+        // Nothing moves: every frame is the reference frame.
+    }
+    Ok(a)
+}
+
+/// One phase: its tasks, how to start each, how to check its output.
+struct Phase {
+    name: &'static str,
+    tasks: Vec<Task>,
+    build: run::pool::Builder,
+    validate: run::Validator,
+}
+
+/// Run a phase over the pool; `done` gets each finished task and its directory.
+fn run_phase(
+    cfg: &RenderConfig,
+    jobs: usize,
+    frames: usize,
+    phase: Phase,
+    scratch: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+    done: &mut dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError>,
+) -> Result<(), RenderError> {
+    if phase.tasks.is_empty() {
+        return Ok(());
+    }
+    on_event(RenderEvent::Planned {
+        phase: phase.name,
+        mode: super::Mode::Incremental,
+        frames,
+        tasks: &phase.tasks,
+        jobs,
+        notes: &[],
+    });
+    let config = PoolConfig {
+        jobs,
+        max_attempts: cfg.max_attempts.max(1),
+        task_timeout: cfg.task_timeout,
+        scratch: scratch.join(phase.name),
+        stagger: POVRAY_STARTUP / jobs as u32,
+    };
+    let (events_tx, events_rx) = std::sync::mpsc::channel();
+    let (control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
+    let tasks = phase.tasks.clone();
+    let (build, validate) = (phase.build, phase.validate);
+    let pool = std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("a tokio runtime");
+        rt.block_on(run::run_pool(
+            tasks, config, build, validate, events_tx, control_rx,
+        ))
+    });
+    let mut error: Option<RenderError> = None;
+    for event in events_rx {
+        on_event(RenderEvent::Pool(&event));
+        match &event {
+            Event::Succeeded { task, dir, .. } if error.is_none() => {
+                let task = phase
+                    .tasks
+                    .iter()
+                    .find(|t| t.id == *task)
+                    .expect("a task of this phase");
+                if let Err(e) = done(task, dir, on_event) {
+                    error = Some(e);
+                    let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                }
+            }
+            Event::Failed {
+                task,
+                failure,
+                will_retry: false,
+                ..
+            } if *failure != Failure::Cancelled && error.is_none() => {
+                let task = phase
+                    .tasks
+                    .iter()
+                    .find(|t| t.id == *task)
+                    .expect("a task of this phase");
+                error = Some(RenderError::Frame {
+                    frame: task.frames.map(|r| r.first),
+                    failure: failure.clone(),
+                });
+                let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+            }
+            _ => {}
+        }
+    }
+    let outcome = pool.join().expect("the pool thread does not panic");
+    if let PoolOutcome::Interrupted(_) = outcome {
+        return Err(RenderError::Interrupted);
+    }
+    error.map_or(Ok(()), Err)
+}
+
+/// The one image file a pass wrote into its attempt directory.
+fn pass_image(dir: &Path) -> Result<PathBuf, String> {
+    let mut found = std::fs::read_dir(dir)
+        .map_err(|e| e.to_string())?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
+    match (found.next(), found.next()) {
+        (Some(p), None) => Ok(p),
+        _ => Err(format!("{}: expected exactly one image", dir.display())),
+    }
+}
+
+/// Render incrementally; `analysis` from [`eligibility`].
+pub fn render_incremental(
+    cfg: &RenderConfig,
+    p: &Prepared,
+    analysis: &Analysis,
+    jobs: usize,
+    frames: &[i64],
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<RenderSummary, RenderError> {
+    let started = Instant::now();
+    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+        program: cfg.povray.clone(),
+    })?;
+    let o = &p.options;
+    let scratch = tempfile::Builder::new()
+        .prefix("pipov-")
+        .tempdir()
+        .map_err(RenderError::Scratch)?;
+    let s = scratch.path();
+    let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
+    let static_main = passes::write_variant(
+        analysis,
+        &Variant::Static,
+        &p.env.cwd,
+        &o.library_paths,
+        &s.join("static"),
+    )
+    .map_err(io)?;
+    let extents_main = passes::write_variant(
+        analysis,
+        &Variant::Extents,
+        &p.env.cwd,
+        &o.library_paths,
+        &s.join("extents"),
+    )
+    .map_err(io)?;
+    let worker = WorkerArgs {
+        povray,
+        cwd: p.env.cwd.clone(),
+        user_args: o.args.clone(),
+        threads: 1,
+        animation: true,
+    };
+    let window = Window {
+        start_row: o.window.start_row,
+        end_row: o.window.end_row,
+        start_col: o.window.start_col,
+        end_col: o.window.end_col,
+    };
+    let first = frames[0];
+    let mut next_id = 0usize;
+    let mut id = || {
+        next_id += 1;
+        next_id - 1
+    };
+    let mut stats = IncrementalStats {
+        frames: frames.len(),
+        pixels_per_frame: window.pixels(),
+        blocks_per_frame: u64::from(o.width.div_ceil(assemble::CHANGE_BLOCK))
+            * u64::from(o.height.div_ceil(assemble::CHANGE_BLOCK)),
+        ..Default::default()
+    };
+    // Probe settings: every sample position the final render may trace, 16 bits per channel.
+    let mut probe_args = vec!["+FN16".to_string()];
+    if o.antialias.enabled {
+        probe_args.push("Antialias_Threshold=0".into());
+    }
+
+    // Phase 1: extents of every dynamic object in every frame, the reference frame, and the
+    // probe reference, all at once.
+    let chunk = frames.len().div_ceil(jobs.max(1)).max(1);
+    let mut tasks = Vec::new();
+    let mut specs: Vec<Vec<String>> = Vec::new();
+    for c in frames.chunks(chunk) {
+        tasks.push(Task {
+            id: id(),
+            frames: Some(FrameRange {
+                first: c[0],
+                last: *c.last().expect("chunks are not empty"),
+            }),
+            window: None,
+            weight: c.len() as u64,
+        });
+        specs.push(vec![
+            format!("+I{}", extents_main.display()),
+            "+W1".into(),
+            "+H1".into(),
+            "-A".into(),
+            "+SR1".into(),
+            "+ER1".into(),
+            "+SC1".into(),
+            "+EC1".into(),
+        ]);
+    }
+    let extents_tasks = tasks.len();
+    let at_first = Some(FrameRange { first, last: first });
+    tasks.push(Task {
+        id: id(),
+        frames: at_first,
+        window: None,
+        weight: window.pixels(),
+    });
+    specs.push(vec![format!("+I{}", static_main.display())]);
+    let reference_task = tasks.last().expect("just pushed").id;
+    tasks.push(Task {
+        id: id(),
+        frames: at_first,
+        window: None,
+        weight: window.pixels(),
+    });
+    let mut spec = vec![format!("+I{}", static_main.display())];
+    spec.extend(probe_args.iter().cloned());
+    specs.push(spec);
+    let probe_ref_task = tasks.last().expect("just pushed").id;
+    // Largest first.
+    let order: Vec<usize> = (0..tasks.len()).rev().collect();
+    let by_id: BTreeMap<usize, Vec<String>> = tasks.iter().map(|t| t.id).zip(specs).collect();
+    let build = pass_builder(&worker, by_id);
+    let validate: run::Validator = Arc::new(|_: &Task, dir: &Path| {
+        if dir.join(run::DEBUG_FILE).exists() {
+            Ok(())
+        } else {
+            Err("no debug stream".into())
+        }
+    });
+    let mut debug_text = String::new();
+    let mut reference: Option<PathBuf> = None;
+    let mut probe_ref: Option<PathBuf> = None;
+    let extents_ids: Vec<usize> = tasks[..extents_tasks].iter().map(|t| t.id).collect();
+    let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
+    let t0 = Instant::now();
+    run_phase(
+        cfg,
+        jobs,
+        frames.len(),
+        Phase {
+            name: "extents",
+            tasks: order.iter().map(|&i| tasks[i].clone()).collect(),
+            build,
+            validate,
+        },
+        s,
+        on_event,
+        &mut |task, dir, _| {
+            if extents_ids.contains(&task.id) {
+                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
+                extents_by_task.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+            } else {
+                let img = pass_image(dir).map_err(RenderError::Assemble)?;
+                if task.id == reference_task {
+                    reference = Some(img);
+                } else if task.id == probe_ref_task {
+                    probe_ref = Some(img);
+                }
+            }
+            Ok(())
+        },
+    )?;
+    stats
+        .phase_seconds
+        .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
+    for text in extents_by_task.values() {
+        debug_text.push_str(text);
+    }
+    let extents: Extents = passes::parse_extents(&debug_text).map_err(RenderError::Assemble)?;
+    for &f in frames {
+        if !extents.contains_key(&f) {
+            return Err(RenderError::Assemble(format!(
+                "the extents pass printed nothing for frame {f}"
+            )));
+        }
+    }
+    let reference = reference.ok_or_else(|| RenderError::Assemble("no reference frame".into()))?;
+    let probe_ref = probe_ref.ok_or_else(|| RenderError::Assemble("no probe reference".into()))?;
+    let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
+    let probe_ref_img = image::read_frame(&probe_ref).map_err(err)?;
+
+    // Phase 2: probes, one dark and one bright per segment of frames.
+    let segments: Vec<&[i64]> = frames.chunks(PROBE_SEGMENT).collect();
+    let mut probe_tasks = Vec::new();
+    let mut probe_specs = BTreeMap::new();
+    let mut segment_of_task = BTreeMap::new();
+    for (si, seg) in segments.iter().enumerate() {
+        let boxes: Vec<Aabb> = seg
+            .iter()
+            .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
+            .collect();
+        if boxes.iter().any(Aabb::is_unbounded) {
+            return Err(RenderError::Assemble(format!(
+                "a dynamic object is unbounded in frames {}-{}",
+                seg[0],
+                seg[seg.len() - 1]
+            )));
+        }
+        if boxes.is_empty() {
+            continue;
+        }
+        for (k, template) in [passes::templates::DOB_DARK, passes::templates::DOB_BRIGHT]
+            .iter()
+            .enumerate()
+        {
+            let dir = s.join(format!("probe-{si}-{k}"));
+            std::fs::create_dir_all(&dir).map_err(io)?;
+            let dobs = dir.join("dobs.inc");
+            let text: String = boxes
+                .iter()
+                .map(|b| {
+                    template
+                        .replace("{MIN}", &Aabb::sdl(b.min))
+                        .replace("{MAX}", &Aabb::sdl(b.max))
+                })
+                .collect();
+            std::fs::write(&dobs, text).map_err(io)?;
+            let main = passes::write_variant(
+                analysis,
+                &Variant::Probe { dobs },
+                &p.env.cwd,
+                &o.library_paths,
+                &dir,
+            )
+            .map_err(io)?;
+            let t = Task {
+                id: id(),
+                frames: at_first,
+                window: None,
+                weight: window.pixels(),
+            };
+            let mut spec = vec![format!("+I{}", main.display())];
+            spec.extend(probe_args.iter().cloned());
+            probe_specs.insert(t.id, spec);
+            segment_of_task.insert(t.id, si);
+            probe_tasks.push(t);
+        }
+    }
+    let mut segment_marks: BTreeMap<usize, Mask> = BTreeMap::new();
+    let t0 = Instant::now();
+    run_phase(
+        cfg,
+        jobs,
+        frames.len(),
+        Phase {
+            name: "probes",
+            tasks: probe_tasks,
+            build: pass_builder(&worker, probe_specs),
+            validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
+        },
+        s,
+        on_event,
+        &mut |task, dir, _| {
+            let img =
+                image::read_frame(&pass_image(dir).map_err(RenderError::Assemble)?).map_err(err)?;
+            let diff = Mask::from_difference(&img, &probe_ref_img).map_err(err)?;
+            let si = segment_of_task[&task.id];
+            segment_marks
+                .entry(si)
+                .or_insert_with(|| Mask::new(o.width, o.height))
+                .union_with(&diff);
+            Ok(())
+        },
+    )?;
+    stats
+        .phase_seconds
+        .insert("probes".into(), t0.elapsed().as_secs_f64());
+
+    // Phase 3: the marked windows of every frame, with the full scene, composited on the
+    // reference.
+    let mut window_tasks = Vec::new();
+    for (si, seg) in segments.iter().enumerate() {
+        let Some(m) = segment_marks.get(&si) else {
+            continue;
+        };
+        let marks = m.dilate(1);
+        let rects = plan::cover(&marks.blocks(o.render_block_size), window);
+        for &f in seg.iter() {
+            stats.marked_pixels += marks.count();
+            for r in &rects {
+                stats.rendered_pixels += r.pixels();
+                window_tasks.push(Task {
+                    id: id(),
+                    frames: Some(FrameRange { first: f, last: f }),
+                    window: Some(*r),
+                    weight: r.pixels(),
+                });
+            }
+        }
+    }
+    window_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
+    let mut assembler = Assembler::new(p, frames, &window_tasks);
+    let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
+    assembler.set_base(
+        image::read_frame(&reference).map_err(err)?,
+        &debug,
+        on_event,
+    )?;
+    let build: run::pool::Builder = {
+        let worker = WorkerArgs {
+            threads: (cores() / jobs).max(1) as u32,
+            ..worker.clone()
+        };
+        Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
+    };
+    let validate: run::Validator = {
+        let p = p.clone();
+        Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
+    };
+    let t0 = Instant::now();
+    let result = run_phase(
+        cfg,
+        jobs,
+        frames.len(),
+        Phase {
+            name: "windows",
+            tasks: window_tasks,
+            build,
+            validate,
+        },
+        s,
+        on_event,
+        &mut |task, dir, ev| assembler.task_done(task, dir, ev),
+    );
+    stats
+        .phase_seconds
+        .insert("windows".into(), t0.elapsed().as_secs_f64());
+    if let Err(e) = result {
+        assembler.roll_back_from(i64::MIN);
+        return Err(e);
+    }
+    let frames_written = assembler.finish()?;
+    stats.changed_pixels = assembler.changed.pixels;
+    stats.changed_blocks = assembler.changed.blocks;
+    on_event(RenderEvent::Incremental { stats: &stats });
+    Ok(RenderSummary {
+        frames_written,
+        tasks: next_id,
+        jobs,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Builds pass invocations: the worker's command line for the task, then the pass's arguments.
+fn pass_builder(worker: &WorkerArgs, specs: BTreeMap<usize, Vec<String>>) -> run::pool::Builder {
+    let worker = worker.clone();
+    Arc::new(move |task: &Task, dir: &Path| {
+        let mut inv = run::worker_invocation(&worker, task, dir);
+        inv.args
+            .extend(specs.get(&task.id).cloned().unwrap_or_default());
+        inv
+    })
+}
+
+#[allow(dead_code)]
+fn _unused(_: Duration, _: PlanNote) {}

@@ -1,0 +1,221 @@
+#![cfg(feature = "wip")]
+//! The stability matrix (docs/INCREMENTAL.md): each case renders with `--mode incremental`,
+//! takes the path it must (asserted from the run report), and equals stock POV-Ray pixel for
+//! pixel. Plus POV-Ray's own sample animations, and the paper's scenes (small versions).
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+
+enum Expect {
+    Incremental,
+    /// Falls back to complete rendering; the reason names this.
+    Complete(&'static str),
+}
+
+fn report(d: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap()
+}
+
+fn fallback_reason(r: &serde_json::Value) -> Option<String> {
+    r["notes"].as_array().unwrap().iter().find_map(|n| {
+        n.get("NotIncremental")
+            .map(|w| w["why"].as_str().unwrap().to_string())
+    })
+}
+
+/// Render `ini` in a copy of `dir` with pipov (incremental) and stock, compare, check the path.
+fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: bool) {
+    let copy = copy_scene(dir);
+    let d = copy.path();
+    let mut args = vec![ini];
+    args.extend_from_slice(extra);
+    let s = stock(d, &args, &d.join("stock"), single_thread);
+    assert!(s.status.success(), "{dir}: stock failed: {}", stderr(&s));
+    let out = d.join("ours");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = format!("+O{}/", out.display());
+    let mut ours = args.clone();
+    ours.extend([
+        "--mode",
+        "incremental",
+        "--quiet",
+        "--report",
+        "run.json",
+        o.as_str(),
+    ]);
+    let r = pipov(d, &ours);
+    assert!(r.status.success(), "{dir}: {}", stderr(&r));
+    assert_same_frames(&out, &d.join("stock"));
+    let rep = report(d);
+    let phases: Vec<&str> = rep["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["phase"].as_str().unwrap())
+        .collect();
+    match expect {
+        Expect::Incremental => {
+            assert_eq!(fallback_reason(&rep), None, "{dir} fell back");
+            assert!(phases.contains(&"extents"), "{dir}: {phases:?}");
+            let inc = &rep["incremental"];
+            assert!(inc.is_object(), "{dir}: no incremental figures");
+            let marked = inc["marked_pixels"].as_u64().unwrap();
+            let changed = inc["changed_pixels"].as_u64().unwrap();
+            assert!(
+                marked >= changed,
+                "{dir}: marked {marked} < changed {changed}"
+            );
+        }
+        Expect::Complete(why) => {
+            let reason = fallback_reason(&rep).unwrap_or_else(|| panic!("{dir} did not fall back"));
+            assert!(
+                reason.contains(why),
+                "{dir}: reason {reason:?} lacks {why:?}"
+            );
+            assert!(!phases.contains(&"extents"), "{dir}: {phases:?}");
+        }
+    }
+}
+
+fn matrix(name: &str, expect: Expect) {
+    case(
+        &format!("scenes/matrix/{name}"),
+        &format!("{name}.ini"),
+        &[],
+        expect,
+        false,
+    );
+}
+
+#[test]
+fn seen_only_in_a_mirror_or_through_glass() {
+    matrix("mirror-only", Expect::Incremental);
+    matrix("glass-only", Expect::Incremental);
+}
+
+#[test]
+fn shadows_far_from_the_object() {
+    matrix("far-shadow-point", Expect::Incremental);
+    matrix("far-shadow-area", Expect::Incremental);
+}
+
+#[test]
+fn textures_macros_loops_includes_and_one_frame_objects() {
+    for name in [
+        "texture-change",
+        "macro-motion",
+        "while-motion",
+        "include-motion",
+        "one-frame",
+    ] {
+        matrix(name, Expect::Incremental);
+    }
+}
+
+#[test]
+fn object_flags_and_fog() {
+    for name in ["no-shadow", "no-reflection", "no-image", "fog"] {
+        matrix(name, Expect::Incremental);
+    }
+}
+
+#[test]
+fn fallbacks_say_why_and_stay_exact() {
+    matrix("moving-camera", Expect::Complete("camera"));
+    matrix("moving-light", Expect::Complete("light"));
+    matrix("unbounded-dynamic", Expect::Complete("unbounded"));
+    for (name, why) in [
+        ("radiosity", "radiosity"),
+        ("photons", "photons"),
+        ("media-moving", "media"),
+        ("jittered-area-light", "jitter"),
+    ] {
+        case(
+            &format!("scenes/matrix/{name}"),
+            &format!("{name}.ini"),
+            &[],
+            Expect::Complete(why),
+            true,
+        );
+    }
+}
+
+#[test]
+fn a_parse_error_at_one_frame_fails_like_stock_and_data_files_are_read() {
+    let copy = copy_scene("scenes/matrix/parse-error-frame");
+    let d = copy.path();
+    let r = pipov(d, &["parse-error-frame.ini", "--mode", "incremental"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert!(stderr(&r).contains("frame 3"), "{}", stderr(&r));
+    let s = stock(d, &["parse-error-frame.ini"], &d.join("stock"), false);
+    assert_eq!(s.status.code(), Some(1));
+    assert_same_frames(d, &d.join("stock"));
+    matrix("reads-data", Expect::Incremental);
+}
+
+const SAMPLES: &str = "/usr/share/povray-3.7/scenes/animations";
+
+#[test]
+fn povray_sample_animations() {
+    for (name, ini, extra) in [
+        ("ambient", "ambient.ini", vec![]),
+        ("clockd", "clockd.ini", vec![]),
+        ("diffuse", "diffuse.ini", vec![]),
+        ("float1", "float1.ini", vec![]),
+        ("float2", "float2.ini", vec![]),
+        ("float3", "float3.ini", vec![]),
+        ("float4", "float4.ini", vec![]),
+        ("reflection", "reflection.ini", vec!["+Ireflection.pov"]),
+        ("speclr", "speclr.ini", vec![]),
+        ("vect1", "vect1.ini", vec![]),
+        ("vect2", "vect2.ini", vec![]),
+        ("quilted", "plotqlt.ini", vec![]),
+    ] {
+        let mut args = vec!["+W64", "+H48"];
+        args.extend(extra);
+        case(
+            &format!("{SAMPLES}/{name}"),
+            ini,
+            &args,
+            Expect::Incremental,
+            false,
+        );
+    }
+    case(
+        &format!("{SAMPLES}/camera2"),
+        "camera2.ini",
+        &["+W64", "+H48"],
+        Expect::Complete("camera"),
+        false,
+    );
+    case(
+        &format!("{SAMPLES}/splinefollow"),
+        "splinefollow.ini",
+        &["+W64", "+H48"],
+        Expect::Complete("camera"),
+        false,
+    );
+    case(
+        &format!("{SAMPLES}/raddem"),
+        "raddem.ini",
+        &["+W64", "+H48"],
+        Expect::Complete("radiosity"),
+        true,
+    );
+}
+
+#[test]
+fn the_papers_scenes_small() {
+    for name in ["balls", "magglass", "swing"] {
+        case(
+            &format!("scenes/{name}"),
+            &format!("{name}-small.ini"),
+            &[],
+            Expect::Incremental,
+            false,
+        );
+    }
+}
