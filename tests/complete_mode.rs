@@ -95,14 +95,37 @@ fn an_input_in_a_subdirectory_resolves_and_names_output_as_stock() {
     let d = dir.path();
     std::fs::create_dir_all(d.join("sub")).unwrap();
     std::fs::rename(d.join("orbit.pov"), d.join("sub/orbit.pov")).unwrap();
-    std::fs::write(d.join("extra.inc"), "sphere { <0, 2.5, 1>, 0.3 pigment { color rgb <1, 1, 0> } }\n").unwrap();
+    std::fs::write(
+        d.join("extra.inc"),
+        "sphere { <0, 2.5, 1>, 0.3 pigment { color rgb <1, 1, 0> } }\n",
+    )
+    .unwrap();
     let mut pov = std::fs::read_to_string(d.join("sub/orbit.pov")).unwrap();
     pov.push_str("#include \"extra.inc\"\n");
     std::fs::write(d.join("sub/orbit.pov"), pov).unwrap();
-    let r = pipov(d, &["sub/orbit.pov", "+KFF3", "+W64", "+H48", "+A0.1", "--jobs", "3"]);
+    let r = pipov(
+        d,
+        &[
+            "sub/orbit.pov",
+            "+KFF3",
+            "+W64",
+            "+H48",
+            "+A0.1",
+            "--jobs",
+            "3",
+        ],
+    );
     assert!(r.status.success(), "{}", stderr(&r));
-    assert_eq!(images(&d.join("sub")), ["orbit1.png", "orbit2.png", "orbit3.png"]);
-    let s = stock(d, &["sub/orbit.pov", "+KFF3", "+W64", "+H48", "+A0.1"], &d.join("stock"), false);
+    assert_eq!(
+        images(&d.join("sub")),
+        ["orbit1.png", "orbit2.png", "orbit3.png"]
+    );
+    let s = stock(
+        d,
+        &["sub/orbit.pov", "+KFF3", "+W64", "+H48", "+A0.1"],
+        &d.join("stock"),
+        false,
+    );
     assert!(s.status.success(), "{}", stderr(&s));
     assert_same_frames(&d.join("sub"), &d.join("stock"));
 }

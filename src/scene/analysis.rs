@@ -1,0 +1,148 @@
+//! Scene analysis for incremental rendering: split the scene into statements, follow `#include`,
+//! and decide for each statement that adds something to the scene (object, light, camera, global
+//! setting) whether it can change from frame to frame. POV-Ray stays the evaluator: this only
+//! tracks what depends on time, conservatively (when in doubt, dynamic).
+
+mod lexer;
+mod walker;
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::SceneError;
+
+/// What a scene-adding statement adds.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Kind {
+    /// A finite or infinite object (primitive, CSG, `object { }`), with its keyword.
+    Object {
+        keyword: String,
+    },
+    /// A `light_source` (at top level, or inside an object: then `in_object` is true).
+    Light {
+        in_object: bool,
+    },
+    Camera,
+    /// `global_settings`, `background`, `sky_sphere`, `fog`, `media`, `rainbow`, `photons`
+    /// (inside global_settings), `#default`, `radiosity`: the keyword.
+    Global {
+        keyword: String,
+    },
+}
+
+/// Why a statement is dynamic.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Why {
+    /// e.g. "uses clock", "uses Ball (declared from clock at scene.pov:3)",
+    /// "inside #while whose condition uses clock", "annotated // pipov: dynamic".
+    pub text: String,
+}
+
+/// One scene-adding statement, where it is in its file, and whether it depends on time.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SceneStatement {
+    pub id: usize,
+    pub kind: Kind,
+    /// The file that contains the statement's text (an include file for included statements).
+    pub file: PathBuf,
+    /// Byte range of the whole statement in `file` (from its keyword to its closing brace).
+    pub bytes: Range<usize>,
+    pub line: u32,
+    pub end_line: u32,
+    /// Inside a `#macro` body (its text is instantiated where the macro is called).
+    pub in_macro: Option<String>,
+    /// Inside a loop (`#while`, `#for`): the statement may add many objects.
+    pub in_loop: bool,
+    /// Depends on time (directly or through identifiers, macros, loops, conditionals, `rand`).
+    pub dynamic: Option<Why>,
+    /// Whether the object is unbounded (plane, infinite poly, ...) as far as the text tells.
+    pub unbounded: bool,
+    /// An object statement with a `light_source` inside (directly, or through an identifier
+    /// or macro): it lights the scene as well as showing in it.
+    pub contains_light: bool,
+    /// A `// pipov: static|dynamic` comment that decided `dynamic`.
+    pub annotation: Option<Annotation>,
+}
+
+/// A comment that overrides the analysis for one statement (see docs/ANALYSIS.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Annotation {
+    /// `// pipov: static`: the statement is the same in every frame, whatever the text says.
+    Static,
+    /// `// pipov: dynamic`: the statement may change from frame to frame.
+    Dynamic,
+}
+
+/// The analysis of a whole scene.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Analysis {
+    /// Every file read, the input first.
+    pub files: Vec<PathBuf>,
+    /// Every scene-adding statement in the order POV-Ray reads them (includes expanded).
+    pub statements: Vec<SceneStatement>,
+    /// Identifiers found to depend on time, with why (the first time each became so).
+    pub dynamic_identifiers: Vec<(String, Why)>,
+    /// Macros that were expanded somewhere with a time-dependent result, with why.
+    pub dynamic_macros: Vec<(String, Why)>,
+    /// What the analysis could not follow: computed or missing `#include` names, unknown
+    /// annotations. Each is a place where the text may hide more than was found.
+    pub warnings: Vec<String>,
+}
+
+/// Analyse `input` (relative to `cwd`), after `header` (POV-Ray's `Include_Header`), and every
+/// file they include, resolved as POV-Ray resolves them: `cwd`, then each of `library_paths`
+/// taken relative to `cwd`.
+pub fn analyze(
+    input: &Path,
+    header: Option<&str>,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+) -> Result<Analysis, SceneError> {
+    let mut scene_writes = false;
+    loop {
+        let mut w = walker::Walker::new(cwd, library_paths, scene_writes);
+        let first = cwd.join(input);
+        let input_path = if first.is_file() {
+            first
+        } else {
+            input
+                .to_str()
+                .and_then(|name| w.resolve(name))
+                .unwrap_or(first)
+        };
+        let main = w.load(&input_path).map_err(|source| SceneError::Read {
+            path: input_path.clone(),
+            source,
+        })?;
+        if let Some(h) = header {
+            match w.resolve(h) {
+                Some(p) => match w.load(&p) {
+                    Ok(hf) => w.walk_file(hf),
+                    Err(e) => w.warnings.push(format!(
+                        "Include_Header {h}: cannot read {}: {e}",
+                        p.display()
+                    )),
+                },
+                None => w
+                    .warnings
+                    .push(format!("Include_Header {h}: file not found, not followed")),
+            }
+        }
+        w.walk_file(main);
+        // A #read may see what an earlier frame wrote: found out only at the end, so walk
+        // again knowing it.
+        if w.saw_write && w.saw_read && !scene_writes {
+            scene_writes = true;
+            continue;
+        }
+        return Ok(Analysis {
+            files: w.files.iter().map(|f| f.path.clone()).collect(),
+            statements: w.records,
+            dynamic_identifiers: w.dynamic_identifiers,
+            dynamic_macros: w.dynamic_macros,
+            warnings: w.warnings,
+        });
+    }
+}
