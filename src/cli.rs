@@ -37,6 +37,18 @@ enum Command {
     Options(OptionsArgs),
     /// Compare two images, or two directories of images (decoded pixels and chunks).
     Compare(CompareArgs),
+    /// Show which statements depend on time, and how each frame would be rendered.
+    Analyze(AnalyzeArgs),
+}
+
+#[derive(Debug, Args)]
+struct AnalyzeArgs {
+    /// Print the analysis as JSON
+    #[arg(long)]
+    json: bool,
+    /// POV-Ray's arguments
+    #[arg(hide = true)]
+    povray_args: Vec<String>,
 }
 
 #[derive(Debug, Args)]
@@ -154,7 +166,7 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
         Some("compare") => return Cli::try_parse_from(&args).map(|c| c.command),
-        Some("render" | "verify" | "options" | "help") => (rest[0].clone(), &rest[1..]),
+        Some("render" | "verify" | "options" | "analyze" | "help") => (rest[0].clone(), &rest[1..]),
         Some(first) if first.starts_with("--") || first == "-h" || first == "-V" => {
             return Cli::try_parse_from(&args).map(|c| c.command);
         }
@@ -331,6 +343,19 @@ fn run(command: Command) -> Result<(), Error> {
                     bad,
                     total: frames.len(),
                 });
+            }
+            Ok(())
+        }
+        Command::Analyze(a) => {
+            let prepared = render::prepare(&a.povray_args)?;
+            let report = crate::report::analysis::build(&prepared)?;
+            if a.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("analyses serialise")
+                );
+            } else {
+                print!("{}", crate::report::analysis::format_table(&report));
             }
             Ok(())
         }

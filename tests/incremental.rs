@@ -1,4 +1,3 @@
-#![cfg(feature = "wip")]
 //! The stability matrix (docs/INCREMENTAL.md): each case renders with `--mode incremental`,
 //! takes the path it must (asserted from the run report), and equals stock POV-Ray pixel for
 //! pixel. Plus POV-Ray's own sample animations, and the paper's scenes (small versions).

@@ -25,7 +25,16 @@ fn a_successful_run_reports_every_task() {
     let d = dir.path();
     let r = pipov(
         d,
-        &["orbit.ini", "+KFF6", "--jobs", "2", "--report", "run.json"],
+        &[
+            "orbit.ini",
+            "+KFF6",
+            "--jobs",
+            "2",
+            "--mode",
+            "complete",
+            "--report",
+            "run.json",
+        ],
     );
     assert!(r.status.success(), "{}", stderr(&r));
     let report: serde_json::Value =
@@ -62,7 +71,15 @@ fn a_failed_run_still_writes_a_valid_report() {
     let d = dir.path();
     let r = pipov(
         d,
-        &["parse-error.ini", "--jobs", "2", "--report", "run.json"],
+        &[
+            "parse-error.ini",
+            "--jobs",
+            "2",
+            "--mode",
+            "complete",
+            "--report",
+            "run.json",
+        ],
     );
     assert_eq!(r.status.code(), Some(1));
     let report: serde_json::Value =
@@ -78,4 +95,31 @@ fn a_failed_run_still_writes_a_valid_report() {
         .collect();
     assert!(!failed.is_empty());
     assert!(failed.iter().all(|t| t["frames"]["first"] == 3));
+}
+
+#[test]
+fn an_incremental_run_reports_its_phases_and_figures() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = pipov(d, &["orbit.ini", "+KFF4", "--report", "run.json"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    assert_valid(&schema(), &report);
+    assert_eq!(report["mode"], "Incremental");
+    let phases: std::collections::BTreeSet<&str> = report["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["phase"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        phases,
+        ["extents", "probes", "windows"].into_iter().collect()
+    );
+    let inc = &report["incremental"];
+    assert_eq!(inc["frames"], 4);
+    assert!(inc["marked_pixels"].as_u64().unwrap() >= inc["changed_pixels"].as_u64().unwrap());
+    assert!(inc["changed_pixels"].as_u64().unwrap() > 0);
+    assert_eq!(report["totals"]["frames_written"], 4);
 }

@@ -79,11 +79,10 @@ pub fn parse_extents(text: &str) -> Result<Extents, String> {
         };
         current.debug.push_str(&rest[..at]);
         let after = &rest[at + 1..];
-        let end = after
-            .find('\n')
+        let (line, tail) = after
+            .split_once('\n')
             .ok_or_else(|| "unterminated pipov marker".to_string())?;
-        let line = &after[..end];
-        rest = &after[end + 1..];
+        rest = tail;
         if is_frame {
             let n = line
                 .strip_prefix(FRAME_MARKER)
@@ -92,30 +91,33 @@ pub fn parse_extents(text: &str) -> Result<Extents, String> {
                 .ok_or_else(|| format!("bad frame marker {line:?}"))?;
             out.insert(n, std::mem::take(&mut current));
         } else {
-            current.boxes.push(parse_extent_line(line)?);
+            // POV-Ray wraps long debug lines, so each coordinate is printed on a line of its own.
+            let mut values = [0f64; 6];
+            for v in values.iter_mut() {
+                let (num, tail) = rest
+                    .split_once('\n')
+                    .ok_or_else(|| format!("short extent after {line:?}"))?;
+                *v = num
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("bad extent value {num:?} after {line:?}"))?;
+                rest = tail;
+            }
+            let id = line
+                .strip_prefix(EXTENT_MARKER)
+                .and_then(|l| l.strip_suffix("@@"))
+                .and_then(|n| n.trim().parse::<usize>().ok())
+                .ok_or_else(|| format!("bad extent marker {line:?}"))?;
+            current.boxes.push((
+                id,
+                Aabb {
+                    min: [values[0], values[1], values[2]],
+                    max: [values[3], values[4], values[5]],
+                },
+            ));
         }
     }
     Ok(out)
-}
-
-fn parse_extent_line(line: &str) -> Result<(usize, Aabb), String> {
-    let bad = || format!("bad extent line {line:?}");
-    let body = line.strip_prefix(EXTENT_MARKER).ok_or_else(bad)?;
-    let (id, rest) = body.split_once("@@").ok_or_else(bad)?;
-    let id = id.trim().parse().map_err(|_| bad())?;
-    let mut parts = rest.split_whitespace();
-    let mut vec3 = || -> Result<[f64; 3], String> {
-        let p = parts.next().ok_or_else(bad)?;
-        let v: Vec<f64> = p
-            .split(',')
-            .map(|c| c.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| bad())?;
-        <[f64; 3]>::try_from(v).map_err(|_| bad())
-    };
-    let min = vec3()?;
-    let max = vec3()?;
-    Ok((id, Aabb { min, max }))
 }
 
 #[cfg(test)]
@@ -124,7 +126,7 @@ mod tests {
 
     #[test]
     fn frames_boxes_and_user_debug_text_apart() {
-        let text = "hello 1\n@@pipov-ext 3@@ -1.000000000,0.000000000,-1.000000000 1.000000000,2.000000000,1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
+        let text = "hello 1\n@@pipov-ext 3@@\n-1.000000000\n0.000000000\n-1.000000000\n1.000000000\n2.000000000\n1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
         let e = parse_extents(text).unwrap();
         assert_eq!(e.len(), 2);
         assert_eq!(e[&1].debug, "hello 1no newline");

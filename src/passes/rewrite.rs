@@ -23,9 +23,7 @@ pub enum Variant {
 }
 
 enum Edit {
-    /// Replace with spaces, keeping newlines (so later line numbers do not move).
-    Blank,
-    /// Put text before and after, on the same lines.
+    /// Put text before and after, on the same lines (so later line numbers do not move).
     Wrap { before: String, after: String },
     /// Replace with this text (an include's file name).
     Replace(String),
@@ -70,9 +68,18 @@ pub fn write_variant(
             continue;
         }
         let edit = match variant {
-            // Objects inside a macro body are removed where the macro is called.
-            Variant::Static | Variant::Probe { .. } if s.in_macro.is_some() => continue,
-            Variant::Static | Variant::Probe { .. } => Edit::Blank,
+            // Declared, not added: the statement is still evaluated, so whatever it changes for
+            // later statements (identifiers it declares, `rand` streams it draws from) is as in
+            // the real scene, but its object is not in the scene. Inside a macro body too: a
+            // macro called as a statement adds its objects with no statement of its own. Where
+            // the macro is also expanded in a static context, the extents pass still prints a
+            // box for that expansion, so its pixels are marked and re-rendered; where it is used
+            // in an expression, the declaration leaves the expression empty, POV-Ray stops with
+            // a parse error, and pipov renders completely.
+            Variant::Static | Variant::Probe { .. } => Edit::Wrap {
+                before: format!("#declare Pipov_Hidden{} = ", s.id),
+                after: String::new(),
+            },
             Variant::Extents => {
                 // The wrapped object is added back, so it works wherever the statement stood.
                 let t = templates::EXTENT
@@ -145,7 +152,6 @@ fn apply(text: &str, mut edits: Vec<(Range<usize>, Edit)>) -> String {
         out.push_str(&text[at..range.start]);
         let body = &text[range.clone()];
         match edit {
-            Edit::Blank => out.extend(body.chars().map(|c| if c == '\n' { '\n' } else { ' ' })),
             Edit::Wrap { before, after } => {
                 out.push_str(&before);
                 out.push_str(body);
@@ -250,14 +256,11 @@ mod tests {
     #[test]
     fn edits_keep_lines() {
         let t = "a\nsphere { 0,\n 1 }\nb";
-        let out = apply(t, vec![(2..17, Edit::Blank)]);
-        assert_eq!(out.lines().count(), t.lines().count());
-        assert!(out.starts_with("a\n") && out.ends_with("\nb"));
-        assert!(!out.contains("sphere"));
+        let r = t.find("sphere").unwrap()..t.find('}').unwrap() + 1;
         let out = apply(
             t,
             vec![(
-                2..17,
+                r,
                 Edit::Wrap {
                     before: "#declare X = ".into(),
                     after: " #debug \"x\"".into(),

@@ -17,7 +17,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +29,7 @@ use super::{
 use crate::image::{self, Mask};
 use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
-use crate::plan::{self, FrameRange, PlanNote, Task, Window};
+use crate::plan::{self, FrameRange, Task, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
 use crate::scene::analysis::{self, Analysis, Kind};
 
@@ -110,9 +110,6 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
             }
         }
     }
-    if !a.statements.iter().any(|s| s.dynamic.is_some()) {
-        // Nothing moves: every frame is the reference frame.
-    }
     Ok(a)
 }
 
@@ -124,6 +121,10 @@ struct Phase {
     validate: run::Validator,
 }
 
+/// What a phase does with each finished task (its directory holds the images).
+type TaskDone<'a> =
+    dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
+
 /// Run a phase over the pool; `done` gets each finished task and its directory.
 fn run_phase(
     cfg: &RenderConfig,
@@ -132,7 +133,7 @@ fn run_phase(
     phase: Phase,
     scratch: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
-    done: &mut dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError>,
+    done: &mut TaskDone,
 ) -> Result<(), RenderError> {
     if phase.tasks.is_empty() {
         return Ok(());
@@ -569,6 +570,3 @@ fn pass_builder(worker: &WorkerArgs, specs: BTreeMap<usize, Vec<String>>) -> run
         inv
     })
 }
-
-#[allow(dead_code)]
-fn _unused(_: Duration, _: PlanNote) {}

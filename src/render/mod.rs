@@ -4,7 +4,6 @@
 
 mod assemble;
 mod commit;
-#[cfg(feature = "wip")]
 mod incremental;
 
 use std::path::{Path, PathBuf};
@@ -19,11 +18,7 @@ use crate::scene::{self, SceneFacts};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
-#[cfg(feature = "wip")]
 pub use incremental::{IncrementalStats, eligibility, render_incremental};
-#[cfg(not(feature = "wip"))]
-#[derive(Debug, serde::Serialize)]
-pub struct IncrementalStats;
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";
@@ -62,7 +57,8 @@ fn frame_label(frame: Option<i64>) -> String {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Mode {
-    /// The best mode for the scene: single-image mode for a still, complete mode for animations.
+    /// The best mode for the scene: single-image mode for a still, incremental rendering for
+    /// animations (complete where the scene does not allow it).
     Auto,
     /// The paper's complete-animation mode.
     Complete,
@@ -229,6 +225,31 @@ pub fn find_program(program: &Path) -> Option<PathBuf> {
     })
 }
 
+/// Why the frames must be rendered in order in one POV-Ray run, if they must.
+fn in_order_reason(p: &Prepared) -> Option<String> {
+    if !p.facts.writes_files.is_empty() {
+        let places: Vec<String> = p.facts.writes_files.iter().map(|f| f.to_string()).collect();
+        return Some(format!("the scene writes files: {}", places.join(", ")));
+    }
+    // Measured: with photons, frame k of a stock run depends on the frames the same process
+    // rendered before it (frame 2 alone differed from frame 2 of a run of frames 1-5 in 350 of
+    // 3072 pixels, with +WT1).
+    let photons: Vec<String> = p
+        .facts
+        .not_window_invariant
+        .iter()
+        .filter(|f| f.what == "photons")
+        .map(|f| f.to_string())
+        .collect();
+    if !photons.is_empty() {
+        return Some(format!(
+            "photons: a stock frame depends on the frames rendered before it in the same run ({})",
+            photons.join(", ")
+        ));
+    }
+    None
+}
+
 /// Can pipov composite windows of this output into a frame identical to stock's?
 fn compositable(o: &Options) -> Result<(), String> {
     match o.output.file_type {
@@ -252,9 +273,11 @@ pub fn render(
         program: cfg.povray.clone(),
     })?;
     let o = &prepared.options;
+    // Until the cost model (the next issue) can prefer complete rendering, `auto` renders an
+    // animation incrementally wherever the scene allows it.
     let mode = match cfg.mode {
         Mode::Auto if prepared.frames.is_empty() => Mode::Single,
-        Mode::Auto => Mode::Complete,
+        Mode::Auto => Mode::Incremental,
         m => m,
     };
     let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
@@ -299,15 +322,7 @@ pub fn render(
     } else {
         compositable(o)
     };
-    let in_order = (!prepared.facts.writes_files.is_empty()).then(|| {
-        let places: Vec<String> = prepared
-            .facts
-            .writes_files
-            .iter()
-            .map(|f| f.to_string())
-            .collect();
-        format!("the scene writes files: {}", places.join(", "))
-    });
+    let in_order = in_order_reason(prepared);
     let window = Window {
         start_row: o.window.start_row,
         end_row: o.window.end_row,
@@ -457,7 +472,6 @@ pub fn render(
 }
 
 /// Why the incremental path did not produce the frames.
-#[cfg_attr(not(feature = "wip"), allow(dead_code))]
 enum Fallback {
     /// Render completely instead, for this reason.
     Complete(String),
@@ -465,7 +479,6 @@ enum Fallback {
     Fail(RenderError),
 }
 
-#[cfg(feature = "wip")]
 fn incremental_path(
     cfg: &RenderConfig,
     prepared: &Prepared,
@@ -493,19 +506,6 @@ fn incremental_path(
             "the incremental passes failed: {e}"
         ))),
     }
-}
-
-#[cfg(not(feature = "wip"))]
-fn incremental_path(
-    _: &RenderConfig,
-    _: &Prepared,
-    _: usize,
-    _: &[i64],
-    _: &mut dyn FnMut(RenderEvent),
-) -> Result<RenderSummary, Fallback> {
-    Err(Fallback::Complete(
-        "incremental rendering is not built in yet".into(),
-    ))
 }
 
 fn key(frame: Option<i64>) -> i64 {

@@ -2,6 +2,7 @@
 //! text, a progress bar on a terminal or periodic lines elsewhere, a summary) and the JSON run
 //! report. The run itself never prints; this is the only place that writes pipov's own messages.
 
+pub mod analysis;
 pub mod json;
 
 use std::io::{IsTerminal, Write};

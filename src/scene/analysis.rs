@@ -64,6 +64,10 @@ pub struct SceneStatement {
     pub contains_light: bool,
     /// A `// pipov: static|dynamic` comment that decided `dynamic`.
     pub annotation: Option<Annotation>,
+    /// Identifiers the statement's text changes for what follows it: `#declare`/`#local`
+    /// inside its braces, `rand` streams it draws from, `#read` targets. Removing the
+    /// statement from a scene changes these for later statements.
+    pub assigns: Vec<String>,
 }
 
 /// A comment that overrides the analysis for one statement (see docs/ANALYSIS.md).

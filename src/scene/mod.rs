@@ -5,7 +5,6 @@
 //! this is a conservative scan of tokens, not an interpreter.
 
 pub mod analysis;
-pub mod analysis;
 mod tokens;
 
 use std::path::{Path, PathBuf};

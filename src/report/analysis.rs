@@ -1,0 +1,109 @@
+//! `pipov analyze`: the scene's statements with their time dependence, and how each frame would
+//! be rendered (incrementally, or completely and why), as a table or JSON.
+
+use serde::{Deserialize, Serialize};
+
+use crate::render::{self, Prepared, RenderError};
+use crate::scene::analysis::{self, Kind};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StatementRow {
+    pub place: String,
+    pub kind: String,
+    pub dynamic: bool,
+    pub why: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrameRow {
+    pub frame: i64,
+    /// "incremental" or "complete".
+    pub mode: String,
+    pub reason: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AnalysisReport {
+    pub input: String,
+    pub files: Vec<String>,
+    pub statements: Vec<StatementRow>,
+    pub frames: Vec<FrameRow>,
+    pub warnings: Vec<String>,
+}
+
+pub fn build(p: &Prepared) -> Result<AnalysisReport, RenderError> {
+    let o = &p.options;
+    let a = analysis::analyze(
+        &o.input_file,
+        o.include_header.as_deref(),
+        &p.env.cwd,
+        &o.library_paths,
+    )?;
+    let eligible = render::eligibility(p);
+    let statements = a
+        .statements
+        .iter()
+        .map(|s| StatementRow {
+            place: format!("{}:{}", s.file.display(), s.line),
+            kind: match &s.kind {
+                Kind::Object { keyword } => keyword.clone(),
+                Kind::Light { .. } => "light_source".into(),
+                Kind::Camera => "camera".into(),
+                Kind::Global { keyword } => keyword.clone(),
+            },
+            dynamic: s.dynamic.is_some(),
+            why: s.dynamic.as_ref().map(|w| w.text.clone()),
+        })
+        .collect();
+    let frames = p
+        .frames
+        .iter()
+        .map(|&f| FrameRow {
+            frame: f,
+            mode: if eligible.is_ok() {
+                "incremental"
+            } else {
+                "complete"
+            }
+            .into(),
+            reason: eligible.as_ref().err().cloned(),
+        })
+        .collect();
+    Ok(AnalysisReport {
+        input: o.input_file.display().to_string(),
+        files: a.files.iter().map(|f| f.display().to_string()).collect(),
+        statements,
+        frames,
+        warnings: a.warnings.clone(),
+    })
+}
+
+pub fn format_table(r: &AnalysisReport) -> String {
+    let mut s = format!("scene {} ({} file(s))\n", r.input, r.files.len());
+    s.push_str(&format!(
+        "{:<40}  {:<16}  {:<8}  why\n",
+        "statement", "kind", "time"
+    ));
+    for st in &r.statements {
+        s.push_str(&format!(
+            "{:<40}  {:<16}  {:<8}  {}\n",
+            st.place,
+            st.kind,
+            if st.dynamic { "dynamic" } else { "static" },
+            st.why.as_deref().unwrap_or("")
+        ));
+    }
+    s.push_str(&format!("{:>8}  {:<12}  reason\n", "frame", "mode"));
+    for f in &r.frames {
+        s.push_str(&format!(
+            "{:>8}  {:<12}  {}\n",
+            f.frame,
+            f.mode,
+            f.reason.as_deref().unwrap_or("")
+        ));
+    }
+    for w in &r.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
+    s
+}

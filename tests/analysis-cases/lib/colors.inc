@@ -1,0 +1,1 @@
+#declare Red = rgb <1, 0, 0>;
