@@ -34,7 +34,7 @@ use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerA
 use crate::scene::analysis::{self, Analysis, Kind};
 
 /// Frames per probe: each probe's boxes cover every frame of its segment.
-pub const PROBE_SEGMENT: usize = 4;
+pub const PROBE_SEGMENT: usize = 8;
 
 /// What the incremental run measured (marked against truly changed).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -494,17 +494,21 @@ pub fn render_incremental(
         };
         let marks = m.dilate(1);
         let rects = plan::cover(&marks.blocks(o.render_block_size), window);
-        for &f in seg.iter() {
-            stats.marked_pixels += marks.count();
-            for r in &rects {
-                stats.rendered_pixels += r.pixels();
-                window_tasks.push(Task {
-                    id: id(),
-                    frames: Some(FrameRange { first: f, last: f }),
-                    window: Some(*r),
-                    weight: r.pixels(),
-                });
-            }
+        let n = seg.len() as u64;
+        stats.marked_pixels += marks.count() * n;
+        // The frames of a segment share their marks: one POV-Ray run renders a window in all
+        // of them (`+SFn +EFm`), paying start-up once.
+        for r in &rects {
+            stats.rendered_pixels += r.pixels() * n;
+            window_tasks.push(Task {
+                id: id(),
+                frames: Some(FrameRange {
+                    first: seg[0],
+                    last: seg[seg.len() - 1],
+                }),
+                window: Some(*r),
+                weight: r.pixels() * n,
+            });
         }
     }
     window_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
