@@ -10,6 +10,8 @@ use common::*;
 
 enum Expect {
     Incremental,
+    /// Incremental for some frames; the others completely, with a note naming this.
+    Partly(&'static str),
     /// Falls back to complete rendering; the reason names this.
     Complete(&'static str),
 }
@@ -68,6 +70,18 @@ fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: boo
                 "{dir}: marked {marked} < changed {changed}"
             );
         }
+        Expect::Partly(why) => {
+            let reason = fallback_reason(&rep).unwrap_or_else(|| panic!("{dir}: no note"));
+            assert!(reason.contains(why), "{dir}: note {reason:?} lacks {why:?}");
+            assert!(
+                phases.contains(&"extents") && phases.contains(&"windows"),
+                "{dir}: {phases:?}"
+            );
+            assert!(
+                rep["incremental"].is_object(),
+                "{dir}: no incremental figures"
+            );
+        }
         Expect::Complete(why) => {
             let reason = fallback_reason(&rep).unwrap_or_else(|| panic!("{dir} did not fall back"));
             assert!(
@@ -119,6 +133,14 @@ fn object_flags_and_fog() {
     for name in ["no-shadow", "no-reflection", "no-image", "fog"] {
         matrix(name, Expect::Incremental);
     }
+}
+
+#[test]
+fn a_camera_cut_is_incremental_before_the_cut() {
+    matrix(
+        "camera-cut",
+        Expect::Partly("frames 3-5 rendered completely"),
+    );
 }
 
 #[test]

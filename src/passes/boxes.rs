@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::{EXTENT_MARKER, FRAME_MARKER};
+use super::{EXTENT_MARKER, FRAME_MARKER, VIEW_MARKER};
 
 /// An axis-aligned box in scene units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -56,6 +56,8 @@ impl Aabb {
 pub struct FrameExtents {
     /// (statement id, box) for every dynamic object instance added in this frame.
     pub boxes: Vec<(usize, Aabb)>,
+    /// The camera and light statements executed in this frame, in order.
+    pub views: Vec<usize>,
     /// The scene's own `#debug` text of this frame, exactly as POV-Ray printed it.
     pub debug: String,
 }
@@ -69,21 +71,26 @@ pub fn parse_extents(text: &str) -> Result<Extents, String> {
     let mut current = FrameExtents::default();
     let mut rest = text;
     loop {
-        let ext = rest.find(&format!("\n{EXTENT_MARKER}"));
-        let frame = rest.find(&format!("\n{FRAME_MARKER}"));
-        let (at, is_frame) = match (ext, frame) {
-            (Some(e), Some(f)) if e < f => (e, false),
-            (_, Some(f)) => (f, true),
-            (Some(e), None) => (e, false),
-            (None, None) => break,
-        };
+        let next = [EXTENT_MARKER, FRAME_MARKER, VIEW_MARKER]
+            .iter()
+            .filter_map(|m| rest.find(&format!("\n{m}")).map(|at| (at, *m)))
+            .min();
+        let Some((at, marker)) = next else { break };
+        let is_frame = marker == FRAME_MARKER;
         current.debug.push_str(&rest[..at]);
         let after = &rest[at + 1..];
         let (line, tail) = after
             .split_once('\n')
             .ok_or_else(|| "unterminated pipov marker".to_string())?;
         rest = tail;
-        if is_frame {
+        if marker == VIEW_MARKER {
+            let id = line
+                .strip_prefix(VIEW_MARKER)
+                .and_then(|l| l.strip_suffix("@@"))
+                .and_then(|n| n.trim().parse::<usize>().ok())
+                .ok_or_else(|| format!("bad view marker {line:?}"))?;
+            current.views.push(id);
+        } else if is_frame {
             let n = line
                 .strip_prefix(FRAME_MARKER)
                 .and_then(|l| l.strip_suffix("@@"))
@@ -126,7 +133,7 @@ mod tests {
 
     #[test]
     fn frames_boxes_and_user_debug_text_apart() {
-        let text = "hello 1\n@@pipov-ext 3@@\n-1.000000000\n0.000000000\n-1.000000000\n1.000000000\n2.000000000\n1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
+        let text = "hello 1\n@@pipov-view 0@@\n@@pipov-ext 3@@\n-1.000000000\n0.000000000\n-1.000000000\n1.000000000\n2.000000000\n1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
         let e = parse_extents(text).unwrap();
         assert_eq!(e.len(), 2);
         assert_eq!(e[&1].debug, "hello 1no newline");
@@ -140,6 +147,7 @@ mod tests {
                 }
             )]
         );
+        assert_eq!(e[&1].views, [0]);
         assert!(e[&2].boxes.is_empty());
         assert_eq!(e[&2].debug, "");
     }

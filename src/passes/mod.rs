@@ -15,6 +15,8 @@ pub use rewrite::{Variant, write_variant};
 pub const FRAME_MARKER: &str = "@@pipov-frame ";
 /// Marker that starts each extent line in the extents pass.
 pub const EXTENT_MARKER: &str = "@@pipov-ext ";
+/// Marker printed when a camera or light statement is executed in the extents pass.
+pub const VIEW_MARKER: &str = "@@pipov-view ";
 
 /// The SDL templates, as files in `povray-templates/`, compiled in.
 pub mod templates {

@@ -61,6 +61,17 @@ pub fn write_variant(
         .collect();
     let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
     for s in &analysis.statements {
+        if matches!(s.kind, Kind::Camera | Kind::Light { .. }) && *variant == Variant::Extents {
+            // Which camera and light statements run in each frame (a camera cut, say).
+            edits.entry(s.file.clone()).or_default().push((
+                s.bytes.clone(),
+                Edit::Wrap {
+                    before: format!("#debug \"\\n{}{}@@\\n\" ", super::VIEW_MARKER, s.id),
+                    after: String::new(),
+                },
+            ));
+            continue;
+        }
         let Kind::Object { .. } = s.kind else {
             continue;
         };

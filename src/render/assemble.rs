@@ -229,7 +229,16 @@ impl<'a> Assembler<'a> {
     ) -> Result<(), RenderError> {
         let frame = self.order[i];
         let s = &mut self.states[i];
-        let bytes = if let Some(base) = &self.base {
+        let whole = s
+            .parts
+            .iter()
+            .find(|(_, w)| w.is_none())
+            .map(|(f, _)| f.clone());
+        let bytes = if let (Some(_), Some(file)) = (&self.base, whole) {
+            // A frame rendered completely among incremental ones.
+            std::fs::read(&file)
+                .map_err(|e| RenderError::Assemble(format!("{}: {e}", file.display())))?
+        } else if let Some(base) = &self.base {
             let err = |e: ImageError| RenderError::Assemble(e.to_string());
             let mut img = base.clone();
             for (file, window) in &s.parts {

@@ -94,7 +94,13 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
     for s in &a.statements {
         let Some(why) = &s.dynamic else { continue };
         let at = format!("{} line {}", s.file.display(), s.line);
+        // A camera or light that is only chosen by a time-dependent condition (a camera cut)
+        // is checked frame by frame from the extents pass; one whose own values depend on time
+        // changes every frame.
+        let chosen_only = why.text.starts_with("inside");
         match &s.kind {
+            Kind::Camera if chosen_only => {}
+            Kind::Light { .. } if chosen_only => {}
             Kind::Camera => return Err(format!("the camera moves ({at}: {})", why.text)),
             Kind::Light { .. } => return Err(format!("a light changes ({at}: {})", why.text)),
             Kind::Global { keyword } => {
@@ -117,6 +123,7 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
 struct Phase {
     name: &'static str,
     tasks: Vec<Task>,
+    notes: Vec<plan::PlanNote>,
     build: run::pool::Builder,
     validate: run::Validator,
 }
@@ -144,7 +151,7 @@ fn run_phase(
         frames,
         tasks: &phase.tasks,
         jobs,
-        notes: &[],
+        notes: &phase.notes,
     });
     let config = PoolConfig {
         jobs,
@@ -153,21 +160,10 @@ fn run_phase(
         scratch: scratch.join(phase.name),
         stagger: POVRAY_STARTUP / jobs as u32,
     };
-    let (events_tx, events_rx) = std::sync::mpsc::channel();
-    let (control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
-    let tasks = phase.tasks.clone();
-    let (build, validate) = (phase.build, phase.validate);
-    let pool = std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("a tokio runtime");
-        rt.block_on(run::run_pool(
-            tasks, config, build, validate, events_tx, control_rx,
-        ))
-    });
+    let pool = run::pool::Pool::start(phase.tasks.clone(), config, phase.build, phase.validate);
+    let control_tx = pool.control.clone();
     let mut error: Option<RenderError> = None;
-    for event in events_rx {
+    for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
         match &event {
             Event::Succeeded { task, dir, .. } if error.is_none() => {
@@ -201,8 +197,8 @@ fn run_phase(
             _ => {}
         }
     }
-    let outcome = pool.join().expect("the pool thread does not panic");
-    if let PoolOutcome::Interrupted(_) = outcome {
+    drop(control_tx);
+    if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
     error.map_or(Ok(()), Err)
@@ -359,6 +355,7 @@ pub fn render_incremental(
         Phase {
             name: "extents",
             tasks: order.iter().map(|&i| tasks[i].clone()).collect(),
+            notes: Vec::new(),
             build,
             validate,
         },
@@ -393,13 +390,27 @@ pub fn render_incremental(
             )));
         }
     }
+    // Frames whose cameras and lights are not the reference frame's are rendered completely.
+    let view = |f: &i64| extents[f].views.clone();
+    let reference_view = view(&first);
+    let (frames_inc, frames_full): (Vec<i64>, Vec<i64>) =
+        frames.iter().partition(|f| view(f) == reference_view);
+    let mut notes = Vec::new();
+    if !frames_full.is_empty() {
+        notes.push(plan::PlanNote::NotIncremental {
+            why: format!(
+                "frames {} rendered completely: their camera or lights differ from frame {first}'s",
+                list(&frames_full)
+            ),
+        });
+    }
     let reference = reference.ok_or_else(|| RenderError::Assemble("no reference frame".into()))?;
     let probe_ref = probe_ref.ok_or_else(|| RenderError::Assemble("no probe reference".into()))?;
     let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
     let probe_ref_img = image::read_frame(&probe_ref).map_err(err)?;
 
     // Phase 2: probes, one dark and one bright per segment of frames.
-    let segments: Vec<&[i64]> = frames.chunks(PROBE_SEGMENT).collect();
+    let segments: Vec<&[i64]> = frames_inc.chunks(PROBE_SEGMENT).collect();
     let mut probe_tasks = Vec::new();
     let mut probe_specs = BTreeMap::new();
     let mut segment_of_task = BTreeMap::new();
@@ -464,6 +475,7 @@ pub fn render_incremental(
         Phase {
             name: "probes",
             tasks: probe_tasks,
+            notes: Vec::new(),
             build: pass_builder(&worker, probe_specs),
             validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
         },
@@ -511,6 +523,14 @@ pub fn render_incremental(
             });
         }
     }
+    for &f in &frames_full {
+        window_tasks.push(Task {
+            id: id(),
+            frames: Some(FrameRange { first: f, last: f }),
+            window: None,
+            weight: window.pixels(),
+        });
+    }
     window_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
     let mut assembler = Assembler::new(p, frames, &window_tasks);
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
@@ -538,6 +558,7 @@ pub fn render_incremental(
         Phase {
             name: "windows",
             tasks: window_tasks,
+            notes,
             build,
             validate,
         },
@@ -562,6 +583,25 @@ pub fn render_incremental(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// "1-3, 7".
+fn list(frames: &[i64]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < frames.len() {
+        let mut j = i;
+        while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
+            j += 1;
+        }
+        out.push(if i == j {
+            frames[i].to_string()
+        } else {
+            format!("{}-{}", frames[i], frames[j])
+        });
+        i = j + 1;
+    }
+    out.join(", ")
 }
 
 /// Builds pass invocations: the worker's command line for the task, then the pass's arguments.

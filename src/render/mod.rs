@@ -403,23 +403,13 @@ pub fn render(
         stagger: POVRAY_STARTUP / jobs as u32,
     };
     let mut assembler = Assembler::new(prepared, &frames, &plan.tasks);
-    let (events_tx, events_rx) = std::sync::mpsc::channel();
-    let (control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
-    let tasks = plan.tasks.clone();
-    let pool = std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("a tokio runtime");
-        rt.block_on(run::run_pool(
-            tasks, config, build, validate, events_tx, control_rx,
-        ))
-    });
+    let pool = run::pool::Pool::start(plan.tasks.clone(), config, build, validate);
+    let control_tx = pool.control.clone();
 
     // The earliest frame that failed for good, and why.
     let mut failed: Option<(Option<i64>, Failure)> = None;
     let mut assembly_error: Option<RenderError> = None;
-    for event in events_rx {
+    for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
         match &event {
             Event::Succeeded { task, dir, .. } => {
@@ -450,7 +440,8 @@ pub fn render(
             _ => {}
         }
     }
-    let outcome = pool.join().expect("the pool thread does not panic");
+    drop(control_tx);
+    let outcome = pool.join();
     if let Some((frame, failure)) = failed {
         assembler.roll_back_from(key(frame));
         return Err(RenderError::Frame { frame, failure });
@@ -537,31 +528,15 @@ pub fn run_one(
         scratch: scratch.path().to_path_buf(),
         stagger: Duration::ZERO,
     };
-    let (events_tx, events_rx) = std::sync::mpsc::channel();
-    let (_control_tx, control_rx) = tokio::sync::mpsc::unbounded_channel();
-    let pool = std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("a tokio runtime");
-        rt.block_on(run::run_pool(
-            vec![task],
-            config,
-            build,
-            validate,
-            events_tx,
-            control_rx,
-        ))
-    });
+    let pool = run::pool::Pool::start(vec![task], config, build, validate);
     let mut failure = None;
-    for event in events_rx {
+    for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
         if let Event::Failed { failure: f, .. } = &event {
             failure = Some(f.clone());
         }
     }
-    let outcome = pool.join().expect("the pool thread does not panic");
-    if let PoolOutcome::Interrupted(_) = outcome {
+    if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
     match failure {

@@ -371,3 +371,42 @@ fn tail(text: &str, lines: usize) -> String {
     let all: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
     all[all.len().saturating_sub(lines)..].join(" / ")
 }
+
+/// A pool running on a thread of its own (with its own tokio runtime), so that callers stay
+/// synchronous: read `events` until it closes, send `control`, then [`Pool::join`].
+pub struct Pool {
+    pub events: std::sync::mpsc::Receiver<Event>,
+    pub control: mpsc::UnboundedSender<Control>,
+    thread: std::thread::JoinHandle<PoolOutcome>,
+}
+
+impl Pool {
+    pub fn start(
+        tasks: Vec<Task>,
+        config: PoolConfig,
+        build: Builder,
+        validate: Validator,
+    ) -> Pool {
+        let (events_tx, events) = std::sync::mpsc::channel();
+        let (control, control_rx) = mpsc::unbounded_channel();
+        let thread = std::thread::spawn(move || {
+            let rt = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+                .expect("a tokio runtime");
+            rt.block_on(run_pool(
+                tasks, config, build, validate, events_tx, control_rx,
+            ))
+        });
+        Pool {
+            events,
+            control,
+            thread,
+        }
+    }
+
+    /// Wait for the pool to end (after `events` closed).
+    pub fn join(self) -> PoolOutcome {
+        self.thread.join().expect("the pool thread does not panic")
+    }
+}
