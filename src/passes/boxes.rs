@@ -133,7 +133,7 @@ mod tests {
 
     #[test]
     fn frames_boxes_and_user_debug_text_apart() {
-        let text = "hello 1\n@@pipov-view 0@@\n@@pipov-ext 3@@\n-1.000000000\n0.000000000\n-1.000000000\n1.000000000\n2.000000000\n1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
+        let text = "hello 1\n@@pipov-view 0@@\n\n@@pipov-ext 3@@\n-1.000000000\n0.000000000\n-1.000000000\n1.000000000\n2.000000000\n1.000000000\nno newline\n@@pipov-frame 1@@\n\n@@pipov-frame 2@@\n";
         let e = parse_extents(text).unwrap();
         assert_eq!(e.len(), 2);
         assert_eq!(e[&1].debug, "hello 1no newline");

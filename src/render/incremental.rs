@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::assemble::{self, Assembler};
 use super::{
     POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
-    find_program,
+    find_program, scratch_dir,
 };
 use crate::image::{self, Mask};
 use crate::options::FileType;
@@ -231,10 +231,7 @@ pub fn render_incremental(
         program: cfg.povray.clone(),
     })?;
     let o = &p.options;
-    let scratch = tempfile::Builder::new()
-        .prefix("pipov-")
-        .tempdir()
-        .map_err(RenderError::Scratch)?;
+    let scratch = scratch_dir()?;
     let s = scratch.path();
     let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
     let static_main = passes::write_variant(
@@ -313,20 +310,16 @@ pub fn render_incremental(
     }
     let extents_tasks = tasks.len();
     let at_first = Some(FrameRange { first, last: first });
-    tasks.push(Task {
-        id: id(),
+    let whole_frame_at_first = |id: usize| Task {
+        id,
         frames: at_first,
         window: None,
         weight: window.pixels(),
-    });
+    };
+    tasks.push(whole_frame_at_first(id()));
     specs.push(vec![format!("+I{}", static_main.display())]);
     let reference_task = tasks.last().expect("just pushed").id;
-    tasks.push(Task {
-        id: id(),
-        frames: at_first,
-        window: None,
-        weight: window.pixels(),
-    });
+    tasks.push(whole_frame_at_first(id()));
     let mut spec = vec![format!("+I{}", static_main.display())];
     spec.extend(probe_args.iter().cloned());
     specs.push(spec);
@@ -453,12 +446,7 @@ pub fn render_incremental(
                 &dir,
             )
             .map_err(io)?;
-            let t = Task {
-                id: id(),
-                frames: at_first,
-                window: None,
-                weight: window.pixels(),
-            };
+            let t = whole_frame_at_first(id());
             let mut spec = vec![format!("+I{}", main.display())];
             spec.extend(probe_args.iter().cloned());
             probe_specs.insert(t.id, spec);

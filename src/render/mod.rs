@@ -213,6 +213,14 @@ pub struct RenderSummary {
     pub seconds: f64,
 }
 
+/// A private temporary directory (mode 0700) for one run's worker files.
+pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
+    tempfile::Builder::new()
+        .prefix("pipov-")
+        .tempdir()
+        .map_err(RenderError::Scratch)
+}
+
 /// Look `program` up as a shell would (without running one).
 pub fn find_program(program: &Path) -> Option<PathBuf> {
     if program.components().count() > 1 {
@@ -366,10 +374,7 @@ pub fn render(
         notes: &plan.notes,
     });
 
-    let scratch = tempfile::Builder::new()
-        .prefix("pipov-")
-        .tempdir()
-        .map_err(RenderError::Scratch)?;
+    let scratch = scratch_dir()?;
     let threads = if !prepared.window_invariant() {
         // Stock POV-Ray itself is only repeatable with one thread on these scenes.
         1
@@ -508,10 +513,7 @@ pub fn run_one(
     invocation: run::Invocation,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<(), RenderError> {
-    let scratch = tempfile::Builder::new()
-        .prefix("pipov-")
-        .tempdir()
-        .map_err(RenderError::Scratch)?;
+    let scratch = scratch_dir()?;
     let task = Task {
         id: 0,
         frames: None,
