@@ -41,8 +41,31 @@ enum Command {
     Analyze(AnalyzeArgs),
 }
 
+/// Overrides of the time-dependence analysis (like `// pipov: static|dynamic` comments).
+#[derive(Debug, Clone, Default, Args)]
+struct OverrideArgs {
+    /// Treat this identifier as changing every frame wherever it is used (repeatable)
+    #[arg(long = "dynamic", value_name = "NAME")]
+    dynamic: Vec<String>,
+    /// Treat this identifier as constant: its uses make nothing dynamic (repeatable; if it
+    /// does change, frames will be wrong)
+    #[arg(long = "static", value_name = "NAME")]
+    constant: Vec<String>,
+}
+
+impl OverrideArgs {
+    fn overrides(&self) -> crate::scene::analysis::Overrides {
+        crate::scene::analysis::Overrides {
+            dynamic: self.dynamic.clone(),
+            constant: self.constant.clone(),
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 struct AnalyzeArgs {
+    #[command(flatten)]
+    overrides: OverrideArgs,
     /// Print the analysis as JSON
     #[arg(long)]
     json: bool,
@@ -96,6 +119,8 @@ struct RenderArgs {
     /// Write a JSON report of the run (schema: docs/report-schema.json)
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    #[command(flatten)]
+    overrides: OverrideArgs,
     /// POV-Ray's arguments
     #[arg(hide = true)]
     povray_args: Vec<String>,
@@ -250,7 +275,8 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Verify(v) => {
             let cfg = v.render.config()?;
-            let prepared = render::prepare(&cfg.povray_args)?;
+            let mut prepared = render::prepare(&cfg.povray_args)?;
+            prepared.overrides = v.render.overrides.overrides();
             verify::check_outputs(&prepared)?;
             let pipov_seconds = if v.no_render {
                 None
@@ -347,7 +373,8 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
         Command::Analyze(a) => {
-            let prepared = render::prepare(&a.povray_args)?;
+            let mut prepared = render::prepare(&a.povray_args)?;
+            prepared.overrides = a.overrides.overrides();
             let report = crate::report::analysis::build(&prepared)?;
             if a.json {
                 println!(
@@ -376,7 +403,8 @@ fn run(command: Command) -> Result<(), Error> {
 fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderSummary, Error> {
     let mut reporter = Reporter::new(a.quiet);
     let mut report = ReportBuilder::new(&cfg.povray_args, None);
-    let result = render::prepare(&cfg.povray_args).and_then(|prepared| {
+    let result = render::prepare(&cfg.povray_args).and_then(|mut prepared| {
+        prepared.overrides = a.overrides.overrides();
         report.set_options(&prepared.options);
         render::render(cfg, &prepared, &mut |e| {
             reporter.event(&e);

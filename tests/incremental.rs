@@ -240,3 +240,73 @@ fn the_papers_scenes_small() {
         );
     }
 }
+
+#[test]
+fn command_line_overrides_of_the_analysis() {
+    let dir = copy_scene("scenes/matrix/mirror-only");
+    let d = dir.path();
+    // K only looks time-dependent; --static K says so, and the frames stay exact.
+    std::fs::write(
+        d.join("k.pov"),
+        "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n#declare K = clock * 0;\n\
+         #declare R = 0.5;\ncamera { location <0, 1, -4> look_at 0 }\n\
+         light_source { <3, 5, -4> color rgb 1 }\nplane { y, -1 pigment { checker } }\n\
+         sphere { <K, 0, 0>, 1 pigment { color rgb <1, 0, 0> } }\n\
+         sphere { <clock * 2 - 1, -0.5, -1>, R pigment { color rgb <0, 1, 0> } }\n",
+    )
+    .unwrap();
+    let analyze = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["analyze", "k.pov", "+KFF4", "--json"];
+        args.extend_from_slice(extra);
+        let r = pipov(d, &args);
+        assert!(r.status.success(), "{}", stderr(&r));
+        serde_json::from_slice(&r.stdout).unwrap()
+    };
+    let dynamic = |a: &serde_json::Value, line: u32| -> bool {
+        a["statements"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| {
+                s["place"]
+                    .as_str()
+                    .unwrap()
+                    .ends_with(&format!("k.pov:{line}"))
+            })
+            .unwrap()["dynamic"]
+            .as_bool()
+            .unwrap()
+    };
+    let plain = analyze(&[]);
+    assert!(dynamic(&plain, 8), "uses K, which uses clock");
+    assert!(!dynamic(&plain, 7));
+    let overridden = analyze(&["--static", "K", "--dynamic", "R"]);
+    assert!(!dynamic(&overridden, 8), "--static K");
+    assert!(dynamic(&overridden, 9));
+    let s = stock(
+        d,
+        &["k.pov", "+KFF4", "+W64", "+H48", "+A0.3"],
+        &d.join("stock"),
+        false,
+    );
+    assert!(s.status.success(), "{}", stderr(&s));
+    let out = d.join("ours");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = format!("+O{}/", out.display());
+    let r = pipov(
+        d,
+        &[
+            "k.pov",
+            "+KFF4",
+            "+W64",
+            "+H48",
+            "+A0.3",
+            "--static",
+            "K",
+            "--quiet",
+            o.as_str(),
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_same_frames(&out, &d.join("stock"));
+}

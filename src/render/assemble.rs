@@ -64,7 +64,7 @@ fn locate(p: &Prepared, dir: &Path, frame: Option<i64>) -> PathBuf {
     p.options.output_path_in(dir, frame)
 }
 
-fn rect(w: Window) -> Rect {
+pub(super) fn rect(w: Window) -> Rect {
     Rect {
         x0: w.start_col - 1,
         y0: w.start_row - 1,

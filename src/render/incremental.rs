@@ -84,11 +84,12 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
     if p.options.include_header.is_some() {
         return Err("an Include_Header is not analysed yet".into());
     }
-    let a = analysis::analyze(
+    let a = analysis::analyze_with(
         &p.options.input_file,
         None,
         &p.env.cwd,
         &p.options.library_paths,
+        &p.overrides,
     )
     .map_err(|e| e.to_string())?;
     for s in &a.statements {
@@ -316,9 +317,20 @@ pub fn render_incremental(
         window: None,
         weight: window.pixels(),
     };
-    tasks.push(whole_frame_at_first(id()));
-    specs.push(vec![format!("+I{}", static_main.display())]);
-    let reference_task = tasks.last().expect("just pushed").id;
+    // The reference frame in single-image mode: a row window per core.
+    let rows = window.end_row + 1 - window.start_row;
+    let mut reference_ids = Vec::new();
+    for w in plan::plan_rows(window, o.render_block_size, cores(), rows / cores() as u32) {
+        let t = Task {
+            id: id(),
+            frames: at_first,
+            window: Some(w),
+            weight: w.pixels(),
+        };
+        reference_ids.push(t.id);
+        tasks.push(t);
+        specs.push(vec![format!("+I{}", static_main.display())]);
+    }
     tasks.push(whole_frame_at_first(id()));
     let mut spec = vec![format!("+I{}", static_main.display())];
     spec.extend(probe_args.iter().cloned());
@@ -336,7 +348,7 @@ pub fn render_incremental(
         }
     });
     let mut debug_text = String::new();
-    let mut reference: Option<PathBuf> = None;
+    let mut reference_parts: Vec<(PathBuf, Window)> = Vec::new();
     let mut probe_ref: Option<PathBuf> = None;
     let extents_ids: Vec<usize> = tasks[..extents_tasks].iter().map(|t| t.id).collect();
     let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
@@ -360,8 +372,8 @@ pub fn render_incremental(
                 extents_by_task.insert(task.id, String::from_utf8_lossy(&text).into_owned());
             } else {
                 let img = pass_image(dir).map_err(RenderError::Assemble)?;
-                if task.id == reference_task {
-                    reference = Some(img);
+                if reference_ids.contains(&task.id) {
+                    reference_parts.push((img, task.window.expect("reference windows")));
                 } else if task.id == probe_ref_task {
                     probe_ref = Some(img);
                 }
@@ -397,9 +409,19 @@ pub fn render_incremental(
             ),
         });
     }
-    let reference = reference.ok_or_else(|| RenderError::Assemble("no reference frame".into()))?;
     let probe_ref = probe_ref.ok_or_else(|| RenderError::Assemble("no probe reference".into()))?;
     let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
+    reference_parts.sort_by_key(|(_, w)| w.start_row);
+    let (first_part, rest) = reference_parts
+        .split_first()
+        .ok_or_else(|| RenderError::Assemble("no reference frame".into()))?;
+    let mut reference = image::read_frame(&first_part.0).map_err(err)?;
+    for (file, w) in rest {
+        let part = image::read_frame(file).map_err(err)?;
+        reference
+            .copy_rect_from(&part, assemble::rect(*w))
+            .map_err(err)?;
+    }
     let probe_ref_img = image::read_frame(&probe_ref).map_err(err)?;
 
     // Phase 2: probes, one dark and one bright per segment of frames.
@@ -522,11 +544,7 @@ pub fn render_incremental(
     window_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
     let mut assembler = Assembler::new(p, frames, &window_tasks);
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
-    assembler.set_base(
-        image::read_frame(&reference).map_err(err)?,
-        &debug,
-        on_event,
-    )?;
+    assembler.set_base(reference, &debug, on_event)?;
     let build: run::pool::Builder = {
         let worker = WorkerArgs {
             threads: (cores() / jobs).max(1) as u32,

@@ -111,6 +111,8 @@ pub struct Prepared {
     pub not_window_invariant: Vec<String>,
     /// Frame numbers to render in order (empty for a still).
     pub frames: Vec<i64>,
+    /// The user's overrides of the time-dependence analysis.
+    pub overrides: crate::scene::analysis::Overrides,
 }
 
 impl Prepared {
@@ -167,6 +169,7 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
         facts,
         not_window_invariant,
         frames,
+        overrides: Default::default(),
     })
 }
 

@@ -33,11 +33,12 @@ pub struct AnalysisReport {
 
 pub fn build(p: &Prepared) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
-    let a = analysis::analyze(
+    let a = analysis::analyze_with(
         &o.input_file,
         o.include_header.as_deref(),
         &p.env.cwd,
         &o.library_paths,
+        &p.overrides,
     )?;
     let eligible = render::eligibility(p);
     let statements = a

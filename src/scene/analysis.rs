@@ -95,18 +95,41 @@ pub struct Analysis {
     pub warnings: Vec<String>,
 }
 
-/// Analyse `input` (relative to `cwd`), after `header` (POV-Ray's `Include_Header`), and every
-/// file they include, resolved as POV-Ray resolves them: `cwd`, then each of `library_paths`
-/// taken relative to `cwd`.
+/// Identifiers whose time dependence the user states on the command line, overriding the
+/// analysis (`pipov render --dynamic NAME --static NAME`), like the `// pipov:` annotations.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Overrides {
+    /// Treated as changing every frame wherever they are used.
+    pub dynamic: Vec<String>,
+    /// Treated as constant: their uses make nothing dynamic (the user's word; if it is wrong,
+    /// so are the frames).
+    pub constant: Vec<String>,
+}
+
+/// [`analyze_with`] without overrides.
 pub fn analyze(
     input: &Path,
     header: Option<&str>,
     cwd: &Path,
     library_paths: &[PathBuf],
 ) -> Result<Analysis, SceneError> {
+    analyze_with(input, header, cwd, library_paths, &Overrides::default())
+}
+
+/// Analyse `input` (relative to `cwd`), after `header` (POV-Ray's `Include_Header`), and every
+/// file they include, resolved as POV-Ray resolves them: `cwd`, then each of `library_paths`
+/// taken relative to `cwd`.
+pub fn analyze_with(
+    input: &Path,
+    header: Option<&str>,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+    overrides: &Overrides,
+) -> Result<Analysis, SceneError> {
     let mut scene_writes = false;
     loop {
         let mut w = walker::Walker::new(cwd, library_paths, scene_writes);
+        w.overrides = overrides.clone();
         let first = cwd.join(input);
         let input_path = if first.is_file() {
             first

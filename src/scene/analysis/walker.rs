@@ -232,6 +232,8 @@ pub(crate) struct Walker {
     pub warnings: Vec<String>,
     /// The scene writes files (so a `#read` may see what an earlier frame wrote).
     pub scene_writes: bool,
+    /// Identifiers the user declared time-dependent (`--dynamic`) or constant (`--static`).
+    pub overrides: super::Overrides,
     pub saw_write: bool,
     pub saw_read: bool,
     /// One list per statement being walked: what its text assigns.
@@ -267,6 +269,7 @@ impl Walker {
             dynamic_macros: Vec::new(),
             warnings: Vec::new(),
             scene_writes,
+            overrides: super::Overrides::default(),
             saw_write: false,
             saw_read: false,
             assign_log: Vec::new(),
@@ -356,7 +359,11 @@ impl Walker {
     }
 
     fn mention(&mut self, name: &str, found: &mut Found) {
-        if let Some(w) = self.state.get(name) {
+        if self.overrides.dynamic.iter().any(|d| d == name) {
+            found.note(why(format!("uses {name} (given as --dynamic)")), Some(name));
+        } else if self.overrides.constant.iter().any(|c| c == name) {
+            // The user says it never changes (`--static`): its uses make nothing dynamic.
+        } else if let Some(w) = self.state.get(name) {
             let text = if SEEDS.contains(&name) {
                 w.text.clone()
             } else {
