@@ -17,7 +17,7 @@ pub struct StatementRow {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrameRow {
     pub frame: i64,
-    /// "incremental" or "complete".
+    /// "incremental", "complete", or "incremental?" (decided per frame when rendering).
     pub mode: String,
     pub reason: Option<String>,
 }
@@ -56,18 +56,32 @@ pub fn build(p: &Prepared) -> Result<AnalysisReport, RenderError> {
             why: s.dynamic.as_ref().map(|w| w.text.clone()),
         })
         .collect();
+    let chosen = a
+        .statements
+        .iter()
+        .any(|s| matches!(s.kind, Kind::Camera | Kind::Light { .. }) && s.dynamic.is_some());
     let frames = p
         .frames
         .iter()
         .map(|&f| FrameRow {
             frame: f,
-            mode: if eligible.is_ok() {
-                "incremental"
-            } else {
-                "complete"
+            mode: match &eligible {
+                Err(_) => "complete",
+                // Decided when rendering, from the cameras and lights the extents pass sees.
+                Ok(_) if chosen => "incremental?",
+                Ok(_) => "incremental",
             }
             .into(),
-            reason: eligible.as_ref().err().cloned(),
+            reason: match &eligible {
+                Err(why) => Some(why.clone()),
+                Ok(_) if chosen => Some(
+                    "incremental if its cameras and lights are the first frame's, else complete: \
+                     a camera or light is chosen by a time-dependent condition (checked when \
+                     rendering, by the extents pass)"
+                        .into(),
+                ),
+                Ok(_) => None,
+            },
         })
         .collect();
     Ok(AnalysisReport {
