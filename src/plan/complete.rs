@@ -22,6 +22,20 @@ pub struct PlanInput {
     pub in_order: Option<String>,
 }
 
+impl PlanInput {
+    /// One `+SFn +EFn` range per frame; a single None for a still.
+    pub fn frame_ranges(&self) -> Vec<Option<FrameRange>> {
+        if self.frames.is_empty() {
+            vec![None]
+        } else {
+            self.frames
+                .iter()
+                .map(|&f| Some(FrameRange { first: f, last: f }))
+                .collect()
+        }
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CompletePlan {
     /// Tasks in hand-out order (largest first).
@@ -60,15 +74,7 @@ pub fn plan_complete(input: &PlanInput) -> CompletePlan {
     if let Err(why) = &input.split {
         notes.push(PlanNote::WholeFrames { why: why.clone() });
     }
-    let ranges: Vec<Option<FrameRange>> = if input.frames.is_empty() {
-        vec![None]
-    } else {
-        input
-            .frames
-            .iter()
-            .map(|&f| Some(FrameRange { first: f, last: f }))
-            .collect()
-    };
+    let ranges = input.frame_ranges();
     let halves = if input.split.is_ok() {
         split_rows(input.window, input.block_size)
     } else {

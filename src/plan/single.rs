@@ -4,7 +4,7 @@
 //! threshold. Every cut lies on the render-block grid, so each window is exact.
 
 use super::complete::plan_in_order;
-use super::{CompletePlan, FrameRange, PlanInput, PlanNote, Task, Window};
+use super::{CompletePlan, PlanInput, PlanNote, Task, Window};
 
 /// Single-image mode for every frame (a still is one frame): each frame's rows by
 /// [`plan_rows`] down to `min_rows`, frame after frame.
@@ -24,15 +24,7 @@ pub fn plan_single(input: &PlanInput, min_rows: u32) -> CompletePlan {
             vec![None]
         }
     };
-    let frames: Vec<Option<FrameRange>> = if input.frames.is_empty() {
-        vec![None]
-    } else {
-        input
-            .frames
-            .iter()
-            .map(|&f| Some(FrameRange { first: f, last: f }))
-            .collect()
-    };
+    let frames = input.frame_ranges();
     let mut tasks = Vec::new();
     for frames in frames {
         for w in &windows {

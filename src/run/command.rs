@@ -34,10 +34,9 @@ pub const DEBUG_FILE: &str = "debug.txt";
 /// The file, relative to the task's output directory, that receives POV-Ray's warning stream.
 pub const WARNING_FILE: &str = "warning.txt";
 
-/// The command line for one attempt at `task`, writing its images into `out_dir`.
-pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocation {
-    let mut args = w.user_args.clone();
-    // No display or pause, no continue-trace in a fresh directory; output always to a file there.
+/// No display or pause, no continue-trace in a fresh directory; images always to files in
+/// `out_dir` (a directory, so POV-Ray names them as in a stock run).
+fn push_output_overrides(args: &mut Vec<String>, out_dir: &Path) {
     args.push("-D".into());
     args.push("-P".into());
     args.push("-C".into());
@@ -47,6 +46,12 @@ pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocat
         out.push('/');
     }
     args.push(format!("+O{out}"));
+}
+
+/// The command line for one attempt at `task`, writing its images into `out_dir`.
+pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocation {
+    let mut args = w.user_args.clone();
+    push_output_overrides(&mut args, out_dir);
     // POV-Ray accepts stream files only as plain names inside the output directory.
     args.push(format!("Debug_File={DEBUG_FILE}"));
     args.push(format!("Warning_File={WARNING_FILE}"));
@@ -82,15 +87,7 @@ pub fn stock_invocation(
     single_thread: bool,
 ) -> Invocation {
     let mut args = user_args.to_vec();
-    args.push("-D".into());
-    args.push("-P".into());
-    args.push("-C".into());
-    args.push("Output_to_File=on".into());
-    let mut out = out_dir.as_os_str().to_string_lossy().into_owned();
-    if !out.ends_with('/') {
-        out.push('/');
-    }
-    args.push(format!("+O{out}"));
+    push_output_overrides(&mut args, out_dir);
     if single_thread {
         args.push("+WT1".into());
     }
