@@ -69,6 +69,10 @@ struct AnalyzeArgs {
     /// Print the analysis as JSON
     #[arg(long)]
     json: bool,
+    /// The POV-Ray binary, run for an extents pass when a camera or light is chosen by a
+    /// time-dependent condition
+    #[arg(long, default_value = "povray")]
+    povray: PathBuf,
     /// POV-Ray's arguments
     #[arg(hide = true)]
     povray_args: Vec<String>,
@@ -375,7 +379,17 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Analyze(a) => {
             let mut prepared = render::prepare(&a.povray_args)?;
             prepared.overrides = a.overrides.overrides();
-            let report = crate::report::analysis::build(&prepared)?;
+            let cfg = RenderConfig {
+                povray_args: a.povray_args.clone(),
+                jobs: None,
+                mode: Mode::Incremental,
+                povray: a.povray.clone(),
+                max_attempts: 3,
+                task_timeout: None,
+            };
+            let report = crate::report::analysis::build(&prepared, &mut |analysis| {
+                render::frame_views(&cfg, &prepared, analysis, &mut |_| {})
+            })?;
             if a.json {
                 println!(
                     "{}",

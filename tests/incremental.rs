@@ -141,6 +141,29 @@ fn a_camera_cut_is_incremental_before_the_cut() {
         "camera-cut",
         Expect::Partly("frames 3-5 rendered completely"),
     );
+    // `analyze` decides each frame as rendering does.
+    let copy = copy_scene("scenes/matrix/camera-cut");
+    let r = pipov(copy.path(), &["analyze", "camera-cut.ini", "--json"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let a: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let modes: Vec<(i64, &str)> = a["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| (f["frame"].as_i64().unwrap(), f["mode"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        modes,
+        [
+            (1, "incremental"),
+            (2, "incremental"),
+            (3, "complete"),
+            (4, "complete"),
+            (5, "complete")
+        ]
+    );
+    let reason = a["frames"][2]["reason"].as_str().unwrap();
+    assert!(reason.contains("differ from frame 1"), "{reason}");
 }
 
 #[test]

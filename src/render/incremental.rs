@@ -285,31 +285,11 @@ pub fn render_incremental(
 
     // Phase 1: extents of every dynamic object in every frame, the reference frame, and the
     // probe reference, all at once.
-    let chunk = frames.len().div_ceil(jobs.max(1)).max(1);
-    let mut tasks = Vec::new();
-    let mut specs: Vec<Vec<String>> = Vec::new();
-    for c in frames.chunks(chunk) {
-        tasks.push(Task {
-            id: id(),
-            frames: Some(FrameRange {
-                first: c[0],
-                last: *c.last().expect("chunks are not empty"),
-            }),
-            window: None,
-            weight: c.len() as u64,
-        });
-        specs.push(vec![
-            format!("+I{}", extents_main.display()),
-            "+W1".into(),
-            "+H1".into(),
-            "-A".into(),
-            "+SR1".into(),
-            "+ER1".into(),
-            "+SC1".into(),
-            "+EC1".into(),
-        ]);
-    }
-    let extents_tasks = tasks.len();
+    let (mut tasks, mut specs): (Vec<Task>, Vec<Vec<String>>) =
+        extents_tasks(frames, jobs, &extents_main, &mut id)
+            .into_iter()
+            .unzip();
+    let n_extents = tasks.len();
     let at_first = Some(FrameRange { first, last: first });
     let whole_frame_at_first = |id: usize| Task {
         id,
@@ -340,17 +320,10 @@ pub fn render_incremental(
     let order: Vec<usize> = (0..tasks.len()).rev().collect();
     let by_id: BTreeMap<usize, Vec<String>> = tasks.iter().map(|t| t.id).zip(specs).collect();
     let build = pass_builder(&worker, by_id);
-    let validate: run::Validator = Arc::new(|_: &Task, dir: &Path| {
-        if dir.join(run::DEBUG_FILE).exists() {
-            Ok(())
-        } else {
-            Err("no debug stream".into())
-        }
-    });
-    let mut debug_text = String::new();
+    let validate = debug_stream_validator();
     let mut reference_parts: Vec<(PathBuf, Window)> = Vec::new();
     let mut probe_ref: Option<PathBuf> = None;
-    let extents_ids: Vec<usize> = tasks[..extents_tasks].iter().map(|t| t.id).collect();
+    let extents_ids: Vec<usize> = tasks[..n_extents].iter().map(|t| t.id).collect();
     let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
     let t0 = Instant::now();
     run_phase(
@@ -384,17 +357,7 @@ pub fn render_incremental(
     stats
         .phase_seconds
         .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
-    for text in extents_by_task.values() {
-        debug_text.push_str(text);
-    }
-    let extents: Extents = passes::parse_extents(&debug_text).map_err(RenderError::Assemble)?;
-    for &f in frames {
-        if !extents.contains_key(&f) {
-            return Err(RenderError::Assemble(format!(
-                "the extents pass printed nothing for frame {f}"
-            )));
-        }
-    }
+    let extents = parse_frame_extents(extents_by_task.values(), frames)?;
     // Frames whose cameras and lights are not the reference frame's are rendered completely.
     let view = |f: &i64| extents[f].views.clone();
     let reference_view = view(&first);
@@ -588,6 +551,131 @@ pub fn render_incremental(
         tasks: next_id,
         jobs,
         seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The extents pass over `frames`: a 1x1 render per frame, in one run per worker.
+fn extents_tasks(
+    frames: &[i64],
+    jobs: usize,
+    extents_main: &Path,
+    id: &mut dyn FnMut() -> usize,
+) -> Vec<(Task, Vec<String>)> {
+    let chunk = frames.len().div_ceil(jobs.max(1)).max(1);
+    frames
+        .chunks(chunk)
+        .map(|c| {
+            let task = Task {
+                id: id(),
+                frames: Some(FrameRange {
+                    first: c[0],
+                    last: *c.last().expect("chunks are not empty"),
+                }),
+                window: None,
+                weight: c.len() as u64,
+            };
+            let spec = [
+                &format!("+I{}", extents_main.display()),
+                "+W1",
+                "+H1",
+                "-A",
+                "+SR1",
+                "+ER1",
+                "+SC1",
+                "+EC1",
+            ];
+            (task, spec.iter().map(|s| s.to_string()).collect())
+        })
+        .collect()
+}
+
+/// The boxes, views and debug text of every frame from the extents pass's debug streams.
+fn parse_frame_extents<'a>(
+    texts: impl Iterator<Item = &'a String>,
+    frames: &[i64],
+) -> Result<Extents, RenderError> {
+    let text: String = texts.map(String::as_str).collect();
+    let extents = passes::parse_extents(&text).map_err(RenderError::Assemble)?;
+    match frames.iter().find(|f| !extents.contains_key(f)) {
+        Some(f) => Err(RenderError::Assemble(format!(
+            "the extents pass printed nothing for frame {f}"
+        ))),
+        None => Ok(extents),
+    }
+}
+
+/// Which camera and light statements each frame executes, from an extents pass alone (for
+/// `pipov analyze`, which decides per frame as rendering would).
+pub fn frame_views(
+    cfg: &RenderConfig,
+    p: &Prepared,
+    analysis: &Analysis,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
+    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+        program: cfg.povray.clone(),
+    })?;
+    let o = &p.options;
+    let scratch = scratch_dir()?;
+    let s = scratch.path();
+    let main = passes::write_variant(
+        analysis,
+        &Variant::Extents,
+        &p.env.cwd,
+        &o.library_paths,
+        &s.join("extents"),
+    )
+    .map_err(|e| RenderError::Assemble(format!("cannot write a pass: {e}")))?;
+    let worker = WorkerArgs {
+        povray,
+        cwd: p.env.cwd.clone(),
+        user_args: o.args.clone(),
+        threads: 1,
+        animation: true,
+    };
+    let jobs = cfg.jobs.unwrap_or_else(cores).max(1);
+    let mut next = 0;
+    let mut id = || {
+        next += 1;
+        next - 1
+    };
+    let (tasks, specs): (Vec<Task>, Vec<Vec<String>>) =
+        extents_tasks(&p.frames, jobs, &main, &mut id)
+            .into_iter()
+            .unzip();
+    let by_id = tasks.iter().map(|t| t.id).zip(specs).collect();
+    let mut texts: BTreeMap<usize, String> = BTreeMap::new();
+    run_phase(
+        cfg,
+        jobs,
+        p.frames.len(),
+        Phase {
+            name: "extents",
+            tasks,
+            notes: Vec::new(),
+            build: pass_builder(&worker, by_id),
+            validate: debug_stream_validator(),
+        },
+        s,
+        on_event,
+        &mut |task, dir, _| {
+            let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
+            texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+            Ok(())
+        },
+    )?;
+    let extents = parse_frame_extents(texts.values(), &p.frames)?;
+    Ok(extents.into_iter().map(|(f, e)| (f, e.views)).collect())
+}
+
+/// A pass run is good when POV-Ray wrote its debug stream.
+fn debug_stream_validator() -> run::Validator {
+    Arc::new(|_: &Task, dir: &Path| {
+        if dir.join(run::DEBUG_FILE).exists() {
+            Ok(())
+        } else {
+            Err("no debug stream".into())
+        }
     })
 }
 

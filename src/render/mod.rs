@@ -18,7 +18,7 @@ use crate::scene::{self, SceneFacts};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
-pub use incremental::{IncrementalStats, eligibility, render_incremental};
+pub use incremental::{IncrementalStats, eligibility, frame_views, render_incremental};
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";

@@ -1,10 +1,12 @@
 //! `pipov analyze`: the scene's statements with their time dependence, and how each frame would
 //! be rendered (incrementally, or completely and why), as a table or JSON.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::render::{self, Prepared, RenderError};
-use crate::scene::analysis::{self, Kind};
+use crate::scene::analysis::{self, Analysis, Kind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StatementRow {
@@ -17,7 +19,7 @@ pub struct StatementRow {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrameRow {
     pub frame: i64,
-    /// "incremental", "complete", or "incremental?" (decided per frame when rendering).
+    /// "incremental" or "complete".
     pub mode: String,
     pub reason: Option<String>,
 }
@@ -31,7 +33,12 @@ pub struct AnalysisReport {
     pub warnings: Vec<String>,
 }
 
-pub fn build(p: &Prepared) -> Result<AnalysisReport, RenderError> {
+/// The camera and light statements each frame executes (an extents pass); asked for only when
+/// a camera or light is chosen by a time-dependent condition.
+pub type ViewsOf<'a> =
+    dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
+
+pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
     let a = analysis::analyze_with(
         &o.input_file,
@@ -56,32 +63,38 @@ pub fn build(p: &Prepared) -> Result<AnalysisReport, RenderError> {
             why: s.dynamic.as_ref().map(|w| w.text.clone()),
         })
         .collect();
-    let chosen = a
-        .statements
-        .iter()
-        .any(|s| matches!(s.kind, Kind::Camera | Kind::Light { .. }) && s.dynamic.is_some());
+    // A camera cut: which frames see the first frame's cameras and lights is known only from
+    // POV-Ray itself, as when rendering.
+    let views = match &eligible {
+        Ok(inc) if inc.statements.iter().any(|s| {
+            matches!(s.kind, Kind::Camera | Kind::Light { .. }) && s.dynamic.is_some()
+        }) =>
+        {
+            Some(views_of(inc)?)
+        }
+        _ => None,
+    };
+    let first = p.frames.first().copied();
     let frames = p
         .frames
         .iter()
-        .map(|&f| FrameRow {
-            frame: f,
-            mode: match &eligible {
-                Err(_) => "complete",
-                // Decided when rendering, from the cameras and lights the extents pass sees.
-                Ok(_) if chosen => "incremental?",
-                Ok(_) => "incremental",
-            }
-            .into(),
-            reason: match &eligible {
-                Err(why) => Some(why.clone()),
-                Ok(_) if chosen => Some(
-                    "incremental if its cameras and lights are the first frame's, else complete: \
-                     a camera or light is chosen by a time-dependent condition (checked when \
-                     rendering, by the extents pass)"
-                        .into(),
+        .map(|&f| {
+            let (mode, reason) = match (&eligible, &views) {
+                (Err(why), _) => ("complete", Some(why.clone())),
+                (Ok(_), Some(v)) if first.is_some_and(|first| v.get(&f) != v.get(&first)) => (
+                    "complete",
+                    Some(format!(
+                        "its camera or lights differ from frame {}'s",
+                        first.unwrap_or_default()
+                    )),
                 ),
-                Ok(_) => None,
-            },
+                (Ok(_), _) => ("incremental", None),
+            };
+            FrameRow {
+                frame: f,
+                mode: mode.into(),
+                reason,
+            }
         })
         .collect();
     Ok(AnalysisReport {
