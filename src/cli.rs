@@ -123,6 +123,10 @@ struct RenderArgs {
     /// Write a JSON report of the run (schema: docs/report-schema.json)
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// Halve the probed frame ranges at least this many times, whatever the cost model says
+    /// (for tests of the probe hierarchy)
+    #[arg(long, hide = true, default_value_t = 0)]
+    probe_levels: usize,
     #[command(flatten)]
     overrides: OverrideArgs,
     /// POV-Ray's arguments
@@ -248,6 +252,7 @@ impl RenderArgs {
             povray: self.povray.clone(),
             max_attempts: self.attempts.max(1),
             task_timeout,
+            probe_levels: self.probe_levels,
         })
     }
 }
@@ -386,6 +391,7 @@ fn run(command: Command) -> Result<(), Error> {
                 povray: a.povray.clone(),
                 max_attempts: 3,
                 task_timeout: None,
+                probe_levels: 0,
             };
             let report = crate::report::analysis::build(&prepared, &mut |analysis| {
                 render::frame_views(&cfg, &prepared, analysis, &mut |_| {})

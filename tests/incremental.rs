@@ -29,6 +29,18 @@ fn fallback_reason(r: &serde_json::Value) -> Option<String> {
 
 /// Render `ini` in a copy of `dir` with pipov (incremental) and stock, compare, check the path.
 fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: bool) {
+    case_with(dir, ini, extra, &[], expect, single_thread);
+}
+
+/// [`case`], with `ours` passed to pipov only; returns the run report.
+fn case_with(
+    dir: &str,
+    ini: &str,
+    extra: &[&str],
+    ours_only: &[&str],
+    expect: Expect,
+    single_thread: bool,
+) -> serde_json::Value {
     let copy = copy_scene(dir);
     let d = copy.path();
     let mut args = vec![ini];
@@ -47,6 +59,7 @@ fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: boo
         "run.json",
         o.as_str(),
     ]);
+    ours.extend_from_slice(ours_only);
     let r = pipov(d, &ours);
     assert!(r.status.success(), "{dir}: {}", stderr(&r));
     assert_same_frames(&out, &d.join("stock"));
@@ -91,6 +104,7 @@ fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: boo
             assert!(!phases.contains(&"extents"), "{dir}: {phases:?}");
         }
     }
+    rep
 }
 
 fn matrix(name: &str, expect: Expect) {
@@ -261,6 +275,32 @@ fn the_papers_scenes_small() {
             Expect::Incremental,
             false,
         );
+    }
+}
+
+#[test]
+fn probes_restricted_to_their_parents_windows_stay_exact() {
+    // Three halvings of 8 frames: probes of 4, 2 and 1 frames, each in its parent's windows.
+    for (dir, ini) in [
+        ("scenes/balls", "balls-small.ini"),
+        ("scenes/matrix/glass-only", "glass-only.ini"),
+        ("scenes/matrix/far-shadow-area", "far-shadow-area.ini"),
+    ] {
+        let rep = case_with(
+            dir,
+            ini,
+            &[],
+            &["--probe-levels", "3"],
+            Expect::Incremental,
+            false,
+        );
+        let windowed = rep["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["phase"] == "probes" && !t["window"].is_null())
+            .count();
+        assert!(windowed > 0, "{dir}: no probe was restricted to a window");
     }
 }
 

@@ -34,6 +34,9 @@ plane { y, 0
       texture { pigment { color rgbf <0.98, 1, 0.98, 0.95> }
                 finish { ambient 0 diffuse 0 specular 0.8 roughness 0.002 reflection 0.04 } }
       interior { ior 1.5 }
+      // POV-Ray bounds an intersection by its spheres' boxes (8.4 units wide for a lens 2
+      // wide); a tight bound keeps the lens's box, and so pipov's marks, to the lens.
+      bounded_by { cylinder { <0, -Thick - 0.001, 0>, <0, Thick + 0.001, 0>, LensR + 0.001 } }
     }
     torus { LensR, 0.06
       texture { pigment { color rgb <0.75, 0.6, 0.3> } finish { metallic phong 0.8 reflection 0.3 } } }

@@ -33,9 +33,6 @@ use crate::plan::{self, FrameRange, Task, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
 use crate::scene::analysis::{self, Analysis, Kind};
 
-/// Frames per probe: each probe's boxes cover every frame of its segment.
-pub const PROBE_SEGMENT: usize = 8;
-
 /// What the incremental run measured (marked against truly changed).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct IncrementalStats {
@@ -142,9 +139,9 @@ fn run_phase(
     scratch: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
     done: &mut TaskDone,
-) -> Result<(), RenderError> {
+) -> Result<BTreeMap<usize, f64>, RenderError> {
     if phase.tasks.is_empty() {
-        return Ok(());
+        return Ok(BTreeMap::new());
     }
     on_event(RenderEvent::Planned {
         phase: phase.name,
@@ -164,8 +161,30 @@ fn run_phase(
     let pool = run::pool::Pool::start(phase.tasks.clone(), config, phase.build, phase.validate);
     let control_tx = pool.control.clone();
     let mut error: Option<RenderError> = None;
+    // (task, start, end, succeeded) of every attempt, for the cost model.
+    let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+    let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
     for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
+        match &event {
+            Event::Started {
+                task, worker, at, ..
+            } => {
+                starts.insert((*task, *worker), *at);
+            }
+            Event::Succeeded {
+                task, worker, at, ..
+            }
+            | Event::Failed {
+                task, worker, at, ..
+            } => {
+                let ok = matches!(event, Event::Succeeded { .. });
+                if let Some(start) = starts.remove(&(*task, *worker)) {
+                    spans.push((*task, start, *at, ok));
+                }
+            }
+            _ => {}
+        }
         match &event {
             Event::Succeeded { task, dir, .. } if error.is_none() => {
                 let task = phase
@@ -202,7 +221,32 @@ fn run_phase(
     if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
-    error.map_or(Ok(()), Err)
+    error.map_or(Ok(core_seconds(&spans, cores())), Err)
+}
+
+/// Each succeeded task's share of the cores while it ran: its wall time, counted at
+/// `cores / running` for the stretches when more tasks than cores ran at once.
+fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usize, f64> {
+    let mut times: Vec<f64> = spans.iter().flat_map(|s| [s.1, s.2]).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let mut out = BTreeMap::new();
+    for &(task, start, end, ok) in spans {
+        if !ok {
+            continue;
+        }
+        let mut total = 0.0;
+        for w in times.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            if t0 < start || t1 > end {
+                continue;
+            }
+            let running = spans.iter().filter(|s| s.1 <= t0 && s.2 >= t1).count();
+            total += (t1 - t0) * (cores as f64 / running.max(1) as f64).min(1.0);
+        }
+        out.insert(task, total);
+    }
+    out
 }
 
 /// The one image file a pass wrote into its attempt directory.
@@ -291,12 +335,6 @@ pub fn render_incremental(
             .unzip();
     let n_extents = tasks.len();
     let at_first = Some(FrameRange { first, last: first });
-    let whole_frame_at_first = |id: usize| Task {
-        id,
-        frames: at_first,
-        window: None,
-        weight: window.pixels(),
-    };
     // The reference frame in single-image mode: a row window per core.
     let rows = window.end_row + 1 - window.start_row;
     let mut reference_ids = Vec::new();
@@ -311,22 +349,17 @@ pub fn render_incremental(
         tasks.push(t);
         specs.push(vec![format!("+I{}", static_main.display())]);
     }
-    tasks.push(whole_frame_at_first(id()));
-    let mut spec = vec![format!("+I{}", static_main.display())];
-    spec.extend(probe_args.iter().cloned());
-    specs.push(spec);
-    let probe_ref_task = tasks.last().expect("just pushed").id;
     // Largest first.
     let order: Vec<usize> = (0..tasks.len()).rev().collect();
     let by_id: BTreeMap<usize, Vec<String>> = tasks.iter().map(|t| t.id).zip(specs).collect();
     let build = pass_builder(&worker, by_id);
     let validate = debug_stream_validator();
     let mut reference_parts: Vec<(PathBuf, Window)> = Vec::new();
-    let mut probe_ref: Option<PathBuf> = None;
     let extents_ids: Vec<usize> = tasks[..n_extents].iter().map(|t| t.id).collect();
     let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
+    let mut cost = CostModel::default();
     let t0 = Instant::now();
-    run_phase(
+    let took = run_phase(
         cfg,
         jobs,
         frames.len(),
@@ -343,17 +376,23 @@ pub fn render_incremental(
             if extents_ids.contains(&task.id) {
                 let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
                 extents_by_task.insert(task.id, String::from_utf8_lossy(&text).into_owned());
-            } else {
+            } else if reference_ids.contains(&task.id) {
                 let img = pass_image(dir).map_err(RenderError::Assemble)?;
-                if reference_ids.contains(&task.id) {
-                    reference_parts.push((img, task.window.expect("reference windows")));
-                } else if task.id == probe_ref_task {
-                    probe_ref = Some(img);
-                }
+                reference_parts.push((img, task.window.expect("reference windows")));
             }
             Ok(())
         },
     )?;
+    for t in &tasks {
+        let Some(&secs) = took.get(&t.id) else {
+            continue;
+        };
+        if extents_ids.contains(&t.id) {
+            cost.runs.add(secs, t.weight);
+        } else {
+            cost.final_px.add(secs, t.weight);
+        }
+    }
     stats
         .phase_seconds
         .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
@@ -372,7 +411,6 @@ pub fn render_incremental(
             ),
         });
     }
-    let probe_ref = probe_ref.ok_or_else(|| RenderError::Assemble("no probe reference".into()))?;
     let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
     reference_parts.sort_by_key(|(_, w)| w.start_row);
     let (first_part, rest) = reference_parts
@@ -385,87 +423,158 @@ pub fn render_incremental(
             .copy_rect_from(&part, assemble::rect(*w))
             .map_err(err)?;
     }
-    let probe_ref_img = image::read_frame(&probe_ref).map_err(err)?;
 
-    // Phase 2: probes, one dark and one bright per segment of frames.
-    let segments: Vec<&[i64]> = frames_inc.chunks(PROBE_SEGMENT).collect();
-    let mut probe_tasks = Vec::new();
-    let mut probe_specs = BTreeMap::new();
-    let mut segment_of_task = BTreeMap::new();
-    for (si, seg) in segments.iter().enumerate() {
-        let boxes: Vec<Aabb> = seg
-            .iter()
-            .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
-            .collect();
-        if boxes.iter().any(Aabb::is_unbounded) {
-            return Err(RenderError::Assemble(format!(
-                "a dynamic object is unbounded in frames {}-{}",
-                seg[0],
-                seg[seg.len() - 1]
-            )));
-        }
-        if boxes.is_empty() {
-            continue;
-        }
-        for (k, template) in [passes::templates::DOB_DARK, passes::templates::DOB_BRIGHT]
-            .iter()
-            .enumerate()
-        {
-            let dir = s.join(format!("probe-{si}-{k}"));
-            std::fs::create_dir_all(&dir).map_err(io)?;
-            let dobs = dir.join("dobs.inc");
-            let text: String = boxes
-                .iter()
-                .map(|b| {
-                    template
-                        .replace("{MIN}", &Aabb::sdl(b.min))
-                        .replace("{MAX}", &Aabb::sdl(b.max))
-                })
-                .collect();
-            std::fs::write(&dobs, text).map_err(io)?;
-            let main = passes::write_variant(
-                analysis,
-                &Variant::Probe { dobs },
-                &p.env.cwd,
-                &o.library_paths,
-                &dir,
-            )
-            .map_err(io)?;
-            let t = whole_frame_at_first(id());
-            let mut spec = vec![format!("+I{}", main.display())];
-            spec.extend(probe_args.iter().cloned());
-            probe_specs.insert(t.id, spec);
-            segment_of_task.insert(t.id, si);
-            probe_tasks.push(t);
-        }
-    }
-    let mut segment_marks: BTreeMap<usize, Mask> = BTreeMap::new();
+    // Phase 2: probes, level by level. A node is a run of frames with the windows its parent
+    // marked (the whole image for the root); its dark and bright probes render the boxes of
+    // all its frames in those windows only: a child's boxes are some of its parent's, so what
+    // they can influence lies inside what the parent's could. The cost model decides whether
+    // halving a node pays (docs/INCREMENTAL.md).
+    let mut level: Vec<ProbeNode> = if frames_inc.is_empty() {
+        Vec::new()
+    } else {
+        vec![ProbeNode {
+            frames: frames_inc.clone(),
+            windows: vec![window],
+            parent_area: None,
+        }]
+    };
+    let mut leaves: Vec<(Vec<i64>, Mask)> = Vec::new();
     let t0 = Instant::now();
-    run_phase(
-        cfg,
-        jobs,
-        frames.len(),
-        Phase {
-            name: "probes",
-            tasks: probe_tasks,
-            notes: Vec::new(),
-            build: pass_builder(&worker, probe_specs),
-            validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
-        },
-        s,
-        on_event,
-        &mut |task, dir, _| {
-            let img =
-                image::read_frame(&pass_image(dir).map_err(RenderError::Assemble)?).map_err(err)?;
-            let diff = Mask::from_difference(&img, &probe_ref_img).map_err(err)?;
-            let si = segment_of_task[&task.id];
-            segment_marks
-                .entry(si)
-                .or_insert_with(|| Mask::new(o.width, o.height))
-                .union_with(&diff);
-            Ok(())
-        },
-    )?;
+    let mut depth = 0usize;
+    while !level.is_empty() {
+        let mut probe_tasks = Vec::new();
+        let mut probe_specs = BTreeMap::new();
+        // task id -> (node, dark/bright)
+        let mut probe_of_task: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+        for (ni, node) in level.iter().enumerate() {
+            let boxes: Vec<Aabb> = node
+                .frames
+                .iter()
+                .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
+                .collect();
+            if boxes.iter().any(Aabb::is_unbounded) {
+                return Err(RenderError::Assemble(format!(
+                    "a dynamic object is unbounded in frames {}",
+                    list(&node.frames)
+                )));
+            }
+            if boxes.is_empty() {
+                continue;
+            }
+            for (k, template) in [passes::templates::DOB_DARK, passes::templates::DOB_BRIGHT]
+                .iter()
+                .enumerate()
+            {
+                let dir = s.join(format!("probe-{depth}-{ni}-{k}"));
+                std::fs::create_dir_all(&dir).map_err(io)?;
+                let dobs = dir.join("dobs.inc");
+                let text: String = boxes
+                    .iter()
+                    .map(|b| {
+                        template
+                            .replace("{MIN}", &Aabb::sdl(b.min))
+                            .replace("{MAX}", &Aabb::sdl(b.max))
+                    })
+                    .collect();
+                std::fs::write(&dobs, text).map_err(io)?;
+                let main = passes::write_variant(
+                    analysis,
+                    &Variant::Probe { dobs },
+                    &p.env.cwd,
+                    &o.library_paths,
+                    &dir,
+                )
+                .map_err(io)?;
+                for w in &node.windows {
+                    let t = Task {
+                        id: id(),
+                        frames: at_first,
+                        window: (*w != window).then_some(*w),
+                        weight: w.pixels(),
+                    };
+                    let mut spec = vec![format!("+I{}", main.display())];
+                    spec.extend(probe_args.iter().cloned());
+                    probe_specs.insert(t.id, spec);
+                    probe_of_task.insert(t.id, (ni, k));
+                    probe_tasks.push(t);
+                }
+            }
+        }
+        probe_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
+        let probe_tasks_weights: Vec<(usize, u64)> =
+            probe_tasks.iter().map(|t| (t.id, t.weight)).collect();
+        // Per node, its dark and bright images, window by window (same order for both).
+        let mut images: BTreeMap<(usize, usize), Vec<(Window, PathBuf)>> = BTreeMap::new();
+        let took = run_phase(
+            cfg,
+            jobs,
+            frames.len(),
+            Phase {
+                name: "probes",
+                tasks: probe_tasks,
+                notes: Vec::new(),
+                build: pass_builder(&worker, probe_specs),
+                validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
+            },
+            s,
+            on_event,
+            &mut |task, dir, _| {
+                let img = pass_image(dir).map_err(RenderError::Assemble)?;
+                images
+                    .entry(probe_of_task[&task.id])
+                    .or_default()
+                    .push((task.window.unwrap_or(window), img));
+                Ok(())
+            },
+        )?;
+        for t in &probe_tasks_weights {
+            if let Some(&secs) = took.get(&t.0) {
+                cost.probe_px.add(secs, t.1);
+            }
+        }
+        let mut next = Vec::new();
+        for (ni, node) in level.into_iter().enumerate() {
+            // Marks: where the dark and the bright probe differ, dilated by one pixel.
+            let mut marks = Mask::new(o.width, o.height);
+            if let (Some(dark), Some(bright)) = (images.get(&(ni, 0)), images.get(&(ni, 1))) {
+                let by_window = |v: &Vec<(Window, PathBuf)>| -> BTreeMap<(u32, u32), PathBuf> {
+                    v.iter()
+                        .map(|(w, f)| ((w.start_row, w.start_col), f.clone()))
+                        .collect()
+                };
+                let (dark, bright) = (by_window(dark), by_window(bright));
+                for (key, d) in &dark {
+                    let b = bright.get(key).ok_or_else(|| {
+                        RenderError::Assemble("a bright probe window is missing".into())
+                    })?;
+                    let d = image::read_frame(d).map_err(err)?;
+                    let b = image::read_frame(b).map_err(err)?;
+                    marks.union_with(&Mask::from_difference(&d, &b).map_err(err)?);
+                }
+            }
+            let marks = marks.dilate(1);
+            let windows = plan::cover(&marks.blocks(o.render_block_size), window);
+            let area: u64 = windows.iter().map(Window::pixels).sum();
+            if let Some(parent) = node.parent_area {
+                cost.ratios.push(area as f64 / parent.max(1) as f64);
+            }
+            let forced = depth < cfg.probe_levels && node.frames.len() >= 2 && area > 0;
+            if forced || cost.split_pays(node.frames.len(), area, windows.len()) {
+                let (a, b) = node.frames.split_at(node.frames.len() / 2);
+                for half in [a, b] {
+                    next.push(ProbeNode {
+                        frames: half.to_vec(),
+                        windows: windows.clone(),
+                        parent_area: Some(area),
+                    });
+                }
+            } else {
+                leaves.push((node.frames, marks));
+            }
+        }
+        level = next;
+        depth += 1;
+    }
     stats
         .phase_seconds
         .insert("probes".into(), t0.elapsed().as_secs_f64());
@@ -473,16 +582,12 @@ pub fn render_incremental(
     // Phase 3: the marked windows of every frame, with the full scene, composited on the
     // reference.
     let mut window_tasks = Vec::new();
-    for (si, seg) in segments.iter().enumerate() {
-        let Some(m) = segment_marks.get(&si) else {
-            continue;
-        };
-        let marks = m.dilate(1);
+    for (seg, marks) in &leaves {
         let rects = plan::cover(&marks.blocks(o.render_block_size), window);
         let n = seg.len() as u64;
         stats.marked_pixels += marks.count() * n;
-        // The frames of a segment share their marks: one POV-Ray run renders a window in all
-        // of them (`+SFn +EFm`), paying start-up once.
+        // The frames of a leaf share their marks: one POV-Ray run renders a window in all of
+        // them (`+SFn +EFm`), paying start-up once.
         for r in &rects {
             stats.rendered_pixels += r.pixels() * n;
             window_tasks.push(Task {
@@ -552,6 +657,71 @@ pub fn render_incremental(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// A run of frames probed together, in the windows its parent marked.
+struct ProbeNode {
+    frames: Vec<i64>,
+    windows: Vec<Window>,
+    /// The area of the parent's windows (None for the root).
+    parent_area: Option<u64>,
+}
+
+/// Seconds per unit, summed over finished tasks (each task's share of the cores).
+#[derive(Debug, Clone, Copy, Default)]
+struct Rate {
+    seconds: f64,
+    units: u64,
+}
+
+impl Rate {
+    fn add(&mut self, seconds: f64, units: u64) {
+        self.seconds += seconds;
+        self.units += units;
+    }
+
+    fn per_unit(&self) -> Option<f64> {
+        (self.units > 0 && self.seconds > 0.0).then(|| self.seconds / self.units as f64)
+    }
+}
+
+/// What pipov learns about a scene as it renders it, and the decisions it takes from that.
+#[derive(Debug, Clone, Default)]
+struct CostModel {
+    /// Extents runs: core seconds per frame (start-up and parse; the image is 1x1).
+    runs: Rate,
+    /// Reference windows: core seconds per pixel of a final render.
+    final_px: Rate,
+    /// Probe windows: core seconds per pixel of a probe.
+    probe_px: Rate,
+    /// Each split's marked area over its parent's.
+    ratios: Vec<f64>,
+}
+
+/// Until a split was seen: a child's marked area over its parent's.
+const PRIOR_RATIO: f64 = 0.75;
+
+impl CostModel {
+    /// Does probing the two halves of a node (`frames` frames, `windows` windows of `area`
+    /// pixels marked) save more final rendering than the four probes cost? Each half is
+    /// expected to mark the fraction of the area seen in earlier splits.
+    fn split_pays(&self, frames: usize, area: u64, windows: usize) -> bool {
+        let (Some(fin), Some(probe)) = (self.final_px.per_unit(), self.probe_px.per_unit()) else {
+            return false;
+        };
+        if frames < 2 || area == 0 {
+            return false;
+        }
+        let ratio = if self.ratios.is_empty() {
+            PRIOR_RATIO
+        } else {
+            self.ratios.iter().sum::<f64>() / self.ratios.len() as f64
+        };
+        let run = self.runs.per_unit().unwrap_or(0.0);
+        let cost = 4.0 * (area as f64 * probe + windows as f64 * run);
+        let saving = frames as f64 * area as f64 * fin * (1.0 - ratio);
+        saving > cost
+    }
 }
 
 /// The extents pass over `frames`: a 1x1 render per frame, in one run per worker.

@@ -80,6 +80,8 @@ pub struct RenderConfig {
     pub povray: PathBuf,
     pub max_attempts: u32,
     pub task_timeout: Option<Duration>,
+    /// Incremental: halve probed frame ranges at least this many times (tests).
+    pub probe_levels: usize,
 }
 
 /// Complete mode: three POV-Ray processes per core, one thread each: each process spends ~0.7 s
@@ -221,6 +223,13 @@ pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
     tempfile::Builder::new()
         .prefix("pipov-")
         .tempdir()
+        .map(|mut t| {
+            if std::env::var_os("PIPOV_KEEP").is_some() {
+                t.disable_cleanup(true);
+                eprintln!("scratch {}", t.path().display());
+            }
+            t
+        })
         .map_err(RenderError::Scratch)
 }
 

@@ -35,8 +35,7 @@ pub struct AnalysisReport {
 
 /// The camera and light statements each frame executes (an extents pass); asked for only when
 /// a camera or light is chosen by a time-dependent condition.
-pub type ViewsOf<'a> =
-    dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
+pub type ViewsOf<'a> = dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
 
 pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
@@ -66,9 +65,10 @@ pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, Ren
     // A camera cut: which frames see the first frame's cameras and lights is known only from
     // POV-Ray itself, as when rendering.
     let views = match &eligible {
-        Ok(inc) if inc.statements.iter().any(|s| {
-            matches!(s.kind, Kind::Camera | Kind::Light { .. }) && s.dynamic.is_some()
-        }) =>
+        Ok(inc)
+            if inc.statements.iter().any(|s| {
+                matches!(s.kind, Kind::Camera | Kind::Light { .. }) && s.dynamic.is_some()
+            }) =>
         {
             Some(views_of(inc)?)
         }
