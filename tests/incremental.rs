@@ -373,3 +373,59 @@ fn command_line_overrides_of_the_analysis() {
     assert!(r.status.success(), "{}", stderr(&r));
     assert_same_frames(&out, &d.join("stock"));
 }
+
+/// `--mode auto` on an animation long enough to estimate: it renders the first frames
+/// completely while it estimates, says what it chose and why, and every frame equals stock's.
+#[test]
+fn auto_estimates_then_chooses_and_stays_exact() {
+    for (dir, ini, extra) in [
+        (
+            "scenes/matrix/mirror-only",
+            "mirror-only.ini",
+            ["+KFF12", "-A", "+W192", "+H144"],
+        ),
+        (
+            "scenes/matrix/far-shadow-point",
+            "far-shadow-point.ini",
+            ["+KFF12", "-A", "+W192", "+H144"],
+        ),
+    ] {
+        let copy = copy_scene(dir);
+        let d = copy.path();
+        let mut args = vec![ini];
+        args.extend(extra);
+        let s = stock(d, &args, &d.join("stock"), false);
+        assert!(s.status.success(), "{dir}: stock failed: {}", stderr(&s));
+        let out = d.join("ours");
+        std::fs::create_dir_all(&out).unwrap();
+        let o = format!("+O{}/", out.display());
+        let mut ours = args.clone();
+        ours.extend(["--quiet", "--report", "run.json", o.as_str()]);
+        let r = pipov(d, &ours);
+        assert!(r.status.success(), "{dir}: {}", stderr(&r));
+        assert_same_frames(&out, &d.join("stock"));
+        let rep = report(d);
+        let phases: Vec<&str> = rep["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["phase"].as_str().unwrap())
+            .collect();
+        assert!(phases.contains(&"estimate"), "{dir}: {phases:?}");
+        let why: Vec<String> = rep["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|n| {
+                n.get("Auto")
+                    .or_else(|| n.get("NotIncremental"))
+                    .map(|w| w["why"].as_str().unwrap().to_string())
+            })
+            .collect();
+        assert!(
+            why.iter().any(|w| w.contains("estimated at")),
+            "{dir}: {why:?}"
+        );
+        assert_eq!(rep["totals"]["frames_written"], 12, "{dir}");
+    }
+}

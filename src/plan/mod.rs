@@ -55,4 +55,6 @@ pub enum PlanNote {
     WholeFrames { why: String },
     /// Frames are rendered completely, not incrementally, and why.
     NotIncremental { why: String },
+    /// `--mode auto` chose incremental rendering, and why.
+    Auto { why: String },
 }

@@ -10,9 +10,10 @@
 //! changes the radiance of a sample only along paths that reach its box. The dark probe (boxes
 //! opaque black, casting shadows) lowers every such path at least as much as any object can; the
 //! bright probe (boxes far brighter than anything, casting no shadow) raises it at least as much.
-//! So a pixel that can change differs from the probe reference in one of the two probes, or has a
-//! neighbour that does (antialiasing decides from neighbours): marks are that difference, dilated
-//! by one pixel.
+//! Both trace the same samples, so dark <= static <= bright, and a pixel that can change is one
+//! where the two probes differ. Antialiasing decisions cascade along a render block (a pixel is
+//! compared with its neighbours' averages), never out of it: marks are that difference dilated
+//! by one pixel, and whole render blocks holding a mark are re-rendered (docs/INCREMENTAL.md).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -139,7 +140,7 @@ fn run_phase(
     scratch: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
     done: &mut TaskDone,
-) -> Result<BTreeMap<usize, f64>, RenderError> {
+) -> Result<BTreeMap<usize, Took>, RenderError> {
     if phase.tasks.is_empty() {
         return Ok(BTreeMap::new());
     }
@@ -224,9 +225,16 @@ fn run_phase(
     error.map_or(Ok(core_seconds(&spans, cores())), Err)
 }
 
-/// Each succeeded task's share of the cores while it ran: its wall time, counted at
+/// How long a task took: wall seconds, and its share of the cores while it ran.
+#[derive(Debug, Clone, Copy)]
+struct Took {
+    wall: f64,
+    core: f64,
+}
+
+/// Each succeeded task's [`Took`]: its share of the cores is its wall time, counted at
 /// `cores / running` for the stretches when more tasks than cores ran at once.
-fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usize, f64> {
+fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usize, Took> {
     let mut times: Vec<f64> = spans.iter().flat_map(|s| [s.1, s.2]).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
@@ -244,7 +252,13 @@ fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usi
             let running = spans.iter().filter(|s| s.1 <= t0 && s.2 >= t1).count();
             total += (t1 - t0) * (cores as f64 / running.max(1) as f64).min(1.0);
         }
-        out.insert(task, total);
+        out.insert(
+            task,
+            Took {
+                wall: end - start,
+                core: total,
+            },
+        );
     }
     out
 }
@@ -327,10 +341,15 @@ pub fn render_incremental(
         probe_args.push("Antialias_Threshold=0".into());
     }
 
-    // Phase 1: extents of every dynamic object in every frame, the reference frame, and the
-    // probe reference, all at once.
+    // Phase 1: extents of every dynamic object in every frame, and the reference frame, at
+    // once.
+    // POV-Ray idles between the frames of a run and at start-up: the latency-bound passes run
+    // more processes than cores, unless the user chose how many.
+    let window_jobs = cfg
+        .jobs
+        .unwrap_or_else(|| jobs.max(WINDOW_JOBS_PER_CORE * cores()));
     let (mut tasks, mut specs): (Vec<Task>, Vec<Vec<String>>) =
-        extents_tasks(frames, jobs, &extents_main, &mut id)
+        extents_tasks(frames, window_jobs, &extents_main, &mut id)
             .into_iter()
             .unzip();
     let n_extents = tasks.len();
@@ -361,7 +380,7 @@ pub fn render_incremental(
     let t0 = Instant::now();
     let took = run_phase(
         cfg,
-        jobs,
+        window_jobs,
         frames.len(),
         Phase {
             name: "extents",
@@ -384,13 +403,15 @@ pub fn render_incremental(
         },
     )?;
     for t in &tasks {
-        let Some(&secs) = took.get(&t.id) else {
+        let Some(took) = took.get(&t.id) else {
             continue;
         };
         if extents_ids.contains(&t.id) {
-            cost.runs.add(secs, t.weight);
+            let startup = POVRAY_STARTUP.as_secs_f64();
+            cost.frame_wall
+                .add((took.wall - startup).max(0.0), t.weight);
         } else {
-            cost.final_px.add(secs, t.weight);
+            cost.final_px.add(took.core, t.weight);
         }
     }
     stats
@@ -528,8 +549,8 @@ pub fn render_incremental(
             },
         )?;
         for t in &probe_tasks_weights {
-            if let Some(&secs) = took.get(&t.0) {
-                cost.probe_px.add(secs, t.1);
+            if let Some(took) = took.get(&t.0) {
+                cost.probe_px.add(took.core, t.1);
             }
         }
         let mut next = Vec::new();
@@ -559,7 +580,7 @@ pub fn render_incremental(
                 cost.ratios.push(area as f64 / parent.max(1) as f64);
             }
             let forced = depth < cfg.probe_levels && node.frames.len() >= 2 && area > 0;
-            if forced || cost.split_pays(node.frames.len(), area, windows.len()) {
+            if forced || cost.split_pays(node.frames.len(), area) {
                 let (a, b) = node.frames.split_at(node.frames.len() / 2);
                 for half in [a, b] {
                     next.push(ProbeNode {
@@ -582,23 +603,54 @@ pub fn render_incremental(
     // Phase 3: the marked windows of every frame, with the full scene, composited on the
     // reference.
     let mut window_tasks = Vec::new();
-    for (seg, marks) in &leaves {
-        let rects = plan::cover(&marks.blocks(o.render_block_size), window);
+    let covers: Vec<(&Vec<i64>, Vec<Window>)> = leaves
+        .iter()
+        .map(|(seg, marks)| (seg, plan::cover(&marks.blocks(o.render_block_size), window)))
+        .collect();
+    // The frames of a leaf share their marks: one POV-Ray run renders a window in a run of
+    // them (`+SFn +EFm`), paying start-up once. Each frame of a run costs POV-Ray's idle time
+    // between frames besides the tracing; runs are cut so that none holds more than a share
+    // of the estimated work that keeps every worker busy to the end.
+    let per_px = cost.final_px.per_unit().unwrap_or(0.0);
+    let per_frame = cost.frame_wall.per_unit().unwrap_or(0.0);
+    let estimate = |frames: usize, px: u64| frames as f64 * (per_frame + px as f64 * per_px);
+    let total: f64 = covers
+        .iter()
+        .map(|(seg, rects)| {
+            rects
+                .iter()
+                .map(|r| estimate(seg.len(), r.pixels()))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        + estimate(frames_full.len(), window.pixels());
+    let share = total / (2 * window_jobs) as f64;
+    // The estimated time of each task, to start the longest first.
+    let mut order_by: Vec<f64> = Vec::new();
+    for ((seg, marks), (_, rects)) in leaves.iter().zip(&covers) {
         let n = seg.len() as u64;
         stats.marked_pixels += marks.count() * n;
-        // The frames of a leaf share their marks: one POV-Ray run renders a window in all of
-        // them (`+SFn +EFm`), paying start-up once.
-        for r in &rects {
+        for r in rects {
             stats.rendered_pixels += r.pixels() * n;
-            window_tasks.push(Task {
-                id: id(),
-                frames: Some(FrameRange {
-                    first: seg[0],
-                    last: seg[seg.len() - 1],
-                }),
-                window: Some(*r),
-                weight: r.pixels() * n,
-            });
+            for run in contiguous(seg, frames).into_iter().flat_map(|c| {
+                let parts = if share > 0.0 {
+                    (estimate(c.len(), r.pixels()) / share).ceil() as usize
+                } else {
+                    1
+                };
+                split_evenly(c, parts)
+            }) {
+                window_tasks.push(Task {
+                    id: id(),
+                    frames: Some(FrameRange {
+                        first: run[0],
+                        last: run[run.len() - 1],
+                    }),
+                    window: Some(*r),
+                    weight: r.pixels() * run.len() as u64,
+                });
+                order_by.push(estimate(run.len(), r.pixels()));
+            }
         }
     }
     for &f in &frames_full {
@@ -608,14 +660,17 @@ pub fn render_incremental(
             window: None,
             weight: window.pixels(),
         });
+        order_by.push(estimate(1, window.pixels()));
     }
-    window_tasks.sort_by_key(|t| std::cmp::Reverse(t.weight));
+    let mut order: Vec<usize> = (0..window_tasks.len()).collect();
+    order.sort_by(|&a, &b| order_by[b].total_cmp(&order_by[a]));
+    let window_tasks: Vec<Task> = order.iter().map(|&i| window_tasks[i].clone()).collect();
     let mut assembler = Assembler::new(p, frames, &window_tasks);
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
     assembler.set_base(reference, &debug, on_event)?;
     let build: run::pool::Builder = {
         let worker = WorkerArgs {
-            threads: (cores() / jobs).max(1) as u32,
+            threads: (cores() / window_jobs).max(1) as u32,
             ..worker.clone()
         };
         Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
@@ -627,7 +682,7 @@ pub fn render_incremental(
     let t0 = Instant::now();
     let result = run_phase(
         cfg,
-        jobs,
+        window_jobs,
         frames.len(),
         Phase {
             name: "windows",
@@ -688,8 +743,9 @@ impl Rate {
 /// What pipov learns about a scene as it renders it, and the decisions it takes from that.
 #[derive(Debug, Clone, Default)]
 struct CostModel {
-    /// Extents runs: core seconds per frame (start-up and parse; the image is 1x1).
-    runs: Rate,
+    /// Extents runs: wall seconds per frame beyond start-up (parse, and POV-Ray's idle time
+    /// between the frames of a run; the image is 1x1).
+    frame_wall: Rate,
     /// Reference windows: core seconds per pixel of a final render.
     final_px: Rate,
     /// Probe windows: core seconds per pixel of a probe.
@@ -698,14 +754,19 @@ struct CostModel {
     ratios: Vec<f64>,
 }
 
+/// Window runs at once per core: each frame of a run idles between frames (measured: ~0.27 s
+/// per frame on a 1x1 image), which other runs fill.
+const WINDOW_JOBS_PER_CORE: usize = 4;
+
 /// Until a split was seen: a child's marked area over its parent's.
 const PRIOR_RATIO: f64 = 0.75;
 
 impl CostModel {
-    /// Does probing the two halves of a node (`frames` frames, `windows` windows of `area`
-    /// pixels marked) save more final rendering than the four probes cost? Each half is
-    /// expected to mark the fraction of the area seen in earlier splits.
-    fn split_pays(&self, frames: usize, area: u64, windows: usize) -> bool {
+    /// Does probing the two halves of a node (`frames` frames, windows of `area` pixels
+    /// marked) save more final rendering than the four probes cost? Each half is expected to
+    /// mark the fraction of the area seen in earlier splits. (Start-up is idle time, hidden
+    /// by running more processes than cores.)
+    fn split_pays(&self, frames: usize, area: u64) -> bool {
         let (Some(fin), Some(probe)) = (self.final_px.per_unit(), self.probe_px.per_unit()) else {
             return false;
         };
@@ -717,8 +778,7 @@ impl CostModel {
         } else {
             self.ratios.iter().sum::<f64>() / self.ratios.len() as f64
         };
-        let run = self.runs.per_unit().unwrap_or(0.0);
-        let cost = 4.0 * (area as f64 * probe + windows as f64 * run);
+        let cost = 4.0 * area as f64 * probe;
         let saving = frames as f64 * area as f64 * fin * (1.0 - ratio);
         saving > cost
     }
@@ -849,6 +909,37 @@ fn debug_stream_validator() -> run::Validator {
     })
 }
 
+/// `seg` cut where it skips a frame of `frames` (a run of a POV-Ray process renders every frame
+/// from its first to its last).
+fn contiguous<'a>(seg: &'a [i64], frames: &[i64]) -> Vec<&'a [i64]> {
+    let pos = |f: &i64| frames.iter().position(|g| g == f);
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=seg.len() {
+        let breaks = i == seg.len() || pos(&seg[i]) != pos(&seg[i - 1]).map(|p| p + 1);
+        if breaks {
+            out.push(&seg[start..i]);
+            start = i;
+        }
+    }
+    out
+}
+
+/// `items` cut into `parts` consecutive runs of nearly equal length.
+fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
+    let parts = parts.clamp(1, items.len().max(1));
+    let mut out = Vec::with_capacity(parts);
+    let mut start = 0;
+    for k in 0..parts {
+        let end = (items.len() * (k + 1)) / parts;
+        if end > start {
+            out.push(&items[start..end]);
+        }
+        start = end;
+    }
+    out
+}
+
 /// "1-3, 7".
 fn list(frames: &[i64]) -> String {
     let mut out: Vec<String> = Vec::new();
@@ -876,5 +967,418 @@ fn pass_builder(worker: &WorkerArgs, specs: BTreeMap<usize, Vec<String>>) -> run
         inv.args
             .extend(specs.get(&task.id).cloned().unwrap_or_default());
         inv
+    })
+}
+
+/// The CPU seconds POV-Ray reports for a run (its statistics on stderr: "using N thread(s) with
+/// X CPU-seconds total", once per stage and frame); None if it printed none (`-GS`).
+fn reported_cpu(dir: &Path) -> Option<f64> {
+    let text = std::fs::read(dir.join("stderr.txt")).ok()?;
+    let text = String::from_utf8_lossy(&text);
+    let mut total = None;
+    for line in text.lines() {
+        let Some(rest) = line.split(" with ").nth(1) else {
+            continue;
+        };
+        if let Some(v) = rest
+            .strip_suffix("CPU-seconds total")
+            .and_then(|v| v.trim().parse::<f64>().ok())
+        {
+            *total.get_or_insert(0.0) += v;
+        }
+    }
+    total
+}
+
+/// What `--mode auto` chose for an animation the method applies to.
+pub struct AutoChoice {
+    /// Frames already rendered completely (and written) while choosing.
+    pub done: Vec<i64>,
+    pub incremental: bool,
+    /// The estimate behind the choice.
+    pub why: String,
+}
+
+/// Animations shorter than this are rendered completely by `auto` without estimating: with
+/// antialiasing, the reference and the two whole-image probes (each ~4 final frames: every
+/// pixel supersampled) cannot be paid back by fewer frames.
+pub const AUTO_MIN_FRAMES_AA: usize = 40;
+/// The same without antialiasing (a probe costs about a final frame).
+pub const AUTO_MIN_FRAMES: usize = 10;
+/// Incremental rendering is chosen when its estimate is below this fraction of complete's.
+const AUTO_MARGIN: f64 = 0.85;
+/// Within a band, marked blocks still cost more than the band's average (they hold the moving
+/// objects, their shadows and reflections).
+const MARKED_COST: f64 = 1.25;
+/// Row bands of the first frames, timed separately.
+const ESTIMATE_BANDS: u32 = 8;
+
+/// `window` cut into about `n` bands of whole block rows.
+fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
+    let block = block.max(1);
+    let first = (window.start_row - 1) / block;
+    let last = (window.end_row - 1) / block;
+    let per = (last - first + 1).div_ceil(n.max(1)).max(1);
+    let mut out = Vec::new();
+    let mut b = first;
+    while b <= last {
+        let e = (b + per - 1).min(last);
+        out.push(Window {
+            start_row: (b * block + 1).max(window.start_row),
+            end_row: ((e + 1) * block).min(window.end_row),
+            ..window
+        });
+        b = e + 1;
+    }
+    out
+}
+
+/// `--mode auto`: estimate whether incremental rendering pays, while rendering the first
+/// frames completely (real output, so the estimate costs little): the extents pass, then dark
+/// and bright probes at a quarter of the resolution give the marked fraction and a probe's
+/// cost against a final frame's, measured by POV-Ray itself.
+pub fn auto_choice(
+    cfg: &RenderConfig,
+    p: &Prepared,
+    analysis: &Analysis,
+    jobs: usize,
+    frames: &[i64],
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<AutoChoice, RenderError> {
+    let o = &p.options;
+    let complete = |why: String| AutoChoice {
+        done: Vec::new(),
+        incremental: false,
+        why,
+    };
+    let min = if o.antialias.enabled {
+        AUTO_MIN_FRAMES_AA
+    } else {
+        AUTO_MIN_FRAMES
+    };
+    if frames.len() < min {
+        return Ok(complete(format!(
+            "{} frames are too few to pay for the reference and the probes (at least {min})",
+            frames.len()
+        )));
+    }
+    let window = Window {
+        start_row: o.window.start_row,
+        end_row: o.window.end_row,
+        start_col: o.window.start_col,
+        end_col: o.window.end_col,
+    };
+    if window.pixels() != u64::from(o.width) * u64::from(o.height) {
+        return Ok(complete("a partial image is not estimated".into()));
+    }
+    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+        program: cfg.povray.clone(),
+    })?;
+    let scratch = scratch_dir()?;
+    let s = scratch.path();
+    let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
+    let extents_main = passes::write_variant(
+        analysis,
+        &Variant::Extents,
+        &p.env.cwd,
+        &o.library_paths,
+        &s.join("extents"),
+    )
+    .map_err(io)?;
+    let worker = WorkerArgs {
+        povray,
+        cwd: p.env.cwd.clone(),
+        user_args: o.args.clone(),
+        threads: 1,
+        animation: true,
+    };
+    let pass_jobs = cfg
+        .jobs
+        .unwrap_or_else(|| jobs.max(WINDOW_JOBS_PER_CORE * cores()));
+    let mut next_id = 0usize;
+    let mut id = || {
+        next_id += 1;
+        next_id - 1
+    };
+    // Phase 1: the extents pass (POV-Ray mostly idles in it), and the first frames.
+    let early = cores().min(frames.len());
+    let mut specs: BTreeMap<usize, Vec<String>> = BTreeMap::new();
+    let mut tasks = Vec::new();
+    for (t, spec) in extents_tasks(&frames[early..], pass_jobs, &extents_main, &mut id) {
+        specs.insert(t.id, spec);
+        tasks.push(t);
+    }
+    let frame_task = |id: usize, f: i64| Task {
+        id,
+        frames: Some(FrameRange { first: f, last: f }),
+        window: None,
+        weight: window.pixels(),
+    };
+    // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
+    // expensive (marked areas are mostly the expensive ones).
+    let bands = row_bands(window, o.render_block_size, ESTIMATE_BANDS);
+    let mut frame_tasks: Vec<Task> = Vec::new();
+    for &f in &frames[..early] {
+        for b in &bands {
+            frame_tasks.push(Task {
+                id: id(),
+                frames: Some(FrameRange { first: f, last: f }),
+                window: Some(*b),
+                weight: b.pixels(),
+            });
+        }
+    }
+    let mut order = frame_tasks.clone();
+    order.extend(tasks.iter().cloned());
+
+    let mut assembler_tasks = frame_tasks.clone();
+    // The next frames keep the cores busy while the low-resolution probes run.
+    let second = cores().min(frames.len() - early);
+    let second_tasks: Vec<Task> = frames[early..early + second]
+        .iter()
+        .map(|&f| frame_task(id(), f))
+        .collect();
+    assembler_tasks.extend(second_tasks.iter().cloned());
+    let done_frames: Vec<i64> = frames[..early + second].to_vec();
+    let mut assembler = Assembler::new(p, &done_frames, &assembler_tasks);
+    let mixed = |specs: &BTreeMap<usize, Vec<String>>| -> (run::pool::Builder, run::Validator) {
+        let build = pass_builder(&worker, specs.clone());
+        let ids: Vec<usize> = specs.keys().copied().collect();
+        let pp = p.clone();
+        let validate: run::Validator = Arc::new(move |task: &Task, dir: &Path| {
+            if ids.contains(&task.id) {
+                if dir.join(run::DEBUG_FILE).exists() || pass_image(dir).is_ok() {
+                    Ok(())
+                } else {
+                    Err("no pass output".into())
+                }
+            } else {
+                assemble::validate(&pp, task, dir)
+            }
+        });
+        (build, validate)
+    };
+    let mut frame_cpu = Rate::default();
+    // CPU seconds per band (by first row), over the early frames.
+    let mut band_cpu: BTreeMap<u32, f64> = BTreeMap::new();
+    let mut texts: BTreeMap<usize, String> = BTreeMap::new();
+    let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
+    let (build, validate) = mixed(&specs);
+    let result = run_phase(
+        cfg,
+        pass_jobs,
+        frames.len(),
+        Phase {
+            name: "estimate",
+            tasks: order,
+            notes: Vec::new(),
+            build,
+            validate,
+        },
+        s,
+        on_event,
+        &mut |task, dir, ev| {
+            if frame_ids.contains(&task.id) {
+                if let Some(cpu) = reported_cpu(dir) {
+                    frame_cpu.add(cpu, task.weight);
+                    if let Some(w) = task.window {
+                        *band_cpu.entry(w.start_row).or_default() += cpu;
+                    }
+                }
+                assembler.task_done(task, dir, ev)
+            } else {
+                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
+                texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+                Ok(())
+            }
+        },
+    );
+    let fail = |assembler: &mut Assembler, e: RenderError| {
+        assembler.roll_back_from(i64::MIN);
+        match e {
+            RenderError::Interrupted => Err(RenderError::Interrupted),
+            // The complete path reproduces stock's behaviour (parse errors...).
+            e => Ok(complete(format!("the estimate failed: {e}"))),
+        }
+    };
+    if let Err(e) = result {
+        return fail(&mut assembler, e);
+    }
+    let extents = match parse_frame_extents(texts.values(), &frames[early..]) {
+        Ok(e) => e,
+        Err(e) => return fail(&mut assembler, e),
+    };
+    let rest = &frames[early..];
+    let boxes: Vec<Aabb> = rest
+        .iter()
+        .filter(|f| extents[f].views == extents[&rest[0]].views)
+        .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
+        .collect();
+    if boxes.iter().any(Aabb::is_unbounded) {
+        assembler.roll_back_from(i64::MIN);
+        return Ok(complete("a dynamic object is unbounded".into()));
+    }
+
+    // Phase 2: dark and bright probes of every remaining frame's boxes at a quarter of the
+    // resolution, and the next frames.
+    let (lw, lh) = (o.width.div_ceil(4).max(1), o.height.div_ceil(4).max(1));
+    let mut probe_args = vec!["+FN16".to_string(), format!("+W{lw}"), format!("+H{lh}")];
+    if o.antialias.enabled {
+        probe_args.push("Antialias_Threshold=0".into());
+    }
+    let mut specs = BTreeMap::new();
+    let mut probe_ids = Vec::new();
+    let mut probe_tasks = Vec::new();
+    for (k, template) in [passes::templates::DOB_DARK, passes::templates::DOB_BRIGHT]
+        .iter()
+        .enumerate()
+    {
+        let dir = s.join(format!("estimate-{k}"));
+        std::fs::create_dir_all(&dir).map_err(io)?;
+        let dobs = dir.join("dobs.inc");
+        let text: String = boxes
+            .iter()
+            .map(|b| {
+                template
+                    .replace("{MIN}", &Aabb::sdl(b.min))
+                    .replace("{MAX}", &Aabb::sdl(b.max))
+            })
+            .collect();
+        std::fs::write(&dobs, text).map_err(io)?;
+        let main = passes::write_variant(
+            analysis,
+            &Variant::Probe { dobs },
+            &p.env.cwd,
+            &o.library_paths,
+            &dir,
+        )
+        .map_err(io)?;
+        let t = Task {
+            id: id(),
+            frames: Some(FrameRange {
+                first: frames[0],
+                last: frames[0],
+            }),
+            window: None,
+            weight: u64::from(lw) * u64::from(lh),
+        };
+        let mut spec = vec![format!("+I{}", main.display())];
+        spec.extend(probe_args.iter().cloned());
+        specs.insert(t.id, spec);
+        probe_ids.push(t.id);
+        probe_tasks.push(t);
+    }
+    let mut order: Vec<Task> = probe_tasks;
+    order.extend(second_tasks.iter().cloned());
+    let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut probe_cpu = Rate::default();
+    let (build, validate) = mixed(&specs);
+    let result = run_phase(
+        cfg,
+        pass_jobs,
+        frames.len(),
+        Phase {
+            name: "estimate",
+            tasks: order,
+            notes: Vec::new(),
+            build,
+            validate,
+        },
+        s,
+        on_event,
+        &mut |task, dir, ev| {
+            if probe_ids.contains(&task.id) {
+                if let Some(cpu) = reported_cpu(dir) {
+                    probe_cpu.add(cpu, task.weight);
+                }
+                probes.insert(task.id, pass_image(dir).map_err(RenderError::Assemble)?);
+                Ok(())
+            } else {
+                if let Some(cpu) = reported_cpu(dir) {
+                    frame_cpu.add(cpu, task.weight);
+                }
+                assembler.task_done(task, dir, ev)
+            }
+        },
+    );
+    if let Err(e) = result {
+        return fail(&mut assembler, e);
+    }
+    assembler.finish()?;
+    let done = done_frames.clone();
+    let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
+    let (Some(dark), Some(bright)) = (probes.get(&probe_ids[0]), probes.get(&probe_ids[1])) else {
+        return Ok(AutoChoice {
+            done,
+            incremental: false,
+            why: "the estimate's probes are missing".into(),
+        });
+    };
+    let low = Mask::from_difference(
+        &image::read_frame(dark).map_err(err)?,
+        &image::read_frame(bright).map_err(err)?,
+    )
+    .map_err(err)?
+    .dilate(1);
+    // The low-resolution marks, scaled up to whole render blocks.
+    let mut marks = Mask::new(o.width, o.height);
+    for y in 0..o.height {
+        for x in 0..o.width {
+            if low.get((x / 4).min(lw - 1), (y / 4).min(lh - 1)) {
+                marks.set(x, y);
+            }
+        }
+    }
+    let rects = plan::cover(&marks.blocks(o.render_block_size), window);
+    let covered: u64 = rects.iter().map(Window::pixels).sum();
+    let m = covered as f64 / window.pixels() as f64;
+    // The marked share of the cost: per band, its marked area times its CPU time.
+    let band_total: f64 = band_cpu.values().sum();
+    let m_cost = if band_total > 0.0 {
+        bands
+            .iter()
+            .map(|b| {
+                let inside: u64 = rects
+                    .iter()
+                    .map(|r| {
+                        let rows = (r.end_row.min(b.end_row) + 1)
+                            .saturating_sub(r.start_row.max(b.start_row));
+                        u64::from(rows) * u64::from(r.end_col + 1 - r.start_col)
+                    })
+                    .sum();
+                band_cpu.get(&b.start_row).copied().unwrap_or(0.0) * inside as f64
+                    / b.pixels() as f64
+            })
+            .sum::<f64>()
+            / band_total
+    } else {
+        m
+    };
+    let (Some(fin), Some(probe)) = (
+        frame_cpu.per_unit().filter(|&f| f > 0.0),
+        (probe_cpu.units > 0).then(|| probe_cpu.seconds / probe_cpu.units as f64),
+    ) else {
+        return Ok(AutoChoice {
+            done,
+            incremental: false,
+            why: "POV-Ray reported no CPU times (statistics off, or frames too cheap to time)"
+                .into(),
+        });
+    };
+    let q = probe / fin;
+    let left = (frames.len() - done.len()) as f64;
+    let incremental_cost = 1.0 + 2.0 * q + left * (m_cost * MARKED_COST).min(1.0);
+    let incremental = incremental_cost < AUTO_MARGIN * left;
+    Ok(AutoChoice {
+        done,
+        incremental,
+        why: format!(
+            "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
+             image, {:.0}% of its cost; a probe costs {q:.1} frames; incremental below {:.0}%)",
+            100.0 * incremental_cost / left,
+            100.0 * m,
+            100.0 * m_cost,
+            100.0 * AUTO_MARGIN
+        ),
     })
 }

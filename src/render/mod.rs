@@ -293,11 +293,10 @@ pub fn render(
         program: cfg.povray.clone(),
     })?;
     let o = &prepared.options;
-    // Until the cost model (the next issue) can prefer complete rendering, `auto` renders an
-    // animation incrementally wherever the scene allows it.
+    // `auto`: single-image mode for a still; for an animation, incremental rendering where
+    // the scene allows it and the cost model expects it to pay, else complete.
     let mode = match cfg.mode {
         Mode::Auto if prepared.frames.is_empty() => Mode::Single,
-        Mode::Auto => Mode::Incremental,
         m => m,
     };
     let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
@@ -325,9 +324,53 @@ pub fn render(
     }
 
     let mut incremental_note = None;
+    let mut written_before = 0;
+    let mode = if mode == Mode::Auto {
+        match eligibility(prepared) {
+            Err(why) => {
+                incremental_note = Some(why);
+                Mode::Complete
+            }
+            Ok(analysis) => {
+                let choice =
+                    incremental::auto_choice(cfg, prepared, &analysis, jobs, &frames, on_event)?;
+                written_before = choice.done.len();
+                frames.retain(|f| !choice.done.contains(f));
+                if frames.is_empty() {
+                    return Ok(RenderSummary {
+                        frames_written: written_before,
+                        tasks: 0,
+                        jobs,
+                        seconds: started.elapsed().as_secs_f64(),
+                    });
+                }
+                if choice.incremental {
+                    on_event(RenderEvent::Planned {
+                        phase: "auto",
+                        mode: Mode::Incremental,
+                        frames: frames.len(),
+                        tasks: &[],
+                        jobs,
+                        notes: &[PlanNote::Auto { why: choice.why }],
+                    });
+                    Mode::Incremental
+                } else {
+                    incremental_note = Some(format!("auto: {}", choice.why));
+                    Mode::Complete
+                }
+            }
+        }
+    } else {
+        mode
+    };
     if mode == Mode::Incremental {
         match incremental_path(cfg, prepared, jobs, &frames, on_event) {
-            Ok(summary) => return Ok(summary),
+            Ok(summary) => {
+                return Ok(RenderSummary {
+                    frames_written: summary.frames_written + written_before,
+                    ..summary
+                });
+            }
             Err(Fallback::Fail(e)) => return Err(e),
             Err(Fallback::Complete(why)) => incremental_note = Some(why),
         }
@@ -470,7 +513,7 @@ pub fn render(
     if let PoolOutcome::Interrupted(_) = outcome {
         return Err(RenderError::Interrupted);
     }
-    let frames_written = assembler.finish()?;
+    let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
         frames_written,
         tasks: plan.tasks.len(),

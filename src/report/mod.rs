@@ -94,10 +94,12 @@ impl Reporter {
                 self.tasks.extend(tasks.iter().cloned());
                 self.frames_total = *frames;
                 self.pixels_total += tasks.iter().map(|t| t.weight).sum::<u64>();
-                self.say(&format!(
-                    "{frames} frame(s): {} {phase} task(s) on {jobs} worker(s), {mode:?} mode",
-                    tasks.len()
-                ));
+                if !tasks.is_empty() {
+                    self.say(&format!(
+                        "{frames} frame(s): {} {phase} task(s) on {jobs} worker(s), {mode:?} mode",
+                        tasks.len()
+                    ));
+                }
                 for n in notes.iter() {
                     match n {
                         PlanNote::InOrder { why } => self.say(&format!(
@@ -108,6 +110,9 @@ impl Reporter {
                         }
                         PlanNote::NotIncremental { why } => {
                             self.say(&format!("rendering completely, not incrementally: {why}"))
+                        }
+                        PlanNote::Auto { why } => {
+                            self.say(&format!("rendering incrementally: {why}"))
                         }
                     }
                 }
