@@ -101,7 +101,17 @@ fn a_failed_run_still_writes_a_valid_report() {
 fn an_incremental_run_reports_its_phases_and_figures() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let r = pipov(d, &["orbit.ini", "+KFF4", "--report", "run.json"]);
+    let r = pipov(
+        d,
+        &[
+            "orbit.ini",
+            "+KFF4",
+            "--mode",
+            "incremental",
+            "--report",
+            "run.json",
+        ],
+    );
     assert!(r.status.success(), "{}", stderr(&r));
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
@@ -122,4 +132,18 @@ fn an_incremental_run_reports_its_phases_and_figures() {
     assert!(inc["marked_pixels"].as_u64().unwrap() >= inc["changed_pixels"].as_u64().unwrap());
     assert!(inc["changed_pixels"].as_u64().unwrap() > 0);
     assert_eq!(report["totals"]["frames_written"], 4);
+    // `auto` with an estimate: its phase and its note are in the schema too.
+    let r = pipov(d, &["orbit.ini", "+KFF12", "-A", "--report", "auto.json"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("auto.json")).unwrap()).unwrap();
+    assert_valid(&schema(), &report);
+    assert!(
+        report["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| t["phase"] == "estimate")
+    );
+    assert_eq!(report["totals"]["frames_written"], 12);
 }

@@ -1108,36 +1108,33 @@ pub fn auto_choice(
         specs.insert(t.id, spec);
         tasks.push(t);
     }
-    let frame_task = |id: usize, f: i64| Task {
-        id,
-        frames: Some(FrameRange { first: f, last: f }),
-        window: None,
-        weight: window.pixels(),
-    };
     // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
     // expensive (marked areas are mostly the expensive ones).
     let bands = row_bands(window, o.render_block_size, ESTIMATE_BANDS);
-    let mut frame_tasks: Vec<Task> = Vec::new();
-    for &f in &frames[..early] {
-        for b in &bands {
-            frame_tasks.push(Task {
-                id: id(),
-                frames: Some(FrameRange { first: f, last: f }),
-                window: Some(*b),
-                weight: b.pixels(),
-            });
-        }
-    }
+    let mut banded = |frames: &[i64]| -> Vec<Task> {
+        frames
+            .iter()
+            .flat_map(|&f| {
+                bands
+                    .iter()
+                    .map(|b| Task {
+                        id: id(),
+                        frames: Some(FrameRange { first: f, last: f }),
+                        window: Some(*b),
+                        weight: b.pixels(),
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let frame_tasks = banded(&frames[..early]);
     let mut order = frame_tasks.clone();
     order.extend(tasks.iter().cloned());
 
     let mut assembler_tasks = frame_tasks.clone();
     // The next frames keep the cores busy while the low-resolution probes run.
     let second = cores().min(frames.len() - early);
-    let second_tasks: Vec<Task> = frames[early..early + second]
-        .iter()
-        .map(|&f| frame_task(id(), f))
-        .collect();
+    let second_tasks = banded(&frames[early..early + second]);
     assembler_tasks.extend(second_tasks.iter().cloned());
     let done_frames: Vec<i64> = frames[..early + second].to_vec();
     let mut assembler = Assembler::new(p, &done_frames, &assembler_tasks);
