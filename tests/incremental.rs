@@ -267,13 +267,15 @@ fn povray_sample_animations() {
 
 #[test]
 fn the_papers_scenes_small() {
+    // Against single-threaded stock: with several threads stock is not repeatable on these
+    // (measured on balls: ±1 in one pixel of some frames).
     for name in ["balls", "magglass", "swing"] {
         case(
             &format!("scenes/{name}"),
             &format!("{name}-small.ini"),
             &[],
             Expect::Incremental,
-            false,
+            true,
         );
     }
 }
@@ -292,7 +294,7 @@ fn probes_restricted_to_their_parents_windows_stay_exact() {
             &[],
             &["--probe-levels", "3"],
             Expect::Incremental,
-            false,
+            true,
         );
         let windowed = rep["tasks"]
             .as_array()

@@ -84,15 +84,11 @@ pub struct RenderConfig {
     pub probe_levels: usize,
 }
 
-/// Complete mode: three POV-Ray processes per core, one thread each: each process spends ~0.7 s
-/// of its life idle in start-up, so one per core leaves cores idle between tasks. Single-image
-/// mode: one process per core, each with a thread per core, so that the last window running
-/// still has every core (measured: docs/BENCHMARKS.md).
-pub fn default_jobs(mode: Mode) -> usize {
-    match mode {
-        Mode::Single => cores(),
-        _ => 3 * cores(),
-    }
+/// Three POV-Ray processes per core, one thread each: each process spends ~0.7 s of its life
+/// idle in start-up, so one per core leaves cores idle between tasks. (Single-image mode once
+/// ran one process per core with a thread per core; several threads are not repeatable.)
+pub fn default_jobs(_mode: Mode) -> usize {
+    3 * cores()
 }
 
 /// The idle start-up time of one POV-Ray process (measured: ../shared/povray-notes.md).
@@ -401,10 +397,10 @@ pub fn render(
         in_order,
     };
     let mut plan = match mode {
-        // On one machine POV-Ray's own threads balance a window best: one window per worker.
+        // The paper's adaptive recursive subdivision, down to a quarter of an equal share.
         Mode::Single => plan::plan_single(
             &input,
-            (window.end_row + 1 - window.start_row) / jobs as u32,
+            (window.end_row + 1 - window.start_row) / (4 * jobs as u32),
         ),
         // The paper's `w` is the number of processors: halving the last frames pays only when
         // fewer frames than cores are left (more processes than cores already share them).
@@ -430,14 +426,9 @@ pub fn render(
     });
 
     let scratch = scratch_dir()?;
-    let threads = if !prepared.window_invariant() {
-        // Stock POV-Ray itself is only repeatable with one thread on these scenes.
-        1
-    } else if mode == Mode::Single {
-        cores() as u32
-    } else {
-        (cores() / jobs).max(1) as u32
-    };
+    // One thread per process: stock POV-Ray with several threads is not repeatable on some
+    // scenes (docs/DESIGN.md); more processes than cores fill the cores instead.
+    let threads = 1;
     let worker = WorkerArgs {
         povray,
         cwd: prepared.env.cwd.clone(),

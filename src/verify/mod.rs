@@ -1,6 +1,6 @@
 //! `pipov verify`: render the same frames with stock `povray` and compare them with pipov's,
-//! frame by frame (decoded samples and container chunks). The reference is plain stock POV-Ray
-//! for window-invariant scenes, and stock POV-Ray with `+WT1` for the others.
+//! frame by frame (decoded samples and container chunks). The reference is stock POV-Ray with
+//! `+WT1`, the one stock run that is repeatable on every scene.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -40,7 +40,7 @@ pub struct FrameVerdict {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct VerifyReport {
-    /// "stock povray" or "stock povray +WT1" (and why).
+    /// "stock povray +WT1" (and, for a scene that is not window-invariant, why).
     pub reference: String,
     pub stock_dir: PathBuf,
     pub tolerance: u32,
@@ -71,7 +71,7 @@ pub fn render_stock(
         &prepared.env.cwd,
         &prepared.options.args,
         stock_dir,
-        !prepared.window_invariant(),
+        true,
     );
     let started = Instant::now();
     render::run_one(inv, on_event).map_err(|e| match e {
@@ -147,10 +147,13 @@ fn verdict(frame: Option<i64>, pipov: PathBuf, stock: PathBuf, tolerance: u32) -
     }
 }
 
-/// Which stock run is the reference for this scene, in words.
+/// Which stock run is the reference for this scene, in words. It is always single-threaded:
+/// stock POV-Ray 3.7 with several threads is not repeatable on some scenes that use none of
+/// the random features (measured: balls, a ±1 difference in one pixel of some frames, other
+/// frames in another run), while with one thread it is.
 pub fn reference_name(prepared: &Prepared) -> String {
     if prepared.window_invariant() {
-        "stock povray".into()
+        "stock povray +WT1".into()
     } else {
         format!(
             "stock povray +WT1 (not window-invariant: {})",
