@@ -102,7 +102,7 @@ enum ModeArg {
 
 #[derive(Debug, Clone, Args)]
 struct RenderArgs {
-    /// POV-Ray processes at once [default: two per core]
+    /// POV-Ray processes at once [default: three per core; incremental passes four per core]
     #[arg(long)]
     jobs: Option<usize>,
     /// How to split the work

@@ -37,10 +37,25 @@ fn stills_equal_stock_with_and_without_antialiasing() {
                 serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
             assert_eq!(rep["mode"], "Single");
             let tasks = rep["tasks"].as_array().unwrap();
-            // One row window per worker (150 rows are 5 blocks of 32).
+            // At least a row window per worker (150 rows are 5 blocks of 32), covering every
+            // row once.
             let expected: usize = jobs.parse::<usize>().unwrap().min(5);
-            assert_eq!(tasks.len(), expected);
+            assert!(tasks.len() >= expected, "{} windows", tasks.len());
             assert!(tasks.iter().all(|t| t["kind"] == "window"));
+            let mut rows: Vec<(u64, u64)> = tasks
+                .iter()
+                .map(|t| {
+                    let w = &t["window"];
+                    (
+                        w["start_row"].as_u64().unwrap(),
+                        w["end_row"].as_u64().unwrap(),
+                    )
+                })
+                .collect();
+            rows.sort();
+            assert_eq!(rows.first().unwrap().0, 1);
+            assert_eq!(rows.last().unwrap().1, 150);
+            assert!(rows.windows(2).all(|p| p[1].0 == p[0].1 + 1), "{rows:?}");
         }
     }
 }

@@ -397,10 +397,10 @@ pub fn render(
         in_order,
     };
     let mut plan = match mode {
-        // The paper's adaptive recursive subdivision, down to a quarter of an equal share.
+        // The paper's adaptive recursive subdivision, down to half an equal share.
         Mode::Single => plan::plan_single(
             &input,
-            (window.end_row + 1 - window.start_row) / (4 * jobs as u32),
+            (window.end_row + 1 - window.start_row) / (2 * jobs as u32),
         ),
         // The paper's `w` is the number of processors: halving the last frames pays only when
         // fewer frames than cores are left (more processes than cores already share them).
