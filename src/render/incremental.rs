@@ -1379,3 +1379,89 @@ pub fn auto_choice(
         ),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window(rows: u32, cols: u32) -> Window {
+        Window {
+            start_row: 1,
+            end_row: rows,
+            start_col: 1,
+            end_col: cols,
+        }
+    }
+
+    #[test]
+    fn bands_are_whole_block_rows_covering_the_window_once() {
+        let bands = row_bands(window(150, 40), 32, 8);
+        // 5 block rows, one per band.
+        let rows: Vec<(u32, u32)> = bands.iter().map(|b| (b.start_row, b.end_row)).collect();
+        assert_eq!(rows, [(1, 32), (33, 64), (65, 96), (97, 128), (129, 150)]);
+        let bands = row_bands(window(576, 768), 32, 8);
+        assert_eq!(bands.len(), 6, "18 block rows in bands of 3");
+        assert!(bands.windows(2).all(|p| p[1].start_row == p[0].end_row + 1));
+        assert_eq!(bands.last().unwrap().end_row, 576);
+    }
+
+    #[test]
+    fn runs_split_evenly_and_at_gaps() {
+        let frames = [1, 2, 3, 4, 5, 6, 7];
+        assert_eq!(split_evenly(&frames, 3), [&[1, 2][..], &[3, 4], &[5, 6, 7]]);
+        assert_eq!(split_evenly(&frames, 10).len(), 7);
+        assert_eq!(split_evenly(&frames, 0), [&frames[..]]);
+        // Frames 3 and 4 are rendered completely elsewhere: a run may not span them.
+        let seg = [1, 2, 5, 6];
+        assert_eq!(contiguous(&seg, &frames), [&[1, 2][..], &[5, 6]]);
+        assert_eq!(contiguous(&frames, &frames), [&frames[..]]);
+    }
+
+    #[test]
+    fn core_seconds_share_the_cores_between_running_tasks() {
+        // Two cores; tasks 1 and 2 alone for 2 s, then 4 tasks at once for 2 s.
+        let spans = [
+            (1, 0.0, 4.0, true),
+            (2, 0.0, 4.0, true),
+            (3, 2.0, 4.0, true),
+            (4, 2.0, 4.0, false),
+        ];
+        let took = core_seconds(&spans, 2);
+        assert!((took[&1].core - 3.0).abs() < 1e-9, "{:?}", took[&1]);
+        assert!((took[&1].wall - 4.0).abs() < 1e-9);
+        assert!((took[&3].core - 1.0).abs() < 1e-9);
+        assert!(!took.contains_key(&4), "failed attempts are not measured");
+    }
+
+    #[test]
+    fn halving_pays_only_when_the_saving_beats_four_probes() {
+        let mut cost = CostModel::default();
+        assert!(!cost.split_pays(50, 1000), "nothing measured yet");
+        cost.final_px.add(1.0, 1000);
+        cost.probe_px.add(4.0, 1000);
+        // 50 frames x (1 - 0.75) = 12.5 frame-areas saved < 16 of probes.
+        assert!(!cost.split_pays(50, 1000));
+        // With children seen to mark a quarter of their parent: 37.5 > 16.
+        cost.ratios.push(0.25);
+        assert!(cost.split_pays(50, 1000));
+        assert!(!cost.split_pays(1, 1000), "one frame cannot be halved");
+        assert!(!cost.split_pays(50, 0), "nothing marked");
+    }
+
+    #[test]
+    fn cpu_seconds_are_read_from_povray_statistics() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("stderr.txt"),
+            "  Parse Time:       0 hours  0 minutes  0 seconds (0.010 seconds)\n\
+             \x20             using 1 thread(s) with 0.009 CPU-seconds total\n\
+             \x20 Trace Time:       0 hours  0 minutes  5 seconds (5.017 seconds)\n\
+             \x20             using 1 thread(s) with 3.309 CPU-seconds total\n",
+        )
+        .unwrap();
+        let cpu = reported_cpu(dir.path()).unwrap();
+        assert!((cpu - 3.318).abs() < 1e-9, "{cpu}");
+        std::fs::write(dir.path().join("stderr.txt"), "no statistics\n").unwrap();
+        assert_eq!(reported_cpu(dir.path()), None);
+    }
+}

@@ -221,7 +221,7 @@ pub fn format_table(r: &VerifyReport) -> String {
     ));
     if let Some(p) = r.pipov_seconds {
         s.push_str(&format!(
-            "; pipov {p:.2} s, stock {:.2} s, speed-up {:.2}x",
+            "; pipov {p:.2} s, the reference run {:.2} s ({:.2}x)",
             r.stock_seconds,
             r.stock_seconds / p.max(1e-9)
         ));
