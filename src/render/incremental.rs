@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use super::assemble::{self, Assembler};
 use super::{
     POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
-    find_program, scratch_dir,
+    povray_program, scratch_dir,
 };
 use crate::image::{self, Mask};
 use crate::options::FileType;
@@ -286,9 +286,7 @@ pub fn render_incremental(
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
-    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })?;
+    let povray = povray_program(cfg)?;
     let o = &p.options;
     let scratch = scratch_dir()?;
     let s = scratch.path();
@@ -487,25 +485,7 @@ pub fn render_incremental(
                 .enumerate()
             {
                 let dir = s.join(format!("probe-{depth}-{ni}-{k}"));
-                std::fs::create_dir_all(&dir).map_err(io)?;
-                let dobs = dir.join("dobs.inc");
-                let text: String = boxes
-                    .iter()
-                    .map(|b| {
-                        template
-                            .replace("{MIN}", &Aabb::sdl(b.min))
-                            .replace("{MAX}", &Aabb::sdl(b.max))
-                    })
-                    .collect();
-                std::fs::write(&dobs, text).map_err(io)?;
-                let main = passes::write_variant(
-                    analysis,
-                    &Variant::Probe { dobs },
-                    &p.env.cwd,
-                    &o.library_paths,
-                    &dir,
-                )
-                .map_err(io)?;
+                let main = write_probe(p, analysis, &boxes, template, &dir).map_err(io)?;
                 for w in &node.windows {
                     let t = Task {
                         id: id(),
@@ -714,6 +694,35 @@ pub fn render_incremental(
     })
 }
 
+/// Write into `dir` a probe of the static scene with a box from `template` (dark or bright)
+/// for each of `boxes`; returns its main file.
+fn write_probe(
+    p: &Prepared,
+    analysis: &Analysis,
+    boxes: &[Aabb],
+    template: &str,
+    dir: &Path,
+) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let dobs = dir.join("dobs.inc");
+    let text: String = boxes
+        .iter()
+        .map(|b| {
+            template
+                .replace("{MIN}", &Aabb::sdl(b.min))
+                .replace("{MAX}", &Aabb::sdl(b.max))
+        })
+        .collect();
+    std::fs::write(&dobs, text)?;
+    passes::write_variant(
+        analysis,
+        &Variant::Probe { dobs },
+        &p.env.cwd,
+        &p.options.library_paths,
+        dir,
+    )
+}
+
 /// A run of frames probed together, in the windows its parent marked.
 struct ProbeNode {
     frames: Vec<i64>,
@@ -842,9 +851,7 @@ pub fn frame_views(
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
-    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })?;
+    let povray = povray_program(cfg)?;
     let o = &p.options;
     let scratch = scratch_dir()?;
     let s = scratch.path();
@@ -1071,9 +1078,7 @@ pub fn auto_choice(
     if window.pixels() != u64::from(o.width) * u64::from(o.height) {
         return Ok(complete("a partial image is not estimated".into()));
     }
-    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })?;
+    let povray = povray_program(cfg)?;
     let scratch = scratch_dir()?;
     let s = scratch.path();
     let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
@@ -1231,25 +1236,7 @@ pub fn auto_choice(
         .enumerate()
     {
         let dir = s.join(format!("estimate-{k}"));
-        std::fs::create_dir_all(&dir).map_err(io)?;
-        let dobs = dir.join("dobs.inc");
-        let text: String = boxes
-            .iter()
-            .map(|b| {
-                template
-                    .replace("{MIN}", &Aabb::sdl(b.min))
-                    .replace("{MAX}", &Aabb::sdl(b.max))
-            })
-            .collect();
-        std::fs::write(&dobs, text).map_err(io)?;
-        let main = passes::write_variant(
-            analysis,
-            &Variant::Probe { dobs },
-            &p.env.cwd,
-            &o.library_paths,
-            &dir,
-        )
-        .map_err(io)?;
+        let main = write_probe(p, analysis, &boxes, template, &dir).map_err(io)?;
         let t = Task {
             id: id(),
             frames: Some(FrameRange {

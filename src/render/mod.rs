@@ -229,6 +229,13 @@ pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
         .map_err(RenderError::Scratch)
 }
 
+/// The POV-Ray binary `cfg` names, looked up; a clear error naming the package if missing.
+pub(crate) fn povray_program(cfg: &RenderConfig) -> Result<PathBuf, RenderError> {
+    find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+        program: cfg.povray.clone(),
+    })
+}
+
 /// Look `program` up as a shell would (without running one).
 pub fn find_program(program: &Path) -> Option<PathBuf> {
     if program.components().count() > 1 {
@@ -285,9 +292,7 @@ pub fn render(
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
-    let povray = find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })?;
+    let povray = povray_program(cfg)?;
     let o = &prepared.options;
     // `auto`: single-image mode for a still; for an animation, incremental rendering where
     // the scene allows it and the cost model expects it to pay, else complete.
