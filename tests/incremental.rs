@@ -32,13 +32,13 @@ fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: boo
     case_with(dir, ini, extra, &[], expect, single_thread);
 }
 
-/// [`case`], with `ours` passed to pipov only; returns the run report.
-fn case_with(
+/// Render `ini` (with `extra`) in a copy of `dir` with stock and with pipov (given `ours` too),
+/// assert every frame is the same; returns pipov's run report.
+fn render_and_compare(
     dir: &str,
     ini: &str,
     extra: &[&str],
-    ours_only: &[&str],
-    expect: Expect,
+    ours: &[&str],
     single_thread: bool,
 ) -> serde_json::Value {
     let copy = copy_scene(dir);
@@ -50,20 +50,27 @@ fn case_with(
     let out = d.join("ours");
     std::fs::create_dir_all(&out).unwrap();
     let o = format!("+O{}/", out.display());
-    let mut ours = args.clone();
-    ours.extend([
-        "--mode",
-        "incremental",
-        "--quiet",
-        "--report",
-        "run.json",
-        o.as_str(),
-    ]);
-    ours.extend_from_slice(ours_only);
-    let r = pipov(d, &ours);
+    let mut pipov_args = args.clone();
+    pipov_args.extend(["--quiet", "--report", "run.json", o.as_str()]);
+    pipov_args.extend_from_slice(ours);
+    let r = pipov(d, &pipov_args);
     assert!(r.status.success(), "{dir}: {}", stderr(&r));
     assert_same_frames(&out, &d.join("stock"));
-    let rep = report(d);
+    report(d)
+}
+
+/// [`case`], with `ours` passed to pipov only; returns the run report.
+fn case_with(
+    dir: &str,
+    ini: &str,
+    extra: &[&str],
+    ours_only: &[&str],
+    expect: Expect,
+    single_thread: bool,
+) -> serde_json::Value {
+    let mut ours = vec!["--mode", "incremental"];
+    ours.extend_from_slice(ours_only);
+    let rep = render_and_compare(dir, ini, extra, &ours, single_thread);
     let phases: Vec<&str> = rep["tasks"]
         .as_array()
         .unwrap()
@@ -392,21 +399,7 @@ fn auto_estimates_then_chooses_and_stays_exact() {
             ["+KFF12", "-A", "+W192", "+H144"],
         ),
     ] {
-        let copy = copy_scene(dir);
-        let d = copy.path();
-        let mut args = vec![ini];
-        args.extend(extra);
-        let s = stock(d, &args, &d.join("stock"), false);
-        assert!(s.status.success(), "{dir}: stock failed: {}", stderr(&s));
-        let out = d.join("ours");
-        std::fs::create_dir_all(&out).unwrap();
-        let o = format!("+O{}/", out.display());
-        let mut ours = args.clone();
-        ours.extend(["--quiet", "--report", "run.json", o.as_str()]);
-        let r = pipov(d, &ours);
-        assert!(r.status.success(), "{dir}: {}", stderr(&r));
-        assert_same_frames(&out, &d.join("stock"));
-        let rep = report(d);
+        let rep = render_and_compare(dir, ini, &extra, &[], false);
         let phases: Vec<&str> = rep["tasks"]
             .as_array()
             .unwrap()

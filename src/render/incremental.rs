@@ -1143,7 +1143,8 @@ pub fn auto_choice(
     assembler_tasks.extend(second_tasks.iter().cloned());
     let done_frames: Vec<i64> = frames[..early + second].to_vec();
     let mut assembler = Assembler::new(p, &done_frames, &assembler_tasks);
-    let mixed = |specs: &BTreeMap<usize, Vec<String>>| -> (run::pool::Builder, run::Validator) {
+    // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
+    let phase = |specs: &BTreeMap<usize, Vec<String>>, tasks: Vec<Task>| -> Phase {
         let build = pass_builder(&worker, specs.clone());
         let ids: Vec<usize> = specs.keys().copied().collect();
         let pp = p.clone();
@@ -1158,36 +1159,40 @@ pub fn auto_choice(
                 assemble::validate(&pp, task, dir)
             }
         });
-        (build, validate)
+        Phase {
+            name: "estimate",
+            tasks,
+            notes: Vec::new(),
+            build,
+            validate,
+        }
     };
     let mut frame_cpu = Rate::default();
-    // CPU seconds per band (by first row), over the early frames.
+    // CPU seconds per band (by first row), over the frames rendered while estimating.
     let mut band_cpu: BTreeMap<u32, f64> = BTreeMap::new();
+    // A frame task is done: its CPU time is measured, its image goes to the assembler.
+    let mut frame_done =
+        |assembler: &mut Assembler, task: &Task, dir: &Path, ev: &mut dyn FnMut(RenderEvent)| {
+            if let Some(cpu) = reported_cpu(dir) {
+                frame_cpu.add(cpu, task.weight);
+                if let Some(w) = task.window {
+                    *band_cpu.entry(w.start_row).or_default() += cpu;
+                }
+            }
+            assembler.task_done(task, dir, ev)
+        };
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
-    let (build, validate) = mixed(&specs);
     let result = run_phase(
         cfg,
         pass_jobs,
         frames.len(),
-        Phase {
-            name: "estimate",
-            tasks: order,
-            notes: Vec::new(),
-            build,
-            validate,
-        },
+        phase(&specs, order),
         s,
         on_event,
         &mut |task, dir, ev| {
             if frame_ids.contains(&task.id) {
-                if let Some(cpu) = reported_cpu(dir) {
-                    frame_cpu.add(cpu, task.weight);
-                    if let Some(w) = task.window {
-                        *band_cpu.entry(w.start_row).or_default() += cpu;
-                    }
-                }
-                assembler.task_done(task, dir, ev)
+                frame_done(&mut assembler, task, dir, ev)
             } else {
                 let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
                 texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
@@ -1256,18 +1261,11 @@ pub fn auto_choice(
     order.extend(second_tasks.iter().cloned());
     let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
     let mut probe_cpu = Rate::default();
-    let (build, validate) = mixed(&specs);
     let result = run_phase(
         cfg,
         pass_jobs,
         frames.len(),
-        Phase {
-            name: "estimate",
-            tasks: order,
-            notes: Vec::new(),
-            build,
-            validate,
-        },
+        phase(&specs, order),
         s,
         on_event,
         &mut |task, dir, ev| {
@@ -1278,10 +1276,7 @@ pub fn auto_choice(
                 probes.insert(task.id, pass_image(dir).map_err(RenderError::Assemble)?);
                 Ok(())
             } else {
-                if let Some(cpu) = reported_cpu(dir) {
-                    frame_cpu.add(cpu, task.weight);
-                }
-                assembler.task_done(task, dir, ev)
+                frame_done(&mut assembler, task, dir, ev)
             }
         },
     );
