@@ -352,6 +352,52 @@ impl<'a> Assembler<'a> {
         self.committer.roll_back_from(first);
     }
 
+    /// How many of `frames` are not written yet.
+    pub fn frames_left(&self, frames: &[i64]) -> usize {
+        frames
+            .iter()
+            .filter(|&&f| {
+                self.index
+                    .get(&Some(f))
+                    .is_none_or(|&i| !self.states[i].done)
+            })
+            .count()
+    }
+
+    /// The tasks that ran are in, and the others were dropped: keep the frames written and
+    /// return them; the rest are left to another run. Their `#debug` text and stdout images
+    /// still go out (in frame order as long as the frames left come last, as they do when
+    /// the tasks dropped are the last ones queued).
+    pub fn finish_done(
+        &mut self,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<Vec<i64>, RenderError> {
+        let keep: Vec<usize> = (0..self.states.len())
+            .filter(|&i| self.states[i].done)
+            .collect();
+        let done: Vec<i64> = keep.iter().filter_map(|&i| self.order[i]).collect();
+        let mut states = std::mem::take(&mut self.states);
+        let mut kept = Vec::new();
+        for (i, s) in states.drain(..).enumerate() {
+            if s.done {
+                kept.push((self.order[i], s));
+            }
+        }
+        let out_done = keep.iter().filter(|&&i| i < self.next_out).count();
+        self.order = kept.iter().map(|(f, _)| *f).collect();
+        self.index = self
+            .order
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (*f, i))
+            .collect();
+        self.states = kept.into_iter().map(|(_, s)| s).collect();
+        self.next_out = out_done;
+        self.flush(on_event)?;
+        self.committer.finish();
+        Ok(done)
+    }
+
     /// All tasks are in: check every frame was written; returns how many were.
     pub fn finish(&mut self) -> Result<usize, RenderError> {
         if let Some(i) = self.states.iter().position(|s| !s.done) {

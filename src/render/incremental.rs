@@ -15,8 +15,10 @@
 //! compared with its neighbours' averages), never out of it: marks are that difference dilated
 //! by one pixel, and whole render blocks holding a mark are re-rendered (docs/INCREMENTAL.md).
 
+use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -125,6 +127,14 @@ struct Phase {
     notes: Vec<plan::PlanNote>,
     build: run::pool::Builder,
     validate: run::Validator,
+    /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
+    drop_queued: Option<DropQueued>,
+}
+
+/// A request to drop queued tasks, raised from inside a phase.
+struct DropQueued {
+    when: Rc<Cell<bool>>,
+    which: Box<dyn Fn(&Task) -> bool + Send>,
 }
 
 /// What a phase does with each finished task (its directory holds the images).
@@ -161,6 +171,7 @@ fn run_phase(
     };
     let pool = run::pool::Pool::start(phase.tasks.clone(), config, phase.build, phase.validate);
     let control_tx = pool.control.clone();
+    let mut drop_queued = phase.drop_queued;
     let mut error: Option<RenderError> = None;
     // (task, start, end, succeeded) of every attempt, for the cost model.
     let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
@@ -196,6 +207,8 @@ fn run_phase(
                 if let Err(e) = done(task, dir, on_event) {
                     error = Some(e);
                     let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
+                    let _ = control_tx.send(Control::Drop(d.which));
                 }
             }
             Event::Failed {
@@ -386,6 +399,7 @@ pub fn render_incremental(
             notes: Vec::new(),
             build,
             validate,
+            drop_queued: None,
         },
         s,
         on_event,
@@ -516,6 +530,7 @@ pub fn render_incremental(
                 notes: Vec::new(),
                 build: pass_builder(&worker, probe_specs),
                 validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
+                drop_queued: None,
             },
             s,
             on_event,
@@ -670,6 +685,7 @@ pub fn render_incremental(
             notes,
             build,
             validate,
+            drop_queued: None,
         },
         s,
         on_event,
@@ -892,6 +908,7 @@ pub fn frame_views(
             notes: Vec::new(),
             build: pass_builder(&worker, by_id),
             validate: debug_stream_validator(),
+            drop_queued: None,
         },
         s,
         on_event,
@@ -1004,6 +1021,10 @@ pub struct AutoChoice {
     pub incremental: bool,
     /// The estimate behind the choice.
     pub why: String,
+    /// Whether the choice was already announced (a `Planned` event with its note).
+    pub announced: bool,
+    /// Tasks the estimate ran.
+    pub tasks: usize,
 }
 
 /// Animations shorter than this are rendered completely by `auto` without estimating: with
@@ -1057,6 +1078,8 @@ pub fn auto_choice(
         done: Vec::new(),
         incremental: false,
         why,
+        announced: false,
+        tasks: 0,
     };
     let min = if o.antialias.enabled {
         AUTO_MIN_FRAMES_AA
@@ -1116,33 +1139,37 @@ pub fn auto_choice(
     // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
     // expensive (marked areas are mostly the expensive ones).
     let bands = row_bands(window, o.render_block_size, ESTIMATE_BANDS);
-    let mut banded = |frames: &[i64]| -> Vec<Task> {
-        frames
-            .iter()
-            .flat_map(|&f| {
-                bands
-                    .iter()
-                    .map(|b| Task {
-                        id: id(),
-                        frames: Some(FrameRange { first: f, last: f }),
-                        window: Some(*b),
-                        weight: b.pixels(),
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect()
-    };
-    let frame_tasks = banded(&frames[..early]);
+    let frame_tasks: Vec<Task> = frames[..early]
+        .iter()
+        .flat_map(|&f| bands.iter().map(move |b| (f, *b)))
+        .map(|(f, b)| Task {
+            id: id(),
+            frames: Some(FrameRange { first: f, last: f }),
+            window: Some(b),
+            weight: b.pixels(),
+        })
+        .collect();
     let mut order = frame_tasks.clone();
     order.extend(tasks.iter().cloned());
 
+    // The other frames, as complete rendering would render them: they keep the cores busy while
+    // the probes run and, when complete rendering wins, they are all that is left to do.
+    let rest_plan = plan::plan_complete(&plan::PlanInput {
+        frames: frames[early..].to_vec(),
+        window,
+        block_size: o.render_block_size,
+        workers: jobs.min(cores()),
+        split: Ok(()),
+        in_order: super::in_order_reason(p),
+    });
+    let rest_tasks: Vec<Task> = rest_plan
+        .tasks
+        .iter()
+        .map(|t| Task { id: id(), ..*t })
+        .collect();
     let mut assembler_tasks = frame_tasks.clone();
-    // The next frames keep the cores busy while the low-resolution probes run.
-    let second = cores().min(frames.len() - early);
-    let second_tasks = banded(&frames[early..early + second]);
-    assembler_tasks.extend(second_tasks.iter().cloned());
-    let done_frames: Vec<i64> = frames[..early + second].to_vec();
-    let mut assembler = Assembler::new(p, &done_frames, &assembler_tasks);
+    assembler_tasks.extend(rest_tasks.iter().cloned());
+    let mut assembler = Assembler::new(p, frames, &assembler_tasks);
     // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
     let phase = |specs: &BTreeMap<usize, Vec<String>>, tasks: Vec<Task>| -> Phase {
         let build = pass_builder(&worker, specs.clone());
@@ -1165,22 +1192,10 @@ pub fn auto_choice(
             notes: Vec::new(),
             build,
             validate,
+            drop_queued: None,
         }
     };
-    let mut frame_cpu = Rate::default();
-    // CPU seconds per band (by first row), over the frames rendered while estimating.
-    let mut band_cpu: BTreeMap<u32, f64> = BTreeMap::new();
-    // A frame task is done: its CPU time is measured, its image goes to the assembler.
-    let mut frame_done =
-        |assembler: &mut Assembler, task: &Task, dir: &Path, ev: &mut dyn FnMut(RenderEvent)| {
-            if let Some(cpu) = reported_cpu(dir) {
-                frame_cpu.add(cpu, task.weight);
-                if let Some(w) = task.window {
-                    *band_cpu.entry(w.start_row).or_default() += cpu;
-                }
-            }
-            assembler.task_done(task, dir, ev)
-        };
+    let mut times = FrameTimes::default();
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
     let result = run_phase(
@@ -1192,7 +1207,8 @@ pub fn auto_choice(
         on_event,
         &mut |task, dir, ev| {
             if frame_ids.contains(&task.id) {
-                frame_done(&mut assembler, task, dir, ev)
+                times.frame_done(task, dir);
+                assembler.task_done(task, dir, ev)
             } else {
                 let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
                 texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
@@ -1227,7 +1243,8 @@ pub fn auto_choice(
     }
 
     // Phase 2: dark and bright probes of every remaining frame's boxes at a quarter of the
-    // resolution, and the next frames.
+    // resolution, then the other frames. When the probes are in, the estimate is made; if
+    // incremental rendering wins, the frames not yet started are dropped and left to it.
     let (lw, lh) = (o.width.div_ceil(4).max(1), o.height.div_ceil(4).max(1));
     let mut probe_args = vec!["+FN16".to_string(), format!("+W{lw}"), format!("+H{lh}")];
     if o.antialias.enabled {
@@ -1258,14 +1275,28 @@ pub fn auto_choice(
         probe_tasks.push(t);
     }
     let mut order: Vec<Task> = probe_tasks;
-    order.extend(second_tasks.iter().cloned());
+    order.extend(rest_tasks.iter().cloned());
     let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
     let mut probe_cpu = Rate::default();
+    let mut choice: Option<Result<(bool, String), String>> = None;
+    let stop = Rc::new(Cell::new(false));
+    let rest_ids: Vec<usize> = rest_tasks.iter().map(|t| t.id).collect();
+    let mut phase2 = phase(&specs, order);
+    phase2.drop_queued = Some(DropQueued {
+        when: stop.clone(),
+        which: Box::new(move |t| rest_ids.contains(&t.id)),
+    });
+    let cost = EstimateInput {
+        window,
+        block: o.render_block_size,
+        low: (lw, lh),
+        bands: &bands,
+    };
     let result = run_phase(
         cfg,
         pass_jobs,
         frames.len(),
-        phase(&specs, order),
+        phase2,
         s,
         on_event,
         &mut |task, dir, ev| {
@@ -1274,92 +1305,183 @@ pub fn auto_choice(
                     probe_cpu.add(cpu, task.weight);
                 }
                 probes.insert(task.id, pass_image(dir).map_err(RenderError::Assemble)?);
+                if probes.len() == probe_ids.len() {
+                    let left = assembler.frames_left(&frames[early..]);
+                    let (dark, bright) = (&probes[&probe_ids[0]], &probes[&probe_ids[1]]);
+                    let c = cost.estimate(dark, bright, &times, probe_cpu, left)?;
+                    let (mode, note) = match &c {
+                        Ok((true, why)) => {
+                            stop.set(true);
+                            (
+                                super::Mode::Incremental,
+                                plan::PlanNote::Auto { why: why.clone() },
+                            )
+                        }
+                        Ok((false, why)) | Err(why) => (
+                            super::Mode::Complete,
+                            plan::PlanNote::NotIncremental {
+                                why: format!("auto: {why}"),
+                            },
+                        ),
+                    };
+                    ev(RenderEvent::Planned {
+                        phase: "auto",
+                        mode,
+                        frames: frames.len(),
+                        tasks: &[],
+                        jobs: pass_jobs,
+                        notes: &[note],
+                    });
+                    choice = Some(c);
+                }
                 Ok(())
             } else {
-                frame_done(&mut assembler, task, dir, ev)
+                times.frame_done(task, dir);
+                assembler.task_done(task, dir, ev)
             }
         },
     );
     if let Err(e) = result {
         return fail(&mut assembler, e);
     }
-    assembler.finish()?;
-    let done = done_frames.clone();
-    let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
-    let (Some(dark), Some(bright)) = (probes.get(&probe_ids[0]), probes.get(&probe_ids[1])) else {
-        return Ok(AutoChoice {
+    let done = assembler.finish_done(on_event)?;
+    let tasks = next_id;
+    Ok(match choice {
+        Some(Ok((incremental, why))) => AutoChoice {
+            done,
+            incremental,
+            why,
+            announced: true,
+            tasks,
+        },
+        Some(Err(why)) => AutoChoice {
+            done,
+            incremental: false,
+            why,
+            announced: true,
+            tasks,
+        },
+        None => AutoChoice {
             done,
             incremental: false,
             why: "the estimate's probes are missing".into(),
-        });
-    };
-    let low = Mask::from_difference(
-        &image::read_frame(dark).map_err(err)?,
-        &image::read_frame(bright).map_err(err)?,
-    )
-    .map_err(err)?
-    .dilate(1);
-    // The low-resolution marks, scaled up to whole render blocks.
-    let mut marks = Mask::new(o.width, o.height);
-    for y in 0..o.height {
-        for x in 0..o.width {
-            if low.get((x / 4).min(lw - 1), (y / 4).min(lh - 1)) {
-                marks.set(x, y);
+            announced: false,
+            tasks,
+        },
+    })
+}
+
+/// POV-Ray's CPU times of the frames rendered while estimating.
+#[derive(Debug, Default)]
+struct FrameTimes {
+    /// Per pixel.
+    frame: Rate,
+    /// Per row band (by first row), over the banded frames.
+    band: BTreeMap<u32, f64>,
+}
+
+impl FrameTimes {
+    fn frame_done(&mut self, task: &Task, dir: &Path) {
+        if let Some(cpu) = reported_cpu(dir) {
+            self.frame.add(cpu, task.weight);
+            if let Some(w) = task.window {
+                *self.band.entry(w.start_row).or_default() += cpu;
             }
         }
     }
-    let rects = plan::cover(&marks.blocks(o.render_block_size), window);
-    let covered: u64 = rects.iter().map(Window::pixels).sum();
-    let m = covered as f64 / window.pixels() as f64;
-    // The marked share of the cost: per band, its marked area times its CPU time.
-    let band_total: f64 = band_cpu.values().sum();
-    let m_cost = if band_total > 0.0 {
-        bands
-            .iter()
-            .map(|b| {
-                let inside: u64 = rects
-                    .iter()
-                    .map(|r| {
-                        let rows = (r.end_row.min(b.end_row) + 1)
-                            .saturating_sub(r.start_row.max(b.start_row));
-                        u64::from(rows) * u64::from(r.end_col + 1 - r.start_col)
-                    })
-                    .sum();
-                band_cpu.get(&b.start_row).copied().unwrap_or(0.0) * inside as f64
-                    / b.pixels() as f64
-            })
-            .sum::<f64>()
-            / band_total
-    } else {
-        m
-    };
-    let (Some(fin), Some(probe)) = (
-        frame_cpu.per_unit().filter(|&f| f > 0.0),
-        (probe_cpu.units > 0).then(|| probe_cpu.seconds / probe_cpu.units as f64),
-    ) else {
-        return Ok(AutoChoice {
-            done,
-            incremental: false,
-            why: "POV-Ray reported no CPU times (statistics off, or frames too cheap to time)"
-                .into(),
-        });
-    };
-    let q = probe / fin;
-    let left = (frames.len() - done.len()) as f64;
-    let incremental_cost = 1.0 + 2.0 * q + left * (m_cost * MARKED_COST).min(1.0);
-    let incremental = incremental_cost < AUTO_MARGIN * left;
-    Ok(AutoChoice {
-        done,
-        incremental,
-        why: format!(
-            "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
-             image, {:.0}% of its cost; a probe costs {q:.1} frames; incremental below {:.0}%)",
-            100.0 * incremental_cost / left,
-            100.0 * m,
-            100.0 * m_cost,
-            100.0 * AUTO_MARGIN
-        ),
-    })
+}
+
+/// What `auto`'s estimate needs besides the measurements.
+struct EstimateInput<'a> {
+    window: Window,
+    block: u32,
+    /// The probes' resolution.
+    low: (u32, u32),
+    bands: &'a [Window],
+}
+
+impl EstimateInput<'_> {
+    /// From the low-resolution probes and the times so far: whether incremental rendering of
+    /// the `left` frames pays, and why (Err: no estimate can be made).
+    fn estimate(
+        &self,
+        dark: &Path,
+        bright: &Path,
+        times: &FrameTimes,
+        probe_cpu: Rate,
+        left: usize,
+    ) -> Result<Result<(bool, String), String>, RenderError> {
+        let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
+        let (lw, lh) = self.low;
+        let (width, height) = (
+            self.window.end_col - self.window.start_col + 1,
+            self.window.end_row - self.window.start_row + 1,
+        );
+        let low = Mask::from_difference(
+            &image::read_frame(dark).map_err(err)?,
+            &image::read_frame(bright).map_err(err)?,
+        )
+        .map_err(err)?
+        .dilate(1);
+        // The low-resolution marks, scaled up to whole render blocks.
+        let mut marks = Mask::new(width, height);
+        for y in 0..height {
+            for x in 0..width {
+                if low.get((x / 4).min(lw - 1), (y / 4).min(lh - 1)) {
+                    marks.set(x, y);
+                }
+            }
+        }
+        let rects = plan::cover(&marks.blocks(self.block), self.window);
+        let covered: u64 = rects.iter().map(Window::pixels).sum();
+        let m = covered as f64 / self.window.pixels() as f64;
+        // The marked share of the cost: per band, its marked area times its CPU time.
+        let band_total: f64 = times.band.values().sum();
+        let m_cost = if band_total > 0.0 {
+            self.bands
+                .iter()
+                .map(|b| {
+                    let inside: u64 = rects
+                        .iter()
+                        .map(|r| {
+                            let rows = (r.end_row.min(b.end_row) + 1)
+                                .saturating_sub(r.start_row.max(b.start_row));
+                            u64::from(rows) * u64::from(r.end_col + 1 - r.start_col)
+                        })
+                        .sum();
+                    times.band.get(&b.start_row).copied().unwrap_or(0.0) * inside as f64
+                        / b.pixels() as f64
+                })
+                .sum::<f64>()
+                / band_total
+        } else {
+            m
+        };
+        let (Some(fin), Some(probe)) = (
+            times.frame.per_unit().filter(|&f| f > 0.0),
+            (probe_cpu.units > 0).then(|| probe_cpu.seconds / probe_cpu.units as f64),
+        ) else {
+            return Ok(Err(
+                "POV-Ray reported no CPU times (statistics off, or frames too cheap to time)"
+                    .into(),
+            ));
+        };
+        let q = probe / fin;
+        let left = left.max(1) as f64;
+        let incremental_cost = 1.0 + 2.0 * q + left * (m_cost * MARKED_COST).min(1.0);
+        let incremental = incremental_cost < AUTO_MARGIN * left;
+        Ok(Ok((
+            incremental,
+            format!(
+                "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
+                 image, {:.0}% of its cost; a probe costs {q:.1} frames; incremental below {:.0}%)",
+                100.0 * incremental_cost / left,
+                100.0 * m,
+                100.0 * m_cost,
+                100.0 * AUTO_MARGIN
+            ),
+        )))
+    }
 }
 
 #[cfg(test)]

@@ -326,6 +326,7 @@ pub fn render(
 
     let mut incremental_note = None;
     let mut written_before = 0;
+    let mut tasks_before = 0;
     let mode = if mode == Mode::Auto {
         match eligibility(prepared) {
             Err(why) => {
@@ -336,27 +337,21 @@ pub fn render(
                 let choice =
                     incremental::auto_choice(cfg, prepared, &analysis, jobs, &frames, on_event)?;
                 written_before = choice.done.len();
+                tasks_before = choice.tasks;
                 frames.retain(|f| !choice.done.contains(f));
                 if frames.is_empty() {
                     return Ok(RenderSummary {
                         frames_written: written_before,
-                        tasks: 0,
+                        tasks: choice.tasks,
                         jobs,
                         seconds: started.elapsed().as_secs_f64(),
                     });
                 }
                 if choice.incremental {
-                    on_event(RenderEvent::Planned {
-                        phase: "auto",
-                        mode: Mode::Incremental,
-                        frames: frames.len(),
-                        tasks: &[],
-                        jobs,
-                        notes: &[PlanNote::Auto { why: choice.why }],
-                    });
+                    // Announced by the estimate.
                     Mode::Incremental
                 } else {
-                    incremental_note = Some(format!("auto: {}", choice.why));
+                    incremental_note = (!choice.announced).then(|| format!("auto: {}", choice.why));
                     Mode::Complete
                 }
             }
@@ -369,6 +364,7 @@ pub fn render(
             Ok(summary) => {
                 return Ok(RenderSummary {
                     frames_written: summary.frames_written + written_before,
+                    tasks: summary.tasks + tasks_before,
                     ..summary
                 });
             }
@@ -512,7 +508,7 @@ pub fn render(
     let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
         frames_written,
-        tasks: plan.tasks.len(),
+        tasks: plan.tasks.len() + tasks_before,
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })

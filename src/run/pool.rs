@@ -81,6 +81,9 @@ pub enum Event {
 pub enum Control {
     /// Drop queued tasks, and kill running ones, for which the predicate holds.
     Cancel(Box<dyn Fn(&Task) -> bool + Send>),
+    /// Drop queued tasks not yet attempted for which the predicate holds; running tasks, and
+    /// tasks waiting for a retry, go on.
+    Drop(Box<dyn Fn(&Task) -> bool + Send>),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -216,6 +219,9 @@ pub async fn run_pool(
                                 let _ = kill.send(());
                             }
                         }
+                    }
+                    Some(Control::Drop(pred)) => {
+                        agenda.retain(|(t, attempt)| *attempt > 1 || !pred(t));
                     }
                     None => control_open = false,
                 }
@@ -408,5 +414,66 @@ impl Pool {
     /// Wait for the pool to end (after `events` closed).
     pub fn join(self) -> PoolOutcome {
         self.thread.join().expect("the pool thread does not panic")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn task(id: usize) -> Task {
+        Task {
+            id,
+            frames: None,
+            window: None,
+            weight: 1,
+        }
+    }
+
+    /// A stand-in worker (`sleep`) for the pool's bookkeeping; task 0's first attempt fails at
+    /// once (`false`).
+    fn start(tasks: Vec<Task>) -> Pool {
+        let scratch = tempfile::tempdir().expect("a temp dir").keep();
+        let build: Builder = Arc::new(move |_: &Task, dir: &std::path::Path| Invocation {
+            program: if dir.ends_with("t0-a1") {
+                "false".into()
+            } else {
+                "sleep".into()
+            },
+            args: vec!["0.3".into()],
+            cwd: std::env::temp_dir(),
+        });
+        let validate: Validator = Arc::new(|_: &Task, _: &std::path::Path| Ok(()));
+        let config = PoolConfig {
+            jobs: 1,
+            max_attempts: 2,
+            task_timeout: None,
+            scratch,
+            stagger: Duration::ZERO,
+        };
+        Pool::start(tasks, config, build, validate)
+    }
+
+    #[test]
+    fn drop_removes_queued_tasks_but_not_running_or_retried_ones() {
+        let pool = start((0..6).map(task).collect());
+        let mut succeeded = Vec::new();
+        let mut started = Vec::new();
+        for event in pool.events.iter() {
+            match event {
+                Event::Started { task, .. } => started.push(task),
+                // Task 0 crashed once and waits for its retry, at the front of the agenda.
+                Event::Failed { task: 0, .. } => {
+                    let _ = pool.control.send(Control::Drop(Box::new(|t| t.id != 2)));
+                }
+                Event::Succeeded { task, .. } => succeeded.push(task),
+                _ => {}
+            }
+        }
+        assert_eq!(pool.join(), PoolOutcome::Finished);
+        succeeded.sort();
+        // The request arrives while task 0's retry sleeps: 1, 3, 4 and 5 never run.
+        assert_eq!(succeeded, vec![0, 2]);
+        assert_eq!(started, vec![0, 0, 2]);
     }
 }
