@@ -424,3 +424,32 @@ fn auto_estimates_then_chooses_and_stays_exact() {
         assert_eq!(rep["totals"]["frames_written"], 12, "{dir}");
     }
 }
+
+/// Where the moving part is small and cheap and the static part costly (bounce: a ball beside
+/// glass), `auto` estimates, chooses incremental rendering, leaves the frames not yet started
+/// to it, and every frame is stock's.
+#[test]
+fn auto_renders_incrementally_where_it_pays() {
+    let rep = render_and_compare("scenes/bounce", "bounce-small.ini", &[], &[], true);
+    let auto: Vec<&str> = rep["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n.get("Auto").map(|w| w["why"].as_str().unwrap()))
+        .collect();
+    assert_eq!(auto.len(), 1, "{:?}", rep["notes"]);
+    assert!(auto[0].contains("estimated at"), "{auto:?}");
+    let phases: Vec<&str> = rep["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["phase"].as_str().unwrap())
+        .collect();
+    assert!(phases.contains(&"estimate"), "{phases:?}");
+    assert!(phases.contains(&"windows"), "{phases:?}");
+    assert_eq!(rep["mode"], "Incremental");
+    assert_eq!(rep["totals"]["frames_written"], 40);
+    // Some frames were left to incremental rendering.
+    let inc = &rep["incremental"];
+    assert!(inc["frames"].as_u64().unwrap() > 0, "{inc}");
+}
