@@ -1033,8 +1033,11 @@ pub struct AutoChoice {
 pub const AUTO_MIN_FRAMES_AA: usize = 40;
 /// The same without antialiasing (a probe costs about a final frame).
 pub const AUTO_MIN_FRAMES: usize = 10;
-/// Incremental rendering is chosen when its estimate is below this fraction of complete's.
-const AUTO_MARGIN: f64 = 0.85;
+/// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
+/// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
+/// marked blocks; measured, incremental rendering took 1.2-1.3 times its estimate (balls:
+/// estimated 86%, took 100-103% of complete; bounce: 52%, took about 70%).
+const AUTO_MARGIN: f64 = 0.7;
 /// Within a band, marked blocks still cost more than the band's average (they hold the moving
 /// objects, their shadows and reflections).
 const MARKED_COST: f64 = 1.25;
@@ -1149,8 +1152,13 @@ pub fn auto_choice(
             weight: b.pixels(),
         })
         .collect();
-    let mut order = frame_tasks.clone();
-    order.extend(tasks.iter().cloned());
+    // The extents runs first, each on a worker of its own: they mostly idle (POV-Ray waits
+    // ~0.27 s between frames), and the bands fill the cores meanwhile on two workers per core.
+    // (Sharing the workers, the extents runs would hold them all at the start or leave the
+    // cores idle at the end of the phase.)
+    let mut order = tasks.clone();
+    order.extend(frame_tasks.iter().cloned());
+    let first_jobs = cfg.jobs.unwrap_or(tasks.len() + 2 * cores());
 
     // The other frames, as complete rendering would render them: they keep the cores busy while
     // the probes run and, when complete rendering wins, they are all that is left to do.
@@ -1200,7 +1208,7 @@ pub fn auto_choice(
     let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
     let result = run_phase(
         cfg,
-        pass_jobs,
+        first_jobs,
         frames.len(),
         phase(&specs, order),
         s,
