@@ -20,6 +20,16 @@ fn report(d: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap()
 }
 
+/// The phase of every task in a run report.
+fn phases(r: &serde_json::Value) -> Vec<&str> {
+    r["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["phase"].as_str().unwrap())
+        .collect()
+}
+
 fn fallback_reason(r: &serde_json::Value) -> Option<String> {
     r["notes"].as_array().unwrap().iter().find_map(|n| {
         n.get("NotIncremental")
@@ -71,12 +81,7 @@ fn case_with(
     let mut ours = vec!["--mode", "incremental"];
     ours.extend_from_slice(ours_only);
     let rep = render_and_compare(dir, ini, extra, &ours, single_thread);
-    let phases: Vec<&str> = rep["tasks"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t["phase"].as_str().unwrap())
-        .collect();
+    let phases = phases(&rep);
     match expect {
         Expect::Incremental => {
             assert_eq!(fallback_reason(&rep), None, "{dir} fell back");
@@ -400,12 +405,7 @@ fn auto_estimates_then_chooses_and_stays_exact() {
         ),
     ] {
         let rep = render_and_compare(dir, ini, &extra, &[], false);
-        let phases: Vec<&str> = rep["tasks"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|t| t["phase"].as_str().unwrap())
-            .collect();
+        let phases = phases(&rep);
         assert!(phases.contains(&"estimate"), "{dir}: {phases:?}");
         let why: Vec<String> = rep["notes"]
             .as_array()
@@ -439,12 +439,7 @@ fn auto_renders_incrementally_where_it_pays() {
         .collect();
     assert_eq!(auto.len(), 1, "{:?}", rep["notes"]);
     assert!(auto[0].contains("estimated at"), "{auto:?}");
-    let phases: Vec<&str> = rep["tasks"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t["phase"].as_str().unwrap())
-        .collect();
+    let phases = phases(&rep);
     assert!(phases.contains(&"estimate"), "{phases:?}");
     assert!(phases.contains(&"windows"), "{phases:?}");
     assert_eq!(rep["mode"], "Incremental");
