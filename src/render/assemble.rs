@@ -372,30 +372,19 @@ impl<'a> Assembler<'a> {
         &mut self,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<Vec<i64>, RenderError> {
-        let keep: Vec<usize> = (0..self.states.len())
-            .filter(|&i| self.states[i].done)
-            .collect();
-        let done: Vec<i64> = keep.iter().filter_map(|&i| self.order[i]).collect();
-        let mut states = std::mem::take(&mut self.states);
-        let mut kept = Vec::new();
-        for (i, s) in states.drain(..).enumerate() {
-            if s.done {
-                kept.push((self.order[i], s));
-            }
-        }
-        let out_done = keep.iter().filter(|&&i| i < self.next_out).count();
-        self.order = kept.iter().map(|(f, _)| *f).collect();
-        self.index = self
+        // Every frame before `next_out` is done, so `next_out` still counts the frames flushed.
+        let (order, states): (Vec<Option<i64>>, Vec<FrameState>) = self
             .order
-            .iter()
-            .enumerate()
-            .map(|(i, f)| (*f, i))
-            .collect();
-        self.states = kept.into_iter().map(|(_, s)| s).collect();
-        self.next_out = out_done;
+            .drain(..)
+            .zip(std::mem::take(&mut self.states))
+            .filter(|(_, s)| s.done)
+            .unzip();
+        self.index = order.iter().enumerate().map(|(i, f)| (*f, i)).collect();
+        self.order = order;
+        self.states = states;
         self.flush(on_event)?;
         self.committer.finish();
-        Ok(done)
+        Ok(self.order.iter().flatten().copied().collect())
     }
 
     /// All tasks are in: check every frame was written; returns how many were.

@@ -342,7 +342,7 @@ pub fn render(
                 if frames.is_empty() {
                     return Ok(RenderSummary {
                         frames_written: written_before,
-                        tasks: choice.tasks,
+                        tasks: tasks_before,
                         jobs,
                         seconds: started.elapsed().as_secs_f64(),
                     });
