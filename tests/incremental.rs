@@ -213,6 +213,67 @@ fn fallbacks_say_why_and_stay_exact() {
     }
 }
 
+/// Every plan note of a run report, as text.
+fn notes(r: &serde_json::Value) -> String {
+    r["notes"].to_string()
+}
+
+#[test]
+fn what_the_scan_cannot_follow_takes_the_safe_path_in_every_mode() {
+    // A computed include name hides the moving ball: whole frames, one thread, in order.
+    for mode in [&["--mode", "incremental"][..], &["--mode", "auto"], &[]] {
+        let rep = render_and_compare(
+            "scenes/matrix/computed-include-motion",
+            "computed-include-motion.ini",
+            &[],
+            mode,
+            true,
+        );
+        let n = notes(&rep);
+        assert!(n.contains("computed file name"), "{mode:?}: {n}");
+        assert!(n.contains("InOrder"), "{mode:?}: {n}");
+        assert!(!phases(&rep).contains(&"extents"), "{mode:?}: {n}");
+    }
+    // Radiosity switched on behind one is rendered whole, like stock +WT1.
+    case(
+        "scenes/matrix/computed-include-radiosity",
+        "computed-include-radiosity.ini",
+        &[],
+        Expect::Complete("computed file name"),
+        true,
+    );
+    // An include found only through Library_Path, by a name POV-Ray completes with `.inc`, is
+    // followed: the ball in it is found and the frames are incremental.
+    matrix("library-path-include", Expect::Incremental);
+}
+
+#[test]
+fn a_side_effect_behind_a_computed_include_happens_once_per_frame_in_order() {
+    let ini = "computed-include-append.ini";
+    let stock_copy = copy_scene("scenes/matrix/computed-include-append");
+    let s = stock(
+        stock_copy.path(),
+        &[ini],
+        &stock_copy.path().join("out"),
+        true,
+    );
+    assert!(s.status.success(), "{}", stderr(&s));
+    let expected = std::fs::read_to_string(stock_copy.path().join("frames.log")).unwrap();
+    assert_eq!(expected.lines().count(), 6, "{expected}");
+    for mode in ["auto", "complete", "incremental", "single"] {
+        let copy = copy_scene("scenes/matrix/computed-include-append");
+        let d = copy.path();
+        let out = format!("+O{}/", d.join("out").display());
+        std::fs::create_dir_all(d.join("out")).unwrap();
+        let r = pipov(d, &[ini, "--mode", mode, "--report", "run.json", &out]);
+        assert!(r.status.success(), "{mode}: {}", stderr(&r));
+        let log = std::fs::read_to_string(d.join("frames.log")).unwrap();
+        assert_eq!(log, expected, "{mode}: frames.log");
+        assert_same_frames(&d.join("out"), &stock_copy.path().join("out"));
+        assert!(notes(&report(d)).contains("InOrder"), "{mode}");
+    }
+}
+
 #[test]
 fn a_parse_error_at_one_frame_fails_like_stock_and_data_files_are_read() {
     let copy = copy_scene("scenes/matrix/parse-error-frame");

@@ -115,7 +115,7 @@ pub fn write_variant(
         let text = String::from_utf8_lossy(&text).into_owned();
         let mut file_edits = edits.remove(file).unwrap_or_default();
         for (range, name) in include_literals(&text) {
-            if let Some(target) = resolve(&name, cwd, library_paths)
+            if let Some(target) = crate::scene::resolve_include(&name, cwd, library_paths)
                 && let Some(copy) = copies.get(&target)
             {
                 file_edits.push((range, Edit::Replace(copy.to_string_lossy().into_owned())));
@@ -138,17 +138,6 @@ pub fn write_variant(
         std::fs::write(copy_of(i, file), out)?;
     }
     Ok(copy_of(0, main))
-}
-
-fn resolve(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
-    let direct = cwd.join(name);
-    if direct.is_file() {
-        return Some(direct);
-    }
-    library_paths
-        .iter()
-        .map(|d| cwd.join(d).join(name))
-        .find(|p| p.is_file())
 }
 
 fn apply(text: &str, mut edits: Vec<(Range<usize>, Edit)>) -> String {

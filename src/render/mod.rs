@@ -156,6 +156,9 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
     if options.dither {
         not_window_invariant.push("dithering (Dither=on)".into());
     }
+    // What the scan cannot follow may hold anything (motion, radiosity, file writes): such a
+    // scene takes the safe path in every mode, as if it held all of them.
+    not_window_invariant.extend(unfollowed(&facts));
     let frames = if options.is_animation() {
         options.frames().iter().map(|f| f.number).collect()
     } else {
@@ -248,8 +251,21 @@ pub fn find_program(program: &Path) -> Option<PathBuf> {
     })
 }
 
+/// The includes the scan could not follow, as reasons for the safe path.
+fn unfollowed(facts: &SceneFacts) -> Vec<String> {
+    facts
+        .unresolved_includes
+        .iter()
+        .map(|f| format!("{f}: not followed, so what it adds is unknown"))
+        .collect()
+}
+
 /// Why the frames must be rendered in order in one POV-Ray run, if they must.
 fn in_order_reason(p: &Prepared) -> Option<String> {
+    let unknown = unfollowed(&p.facts);
+    if !unknown.is_empty() {
+        return Some(format!("the scene may write files: {}", unknown.join(", ")));
+    }
     if !p.facts.writes_files.is_empty() {
         let places: Vec<String> = p.facts.writes_files.iter().map(|f| f.to_string()).collect();
         return Some(format!("the scene writes files: {}", places.join(", ")));

@@ -73,7 +73,7 @@ pub fn scan(
     let first = cwd.join(input);
     pending.push(first.clone());
     if let Some(h) = header
-        && let Some(p) = resolve_include(h, &first, cwd, library_paths)
+        && let Some(p) = resolve_include(h, cwd, library_paths)
     {
         pending.push(p);
     }
@@ -93,32 +93,42 @@ pub fn scan(
             .extend(found.not_window_invariant);
         facts.writes_files.extend(found.writes_files);
         for (name, place) in found.includes {
-            match name.and_then(|n| resolve_include(&n, &path, cwd, library_paths)) {
-                Some(p) => pending.push(p),
-                None => facts.unresolved_includes.push(Finding {
-                    what: "#include".into(),
-                    place,
-                }),
-            }
+            let what = match &name {
+                None => "#include with a computed file name".to_string(),
+                Some(n) => match resolve_include(n, cwd, library_paths) {
+                    Some(p) => {
+                        pending.push(p);
+                        continue;
+                    }
+                    None => format!("#include \"{n}\" (file not found)"),
+                },
+            };
+            facts.unresolved_includes.push(Finding { what, place });
         }
     }
     Ok(facts)
 }
 
-/// POV-Ray looks for an include in the current directory, then along Library_Path.
-fn resolve_include(
-    name: &str,
-    _from: &Path,
-    cwd: &Path,
-    library_paths: &[PathBuf],
-) -> Option<PathBuf> {
-    let direct = cwd.join(name);
-    if direct.is_file() {
-        return Some(direct);
-    }
-    library_paths
+/// Where POV-Ray 3.7 finds `#include "name"` (measured with Debian's povray, cwd `.` and
+/// `+L./lib`): the candidate names are tried one after another, each in the current directory
+/// and then along Library_Path (entries relative to the current directory), never in the scene
+/// file's own directory. A name with an extension is tried as given first, then with `.inc`
+/// and `.INC` appended; a name without one is tried with `.inc` and `.INC` first, then bare
+/// (so `lib/z.inc` wins over `./z` for `#include "z"`). This is the one resolver: the scan, the
+/// time-dependence walk and the rewritten scene files must agree with POV-Ray and each other.
+pub fn resolve_include(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
+    let with_ext = |e: &str| format!("{name}{e}");
+    let names = if Path::new(name).extension().is_some() {
+        [name.to_string(), with_ext(".inc"), with_ext(".INC")]
+    } else {
+        [with_ext(".inc"), with_ext(".INC"), name.to_string()]
+    };
+    let dirs: Vec<PathBuf> = std::iter::once(cwd.to_path_buf())
+        .chain(library_paths.iter().map(|d| cwd.join(d)))
+        .collect();
+    names
         .iter()
-        .map(|dir| cwd.join(dir).join(name))
+        .flat_map(|n| dirs.iter().map(move |d| d.join(n)))
         .find(|p| p.is_file())
 }
 
@@ -232,5 +242,61 @@ mod tests {
         assert_eq!(s.includes.len(), 2);
         assert_eq!(s.includes[0].0.as_deref(), Some("colors.inc"));
         assert_eq!(s.includes[1].0, None);
+    }
+
+    /// The order measured with Debian's POV-Ray 3.7 (`+L./lib`, names given without and with
+    /// an extension): `.inc` and `.INC` before the bare name, each name in the current
+    /// directory before Library_Path, never in the scene file's directory.
+    #[test]
+    fn includes_resolve_as_povray_resolves_them() {
+        let d = tempfile::tempdir().unwrap();
+        let lib = d.path().join("lib");
+        let sub = d.path().join("sub");
+        std::fs::create_dir_all(&lib).unwrap();
+        std::fs::create_dir_all(&sub).unwrap();
+        let libs = [PathBuf::from("lib")];
+        let find = |n: &str| resolve_include(n, d.path(), &libs);
+        let touch = |p: &Path| std::fs::write(p, "").unwrap();
+        touch(&d.path().join("z"));
+        touch(&lib.join("z.INC"));
+        assert_eq!(find("z"), Some(lib.join("z.INC")), "an extension first");
+        touch(&d.path().join("z.inc"));
+        assert_eq!(find("z"), Some(d.path().join("z.inc")), "the cwd first");
+        touch(&d.path().join("x.inc"));
+        touch(&d.path().join("x.inc.inc"));
+        assert_eq!(
+            find("x.inc"),
+            Some(d.path().join("x.inc")),
+            "as given first"
+        );
+        touch(&lib.join("y.inc"));
+        assert_eq!(find("y"), Some(lib.join("y.inc")), "Library_Path");
+        touch(&sub.join("w.inc"));
+        assert_eq!(find("w.inc"), None, "never the scene's own directory");
+    }
+
+    #[test]
+    fn unfollowed_includes_are_collected_with_why() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(
+            d.path().join("s.pov"),
+            "#declare N = concat(\"a\", \".inc\");\n#include N\n#include \"missing.inc\"\n#include \"here\"\n",
+        )
+        .unwrap();
+        std::fs::write(d.path().join("here.inc"), "#fopen F \"x\" append\n").unwrap();
+        let facts = scan(Path::new("s.pov"), None, d.path(), &[]).unwrap();
+        let whats: Vec<_> = facts
+            .unresolved_includes
+            .iter()
+            .map(|f| (f.what.as_str(), f.place.line))
+            .collect();
+        assert_eq!(
+            whats,
+            [
+                ("#include with a computed file name", 2),
+                ("#include \"missing.inc\" (file not found)", 3)
+            ]
+        );
+        assert_eq!(facts.writes_files.len(), 1, "here.inc is followed");
     }
 }

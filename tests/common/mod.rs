@@ -20,13 +20,23 @@ pub fn copy_scene(dir: &str) -> tempfile::TempDir {
         .prefix("pipov-test-")
         .tempdir()
         .unwrap();
-    for entry in std::fs::read_dir(&src).unwrap() {
+    copy_tree(&src, tmp.path());
+    tmp
+}
+
+/// Copy the files of `src` into `dst`, subdirectories too (a scene's `lib/`).
+fn copy_tree(src: &Path, dst: &Path) {
+    for entry in std::fs::read_dir(src).unwrap() {
         let entry = entry.unwrap();
-        if entry.file_type().unwrap().is_file() {
-            std::fs::copy(entry.path(), tmp.path().join(entry.file_name())).unwrap();
+        let kind = entry.file_type().unwrap();
+        let to = dst.join(entry.file_name());
+        if kind.is_file() {
+            std::fs::copy(entry.path(), to).unwrap();
+        } else if kind.is_dir() {
+            std::fs::create_dir_all(&to).unwrap();
+            copy_tree(&entry.path(), &to);
         }
     }
-    tmp
 }
 
 /// Run stock povray in `cwd` with `args`, writing into `out` (created).

@@ -305,29 +305,9 @@ impl Walker {
         Ok(self.files.len() - 1)
     }
 
-    /// POV-Ray looks for an include in the current directory, then along Library_Path (each
-    /// entry taken relative to the current directory); a name without an extension is also
-    /// tried with `.inc`.
+    /// Where POV-Ray finds an include ([`crate::scene::resolve_include`]).
     pub fn resolve(&self, name: &str) -> Option<PathBuf> {
-        let mut names = vec![name.to_string()];
-        if Path::new(name).extension().is_none() {
-            names.push(format!("{name}.inc"));
-        }
-        for n in &names {
-            let direct = self.cwd.join(n);
-            if direct.is_file() {
-                return Some(direct);
-            }
-            if let Some(p) = self
-                .library_paths
-                .iter()
-                .map(|dir| self.cwd.join(dir).join(n))
-                .find(|p| p.is_file())
-            {
-                return Some(p);
-            }
-        }
-        None
+        crate::scene::resolve_include(name, &self.cwd, &self.library_paths)
     }
 
     /// Walk a whole file at top level (the header or the input).
