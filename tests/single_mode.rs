@@ -3,6 +3,8 @@
 
 mod common;
 
+use std::path::Path;
+
 use common::*;
 
 #[test]
@@ -72,4 +74,29 @@ fn an_animation_in_single_mode_equals_stock() {
     );
     assert!(r.status.success(), "{}", stderr(&r));
     assert_same_frames(d, &d.join("stock"));
+}
+
+/// POV-Ray's subsurface sample: subsurface scattering is not window-invariant (a `+SR33 +ER64`
+/// window differs from the whole render), so the still renders whole and equals stock `+WT1`.
+#[test]
+fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
+    let sample = Path::new("/usr/share/povray-3.7/scenes/subsurface");
+    let dir = copy_scene(sample.to_str().unwrap());
+    let d = dir.path();
+    let args = ["subsurface.pov", "+W48", "+H36", "+A0.3"];
+    let s = stock(d, &args, &d.join("stock"), true);
+    assert!(s.status.success(), "{}", stderr(&s));
+    let out = d.join("ours");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = format!("+O{}/", out.display());
+    let mut ours = args.to_vec();
+    ours.extend([o.as_str(), "--report", "run.json"]);
+    let r = pipov(d, &ours);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_same_frames(&out, &d.join("stock"));
+    let rep = std::fs::read_to_string(d.join("run.json")).unwrap();
+    assert!(
+        rep.contains("WholeFrames") && rep.contains("subsurface"),
+        "{rep}"
+    );
 }

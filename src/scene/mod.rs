@@ -132,6 +132,22 @@ pub fn resolve_include(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Opt
         .find(|p| p.is_file())
 }
 
+/// Keywords of features whose stock output in a window can differ from the same window of a
+/// full render (or, for photons, from the same frame rendered after other frames). Each has a
+/// scene in `scenes/features/` that `tests/window_invariance.rs` renders whole and in
+/// block-aligned windows; that test fails when a feature it measures as not window-invariant
+/// is missing here. Measured there as window-invariant, and so not listed: focal blur,
+/// dispersion, fog turbulence, averaged normals, seeded `rand`, area lights without `jitter`,
+/// antialiasing jitter (`+J`).
+pub const NOT_WINDOW_INVARIANT: &[&str] = &[
+    "radiosity",
+    "photons",
+    "jitter",
+    "crand",
+    "media",
+    "subsurface",
+];
+
 struct FileScan {
     not_window_invariant: Vec<Finding>,
     writes_files: Vec<Finding>,
@@ -150,26 +166,12 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
     };
     for (i, t) in tokens.iter().enumerate() {
         match (&t.kind, t.text.as_str()) {
-            (TokenKind::Word, "radiosity") => scan.not_window_invariant.push(Finding {
-                what: "radiosity".into(),
-                place: place(t),
-            }),
-            (TokenKind::Word, "photons") => scan.not_window_invariant.push(Finding {
-                what: "photons".into(),
-                place: place(t),
-            }),
-            (TokenKind::Word, "jitter") => scan.not_window_invariant.push(Finding {
-                what: "jitter".into(),
-                place: place(t),
-            }),
-            (TokenKind::Word, "crand") => scan.not_window_invariant.push(Finding {
-                what: "crand".into(),
-                place: place(t),
-            }),
-            (TokenKind::Word, "media") => scan.not_window_invariant.push(Finding {
-                what: "media".into(),
-                place: place(t),
-            }),
+            (TokenKind::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => {
+                scan.not_window_invariant.push(Finding {
+                    what: w.into(),
+                    place: place(t),
+                })
+            }
             (TokenKind::Word, "save_file") => scan.writes_files.push(Finding {
                 what: "save_file".into(),
                 place: place(t),
