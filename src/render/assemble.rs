@@ -352,6 +352,15 @@ impl<'a> Assembler<'a> {
         self.committer.roll_back_from(first);
     }
 
+    /// Keep the frames before the first one not written (stock keeps the frames before the one
+    /// it failed at) and put back what the frames from there on replaced.
+    pub fn roll_back_unfinished(&mut self) {
+        if let Some(i) = self.states.iter().position(|s| !s.done) {
+            self.committer
+                .roll_back_from(self.order[i].unwrap_or(i64::MIN));
+        }
+    }
+
     /// How many of `frames` are not written yet.
     pub fn frames_left(&self, frames: &[i64]) -> usize {
         frames

@@ -142,6 +142,13 @@ type TaskDone<'a> =
     dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
 
 /// Run a phase over the pool; `done` gets each finished task and its directory.
+fn phase_task(tasks: &[Task], id: usize) -> &Task {
+    tasks
+        .iter()
+        .find(|t| t.id == id)
+        .expect("a task of this phase")
+}
+
 fn run_phase(
     cfg: &RenderConfig,
     jobs: usize,
@@ -173,6 +180,9 @@ fn run_phase(
     let control_tx = pool.control.clone();
     let mut drop_queued = phase.drop_queued;
     let mut error: Option<RenderError> = None;
+    // Frames from this one on are not assembled any more (a failure there, or everything
+    // after an assembly error).
+    let mut stop_from = i64::MAX;
     // (task, start, end, succeeded) of every attempt, for the cost model.
     let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
     let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
@@ -198,14 +208,17 @@ fn run_phase(
             _ => {}
         }
         match &event {
-            Event::Succeeded { task, dir, .. } if error.is_none() => {
-                let task = phase
-                    .tasks
-                    .iter()
-                    .find(|t| t.id == *task)
-                    .expect("a task of this phase");
+            // After a failure at frame k, tasks of frames before k still count.
+            Event::Succeeded { task, dir, .. }
+                if phase_task(&phase.tasks, *task)
+                    .frames
+                    .map_or(i64::MIN, |r| r.last)
+                    < stop_from =>
+            {
+                let task = phase_task(&phase.tasks, *task);
                 if let Err(e) = done(task, dir, on_event) {
                     error = Some(e);
+                    stop_from = i64::MIN;
                     let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
                 } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
                     let _ = control_tx.send(Control::Drop(d.which));
@@ -216,17 +229,21 @@ fn run_phase(
                 failure,
                 will_retry: false,
                 ..
-            } if *failure != Failure::Cancelled && error.is_none() => {
-                let task = phase
-                    .tasks
-                    .iter()
-                    .find(|t| t.id == *task)
-                    .expect("a task of this phase");
-                error = Some(RenderError::Frame {
-                    frame: task.frames.map(|r| r.first),
-                    failure: failure.clone(),
-                });
-                let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+            } if *failure != Failure::Cancelled => {
+                let frame = phase_task(&phase.tasks, *task).frames.map(|r| r.first);
+                let from = frame.unwrap_or(i64::MIN);
+                if from < stop_from {
+                    error = Some(RenderError::Frame {
+                        frame,
+                        failure: failure.clone(),
+                    });
+                    stop_from = from;
+                    // Tasks of earlier frames go on, so that the frames before the failure
+                    // are written, as stock writes them.
+                    let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
+                        t.frames.is_none_or(|r| r.last >= from)
+                    })));
+                }
             }
             _ => {}
         }
@@ -695,7 +712,11 @@ pub fn render_incremental(
         .phase_seconds
         .insert("windows".into(), t0.elapsed().as_secs_f64());
     if let Err(e) = result {
-        assembler.roll_back_from(i64::MIN);
+        // Interrupted: every frame written stays, as in complete mode. A failure: the frames
+        // before the first one not written stay, as stock keeps those before its failure.
+        if !matches!(e, RenderError::Interrupted) {
+            assembler.roll_back_unfinished();
+        }
         return Err(e);
     }
     let frames_written = assembler.finish()?;
@@ -1225,11 +1246,15 @@ pub fn auto_choice(
         },
     );
     let fail = |assembler: &mut Assembler, e: RenderError| {
-        assembler.roll_back_from(i64::MIN);
         match e {
+            // The frames written before the interrupt stay.
             RenderError::Interrupted => Err(RenderError::Interrupted),
-            // The complete path reproduces stock's behaviour (parse errors...).
-            e => Ok(complete(format!("the estimate failed: {e}"))),
+            // The complete path renders every frame again and reproduces stock's behaviour
+            // (parse errors...).
+            e => {
+                assembler.roll_back_from(i64::MIN);
+                Ok(complete(format!("the estimate failed: {e}")))
+            }
         }
     };
     if let Err(e) = result {
