@@ -253,6 +253,7 @@ impl RenderArgs {
             max_attempts: self.attempts.max(1),
             task_timeout,
             probe_levels: self.probe_levels,
+            worker_cap: None,
         })
     }
 }
@@ -392,6 +393,7 @@ fn run(command: Command) -> Result<(), Error> {
                 max_attempts: 3,
                 task_timeout: None,
                 probe_levels: 0,
+                worker_cap: None,
             };
             let report = crate::report::analysis::build(&prepared, &mut |analysis| {
                 render::frame_views(&cfg, &prepared, analysis, &mut |_| {})

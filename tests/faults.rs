@@ -238,3 +238,26 @@ fn an_interrupt_keeps_the_frames_finished_in_incremental_mode_and_auto() {
         }
     }
 }
+
+/// An image too large for the machine (POV-Ray's whole-image buffer in /tmp per process, and
+/// pipov's decoded frames) is refused before any POV-Ray process starts, with the figures.
+#[test]
+fn an_image_too_large_for_the_machine_is_refused_before_rendering() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    std::fs::write(d.join("orbit1.png"), b"an earlier frame").unwrap();
+    let t0 = Instant::now();
+    let r = pipov(d, &["orbit.ini", "+W100000", "+H100000", "+KFF2"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("100000x100000"), "{text}");
+    assert!(text.contains("buffer in /tmp"), "{text}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "it started rendering"
+    );
+    assert_eq!(
+        std::fs::read(d.join("orbit1.png")).unwrap(),
+        b"an earlier frame"
+    );
+}

@@ -57,4 +57,6 @@ pub enum PlanNote {
     NotIncremental { why: String },
     /// `--mode auto` chose incremental rendering, and why.
     Auto { why: String },
+    /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
+    FewerWorkers { why: String },
 }

@@ -161,6 +161,7 @@ fn run_phase(
     if phase.tasks.is_empty() {
         return Ok(BTreeMap::new());
     }
+    let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
     on_event(RenderEvent::Planned {
         phase: phase.name,
         mode: super::Mode::Incremental,

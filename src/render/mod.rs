@@ -5,6 +5,7 @@
 mod assemble;
 mod commit;
 mod incremental;
+pub mod resources;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -42,6 +43,8 @@ pub enum RenderError {
     Commit(#[from] CommitError),
     #[error("{0}")]
     Assemble(String),
+    #[error("{0}")]
+    TooLarge(String),
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
     #[error("interrupted")]
@@ -82,6 +85,9 @@ pub struct RenderConfig {
     pub task_timeout: Option<Duration>,
     /// Incremental: halve probed frame ranges at least this many times (tests).
     pub probe_levels: usize,
+    /// At most this many POV-Ray processes at once in any phase (set by [`render`] from what
+    /// the machine has free; None: no limit).
+    pub worker_cap: Option<usize>,
 }
 
 /// Three POV-Ray processes per core, one thread each: each process spends ~0.7 s of its life
@@ -207,6 +213,10 @@ pub enum RenderEvent<'a> {
     Incremental {
         stats: &'a IncrementalStats,
     },
+    /// A note on the whole run (not one phase's plan).
+    Note {
+        note: &'a PlanNote,
+    },
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -258,6 +268,30 @@ fn unfollowed(facts: &SceneFacts) -> Vec<String> {
         .iter()
         .map(|f| format!("{f}: not followed, so what it adds is unknown"))
         .collect()
+}
+
+/// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
+/// any phase would start), and why that is fewer, if it is; an error if not even one fits.
+fn fit_workers(p: &Prepared, most: usize) -> Result<(usize, Option<String>), RenderError> {
+    let o = &p.options;
+    let need = resources::Need::new(o.width, o.height, if o.output.alpha { 4 } else { 3 });
+    let Some(machine) = resources::machine() else {
+        return Ok((most, None));
+    };
+    match resources::workers_that_fit(&need, &machine, most) {
+        Ok(n) if n >= most => Ok((most, None)),
+        Ok(n) => Ok((
+            n,
+            Some(format!(
+                "at most {n} POV-Ray processes at once: each keeps a {} buffer in /tmp (20 bytes \
+                 a pixel of the whole image), /tmp has {} free and {} of memory is available",
+                resources::size(need.per_worker_tmp),
+                resources::size(machine.tmp_free),
+                resources::size(machine.memory_available)
+            )),
+        )),
+        Err(why) => Err(RenderError::TooLarge(why)),
+    }
 }
 
 /// Why the frames must be rendered in order in one POV-Ray run, if they must.
@@ -317,6 +351,24 @@ pub fn render(
         m => m,
     };
     let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
+    // Every phase runs at most as many POV-Ray processes as the machine has room for.
+    let capped;
+    // The incremental phases may start up to four processes per core by default.
+    let most = cfg.jobs.unwrap_or_else(|| jobs.max(4 * cores()));
+    let cfg = match fit_workers(prepared, most)? {
+        (_, None) => cfg,
+        (cap, Some(why)) => {
+            on_event(RenderEvent::Note {
+                note: &PlanNote::FewerWorkers { why },
+            });
+            capped = RenderConfig {
+                worker_cap: Some(cap),
+                ..cfg.clone()
+            };
+            &capped
+        }
+    };
+    let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
 
     // Continue_Trace: like stock, skip frames whose file exists and is not empty.
     let mut frames = prepared.frames.clone();

@@ -228,6 +228,7 @@ impl ReportBuilder {
                 written_at: self.started.elapsed().as_secs_f64(),
             }),
             RenderEvent::Warning { text } => r.warnings.push(text.to_string()),
+            RenderEvent::Note { note } => r.notes.push((*note).clone()),
             RenderEvent::Incremental { stats } => {
                 r.incremental = serde_json::to_value(stats).ok();
             }

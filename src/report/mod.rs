@@ -114,6 +114,7 @@ impl Reporter {
                         PlanNote::Auto { why } => {
                             self.say(&format!("rendering incrementally: {why}"))
                         }
+                        PlanNote::FewerWorkers { why } => self.say(why),
                     }
                 }
                 if self.bar.is_some() {
@@ -168,6 +169,9 @@ impl Reporter {
             // The scene's own output is shown even with --quiet, as povray shows it.
             RenderEvent::Warning { text } => self.show(&format!("pipov: povray warning: {text}\n")),
             RenderEvent::Debug { text } => self.show(text),
+            RenderEvent::Note {
+                note: PlanNote::FewerWorkers { why },
+            } => self.say(why),
             _ => {}
         }
         self.progress();
