@@ -92,6 +92,11 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
         &p.overrides,
     )
     .map_err(|e| e.to_string())?;
+    if let Some(what) = a.unfollowed.first() {
+        return Err(format!(
+            "the analysis cannot follow the whole scene: {what}"
+        ));
+    }
     for s in &a.statements {
         let Some(why) = &s.dynamic else { continue };
         let at = format!("{} line {}", s.file.display(), s.line);

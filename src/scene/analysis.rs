@@ -93,6 +93,9 @@ pub struct Analysis {
     /// What the analysis could not follow: computed or missing `#include` names, unknown
     /// annotations. Each is a place where the text may hide more than was found.
     pub warnings: Vec<String>,
+    /// The `#include`s the walk reached and could not follow (computed or missing names,
+    /// unreadable files, nesting too deep): the scene may hold more than was found.
+    pub unfollowed: Vec<String>,
 }
 
 /// Identifiers whose time dependence the user states on the command line, overriding the
@@ -170,6 +173,7 @@ pub fn analyze_with(
             dynamic_identifiers: w.dynamic_identifiers,
             dynamic_macros: w.dynamic_macros,
             warnings: w.warnings,
+            unfollowed: w.unfollowed,
         });
     }
 }

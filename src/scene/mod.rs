@@ -69,22 +69,38 @@ pub fn scan(
     library_paths: &[PathBuf],
 ) -> Result<SceneFacts, SceneError> {
     let mut facts = SceneFacts::default();
-    let mut pending: Vec<PathBuf> = Vec::new();
+    // Each file to read, with the `#include` that names it (None: the input and the header).
+    let mut pending: Vec<(PathBuf, Option<Place>)> = Vec::new();
     let first = cwd.join(input);
-    pending.push(first.clone());
-    if let Some(h) = header
-        && let Some(p) = resolve_include(h, cwd, library_paths)
-    {
-        pending.push(p);
+    pending.push((first.clone(), None));
+    if let Some(h) = header {
+        match resolve_include(h, cwd, library_paths) {
+            Some(p) => pending.push((p, None)),
+            None => facts.unresolved_includes.push(Finding {
+                what: format!("Include_Header \"{h}\" (file not found)"),
+                place: Place {
+                    file: PathBuf::from("(options)"),
+                    line: 0,
+                },
+            }),
+        }
     }
-    while let Some(path) = pending.pop() {
+    while let Some((path, from)) = pending.pop() {
         if facts.files.contains(&path) {
             continue;
         }
-        let text = std::fs::read(&path).map_err(|source| SceneError::Read {
-            path: path.clone(),
-            source,
-        })?;
+        let text = match (std::fs::read(&path), from) {
+            (Ok(t), _) => t,
+            // POV-Ray fails on an include it cannot read only where the scene reaches it.
+            (Err(e), Some(place)) => {
+                facts.unresolved_includes.push(Finding {
+                    what: format!("#include of {} (cannot read it: {e})", path.display()),
+                    place,
+                });
+                continue;
+            }
+            (Err(source), None) => return Err(SceneError::Read { path, source }),
+        };
         let text = String::from_utf8_lossy(&text);
         facts.files.push(path.clone());
         let found = scan_tokens(&tokenize(&text), &path);
@@ -97,7 +113,7 @@ pub fn scan(
                 None => "#include with a computed file name".to_string(),
                 Some(n) => match resolve_include(n, cwd, library_paths) {
                     Some(p) => {
-                        pending.push(p);
+                        pending.push((p, Some(place)));
                         continue;
                     }
                     None => format!("#include \"{n}\" (file not found)"),

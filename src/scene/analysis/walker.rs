@@ -230,6 +230,8 @@ pub(crate) struct Walker {
     reported: HashSet<String>,
     pub dynamic_macros: Vec<(String, Why)>,
     pub warnings: Vec<String>,
+    /// The includes this walk reached and did not follow (also in `warnings`).
+    pub unfollowed: Vec<String>,
     /// The scene writes files (so a `#read` may see what an earlier frame wrote).
     pub scene_writes: bool,
     /// Identifiers the user declared time-dependent (`--dynamic`) or constant (`--static`).
@@ -268,6 +270,7 @@ impl Walker {
             reported: HashSet::new(),
             dynamic_macros: Vec::new(),
             warnings: Vec::new(),
+            unfollowed: Vec::new(),
             scene_writes,
             overrides: super::Overrides::default(),
             saw_write: false,
@@ -275,6 +278,14 @@ impl Walker {
             assign_log: Vec::new(),
             memo: HashMap::new(),
         }
+    }
+
+    /// An include reached and not followed: what it adds is unknown.
+    fn not_followed(&mut self, w: String) {
+        if self.speculative == 0 && !self.unfollowed.contains(&w) {
+            self.unfollowed.push(w.clone());
+        }
+        self.warn(w);
     }
 
     fn warn(&mut self, w: String) {
@@ -635,7 +646,7 @@ impl Walker {
                     ),
                     None => String::new(),
                 };
-                self.warn(format!(
+                self.not_followed(format!(
                     "#include with a computed file name at {} not followed{dep}",
                     src.place(i)
                 ));
@@ -643,14 +654,14 @@ impl Walker {
             }
         };
         let Some(path) = self.resolve(&name) else {
-            self.warn(format!(
+            self.not_followed(format!(
                 "#include \"{name}\" at {}: file not found, not followed",
                 src.place(i)
             ));
             return i + 2;
         };
         if self.include_depth >= MAX_INCLUDE_DEPTH {
-            self.warn(format!(
+            self.not_followed(format!(
                 "#include \"{name}\" at {}: includes nested too deeply, not followed",
                 src.place(i)
             ));
@@ -659,7 +670,7 @@ impl Walker {
         let g = match self.load(&path) {
             Ok(g) => g,
             Err(e) => {
-                self.warn(format!(
+                self.not_followed(format!(
                     "#include \"{name}\" at {}: cannot read {}: {e}",
                     src.place(i),
                     path.display()
