@@ -1,32 +1,71 @@
 //! Putting finished frames under their final names without ever leaving a half-written file
-//! there: write to a temporary name in the same directory, then rename. A file the frame replaces
-//! is moved aside first, so that a failed run can put it back (stock POV-Ray leaves the frames at
+//! there: write to a temporary in the state directory `.pipov/` beside the frames (same file
+//! system), then rename it over the final name. A file the frame replaces is kept as a backup
+//! until the run ends, so that a failed run can put it back (stock POV-Ray leaves the frames at
 //! and after a failing frame untouched, and so must pipov).
+//!
+//! Nothing here opens a path that someone else could have planted: temporaries and backups get
+//! unpredictable names, created exclusively (`O_EXCL`, which never follows a link), and a final
+//! name is only ever replaced by rename, which replaces a link instead of writing through it, as
+//! stock does. A directory at a final name is refused, never moved.
 
 use std::collections::BTreeMap;
+use std::ffi::OsString;
 use std::io::Write;
+use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
+
+use super::state::{self, NEW_PREFIX, OLD_PREFIX};
 
 #[derive(Debug, thiserror::Error)]
 #[error("cannot write frame {path}: {source}")]
 pub struct CommitError {
+    /// The frame's key (`i64::MIN` for a still).
+    pub frame: i64,
     pub path: PathBuf,
     pub source: std::io::Error,
+}
+
+/// Test hook: with `PIPOV_TEST_ENOSPC_FROM=<n>` in the environment, writing frame `n` or any
+/// later frame fails with "No space left on device", as on a disk that filled up at frame `n`
+/// (the tests of disk-full behaviour use it where no small file system can be mounted). Not for
+/// users.
+pub const TEST_ENOSPC_FROM: &str = "PIPOV_TEST_ENOSPC_FROM";
+
+fn injected_enospc(frame: i64) -> bool {
+    static FROM: std::sync::OnceLock<Option<i64>> = std::sync::OnceLock::new();
+    FROM.get_or_init(|| std::env::var(TEST_ENOSPC_FROM).ok()?.trim().parse().ok())
+        .is_some_and(|from| frame >= from)
 }
 
 /// The frames this run has put in place, and what they replaced.
 #[derive(Debug, Default)]
 pub struct Committer {
-    /// frame number -> (final path, where the replaced file was moved, if any)
+    /// frame number -> (final path, where the replaced file is kept, if any)
     written: BTreeMap<i64, (PathBuf, Option<PathBuf>)>,
+    /// The state directories used, removed at the end when empty.
+    state_dirs: Vec<PathBuf>,
 }
 
-fn temp_name(path: &Path, tag: &str) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.{tag}.pipov-tmp", std::process::id()))
+/// The refusal for a directory at a frame's name (stock cannot open it either).
+pub fn is_a_directory(frame: i64, path: &Path) -> CommitError {
+    CommitError {
+        frame,
+        path: path.to_path_buf(),
+        source: std::io::Error::from_raw_os_error(libc::EISDIR),
+    }
+}
+
+/// Check, before rendering, that every frame can be put at its name: none is a directory.
+pub fn check_destinations<'a>(
+    frames: impl IntoIterator<Item = (i64, &'a Path)>,
+) -> Result<(), CommitError> {
+    for (frame, path) in frames {
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_dir()) {
+            return Err(is_a_directory(frame, path));
+        }
+    }
+    Ok(())
 }
 
 impl Committer {
@@ -38,46 +77,71 @@ impl Committer {
         bytes: &[u8],
     ) -> Result<(), CommitError> {
         let err = |source| CommitError {
+            frame,
             path: path.to_path_buf(),
             source,
         };
-        let tmp = temp_name(path, "new");
-        let result = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()?;
-            Ok(())
-        })();
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(err(e));
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let state =
+            state::ensure_dir(dir).map_err(|e| err(std::io::Error::other(e.to_string())))?;
+        if !self.state_dirs.contains(&state) {
+            self.state_dirs.push(state.clone());
         }
-        self.put_in_place(frame, path, &tmp).map_err(err)
+        // Created exclusively under a random name (tempfile uses O_EXCL), with the mode a new
+        // file of stock's gets (0666 less the umask), and removed if anything fails.
+        let mut tmp = tempfile::Builder::new()
+            .prefix(NEW_PREFIX)
+            .permissions(std::fs::Permissions::from_mode(0o666))
+            .tempfile_in(&state)
+            .map_err(err)?;
+        let written = if injected_enospc(frame) {
+            Err(std::io::Error::from_raw_os_error(libc::ENOSPC))
+        } else {
+            tmp.write_all(bytes).and_then(|_| tmp.as_file().sync_all())
+        };
+        written.map_err(err)?;
+        self.put_in_place(frame, path, &state, tmp).map_err(err)
     }
 
     /// Copy the file `from` (in scratch space) to frame `frame` at `path`.
     pub fn commit_file(&mut self, frame: i64, path: &Path, from: &Path) -> Result<(), CommitError> {
         let bytes = std::fs::read(from).map_err(|source| CommitError {
+            frame,
             path: from.to_path_buf(),
             source,
         })?;
         self.commit_bytes(frame, path, &bytes)
     }
 
-    fn put_in_place(&mut self, frame: i64, path: &Path, tmp: &Path) -> std::io::Result<()> {
-        let backup = if path.exists() && !self.written.contains_key(&frame) {
-            let b = temp_name(path, "old");
-            std::fs::rename(path, &b)?;
-            Some(b)
+    fn put_in_place(
+        &mut self,
+        frame: i64,
+        path: &Path,
+        state: &Path,
+        tmp: tempfile::NamedTempFile,
+    ) -> std::io::Result<()> {
+        let existing = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_dir() => {
+                return Err(std::io::Error::from_raw_os_error(libc::EISDIR));
+            }
+            Ok(_) => true,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
+            Err(e) => return Err(e),
+        };
+        let backup = if existing && !self.written.contains_key(&frame) {
+            Some(keep_backup(path, state)?)
         } else {
             None
         };
-        if let Err(e) = std::fs::rename(tmp, path) {
-            let _ = std::fs::remove_file(tmp);
+        if let Err(e) = tmp.persist(path) {
+            // The temporary goes with `e`; the old file is back at its name.
             if let Some(b) = &backup {
-                let _ = std::fs::rename(b, path);
+                restore_or_drop(b, path);
             }
-            return Err(e);
+            return Err(e.error);
         }
         let previous = self.written.remove(&frame).and_then(|(_, b)| b);
         self.written
@@ -109,10 +173,49 @@ impl Committer {
                 let _ = std::fs::remove_file(b);
             }
         }
+        for dir in std::mem::take(&mut self.state_dirs) {
+            // Fails, as it should, while the run's lock is in it.
+            let _ = std::fs::remove_dir(dir);
+        }
     }
 
     pub fn written(&self) -> impl Iterator<Item = (&i64, &PathBuf)> {
         self.written.iter().map(|(f, (p, _))| (f, p))
+    }
+}
+
+/// Keep the file at `path` as a backup in `state`, named `old.<random>.<its name>` so that a
+/// later run knows where it goes back. A hard link keeps the frame at its name throughout (the
+/// rename of the new frame then replaces it atomically); where links are not possible, the file
+/// is moved.
+fn keep_backup(path: &Path, state: &Path) -> std::io::Result<PathBuf> {
+    let mut suffix = OsString::from(".");
+    suffix.push(path.file_name().unwrap_or_default());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(OLD_PREFIX).suffix(&suffix);
+    let linked = builder.make_in(state, |b| std::fs::hard_link(path, b));
+    let made = match linked {
+        Ok(made) => made,
+        Err(_) => builder.make_in(state, |b| {
+            // Claim the random name exclusively, then move the file over the claim.
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(b)?;
+            std::fs::rename(path, b)
+        })?,
+    };
+    made.into_temp_path()
+        .keep()
+        .map_err(|e| std::io::Error::other(e.error))
+}
+
+/// A backup whose frame name is missing goes back; one whose frame is in place is dropped.
+fn restore_or_drop(backup: &Path, path: &Path) {
+    if std::fs::symlink_metadata(path).is_err() {
+        let _ = std::fs::rename(backup, path);
+    } else {
+        let _ = std::fs::remove_file(backup);
     }
 }
 
@@ -125,6 +228,15 @@ impl Drop for Committer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut n: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        n.sort();
+        n
+    }
 
     #[test]
     fn commit_replace_and_roll_back() {
@@ -140,8 +252,11 @@ mod tests {
         assert_eq!(std::fs::read(&a).unwrap(), b"old a");
         assert!(!b.exists());
         c.finish();
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
-        assert_eq!(names.len(), 1, "no temporary or backup file is left");
+        assert_eq!(
+            names(dir.path()),
+            ["a1.png"],
+            "no temporary or backup is left"
+        );
     }
 
     #[test]
@@ -154,6 +269,55 @@ mod tests {
         c.commit_bytes(1, &a, b"newer").unwrap();
         c.finish();
         assert_eq!(std::fs::read(&a).unwrap(), b"newer");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert_eq!(names(dir.path()), ["a1.png"]);
+    }
+
+    #[test]
+    fn a_link_at_the_frame_name_is_replaced_never_written_through() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim");
+        std::fs::write(&victim, b"precious").unwrap();
+        let a = dir.path().join("a1.png");
+        std::os::unix::fs::symlink(&victim, &a).unwrap();
+        let mut c = Committer::default();
+        c.commit_bytes(1, &a, b"frame").unwrap();
+        assert!(std::fs::symlink_metadata(&a).unwrap().file_type().is_file());
+        assert_eq!(std::fs::read(&a).unwrap(), b"frame");
+        // Rolled back, the link is back as it was.
+        c.roll_back_from(1);
+        assert_eq!(std::fs::read_link(&a).unwrap(), victim);
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+    }
+
+    #[test]
+    fn a_directory_at_the_frame_name_is_refused_and_left_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("isdir.png");
+        std::fs::create_dir(&a).unwrap();
+        std::fs::write(a.join("keep"), b"").unwrap();
+        let mut c = Committer::default();
+        let e = c.commit_bytes(1, &a, b"frame").unwrap_err();
+        assert_eq!(e.source.raw_os_error(), Some(libc::EISDIR));
+        assert!(e.to_string().contains("isdir.png"), "{e}");
+        assert!(check_destinations([(1, a.as_path())]).is_err());
+        c.finish();
+        assert_eq!(names(dir.path()), ["isdir.png"]);
+        assert_eq!(names(&a), ["keep"]);
+    }
+
+    #[test]
+    fn new_files_get_the_mode_stock_gives_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a1.png");
+        Committer::default().commit_bytes(1, &a, b"x").unwrap();
+        // Read, not set: other tests create files at the same time.
+        let status = std::fs::read_to_string("/proc/self/status").unwrap();
+        let umask = status
+            .lines()
+            .find_map(|l| l.strip_prefix("Umask:"))
+            .map(|m| u32::from_str_radix(m.trim(), 8).unwrap())
+            .unwrap();
+        let mode = std::fs::metadata(&a).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o666 & !umask);
     }
 }

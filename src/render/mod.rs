@@ -5,6 +5,7 @@
 mod assemble;
 mod commit;
 mod incremental;
+mod state;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -19,6 +20,7 @@ use crate::scene::{self, SceneFacts};
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
 pub use incremental::{IncrementalStats, eligibility, frame_views, render_incremental};
+pub use state::{STATE_DIR, StateError};
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";
@@ -40,6 +42,8 @@ pub enum RenderError {
     },
     #[error(transparent)]
     Commit(#[from] CommitError),
+    #[error(transparent)]
+    State(#[from] StateError),
     #[error("{0}")]
     Assemble(String),
     #[error("cannot write to standard output: {0}")]
@@ -200,6 +204,10 @@ pub enum RenderEvent<'a> {
     Warning {
         text: &'a str,
     },
+    /// Something pipov did that the user should know of (clean-up after a killed run).
+    Note {
+        text: &'a str,
+    },
     /// What an incremental run measured.
     Incremental {
         stats: &'a IncrementalStats,
@@ -219,12 +227,15 @@ pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
     tempfile::Builder::new()
         .prefix("pipov-")
         .tempdir()
-        .map(|mut t| {
-            if std::env::var_os("PIPOV_KEEP").is_some() {
+        .and_then(|mut t| {
+            let keep = std::env::var_os("PIPOV_KEEP").is_some();
+            if keep {
                 t.disable_cleanup(true);
                 eprintln!("scratch {}", t.path().display());
             }
-            t
+            // So that a later run cleans up after this one if it is killed.
+            state::mark_scratch(t.path(), keep)?;
+            Ok(t)
         })
         .map_err(RenderError::Scratch)
 }
@@ -294,6 +305,8 @@ pub fn render(
     let started = Instant::now();
     let povray = povray_program(cfg)?;
     let o = &prepared.options;
+    // Held to the end of the run: no other run writes these frames meanwhile.
+    let _locks = state::begin_run(prepared, on_event)?;
     // `auto`: single-image mode for a still; for an animation, incremental rendering where
     // the scene allows it and the cost model expects it to pay, else complete.
     let mode = match cfg.mode {
@@ -323,6 +336,9 @@ pub fn render(
             });
         }
     }
+
+    // A directory at a frame's name is refused before anything is rendered, never moved.
+    state::check_destinations(prepared, &frames)?;
 
     let mut incremental_note = None;
     let mut written_before = 0;
@@ -458,17 +474,30 @@ pub fn render(
     let pool = run::pool::Pool::start(plan.tasks.clone(), config, build, validate);
     let control_tx = pool.control.clone();
 
-    // The earliest frame that failed for good, and why.
-    let mut failed: Option<(Option<i64>, Failure)> = None;
+    // The earliest frame that failed for good (POV-Ray failed, or it could not be written),
+    // and why: frames from it on are cancelled, those before it are completed and kept.
+    let mut failed: Option<(i64, RenderError)> = None;
+    let mut fail_at = |from: i64, e: RenderError| {
+        if failed.as_ref().is_none_or(|(f, _)| *f > from) {
+            failed = Some((from, e));
+            let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
+                t.frames.is_none_or(|r| r.last >= from)
+            })));
+        }
+    };
     let mut assembly_error: Option<RenderError> = None;
     for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
         match &event {
             Event::Succeeded { task, dir, .. } => {
                 let task = &plan.tasks[*task];
-                if let Err(e) = assembler.task_done(task, dir, on_event) {
-                    assembly_error.get_or_insert(e);
-                    let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                match assembler.task_done(task, dir, on_event) {
+                    Ok(()) => {}
+                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
+                    Err(e) => {
+                        assembly_error.get_or_insert(e);
+                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                    }
                 }
             }
             Event::Failed {
@@ -480,13 +509,13 @@ pub fn render(
             } if *failure != Failure::Cancelled => {
                 let task = &plan.tasks[*task];
                 // A run of frames in one process: keep the frames it finished, as stock would.
-                let frame = assembler.salvage(task, dir, on_event)?;
-                if failed.as_ref().is_none_or(|(f, _)| key(*f) > key(frame)) {
-                    failed = Some((frame, failure.clone()));
-                    let from = key(frame);
-                    let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
-                        t.frames.is_none_or(|r| r.last >= from)
-                    })));
+                match assembler.salvage(task, dir, on_event) {
+                    Ok(frame) => {
+                        let failure = failure.clone();
+                        fail_at(key(frame), RenderError::Frame { frame, failure });
+                    }
+                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
+                    Err(e) => return Err(e),
                 }
             }
             _ => {}
@@ -494,9 +523,9 @@ pub fn render(
     }
     drop(control_tx);
     let outcome = pool.join();
-    if let Some((frame, failure)) = failed {
-        assembler.roll_back_from(key(frame));
-        return Err(RenderError::Frame { frame, failure });
+    if let Some((from, e)) = failed {
+        assembler.roll_back_from(from);
+        return Err(e);
     }
     if let Some(e) = assembly_error {
         assembler.roll_back_from(i64::MIN);

@@ -168,6 +168,7 @@ impl Reporter {
             // The scene's own output is shown even with --quiet, as povray shows it.
             RenderEvent::Warning { text } => self.show(&format!("pipov: povray warning: {text}\n")),
             RenderEvent::Debug { text } => self.show(text),
+            RenderEvent::Note { text } => self.say(text),
             _ => {}
         }
         self.progress();

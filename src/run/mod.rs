@@ -3,10 +3,12 @@
 //! (largest first), retries crashed, hung or garbled attempts, and stops every child on SIGINT or
 //! SIGTERM. It emits events and prints nothing; tokio lives here and nowhere else.
 
+mod buffer;
 mod command;
 mod failure;
 pub mod pool;
 
+pub use buffer::{CHILDREN_FILE, remove_image_buffer};
 pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };

@@ -301,6 +301,11 @@ async fn attempt_task(
     let mut child = cmd.spawn().map_err(|e| Failure::Spawn {
         error: format!("{}: {e}", inv.program.display()),
     })?;
+    // Taken now: once the child is reaped, `id()` is gone.
+    let pid = child.id();
+    if let (Some(pid), Some(scratch)) = (pid, dir.parent()) {
+        super::buffer::record_child(scratch, pid);
+    }
     let started = Instant::now();
     let sleep = async {
         match timeout {
@@ -319,9 +324,14 @@ async fn attempt_task(
         _ = kill => End::Killed,
     };
     let status = match end {
-        End::Exited(status) => status.map_err(spawn_error)?,
+        End::Exited(status) => {
+            // A child that crashed left its image buffer; one that ended well removed it.
+            pid.map(super::buffer::remove_image_buffer);
+            status.map_err(spawn_error)?
+        }
         End::TimedOut | End::Killed => {
             stop_child(&mut child).await;
+            pid.map(super::buffer::remove_image_buffer);
             return Err(match end {
                 End::TimedOut => Failure::TimedOut {
                     seconds: started.elapsed().as_secs_f64(),

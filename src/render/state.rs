@@ -1,0 +1,497 @@
+//! The state directory `.pipov/` beside the frames: the one place in the user's output directory
+//! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`: process
+//! id, host, start time), the temporaries of frames being written (`new.*`) and the files that
+//! frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
+//! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
+//! directory at its end when it is empty; the files of a run that is still alive are never
+//! touched. It also cleans the scratch directories of killed runs (their POV-Ray children's
+//! image buffers in `/tmp` too). It prints nothing: notes go back to the caller.
+
+use std::ffi::{OsStr, OsString};
+use std::io::Write;
+use std::os::unix::ffi::{OsStrExt, OsStringExt};
+use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+use std::path::{Path, PathBuf};
+
+use super::commit::CommitError;
+use super::{Prepared, RenderEvent};
+
+/// The state directory's name, in the frames' directory.
+pub const STATE_DIR: &str = ".pipov";
+const LOCK: &str = "lock";
+/// Temporaries of frames being written.
+pub(super) const NEW_PREFIX: &str = "new.";
+/// Files that frames replaced: `old.<random>.<the frame's file name>`.
+pub(super) const OLD_PREFIX: &str = "old.";
+/// In a scratch directory: who made it (an [`Owner`] line) and the PIDs of its POV-Ray children.
+const SCRATCH_OWNER: &str = "owner";
+const SCRATCH_KEEP: &str = "keep";
+
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    #[error("cannot use the state directory {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "the state directory {path} is a link or belongs to another user; pipov will not write through it (remove it)"
+    )]
+    NotOurs { path: PathBuf },
+    #[error(
+        "another pipov run (process {pid} on host {host}) is writing frames into {dir}; wait for it to end, or remove {lock} if that run is gone"
+    )]
+    Locked {
+        dir: PathBuf,
+        pid: u32,
+        host: String,
+        lock: PathBuf,
+    },
+}
+
+/// A process, as recorded in a lock or a scratch directory: the start time tells a process
+/// from a later one that reused its PID.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Owner {
+    pub pid: u32,
+    pub host: String,
+    /// Clock ticks after boot (field 22 of `/proc/<pid>/stat`); 0 if unknown.
+    pub start: u64,
+}
+
+impl Owner {
+    pub fn current() -> Owner {
+        let pid = std::process::id();
+        Owner {
+            pid,
+            host: host_name(),
+            start: start_time(pid).unwrap_or(0),
+        }
+    }
+
+    fn line(&self) -> String {
+        format!("{} {} {}\n", self.pid, self.host, self.start)
+    }
+
+    fn parse(text: &str) -> Option<Owner> {
+        let mut it = text.split_whitespace();
+        Some(Owner {
+            pid: it.next()?.parse().ok()?,
+            host: it.next()?.to_string(),
+            start: it.next().and_then(|s| s.parse().ok()).unwrap_or(0),
+        })
+    }
+
+    /// Whether this process is certainly gone: on this host, and no process with its PID and
+    /// start time runs. (On another host nobody can tell.)
+    fn is_gone(&self) -> bool {
+        self.host == host_name()
+            && match start_time(self.pid) {
+                None => true,
+                Some(s) => self.start != 0 && s != self.start,
+            }
+    }
+}
+
+fn host_name() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: gethostname writes at most `buf.len()` bytes into `buf`.
+    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    match std::str::from_utf8(&buf[..end]) {
+        Ok(h) if ok && !h.is_empty() => h.split_whitespace().collect(),
+        _ => "localhost".into(),
+    }
+}
+
+/// A running process's start time, None if there is no such process.
+fn start_time(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) may hold spaces and parentheses: count from its end.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    Some(rest.split_whitespace().nth(19)?.parse().unwrap_or(0))
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
+    move |source| StateError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The state directory for frames in `frames_dir`, created (mode 0700) if missing. One that is
+/// a link, not a directory, or another user's is refused: pipov must not write through it.
+pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
+    let dir = frames_dir.join(STATE_DIR);
+    match std::fs::DirBuilder::new().mode(0o700).create(&dir) {
+        Ok(()) => return Ok(dir),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(io_err(&dir)(e)),
+    }
+    let meta = std::fs::symlink_metadata(&dir).map_err(io_err(&dir))?;
+    // SAFETY: geteuid cannot fail.
+    if !meta.file_type().is_dir() || meta.uid() != unsafe { libc::geteuid() } {
+        return Err(StateError::NotOurs { path: dir });
+    }
+    Ok(dir)
+}
+
+/// This run's hold on the frames of one directory; released (and `.pipov/` removed if empty)
+/// when dropped.
+#[derive(Debug)]
+pub struct RunLock {
+    dir: PathBuf,
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(self.dir.join(LOCK));
+        // Fails, as it should, while anything is left in it.
+        let _ = std::fs::remove_dir(&self.dir);
+    }
+}
+
+/// What [`lock`] cleaned up after earlier runs, for a note to the user.
+#[derive(Debug, Default, PartialEq, Eq)]
+pub struct Cleaned {
+    /// The lock of a run that is gone, taken over.
+    pub stale_lock: Option<Owner>,
+    /// Frames put back from a killed run's backups (their final name was missing).
+    pub restored: Vec<PathBuf>,
+    /// Temporaries and backups (whose frame was in place) removed.
+    pub removed: usize,
+}
+
+/// Take the lock on the frames of `frames_dir` for this run, then clean up what a killed run
+/// left in its state directory. Refused while another run holds it.
+pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
+    let dir = ensure_dir(frames_dir)?;
+    let lock_path = dir.join(LOCK);
+    let mut cleaned = Cleaned::default();
+    // The lock appears whole or not at all: written under a temporary name, then linked.
+    let mut tmp = tempfile::Builder::new()
+        .prefix("lock.")
+        .tempfile_in(&dir)
+        .map_err(io_err(&dir))?;
+    tmp.write_all(Owner::current().line().as_bytes())
+        .map_err(io_err(tmp.path()))?;
+    loop {
+        match std::fs::hard_link(tmp.path(), &lock_path) {
+            Ok(()) => break,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let text = std::fs::read_to_string(&lock_path).unwrap_or_default();
+                let holder = Owner::parse(&text);
+                match holder {
+                    Some(h) if h.is_gone() && cleaned.stale_lock.is_none() => {
+                        // Another taker may have removed it already: a missing file is fine.
+                        let _ = std::fs::remove_file(&lock_path);
+                        cleaned.stale_lock = Some(h);
+                    }
+                    Some(h) => {
+                        return Err(StateError::Locked {
+                            dir: frames_dir.to_path_buf(),
+                            pid: h.pid,
+                            host: h.host,
+                            lock: lock_path,
+                        });
+                    }
+                    None => {
+                        return Err(StateError::Locked {
+                            dir: frames_dir.to_path_buf(),
+                            pid: 0,
+                            host: "unknown".into(),
+                            lock: lock_path,
+                        });
+                    }
+                }
+            }
+            Err(e) => return Err(io_err(&lock_path)(e)),
+        }
+    }
+    drop(tmp);
+    let held = RunLock { dir: dir.clone() };
+    clean_state_dir(&dir, frames_dir, &mut cleaned);
+    Ok((held, cleaned))
+}
+
+/// The frame name a backup stands for: `old.<random>.<name>` -> `<name>`.
+pub(super) fn backup_target(file_name: &OsStr) -> Option<OsString> {
+    let rest = file_name.as_bytes().strip_prefix(OLD_PREFIX.as_bytes())?;
+    let dot = rest.iter().position(|&b| b == b'.')?;
+    let name = &rest[dot + 1..];
+    (!name.is_empty() && !name.contains(&b'/')).then(|| OsString::from_vec(name.to_vec()))
+}
+
+/// With the lock held, whatever else is in the state directory belongs to runs that are gone:
+/// a backup goes back where its frame is missing (a frame present is whole and newer, since
+/// frames are put in place by rename) and is deleted otherwise; temporaries are deleted.
+fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let path = entry.path();
+        let bytes = name.as_bytes();
+        if let Some(target) = backup_target(&name) {
+            let target = frames_dir.join(target);
+            match std::fs::symlink_metadata(&target) {
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                    if std::fs::rename(&path, &target).is_ok() {
+                        cleaned.restored.push(target);
+                    }
+                }
+                _ => {
+                    if std::fs::remove_file(&path).is_ok() {
+                        cleaned.removed += 1;
+                    }
+                }
+            }
+        } else if (bytes.starts_with(NEW_PREFIX.as_bytes()) || bytes.starts_with(b"lock."))
+            && std::fs::remove_file(&path).is_ok()
+        {
+            cleaned.removed += 1;
+        }
+    }
+}
+
+/// Mark a new scratch directory as this process's, so that a later run can clean it up if this
+/// one is killed; `keep`: it is kept for debugging (`PIPOV_KEEP`), so a later run removes only
+/// what its killed POV-Ray children left in `/tmp`, not the directory.
+pub fn mark_scratch(scratch: &Path, keep: bool) -> std::io::Result<()> {
+    if keep {
+        std::fs::write(scratch.join(SCRATCH_KEEP), b"")?;
+    }
+    std::fs::write(scratch.join(SCRATCH_OWNER), Owner::current().line())
+}
+
+/// Clean up after killed runs of this user on this host: the `/tmp/pov<PID>` buffers their
+/// POV-Ray children left (of PIDs no longer running) and their scratch directories in `tmp`.
+pub fn clean_dead_scratch(tmp: &Path) -> usize {
+    let mut removed = 0;
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return 0;
+    };
+    // SAFETY: geteuid cannot fail.
+    let uid = unsafe { libc::geteuid() };
+    for entry in entries.flatten() {
+        let scratch = entry.path();
+        if !entry.file_name().as_bytes().starts_with(b"pipov-")
+            || !std::fs::symlink_metadata(&scratch)
+                .is_ok_and(|m| m.file_type().is_dir() && m.uid() == uid)
+        {
+            continue;
+        }
+        let owner = std::fs::read_to_string(scratch.join(SCRATCH_OWNER)).ok();
+        let Some(owner) = owner.as_deref().and_then(Owner::parse) else {
+            continue;
+        };
+        if !owner.is_gone() {
+            continue;
+        }
+        let children = std::fs::read_to_string(scratch.join(crate::run::CHILDREN_FILE));
+        for pid in children.iter().flat_map(|t| t.lines()) {
+            if let Ok(pid) = pid.trim().parse::<u32>()
+                && start_time(pid).is_none()
+                && crate::run::remove_image_buffer(pid)
+            {
+                removed += 1;
+            }
+        }
+        if scratch.join(SCRATCH_KEEP).exists() {
+            let _ = std::fs::remove_file(scratch.join(SCRATCH_OWNER));
+        } else if std::fs::remove_dir_all(&scratch).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// At the start of a render: clean up after killed runs, and lock the directories the frames go
+/// to. Notes for the user go out as [`RenderEvent::Note`].
+pub(super) fn begin_run(
+    prepared: &Prepared,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<Vec<RunLock>, StateError> {
+    let buffers = clean_dead_scratch(&std::env::temp_dir());
+    if buffers > 0 {
+        on_event(RenderEvent::Note {
+            text: &format!("removed {buffers} scratch file(s) that killed pipov runs left"),
+        });
+    }
+    let mut dirs: Vec<PathBuf> = prepared
+        .frame_keys()
+        .into_iter()
+        .filter_map(|f| Some(prepared.final_path(f)?.parent()?.to_path_buf()))
+        .collect();
+    dirs.sort();
+    dirs.dedup();
+    let mut locks = Vec::new();
+    for dir in dirs {
+        let (held, cleaned) = lock(&dir)?;
+        locks.push(held);
+        if let Some(h) = &cleaned.stale_lock {
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "took over the lock in {} of pipov process {} on {}, which is gone",
+                    dir.join(STATE_DIR).display(),
+                    h.pid,
+                    h.host
+                ),
+            });
+        }
+        if !cleaned.restored.is_empty() {
+            let names: Vec<String> = cleaned
+                .restored
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect();
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "put back {} frame(s) that a killed run had moved aside: {}",
+                    names.len(),
+                    names.join(", ")
+                ),
+            });
+        }
+        if cleaned.removed > 0 {
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "removed {} file(s) that a killed run left in {}",
+                    cleaned.removed,
+                    dir.join(STATE_DIR).display()
+                ),
+            });
+        }
+    }
+    Ok(locks)
+}
+
+/// Before rendering: can every frame of `frames` (of a still: the image) be put at its name?
+pub(super) fn check_destinations(prepared: &Prepared, frames: &[i64]) -> Result<(), CommitError> {
+    let keys: Vec<Option<i64>> = if prepared.frames.is_empty() {
+        vec![None]
+    } else {
+        frames.iter().map(|&f| Some(f)).collect()
+    };
+    let paths: Vec<(i64, PathBuf)> = keys
+        .into_iter()
+        .filter_map(|f| Some((f.unwrap_or(i64::MIN), prepared.final_path(f)?)))
+        .collect();
+    super::commit::check_destinations(paths.iter().map(|(f, p)| (*f, p.as_path())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PID that no process has now (a child that ran and was reaped).
+    fn dead_pid() -> u32 {
+        let mut c = std::process::Command::new("true").spawn().unwrap();
+        let pid = c.id();
+        c.wait().unwrap();
+        pid
+    }
+
+    #[test]
+    fn backup_names_give_their_frame() {
+        assert_eq!(
+            backup_target(OsStr::new("old.Ab12xY.demo01.png")),
+            Some(OsString::from("demo01.png"))
+        );
+        assert_eq!(backup_target(OsStr::new("old.Ab12xY.")), None);
+        assert_eq!(backup_target(OsStr::new("new.Ab12xY")), None);
+    }
+
+    #[test]
+    fn a_second_run_is_refused_and_the_lock_goes_at_the_end() {
+        let d = tempfile::tempdir().unwrap();
+        let (held, _) = lock(d.path()).unwrap();
+        match lock(d.path()) {
+            Err(StateError::Locked { pid, host, .. }) => {
+                assert_eq!(pid, std::process::id());
+                assert_eq!(host, host_name());
+            }
+            other => panic!("{other:?}"),
+        }
+        drop(held);
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_killed_runs_files_are_cleaned_and_its_lock_taken_over() {
+        let d = tempfile::tempdir().unwrap();
+        let state = ensure_dir(d.path()).unwrap();
+        let gone = Owner {
+            pid: dead_pid(),
+            ..Owner::current()
+        };
+        std::fs::write(state.join(LOCK), gone.line()).unwrap();
+        // A frame whose final name is missing (killed between two renames): put back.
+        std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
+        // A frame replaced by a whole newer one: its backup goes.
+        std::fs::write(state.join("old.bbbbbb.x2.png"), b"old 2").unwrap();
+        std::fs::write(d.path().join("x2.png"), b"new 2").unwrap();
+        std::fs::write(state.join("new.cccccc"), b"half a frame").unwrap();
+        let (held, cleaned) = lock(d.path()).unwrap();
+        assert_eq!(cleaned.stale_lock, Some(gone));
+        assert_eq!(cleaned.restored, vec![d.path().join("x1.png")]);
+        assert_eq!(cleaned.removed, 2);
+        assert_eq!(std::fs::read(d.path().join("x1.png")).unwrap(), b"old 1");
+        assert_eq!(std::fs::read(d.path().join("x2.png")).unwrap(), b"new 2");
+        drop(held);
+        assert!(!d.path().join(STATE_DIR).exists());
+    }
+
+    #[test]
+    fn a_live_runs_files_are_never_touched() {
+        let d = tempfile::tempdir().unwrap();
+        let state = ensure_dir(d.path()).unwrap();
+        // This process is alive: its lock stands, and so do its backups.
+        std::fs::write(state.join(LOCK), Owner::current().line()).unwrap();
+        std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
+        assert!(matches!(lock(d.path()), Err(StateError::Locked { .. })));
+        assert!(state.join("old.aaaaaa.x1.png").exists());
+        assert!(!d.path().join("x1.png").exists());
+    }
+
+    #[test]
+    fn a_linked_state_directory_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let elsewhere = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink(elsewhere.path(), d.path().join(STATE_DIR)).unwrap();
+        assert!(matches!(lock(d.path()), Err(StateError::NotOurs { .. })));
+        assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_killed_runs_scratch_and_buffers_are_removed() {
+        let tmp = tempfile::tempdir().unwrap();
+        let scratch = tmp.path().join("pipov-dead");
+        std::fs::create_dir(&scratch).unwrap();
+        std::fs::write(
+            scratch.join(SCRATCH_OWNER),
+            Owner {
+                pid: dead_pid(),
+                ..Owner::current()
+            }
+            .line(),
+        )
+        .unwrap();
+        let child = dead_pid();
+        let buffer = PathBuf::from(format!("/tmp/pov{child}"));
+        std::fs::write(&buffer, b"an image buffer").unwrap();
+        std::fs::write(
+            scratch.join(crate::run::CHILDREN_FILE),
+            format!("{child}\n"),
+        )
+        .unwrap();
+        let live = tmp.path().join("pipov-live");
+        std::fs::create_dir(&live).unwrap();
+        mark_scratch(&live, false).unwrap();
+        assert_eq!(clean_dead_scratch(tmp.path()), 2);
+        assert!(!buffer.exists());
+        assert!(!scratch.exists());
+        assert!(live.exists());
+    }
+}
