@@ -104,12 +104,15 @@ fn host_name() -> String {
     }
 }
 
-/// A running process's start time, None if there is no such process.
+/// A running process's start time, None if there is no such process (or only its zombie).
 fn start_time(pid: u32) -> Option<u64> {
     let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
     // The command name (field 2) may hold spaces and parentheses: count from its end.
-    let rest = &stat[stat.rfind(')')? + 1..];
-    Some(rest.split_whitespace().nth(19)?.parse().unwrap_or(0))
+    let mut rest = stat[stat.rfind(')')? + 1..].split_whitespace();
+    if matches!(rest.next(), Some("Z" | "X")) {
+        return None;
+    }
+    Some(rest.nth(18)?.parse().unwrap_or(0))
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {

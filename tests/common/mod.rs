@@ -94,11 +94,11 @@ pub fn assert_same_frames(ours: &Path, stock: &Path) {
     }
 }
 
-/// Leftover temporary files of pipov's in `dir`.
+/// Leftover files of pipov's in `dir`: its state directory, or an earlier version's temporaries.
 pub fn leftovers(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains("pipov-tmp"))
+        .filter(|n| n.contains("pipov-tmp") || n == ".pipov")
         .collect()
 }

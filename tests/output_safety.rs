@@ -1,0 +1,411 @@
+//! The user's output directory: planted links, a directory at a frame's name, a full disk, two
+//! runs at once, and what a killed run leaves (in `.pipov/` and POV-Ray's `/tmp/pov<PID>`
+//! buffers). Kept frames are compared with stock POV-Ray.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use common::*;
+
+/// Every name in `dir`, sorted (hidden ones too).
+fn all_names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    n.sort();
+    n
+}
+
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .unwrap()
+        .trim()
+        .to_string()
+}
+
+fn assert_frame_is_stock(ours: &Path, stock: &Path) {
+    let c = pipov::image::compare(ours, stock).unwrap();
+    assert_eq!(c.differing_pixels, 0, "{}: {c:?}", ours.display());
+}
+
+/// No pipov file is left in `dir`: no state directory, nothing hidden.
+fn assert_nothing_of_pipovs(dir: &Path) {
+    let hidden: Vec<String> = all_names(dir)
+        .into_iter()
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+}
+
+#[test]
+fn a_planted_link_at_a_temporary_name_is_never_followed() {
+    let dir = copy_scene("scenes/test/still");
+    let d = dir.path();
+    let ww = d.join("ww");
+    std::fs::create_dir(&ww).unwrap();
+    let victim = d.join("victim");
+    std::fs::write(&victim, b"precious").unwrap();
+    let victim2 = d.join("victim2");
+    std::fs::write(&victim2, b"precious too").unwrap();
+    // Stock replaces a link at the output name without following it.
+    std::os::unix::fs::symlink(&victim2, ww.join("x.png")).unwrap();
+    let mut child = Command::new(pipov_bin())
+        .args(["render", "still.pov", "+W32", "+H24", "+Oww/x.png"])
+        .current_dir(d)
+        .spawn()
+        .unwrap();
+    // The names an earlier pipov used, planted before it writes anything.
+    let pid = child.id();
+    for tag in ["new", "old"] {
+        std::os::unix::fs::symlink(&victim, ww.join(format!(".x.png.{pid}.{tag}.pipov-tmp")))
+            .unwrap();
+    }
+    assert!(child.wait().unwrap().success());
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+    assert_eq!(std::fs::read(&victim2).unwrap(), b"precious too");
+    let x = ww.join("x.png");
+    assert!(std::fs::symlink_metadata(&x).unwrap().file_type().is_file());
+    assert!(!ww.join(pipov::render::STATE_DIR).exists());
+    let s = stock(d, &["still.pov", "+W32", "+H24"], &d.join("stock"), false);
+    assert!(s.status.success());
+    assert_frame_is_stock(&x, &d.join("stock/still.png"));
+}
+
+#[test]
+fn a_directory_at_a_frame_name_is_refused_before_rendering() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    std::fs::create_dir(d.join("orbit3.png")).unwrap();
+    std::fs::write(d.join("orbit3.png/keep"), b"").unwrap();
+    let r = pipov(d, &["render", "orbit.ini", "+KFF4", "--mode", "complete"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(
+        text.contains("cannot write frame") && text.contains("orbit3.png"),
+        "{text}"
+    );
+    assert!(text.contains("Is a directory"), "{text}");
+    // Refused before anything was rendered: no frame written, the directory as it was.
+    assert_eq!(images(d), ["orbit3.png"]);
+    assert_eq!(all_names(&d.join("orbit3.png")), ["keep"]);
+    assert_nothing_of_pipovs(d);
+
+    // A still too.
+    let dir = copy_scene("scenes/test/still");
+    let d = dir.path();
+    std::fs::create_dir(d.join("isdir.png")).unwrap();
+    std::fs::write(d.join("isdir.png/keep"), b"").unwrap();
+    let r = pipov(d, &["render", "still.pov", "+W32", "+H24", "+Oisdir.png"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert!(stderr(&r).contains("isdir.png"), "{}", stderr(&r));
+    assert_eq!(all_names(&d.join("isdir.png")), ["keep"]);
+    assert_nothing_of_pipovs(d);
+}
+
+/// Run pipov on the orbit scene (8 frames) with the disk "full" from frame `from` on.
+fn orbit_with_enospc_from(d: &Path, from: i64) -> Output {
+    Command::new(pipov_bin())
+        .args(["render", "orbit.ini", "+KFF8", "--mode", "complete"])
+        .current_dir(d)
+        .env("PIPOV_TEST_ENOSPC_FROM", from.to_string())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    std::fs::write(d.join("orbit6.png"), b"an earlier frame").unwrap();
+    let r = orbit_with_enospc_from(d, 5);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("orbit5.png"), "{text}");
+    assert!(text.contains("No space left on device"), "{text}");
+    // Frames 1-4 stay, as stock keeps what it wrote before the disk filled; from 5 on, every
+    // frame is as it was before the run.
+    assert_eq!(
+        images(d),
+        [
+            "orbit1.png",
+            "orbit2.png",
+            "orbit3.png",
+            "orbit4.png",
+            "orbit6.png"
+        ]
+    );
+    assert_eq!(
+        std::fs::read(d.join("orbit6.png")).unwrap(),
+        b"an earlier frame"
+    );
+    assert_nothing_of_pipovs(d);
+    let s = stock(d, &["orbit.ini", "+KFF8"], &d.join("stock"), false);
+    assert!(s.status.success());
+    for n in 1..=4 {
+        let name = format!("orbit{n}.png");
+        assert_frame_is_stock(&d.join(&name), &d.join("stock").join(&name));
+    }
+}
+
+/// Unmounts when dropped, so that a failing test leaves no mount behind.
+struct Mount(PathBuf);
+
+impl Drop for Mount {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_real_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
+    // SAFETY: geteuid cannot fail.
+    if unsafe { libc::geteuid() } != 0 {
+        eprintln!("skipped: mounting a small tmpfs needs root (CI runs as root)");
+        return;
+    }
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path();
+    let mnt = d.join("mnt");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=240k", "tmpfs"])
+        .arg(&mnt)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    }
+    let _mount = Mount(mnt.clone());
+    // 24 frames of about 24 KB into 240 KB.
+    let out = format!("+O{}/", mnt.display());
+    let r = pipov(
+        d,
+        &[
+            "render", "demo.ini", "+W160", "+H120", &out, "--mode", "complete",
+        ],
+    );
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("No space left on device"), "{text}");
+    let kept = images(&mnt);
+    let first_lost = kept.len() + 1;
+    assert!(
+        text.contains(&format!("demo{first_lost:02}.png")),
+        "{text} {kept:?}"
+    );
+    // Frames 1..k-1 stay, whole; nothing from k on, nothing of pipov's.
+    assert!(
+        kept.len() >= 2,
+        "frames written before the disk filled stay: {kept:?}"
+    );
+    let expected: Vec<String> = (1..first_lost).map(|n| format!("demo{n:02}.png")).collect();
+    assert_eq!(kept, expected);
+    for name in &kept {
+        pipov::image::read_frame(&mnt.join(name)).unwrap();
+    }
+    assert_nothing_of_pipovs(&mnt);
+}
+
+/// Start pipov on the demo in `d` (complete mode) and wait until it holds its lock.
+fn start_demo(d: &Path, size: &[&str], povray: &str, env: &[(&str, &Path)]) -> std::process::Child {
+    let mut args = vec!["render", "demo.ini", "--mode", "complete", "--jobs", "2"];
+    args.extend_from_slice(size);
+    let povray = format!("--povray={povray}");
+    args.push(&povray);
+    let mut cmd = Command::new(pipov_bin());
+    cmd.args(&args).current_dir(d);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let child = cmd.spawn().unwrap();
+    let lock = d.join(".pipov/lock");
+    let t0 = Instant::now();
+    while !lock.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "no lock appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
+#[test]
+fn a_second_run_into_the_same_directory_is_refused_and_a_stale_lock_taken_over() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path();
+    let mut first = start_demo(d, &["+W320", "+H240"], "povray", &[]);
+    let r = pipov(
+        d,
+        &["render", "demo.ini", "+W32", "+H24", "--mode", "complete"],
+    );
+    let text = stderr(&r);
+    unsafe {
+        libc::kill(first.id() as i32, libc::SIGINT);
+    }
+    assert_eq!(first.wait().unwrap().code(), Some(2));
+    assert_eq!(r.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains(&format!("process {}", first.id())) && text.contains(&host()),
+        "{text}"
+    );
+    assert_nothing_of_pipovs(d);
+
+    // The lock of a run that is gone (a reaped child's PID) is taken over, with a note.
+    let mut gone = Command::new("true").spawn().unwrap();
+    gone.wait().unwrap();
+    std::fs::create_dir(d.join(".pipov")).unwrap();
+    std::fs::write(
+        d.join(".pipov/lock"),
+        format!("{} {} 1\n", gone.id(), host()),
+    )
+    .unwrap();
+    let r = pipov(
+        d,
+        &[
+            "render", "demo.ini", "+W32", "+H24", "+KFF2", "--mode", "complete",
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("took over the lock"), "{}", stderr(&r));
+    assert_nothing_of_pipovs(d);
+}
+
+/// PIDs a stand-in recorded.
+fn recorded_pids(file: &Path) -> Vec<u32> {
+    std::fs::read_to_string(file)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| l.trim().parse().ok())
+        .collect()
+}
+
+fn buffer(pid: u32) -> PathBuf {
+    PathBuf::from(format!("/tmp/pov{pid}"))
+}
+
+#[test]
+fn a_killed_workers_image_buffer_is_removed() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let state = d.join("fault-state");
+    std::fs::create_dir(&state).unwrap();
+    let pids = d.join("pids");
+    let fake = repo().join("tests/support/buffer-povray");
+    let r = Command::new(pipov_bin())
+        .args([
+            "render",
+            "orbit.ini",
+            "+KFF2",
+            "--jobs",
+            "2",
+            "--task-timeout",
+            "3",
+        ])
+        .arg(format!("--povray={}", fake.display()))
+        .current_dir(d)
+        .env("FAULT", "hang")
+        .env("FAULT_TIMES", "1")
+        .env("FAULT_STATE", &state)
+        .env("BUFFER_PIDS", &pids)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("killed"), "{}", stderr(&r));
+    let pids = recorded_pids(&pids);
+    assert!(pids.len() >= 3, "{pids:?}");
+    for pid in pids {
+        assert!(!buffer(pid).exists(), "/tmp/pov{pid} was left");
+    }
+}
+
+#[test]
+fn after_kill_9_the_next_run_cleans_up_and_puts_back_what_is_missing() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path();
+    let tmp = tempfile::tempdir().unwrap();
+    let pids = d.join("pids");
+    let fault = d.join("fault-state");
+    std::fs::create_dir(&fault).unwrap();
+    for n in 1..=24 {
+        std::fs::write(d.join(format!("demo{n:02}.png")), b"an earlier frame").unwrap();
+    }
+    let fake = repo().join("tests/support/buffer-povray");
+    let env: [(&str, &Path); 3] = [
+        ("TMPDIR", tmp.path()),
+        ("BUFFER_PIDS", &pids),
+        ("FAULT_STATE", &fault),
+    ];
+    let mut first = start_demo(d, &["+W160", "+H120"], &fake.display().to_string(), &env);
+    // Wait until it has replaced a frame, then kill it where it stands.
+    let t0 = Instant::now();
+    let replaced = |n: u32| {
+        std::fs::read(d.join(format!("demo{n:02}.png"))).is_ok_and(|b| b.starts_with(b"\x89PNG"))
+    };
+    while !(1..=24).any(replaced) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no frame was written"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    unsafe {
+        libc::kill(first.id() as i32, libc::SIGKILL);
+    }
+    first.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let state = d.join(".pipov");
+    let left = all_names(&state);
+    assert!(left.contains(&"lock".to_string()), "{left:?}");
+    let backups: Vec<&String> = left.iter().filter(|n| n.starts_with("old.")).collect();
+    assert!(!backups.is_empty(), "{left:?}");
+    let killed_buffers: Vec<u32> = recorded_pids(&pids)
+        .into_iter()
+        .filter(|&p| buffer(p).exists())
+        .collect();
+    assert!(
+        !killed_buffers.is_empty(),
+        "the killed children left their buffers"
+    );
+    assert!(
+        !all_names(tmp.path()).is_empty(),
+        "the killed run left its scratch"
+    );
+    // As if it had been killed between moving a frame aside and putting the new one in place.
+    let frame = backups[0].splitn(3, '.').nth(2).unwrap().to_string();
+    std::fs::remove_file(d.join(&frame)).unwrap();
+
+    // The next run (+C: keep every frame there) cleans up and renders nothing.
+    let r = Command::new(pipov_bin())
+        .args([
+            "render", "demo.ini", "+W160", "+H120", "+C", "--mode", "complete",
+        ])
+        .current_dir(d)
+        .env("TMPDIR", tmp.path())
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("took over the lock"), "{text}");
+    assert!(text.contains("put back 1 frame"), "{text}");
+    assert_eq!(std::fs::read(d.join(&frame)).unwrap(), b"an earlier frame");
+    assert_nothing_of_pipovs(d);
+    for pid in killed_buffers {
+        assert!(!buffer(pid).exists(), "/tmp/pov{pid} was left");
+    }
+    assert!(
+        all_names(tmp.path()).is_empty(),
+        "{:?}",
+        all_names(tmp.path())
+    );
+    // Every frame there is whole: an earlier one, or one the killed run finished.
+    for n in 1..=24 {
+        let f = d.join(format!("demo{n:02}.png"));
+        let b = std::fs::read(&f).unwrap();
+        if b != b"an earlier frame" {
+            pipov::image::read_frame(&f).unwrap();
+        }
+    }
+}
