@@ -69,7 +69,7 @@ fn a_planted_link_at_a_temporary_name_is_never_followed() {
     assert_eq!(std::fs::read(&victim2).unwrap(), b"precious too");
     let x = ww.join("x.png");
     assert!(std::fs::symlink_metadata(&x).unwrap().file_type().is_file());
-    assert!(!ww.join(pipov::render::STATE_DIR).exists());
+    assert!(!ww.join(".pipov").exists());
     let s = stock(d, &["still.pov", "+W32", "+H24"], &d.join("stock"), false);
     assert!(s.status.success());
     assert_frame_is_stock(&x, &d.join("stock/still.png"));

@@ -47,6 +47,10 @@ pub enum StateError {
         host: String,
         lock: PathBuf,
     },
+    #[error(
+        "the lock {lock} does not say which run holds it; remove it if no pipov run writes there"
+    )]
+    BadLock { lock: PathBuf },
 }
 
 /// A process, as recorded in a lock or a scratch directory: the start time tells a process
@@ -198,14 +202,7 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
                             lock: lock_path,
                         });
                     }
-                    None => {
-                        return Err(StateError::Locked {
-                            dir: frames_dir.to_path_buf(),
-                            pid: 0,
-                            host: "unknown".into(),
-                            lock: lock_path,
-                        });
-                    }
+                    None => return Err(StateError::BadLock { lock: lock_path }),
                 }
             }
             Err(e) => return Err(io_err(&lock_path)(e)),
@@ -214,7 +211,66 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
     drop(tmp);
     let held = RunLock { dir: dir.clone() };
     clean_state_dir(&dir, frames_dir, &mut cleaned);
+    clean_earlier_versions(frames_dir, &mut cleaned);
     Ok((held, cleaned))
+}
+
+/// Put a backup back where its frame is missing (a frame present is whole and newer, since
+/// frames are put in place by rename), or delete it.
+fn restore_or_remove(backup: &Path, target: &Path, cleaned: &mut Cleaned) {
+    match std::fs::symlink_metadata(target) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if std::fs::rename(backup, target).is_ok() {
+                cleaned.restored.push(target.to_path_buf());
+            }
+        }
+        _ => {
+            if std::fs::remove_file(backup).is_ok() {
+                cleaned.removed += 1;
+            }
+        }
+    }
+}
+
+/// Earlier versions of pipov kept temporaries and backups beside the frames, as
+/// `.<frame name>.<pid>.new.pipov-tmp` and `.<frame name>.<pid>.old.pipov-tmp`: clean those of
+/// processes that are gone the same way.
+fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
+    let Ok(entries) = std::fs::read_dir(frames_dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(rest) = name
+            .as_bytes()
+            .strip_prefix(b".")
+            .and_then(|r| r.strip_suffix(b".pipov-tmp"))
+        else {
+            continue;
+        };
+        let (rest, old) = if let Some(r) = rest.strip_suffix(b".old") {
+            (r, true)
+        } else if let Some(r) = rest.strip_suffix(b".new") {
+            (r, false)
+        } else {
+            continue;
+        };
+        let Some(dot) = rest.iter().rposition(|&b| b == b'.') else {
+            continue;
+        };
+        let pid = std::str::from_utf8(&rest[dot + 1..])
+            .ok()
+            .and_then(|p| p.parse::<u32>().ok());
+        if pid.is_none_or(|p| start_time(p).is_some()) || dot == 0 {
+            continue;
+        }
+        let frame = frames_dir.join(OsStr::from_bytes(&rest[..dot]));
+        if old {
+            restore_or_remove(&entry.path(), &frame, cleaned);
+        } else if std::fs::remove_file(entry.path()).is_ok() {
+            cleaned.removed += 1;
+        }
+    }
 }
 
 /// The frame name a backup stands for: `old.<random>.<name>` -> `<name>`.
@@ -226,8 +282,7 @@ pub(super) fn backup_target(file_name: &OsStr) -> Option<OsString> {
 }
 
 /// With the lock held, whatever else is in the state directory belongs to runs that are gone:
-/// a backup goes back where its frame is missing (a frame present is whole and newer, since
-/// frames are put in place by rename) and is deleted otherwise; temporaries are deleted.
+/// backups go back where their frame is missing, temporaries are deleted.
 fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
@@ -237,19 +292,7 @@ fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
         let path = entry.path();
         let bytes = name.as_bytes();
         if let Some(target) = backup_target(&name) {
-            let target = frames_dir.join(target);
-            match std::fs::symlink_metadata(&target) {
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                    if std::fs::rename(&path, &target).is_ok() {
-                        cleaned.restored.push(target);
-                    }
-                }
-                _ => {
-                    if std::fs::remove_file(&path).is_ok() {
-                        cleaned.removed += 1;
-                    }
-                }
-            }
+            restore_or_remove(&path, &frames_dir.join(target), cleaned);
         } else if (bytes.starts_with(NEW_PREFIX.as_bytes()) || bytes.starts_with(b"lock."))
             && std::fs::remove_file(&path).is_ok()
         {
@@ -444,6 +487,38 @@ mod tests {
         assert_eq!(std::fs::read(d.path().join("x2.png")).unwrap(), b"new 2");
         drop(held);
         assert!(!d.path().join(STATE_DIR).exists());
+    }
+
+    #[test]
+    fn an_earlier_versions_leftovers_are_cleaned() {
+        let d = tempfile::tempdir().unwrap();
+        let gone = dead_pid();
+        let p = |name: &str| d.path().join(name);
+        std::fs::write(p(&format!(".x1.png.{gone}.old.pipov-tmp")), b"old 1").unwrap();
+        std::fs::write(p(&format!(".x2.png.{gone}.old.pipov-tmp")), b"old 2").unwrap();
+        std::fs::write(p("x2.png"), b"new 2").unwrap();
+        std::fs::write(p(&format!(".x3.png.{gone}.new.pipov-tmp")), b"half").unwrap();
+        // A live process's are left alone.
+        let me = std::process::id();
+        std::fs::write(p(&format!(".x4.png.{me}.old.pipov-tmp")), b"old 4").unwrap();
+        let (held, cleaned) = lock(d.path()).unwrap();
+        drop(held);
+        assert_eq!(cleaned.restored, vec![p("x1.png")]);
+        assert_eq!(cleaned.removed, 2);
+        let mut names: Vec<String> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                format!(".x4.png.{me}.old.pipov-tmp"),
+                "x1.png".into(),
+                "x2.png".into()
+            ]
+        );
+        assert_eq!(std::fs::read(p("x1.png")).unwrap(), b"old 1");
     }
 
     #[test]

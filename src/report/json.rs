@@ -263,7 +263,15 @@ impl ReportBuilder {
 /// Write `report` to `path` (temporary name, then rename).
 pub fn write_report(report: &RunReport, path: &Path) -> std::io::Result<()> {
     let bytes = serde_json::to_vec_pretty(report).map_err(std::io::Error::other)?;
-    let tmp = path.with_extension("pipov-tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    // A random name, created exclusively: a link planted at a predictable name is never followed.
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".pipov-report.")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
+        .tempfile_in(dir)?;
+    std::io::Write::write_all(&mut tmp, &bytes)?;
+    tmp.persist(path).map(|_| ()).map_err(|e| e.error)
 }
