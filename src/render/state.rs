@@ -10,7 +10,7 @@
 use std::ffi::{OsStr, OsString};
 use std::io::Write;
 use std::os::unix::ffi::{OsStrExt, OsStringExt};
-use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
 use super::commit::CommitError;
@@ -140,6 +140,11 @@ pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
     if !meta.file_type().is_dir() || meta.uid() != unsafe { libc::geteuid() } {
         return Err(StateError::NotOurs { path: dir });
     }
+    // Nobody else may plant anything in it.
+    if meta.mode() & 0o077 != 0 {
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700))
+            .map_err(io_err(&dir))?;
+    }
     Ok(dir)
 }
 
@@ -183,7 +188,7 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
     tmp.write_all(Owner::current().line().as_bytes())
         .map_err(io_err(tmp.path()))?;
     loop {
-        match std::fs::hard_link(tmp.path(), &lock_path) {
+        match create_lock(tmp.path(), &lock_path) {
             Ok(()) => break,
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                 let text = std::fs::read_to_string(&lock_path).unwrap_or_default();
@@ -270,6 +275,22 @@ fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
         } else if std::fs::remove_file(entry.path()).is_ok() {
             cleaned.removed += 1;
         }
+    }
+}
+
+/// Create the lock at `lock` from the whole file `written`, failing if a lock is there.
+fn create_lock(written: &Path, lock: &Path) -> std::io::Result<()> {
+    match std::fs::hard_link(written, lock) {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+            // A file system without hard links: create it in place (a run that reads it
+            // before it is written refuses, as for a damaged lock).
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(lock)?;
+            f.write_all(&std::fs::read(written)?)
+        }
+        r => r,
     }
 }
 

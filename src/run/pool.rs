@@ -326,12 +326,16 @@ async fn attempt_task(
     let status = match end {
         End::Exited(status) => {
             // A child that crashed left its image buffer; one that ended well removed it.
-            pid.map(super::buffer::remove_image_buffer);
+            if let Some(pid) = pid {
+                super::buffer::remove_image_buffer(pid);
+            }
             status.map_err(spawn_error)?
         }
         End::TimedOut | End::Killed => {
             stop_child(&mut child).await;
-            pid.map(super::buffer::remove_image_buffer);
+            if let Some(pid) = pid {
+                super::buffer::remove_image_buffer(pid);
+            }
             return Err(match end {
                 End::TimedOut => Failure::TimedOut {
                     seconds: started.elapsed().as_secs_f64(),
