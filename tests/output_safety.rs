@@ -409,3 +409,21 @@ fn after_kill_9_the_next_run_cleans_up_and_puts_back_what_is_missing() {
         }
     }
 }
+
+#[test]
+fn a_missing_output_directory_is_named_before_rendering() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = pipov(d, &["render", "orbit.ini", "+KFF2", "+Onope/x"]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(
+        text.contains(&format!(
+            "cannot write frames into {}",
+            d.join("nope").display()
+        )),
+        "{text}"
+    );
+    // Refused before a task was planned.
+    assert!(!text.contains("task(s)"), "{text}");
+}

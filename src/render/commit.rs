@@ -100,7 +100,8 @@ impl Committer {
         let written = if injected_enospc(frame) {
             Err(std::io::Error::from_raw_os_error(libc::ENOSPC))
         } else {
-            tmp.write_all(bytes).and_then(|_| tmp.as_file().sync_all())
+            let f = tmp.as_file_mut();
+            f.write_all(bytes).and_then(|_| f.sync_all())
         };
         written.map_err(err)?;
         self.put_in_place(frame, path, &state, tmp).map_err(err)

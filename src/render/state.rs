@@ -29,6 +29,11 @@ const SCRATCH_KEEP: &str = "keep";
 
 #[derive(Debug, thiserror::Error)]
 pub enum StateError {
+    #[error("cannot write frames into {dir}: {source}")]
+    FramesDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
     #[error("cannot use the state directory {path}: {source}")]
     Io {
         path: PathBuf,
@@ -133,7 +138,13 @@ pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
     match std::fs::DirBuilder::new().mode(0o700).create(&dir) {
         Ok(()) => return Ok(dir),
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-        Err(e) => return Err(io_err(&dir)(e)),
+        // A missing or read-only output directory: say so in the user's terms.
+        Err(source) => {
+            return Err(StateError::FramesDir {
+                dir: frames_dir.to_path_buf(),
+                source,
+            });
+        }
     }
     let meta = std::fs::symlink_metadata(&dir).map_err(io_err(&dir))?;
     // SAFETY: geteuid cannot fail.
