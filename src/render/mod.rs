@@ -515,7 +515,10 @@ pub fn render(
                         fail_at(key(frame), RenderError::Frame { frame, failure });
                     }
                     Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
-                    Err(e) => return Err(e),
+                    Err(e) => {
+                        assembly_error.get_or_insert(e);
+                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
+                    }
                 }
             }
             _ => {}
