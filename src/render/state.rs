@@ -1,6 +1,6 @@
 //! The state directory `.pipov/` beside the frames: the one place in the user's output directory
-//! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`: process
-//! id, host, start time), the temporaries of frames being written (`new.*`) and the files that
+//! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`, held
+//! with `flock`, naming the process id, host and start time), the temporaries of frames being written (`new.*`) and the files that
 //! frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
 //! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
 //! directory at its end when it is empty; the files of a run that is still alive are never
@@ -159,15 +159,18 @@ pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
     Ok(dir)
 }
 
-/// This run's hold on the frames of one directory; released (and `.pipov/` removed if empty)
-/// when dropped.
+/// This run's hold on the frames of one directory: the open lock file, locked (`flock`, which
+/// the kernel releases when the process dies however it dies). Released, and `.pipov/` removed
+/// if empty, when dropped.
 #[derive(Debug)]
 pub struct RunLock {
     dir: PathBuf,
+    _file: std::fs::File,
 }
 
 impl Drop for RunLock {
     fn drop(&mut self) {
+        // Removed while still locked, so that no other run can lock the file being removed.
         let _ = std::fs::remove_file(self.dir.join(LOCK));
         // Fails, as it should, while anything is left in it.
         let _ = std::fs::remove_dir(&self.dir);
@@ -188,47 +191,87 @@ pub struct Cleaned {
 /// Take the lock on the frames of `frames_dir` for this run, then clean up what a killed run
 /// left in its state directory. Refused while another run holds it.
 pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
+    use std::io::{Read, Seek};
+    use std::os::unix::fs::OpenOptionsExt;
+    use std::os::unix::io::AsRawFd;
     let dir = ensure_dir(frames_dir)?;
     let lock_path = dir.join(LOCK);
-    let mut cleaned = Cleaned::default();
-    // The lock appears whole or not at all: written under a temporary name, then linked.
-    let mut tmp = tempfile::Builder::new()
-        .prefix("lock.")
-        .tempfile_in(&dir)
-        .map_err(io_err(&dir))?;
-    tmp.write_all(Owner::current().line().as_bytes())
-        .map_err(io_err(tmp.path()))?;
-    loop {
-        match create_lock(tmp.path(), &lock_path) {
-            Ok(()) => break,
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let text = std::fs::read_to_string(&lock_path).unwrap_or_default();
-                let holder = Owner::parse(&text);
-                match holder {
-                    Some(h) if h.is_gone() && cleaned.stale_lock.is_none() => {
-                        // Another taker may have removed it already: a missing file is fine.
-                        let _ = std::fs::remove_file(&lock_path);
-                        cleaned.stale_lock = Some(h);
-                    }
-                    Some(h) => {
-                        return Err(StateError::Locked {
-                            dir: frames_dir.to_path_buf(),
-                            pid: h.pid,
-                            host: h.host,
-                            lock: lock_path,
-                        });
-                    }
-                    None => return Err(StateError::BadLock { lock: lock_path }),
-                }
+    let err = io_err(&lock_path);
+    let locked_by = |holder: Option<Owner>| match holder {
+        Some(h) => StateError::Locked {
+            dir: frames_dir.to_path_buf(),
+            pid: h.pid,
+            host: h.host,
+            lock: lock_path.clone(),
+        },
+        None => StateError::BadLock {
+            lock: lock_path.clone(),
+        },
+    };
+    // A few rounds: the holder may remove the file between our open and our flock.
+    for _ in 0..20 {
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .mode(0o600)
+            .custom_flags(libc::O_NOFOLLOW)
+            .open(&lock_path)
+            .map_err(|e| io_err(&lock_path)(e))?;
+        let mut text = String::new();
+        // SAFETY: flock on a descriptor this function owns.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+            let e = std::io::Error::last_os_error();
+            if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+                return Err(locked_by(read_holder(&lock_path)));
             }
-            Err(e) => return Err(io_err(&lock_path)(e)),
+            // No flock on this file system: judge by the process the lock names.
+            let _ = file.read_to_string(&mut text);
+            if Owner::parse(&text).is_some_and(|h| !h.is_gone()) {
+                return Err(locked_by(Owner::parse(&text)));
+            }
+        } else {
+            let same = |m: &std::fs::Metadata, n: &std::fs::Metadata| {
+                (m.dev(), m.ino()) == (n.dev(), n.ino())
+            };
+            match (std::fs::symlink_metadata(&lock_path), file.metadata()) {
+                (Ok(m), Ok(n)) if same(&m, &n) => {}
+                _ => continue,
+            }
+            let _ = file.read_to_string(&mut text);
         }
+        let mut cleaned = Cleaned {
+            stale_lock: Owner::parse(&text),
+            ..Cleaned::default()
+        };
+        file.set_len(0)
+            .and_then(|_| file.rewind())
+            .and_then(|_| file.write_all(Owner::current().line().as_bytes()))
+            .map_err(|e| io_err(&lock_path)(e))?;
+        let held = RunLock {
+            dir: dir.clone(),
+            _file: file,
+        };
+        clean_state_dir(&dir, frames_dir, &mut cleaned);
+        clean_earlier_versions(frames_dir, &mut cleaned);
+        return Ok((held, cleaned));
     }
-    drop(tmp);
-    let held = RunLock { dir: dir.clone() };
-    clean_state_dir(&dir, frames_dir, &mut cleaned);
-    clean_earlier_versions(frames_dir, &mut cleaned);
-    Ok((held, cleaned))
+    Err(err(std::io::Error::other("the lock file keeps changing")))
+}
+
+/// Who holds a lock: its holder writes its line just after it locks, so wait for it a moment.
+fn read_holder(lock: &Path) -> Option<Owner> {
+    for _ in 0..50 {
+        if let Some(h) = std::fs::read_to_string(lock)
+            .ok()
+            .as_deref()
+            .and_then(Owner::parse)
+        {
+            return Some(h);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    None
 }
 
 /// Put a backup back where its frame is missing (a frame present is whole and newer, since
@@ -286,22 +329,6 @@ fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
         } else if std::fs::remove_file(entry.path()).is_ok() {
             cleaned.removed += 1;
         }
-    }
-}
-
-/// Create the lock at `lock` from the whole file `written`, failing if a lock is there.
-fn create_lock(written: &Path, lock: &Path) -> std::io::Result<()> {
-    match std::fs::hard_link(written, lock) {
-        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
-            // A file system without hard links: create it in place (a run that reads it
-            // before it is written refuses, as for a damaged lock).
-            let mut f = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(lock)?;
-            f.write_all(&std::fs::read(written)?)
-        }
-        r => r,
     }
 }
 
@@ -557,8 +584,8 @@ mod tests {
     fn a_live_runs_files_are_never_touched() {
         let d = tempfile::tempdir().unwrap();
         let state = ensure_dir(d.path()).unwrap();
-        // This process is alive: its lock stands, and so do its backups.
-        std::fs::write(state.join(LOCK), Owner::current().line()).unwrap();
+        // A run holds the lock: its backups stand.
+        let (_held, _) = lock(d.path()).unwrap();
         std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
         assert!(matches!(lock(d.path()), Err(StateError::Locked { .. })));
         assert!(state.join("old.aaaaaa.x1.png").exists());
