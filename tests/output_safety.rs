@@ -427,3 +427,68 @@ fn a_missing_output_directory_is_named_before_rendering() {
     // Refused before a task was planned.
     assert!(!text.contains("task(s)"), "{text}");
 }
+
+#[test]
+fn a_real_povrays_image_buffer_left_by_kill_9_is_removed_by_the_next_run() {
+    // At 4000x4000 POV-Ray 3.7 keeps a 320 MB (sparse) buffer at /tmp/pov<PID>; killed with
+    // pipov, it leaves it behind.
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let tmp = tempfile::tempdir().unwrap();
+    let mut first = Command::new(pipov_bin())
+        .args(["render", "orbit.ini", "+KFF2", "+W4000", "+H4000"])
+        .args(["--mode", "complete", "--jobs", "1"])
+        .current_dir(d)
+        .env("TMPDIR", tmp.path())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let pids = loop {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "povray kept no buffer"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+        let Some(scratch) = std::fs::read_dir(tmp.path()).unwrap().flatten().next() else {
+            continue;
+        };
+        let pids = recorded_pids(&scratch.path().join("children"));
+        if !pids.is_empty() && pids.iter().all(|&p| buffer(p).exists()) {
+            break pids;
+        }
+    };
+    unsafe {
+        libc::kill(first.id() as i32, libc::SIGKILL);
+    }
+    first.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        pids.iter().all(|&p| buffer(p).exists()),
+        "the killed povray left its buffer"
+    );
+
+    let r = Command::new(pipov_bin())
+        .args([
+            "render",
+            "orbit.ini",
+            "+KFF2",
+            "+W32",
+            "+H24",
+            "--mode",
+            "complete",
+        ])
+        .current_dir(d)
+        .env("TMPDIR", tmp.path())
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    for pid in pids {
+        assert!(!buffer(pid).exists(), "/tmp/pov{pid} was left");
+    }
+    assert!(
+        all_names(tmp.path()).is_empty(),
+        "{:?}",
+        all_names(tmp.path())
+    );
+    assert_nothing_of_pipovs(d);
+}
