@@ -5,6 +5,8 @@
 mod assemble;
 mod commit;
 mod incremental;
+mod owner;
+mod scratch;
 mod state;
 
 use std::path::{Path, PathBuf};
@@ -234,7 +236,7 @@ pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
                 eprintln!("scratch {}", t.path().display());
             }
             // So that a later run cleans up after this one if it is killed.
-            state::mark_scratch(t.path(), keep)?;
+            scratch::mark_scratch(t.path(), keep)?;
             Ok(t)
         })
         .map_err(RenderError::Scratch)

@@ -1,11 +1,10 @@
 //! The state directory `.pipov/` beside the frames: the one place in the user's output directory
 //! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`, held
-//! with `flock`, naming the process id, host and start time), the temporaries of frames being written (`new.*`) and the files that
-//! frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
+//! with `flock`, naming the process id, host and start time), the temporaries of frames being
+//! written (`new.*`) and the files that frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
 //! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
 //! directory at its end when it is empty; the files of a run that is still alive are never
-//! touched. It also cleans the scratch directories of killed runs (their POV-Ray children's
-//! image buffers in `/tmp` too). It prints nothing: notes go back to the caller.
+//! touched. It prints nothing: notes go back to the caller.
 
 use std::ffi::{OsStr, OsString};
 use std::io::Write;
@@ -14,6 +13,8 @@ use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
 use super::commit::CommitError;
+use super::owner::{Owner, start_time};
+use super::scratch::clean_dead_scratch;
 use super::{Prepared, RenderEvent};
 
 /// The state directory's name, in the frames' directory.
@@ -23,9 +24,6 @@ const LOCK: &str = "lock";
 pub(super) const NEW_PREFIX: &str = "new.";
 /// Files that frames replaced: `old.<random>.<the frame's file name>`.
 pub(super) const OLD_PREFIX: &str = "old.";
-/// In a scratch directory: who made it (an [`Owner`] line) and the PIDs of its POV-Ray children.
-const SCRATCH_OWNER: &str = "owner";
-const SCRATCH_KEEP: &str = "keep";
 
 #[derive(Debug, thiserror::Error)]
 pub enum StateError {
@@ -56,72 +54,6 @@ pub enum StateError {
         "the lock {lock} does not say which run holds it; remove it if no pipov run writes there"
     )]
     BadLock { lock: PathBuf },
-}
-
-/// A process, as recorded in a lock or a scratch directory: the start time tells a process
-/// from a later one that reused its PID.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Owner {
-    pub pid: u32,
-    pub host: String,
-    /// Clock ticks after boot (field 22 of `/proc/<pid>/stat`); 0 if unknown.
-    pub start: u64,
-}
-
-impl Owner {
-    pub fn current() -> Owner {
-        let pid = std::process::id();
-        Owner {
-            pid,
-            host: host_name(),
-            start: start_time(pid).unwrap_or(0),
-        }
-    }
-
-    fn line(&self) -> String {
-        format!("{} {} {}\n", self.pid, self.host, self.start)
-    }
-
-    fn parse(text: &str) -> Option<Owner> {
-        let mut it = text.split_whitespace();
-        Some(Owner {
-            pid: it.next()?.parse().ok()?,
-            host: it.next()?.to_string(),
-            start: it.next().and_then(|s| s.parse().ok()).unwrap_or(0),
-        })
-    }
-
-    /// Whether this process is certainly gone: on this host, and no process with its PID and
-    /// start time runs. (On another host nobody can tell.)
-    fn is_gone(&self) -> bool {
-        self.host == host_name()
-            && match start_time(self.pid) {
-                None => true,
-                Some(s) => self.start != 0 && s != self.start,
-            }
-    }
-}
-
-fn host_name() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: gethostname writes at most `buf.len()` bytes into `buf`.
-    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    match std::str::from_utf8(&buf[..end]) {
-        Ok(h) if ok && !h.is_empty() => h.split_whitespace().collect(),
-        _ => "localhost".into(),
-    }
-}
-
-/// A running process's start time, None if there is no such process (or only its zombie).
-fn start_time(pid: u32) -> Option<u64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // The command name (field 2) may hold spaces and parentheses: count from its end.
-    let mut rest = stat[stat.rfind(')')? + 1..].split_whitespace();
-    if matches!(rest.next(), Some("Z" | "X")) {
-        return None;
-    }
-    Some(rest.nth(18)?.parse().unwrap_or(0))
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
@@ -360,58 +292,6 @@ fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
     }
 }
 
-/// Mark a new scratch directory as this process's, so that a later run can clean it up if this
-/// one is killed; `keep`: it is kept for debugging (`PIPOV_KEEP`), so a later run removes only
-/// what its killed POV-Ray children left in `/tmp`, not the directory.
-pub fn mark_scratch(scratch: &Path, keep: bool) -> std::io::Result<()> {
-    if keep {
-        std::fs::write(scratch.join(SCRATCH_KEEP), b"")?;
-    }
-    std::fs::write(scratch.join(SCRATCH_OWNER), Owner::current().line())
-}
-
-/// Clean up after killed runs of this user on this host: the `/tmp/pov<PID>` buffers their
-/// POV-Ray children left (of PIDs no longer running) and their scratch directories in `tmp`.
-pub fn clean_dead_scratch(tmp: &Path) -> usize {
-    let mut removed = 0;
-    let Ok(entries) = std::fs::read_dir(tmp) else {
-        return 0;
-    };
-    // SAFETY: geteuid cannot fail.
-    let uid = unsafe { libc::geteuid() };
-    for entry in entries.flatten() {
-        let scratch = entry.path();
-        if !entry.file_name().as_bytes().starts_with(b"pipov-")
-            || !std::fs::symlink_metadata(&scratch)
-                .is_ok_and(|m| m.file_type().is_dir() && m.uid() == uid)
-        {
-            continue;
-        }
-        let owner = std::fs::read_to_string(scratch.join(SCRATCH_OWNER)).ok();
-        let Some(owner) = owner.as_deref().and_then(Owner::parse) else {
-            continue;
-        };
-        if !owner.is_gone() {
-            continue;
-        }
-        let children = std::fs::read_to_string(scratch.join(crate::run::CHILDREN_FILE));
-        for pid in children.iter().flat_map(|t| t.lines()) {
-            if let Ok(pid) = pid.trim().parse::<u32>()
-                && start_time(pid).is_none()
-                && crate::run::remove_image_buffer(pid)
-            {
-                removed += 1;
-            }
-        }
-        if scratch.join(SCRATCH_KEEP).exists() {
-            let _ = std::fs::remove_file(scratch.join(SCRATCH_OWNER));
-        } else if std::fs::remove_dir_all(&scratch).is_ok() {
-            removed += 1;
-        }
-    }
-    removed
-}
-
 /// At the start of a render: clean up after killed runs, and lock the directories the frames go
 /// to. Notes for the user go out as [`RenderEvent::Note`].
 pub(super) fn begin_run(
@@ -515,7 +395,7 @@ mod tests {
         match lock(d.path()) {
             Err(StateError::Locked { pid, host, .. }) => {
                 assert_eq!(pid, std::process::id());
-                assert_eq!(host, host_name());
+                assert_eq!(host, crate::render::owner::host_name());
             }
             other => panic!("{other:?}"),
         }
@@ -599,36 +479,5 @@ mod tests {
         std::os::unix::fs::symlink(elsewhere.path(), d.path().join(STATE_DIR)).unwrap();
         assert!(matches!(lock(d.path()), Err(StateError::NotOurs { .. })));
         assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn a_killed_runs_scratch_and_buffers_are_removed() {
-        let tmp = tempfile::tempdir().unwrap();
-        let scratch = tmp.path().join("pipov-dead");
-        std::fs::create_dir(&scratch).unwrap();
-        std::fs::write(
-            scratch.join(SCRATCH_OWNER),
-            Owner {
-                pid: dead_pid(),
-                ..Owner::current()
-            }
-            .line(),
-        )
-        .unwrap();
-        let child = dead_pid();
-        let buffer = PathBuf::from(format!("/tmp/pov{child}"));
-        std::fs::write(&buffer, b"an image buffer").unwrap();
-        std::fs::write(
-            scratch.join(crate::run::CHILDREN_FILE),
-            format!("{child}\n"),
-        )
-        .unwrap();
-        let live = tmp.path().join("pipov-live");
-        std::fs::create_dir(&live).unwrap();
-        mark_scratch(&live, false).unwrap();
-        assert_eq!(clean_dead_scratch(tmp.path()), 2);
-        assert!(!buffer.exists());
-        assert!(!scratch.exists());
-        assert!(live.exists());
     }
 }
