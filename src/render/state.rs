@@ -38,7 +38,7 @@ pub enum StateError {
         source: std::io::Error,
     },
     #[error(
-        "the state directory {path} is a link or belongs to another user; pipov will not write through it (remove it)"
+        "the state directory {path} is not a directory of this user's (a link, a file or another user's); pipov will not use it: remove it"
     )]
     NotOurs { path: PathBuf },
     #[error(
