@@ -169,9 +169,10 @@ impl Reporter {
             // The scene's own output is shown even with --quiet, as povray shows it.
             RenderEvent::Warning { text } => self.show(&format!("pipov: povray warning: {text}\n")),
             RenderEvent::Debug { text } => self.show(text),
-            RenderEvent::Note {
+            RenderEvent::RunNote {
                 note: PlanNote::FewerWorkers { why },
             } => self.say(why),
+            RenderEvent::Note { text } => self.say(text),
             _ => {}
         }
         self.progress();

@@ -1,0 +1,483 @@
+//! The state directory `.pipov/` beside the frames: the one place in the user's output directory
+//! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`, held
+//! with `flock`, naming the process id, host and start time), the temporaries of frames being
+//! written (`new.*`) and the files that frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
+//! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
+//! directory at its end when it is empty; the files of a run that is still alive are never
+//! touched. It prints nothing: notes go back to the caller.
+
+use std::ffi::{OsStr, OsString};
+use std::io::Write;
+use std::os::unix::ffi::{OsStrExt, OsStringExt};
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+use std::path::{Path, PathBuf};
+
+use super::commit::CommitError;
+use super::owner::{Owner, start_time};
+use super::scratch::clean_dead_scratch;
+use super::{Prepared, RenderEvent};
+
+/// The state directory's name, in the frames' directory.
+pub const STATE_DIR: &str = ".pipov";
+const LOCK: &str = "lock";
+/// Temporaries of frames being written.
+pub(super) const NEW_PREFIX: &str = "new.";
+/// Files that frames replaced: `old.<random>.<the frame's file name>`.
+pub(super) const OLD_PREFIX: &str = "old.";
+
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    #[error("cannot write frames into {dir}: {source}")]
+    FramesDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot use the state directory {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "the state directory {path} is not a directory of this user's (a link, a file or another user's); pipov will not use it: remove it"
+    )]
+    NotOurs { path: PathBuf },
+    #[error(
+        "another pipov run (process {pid} on host {host}) is writing frames into {dir}; wait for it to end, or remove {lock} if that run is gone"
+    )]
+    Locked {
+        dir: PathBuf,
+        pid: u32,
+        host: String,
+        lock: PathBuf,
+    },
+    #[error(
+        "the lock {lock} does not say which run holds it; remove it if no pipov run writes there"
+    )]
+    BadLock { lock: PathBuf },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
+    move |source| StateError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The state directory for frames in `frames_dir`, created (mode 0700) if missing. One that is
+/// a link, not a directory, or another user's is refused: pipov must not write through it.
+pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
+    let dir = frames_dir.join(STATE_DIR);
+    match std::fs::DirBuilder::new().mode(0o700).create(&dir) {
+        Ok(()) => return Ok(dir),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        // A missing or read-only output directory: say so in the user's terms.
+        Err(source) => {
+            return Err(StateError::FramesDir {
+                dir: frames_dir.to_path_buf(),
+                source,
+            });
+        }
+    }
+    let meta = std::fs::symlink_metadata(&dir).map_err(io_err(&dir))?;
+    // SAFETY: geteuid cannot fail.
+    if !meta.file_type().is_dir() || meta.uid() != unsafe { libc::geteuid() } {
+        return Err(StateError::NotOurs { path: dir });
+    }
+    // Nobody else may plant anything in it.
+    if meta.mode() & 0o077 != 0 {
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700))
+            .map_err(io_err(&dir))?;
+    }
+    Ok(dir)
+}
+
+/// This run's hold on the frames of one directory: the open lock file, locked (`flock`, which
+/// the kernel releases when the process dies however it dies). Released, and `.pipov/` removed
+/// if empty, when dropped.
+#[derive(Debug)]
+pub struct RunLock {
+    dir: PathBuf,
+    _file: std::fs::File,
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        // Removed while still locked, so that no other run can lock the file being removed.
+        let _ = std::fs::remove_file(self.dir.join(LOCK));
+        // Fails, as it should, while anything is left in it.
+        let _ = std::fs::remove_dir(&self.dir);
+    }
+}
+
+/// What [`lock`] cleaned up after earlier runs, for a note to the user.
+#[derive(Debug, Default, PartialEq, Eq)]
+pub struct Cleaned {
+    /// The lock of a run that is gone, taken over.
+    pub stale_lock: Option<Owner>,
+    /// Frames put back from a killed run's backups (their final name was missing).
+    pub restored: Vec<PathBuf>,
+    /// Temporaries and backups (whose frame was in place) removed.
+    pub removed: usize,
+}
+
+/// Take the lock on the frames of `frames_dir` for this run, then clean up what a killed run
+/// left in its state directory. Refused while another run holds it.
+pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
+    use std::io::{Read, Seek};
+    use std::os::unix::fs::OpenOptionsExt;
+    use std::os::unix::io::AsRawFd;
+    let dir = ensure_dir(frames_dir)?;
+    let lock_path = dir.join(LOCK);
+    let err = io_err(&lock_path);
+    let locked_by = |holder: Option<Owner>| match holder {
+        Some(h) => StateError::Locked {
+            dir: frames_dir.to_path_buf(),
+            pid: h.pid,
+            host: h.host,
+            lock: lock_path.clone(),
+        },
+        None => StateError::BadLock {
+            lock: lock_path.clone(),
+        },
+    };
+    // A few rounds: the holder may remove the file between our open and our flock.
+    for _ in 0..20 {
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .mode(0o600)
+            .custom_flags(libc::O_NOFOLLOW)
+            .open(&lock_path)
+            .map_err(|e| io_err(&lock_path)(e))?;
+        let mut text = String::new();
+        // SAFETY: flock on a descriptor this function owns.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+            let e = std::io::Error::last_os_error();
+            if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+                return Err(locked_by(read_holder(&lock_path)));
+            }
+            // No flock on this file system: judge by the process the lock names.
+            let _ = file.read_to_string(&mut text);
+            if Owner::parse(&text).is_some_and(|h| !h.is_gone()) {
+                return Err(locked_by(Owner::parse(&text)));
+            }
+        } else {
+            let same = |m: &std::fs::Metadata, n: &std::fs::Metadata| {
+                (m.dev(), m.ino()) == (n.dev(), n.ino())
+            };
+            match (std::fs::symlink_metadata(&lock_path), file.metadata()) {
+                (Ok(m), Ok(n)) if same(&m, &n) => {}
+                _ => continue,
+            }
+            let _ = file.read_to_string(&mut text);
+        }
+        let mut cleaned = Cleaned {
+            stale_lock: Owner::parse(&text),
+            ..Cleaned::default()
+        };
+        file.set_len(0)
+            .and_then(|_| file.rewind())
+            .and_then(|_| file.write_all(Owner::current().line().as_bytes()))
+            .map_err(|e| io_err(&lock_path)(e))?;
+        let held = RunLock {
+            dir: dir.clone(),
+            _file: file,
+        };
+        clean_state_dir(&dir, frames_dir, &mut cleaned);
+        clean_earlier_versions(frames_dir, &mut cleaned);
+        return Ok((held, cleaned));
+    }
+    Err(err(std::io::Error::other("the lock file keeps changing")))
+}
+
+/// Who holds a lock: its holder writes its line just after it locks, so wait for it a moment.
+fn read_holder(lock: &Path) -> Option<Owner> {
+    for _ in 0..50 {
+        if let Some(h) = std::fs::read_to_string(lock)
+            .ok()
+            .as_deref()
+            .and_then(Owner::parse)
+        {
+            return Some(h);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    None
+}
+
+/// Put a backup back where its frame is missing (a frame present is whole and newer, since
+/// frames are put in place by rename), or delete it.
+fn restore_or_remove(backup: &Path, target: &Path, cleaned: &mut Cleaned) {
+    match std::fs::symlink_metadata(target) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if std::fs::rename(backup, target).is_ok() {
+                cleaned.restored.push(target.to_path_buf());
+            }
+        }
+        _ => {
+            if std::fs::remove_file(backup).is_ok() {
+                cleaned.removed += 1;
+            }
+        }
+    }
+}
+
+/// Earlier versions of pipov kept temporaries and backups beside the frames, as
+/// `.<frame name>.<pid>.new.pipov-tmp` and `.<frame name>.<pid>.old.pipov-tmp`: clean those of
+/// processes that are gone the same way.
+fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
+    let Ok(entries) = std::fs::read_dir(frames_dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(rest) = name
+            .as_bytes()
+            .strip_prefix(b".")
+            .and_then(|r| r.strip_suffix(b".pipov-tmp"))
+        else {
+            continue;
+        };
+        let (rest, old) = if let Some(r) = rest.strip_suffix(b".old") {
+            (r, true)
+        } else if let Some(r) = rest.strip_suffix(b".new") {
+            (r, false)
+        } else {
+            continue;
+        };
+        let Some(dot) = rest.iter().rposition(|&b| b == b'.') else {
+            continue;
+        };
+        let pid = std::str::from_utf8(&rest[dot + 1..])
+            .ok()
+            .and_then(|p| p.parse::<u32>().ok());
+        if pid.is_none_or(|p| start_time(p).is_some()) || dot == 0 {
+            continue;
+        }
+        let frame = frames_dir.join(OsStr::from_bytes(&rest[..dot]));
+        if old {
+            restore_or_remove(&entry.path(), &frame, cleaned);
+        } else if std::fs::remove_file(entry.path()).is_ok() {
+            cleaned.removed += 1;
+        }
+    }
+}
+
+/// The frame name a backup stands for: `old.<random>.<name>` -> `<name>`.
+pub(super) fn backup_target(file_name: &OsStr) -> Option<OsString> {
+    let rest = file_name.as_bytes().strip_prefix(OLD_PREFIX.as_bytes())?;
+    let dot = rest.iter().position(|&b| b == b'.')?;
+    let name = &rest[dot + 1..];
+    (!name.is_empty() && !name.contains(&b'/')).then(|| OsString::from_vec(name.to_vec()))
+}
+
+/// With the lock held, whatever else is in the state directory belongs to runs that are gone:
+/// backups go back where their frame is missing, temporaries are deleted.
+fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let path = entry.path();
+        let bytes = name.as_bytes();
+        if let Some(target) = backup_target(&name) {
+            restore_or_remove(&path, &frames_dir.join(target), cleaned);
+        } else if (bytes.starts_with(NEW_PREFIX.as_bytes()) || bytes.starts_with(b"lock."))
+            && std::fs::remove_file(&path).is_ok()
+        {
+            cleaned.removed += 1;
+        }
+    }
+}
+
+/// At the start of a render: clean up after killed runs, and lock the directories the frames go
+/// to. Notes for the user go out as [`RenderEvent::Note`].
+pub(super) fn begin_run(
+    prepared: &Prepared,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<Vec<RunLock>, StateError> {
+    let buffers = clean_dead_scratch(&std::env::temp_dir());
+    if buffers > 0 {
+        on_event(RenderEvent::Note {
+            text: &format!("removed {buffers} scratch file(s) that killed pipov runs left"),
+        });
+    }
+    let mut dirs: Vec<PathBuf> = prepared
+        .frame_keys()
+        .into_iter()
+        .filter_map(|f| Some(prepared.final_path(f)?.parent()?.to_path_buf()))
+        .collect();
+    dirs.sort();
+    dirs.dedup();
+    let mut locks = Vec::new();
+    for dir in dirs {
+        let (held, cleaned) = lock(&dir)?;
+        locks.push(held);
+        if let Some(h) = &cleaned.stale_lock {
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "took over the lock in {} of pipov process {} on {}, which is gone",
+                    dir.join(STATE_DIR).display(),
+                    h.pid,
+                    h.host
+                ),
+            });
+        }
+        if !cleaned.restored.is_empty() {
+            let names: Vec<String> = cleaned
+                .restored
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect();
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "put back {} frame(s) that a killed run had moved aside: {}",
+                    names.len(),
+                    names.join(", ")
+                ),
+            });
+        }
+        if cleaned.removed > 0 {
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "removed {} file(s) that a killed run left in {}",
+                    cleaned.removed,
+                    dir.join(STATE_DIR).display()
+                ),
+            });
+        }
+    }
+    Ok(locks)
+}
+
+/// Before rendering: can every frame of `frames` (of a still: the image) be put at its name?
+pub(super) fn check_destinations(prepared: &Prepared, frames: &[i64]) -> Result<(), CommitError> {
+    let keys: Vec<Option<i64>> = if prepared.frames.is_empty() {
+        vec![None]
+    } else {
+        frames.iter().map(|&f| Some(f)).collect()
+    };
+    let paths: Vec<(i64, PathBuf)> = keys
+        .into_iter()
+        .filter_map(|f| Some((f.unwrap_or(i64::MIN), prepared.final_path(f)?)))
+        .collect();
+    super::commit::check_destinations(paths.iter().map(|(f, p)| (*f, p.as_path())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PID that no process has now (a child that ran and was reaped).
+    fn dead_pid() -> u32 {
+        let mut c = std::process::Command::new("true").spawn().unwrap();
+        let pid = c.id();
+        c.wait().unwrap();
+        pid
+    }
+
+    #[test]
+    fn backup_names_give_their_frame() {
+        assert_eq!(
+            backup_target(OsStr::new("old.Ab12xY.demo01.png")),
+            Some(OsString::from("demo01.png"))
+        );
+        assert_eq!(backup_target(OsStr::new("old.Ab12xY.")), None);
+        assert_eq!(backup_target(OsStr::new("new.Ab12xY")), None);
+    }
+
+    #[test]
+    fn a_second_run_is_refused_and_the_lock_goes_at_the_end() {
+        let d = tempfile::tempdir().unwrap();
+        let (held, _) = lock(d.path()).unwrap();
+        match lock(d.path()) {
+            Err(StateError::Locked { pid, host, .. }) => {
+                assert_eq!(pid, std::process::id());
+                assert_eq!(host, crate::render::owner::host_name());
+            }
+            other => panic!("{other:?}"),
+        }
+        drop(held);
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_killed_runs_files_are_cleaned_and_its_lock_taken_over() {
+        let d = tempfile::tempdir().unwrap();
+        let state = ensure_dir(d.path()).unwrap();
+        let gone = Owner {
+            pid: dead_pid(),
+            ..Owner::current()
+        };
+        std::fs::write(state.join(LOCK), gone.line()).unwrap();
+        // A frame whose final name is missing (killed between two renames): put back.
+        std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
+        // A frame replaced by a whole newer one: its backup goes.
+        std::fs::write(state.join("old.bbbbbb.x2.png"), b"old 2").unwrap();
+        std::fs::write(d.path().join("x2.png"), b"new 2").unwrap();
+        std::fs::write(state.join("new.cccccc"), b"half a frame").unwrap();
+        let (held, cleaned) = lock(d.path()).unwrap();
+        assert_eq!(cleaned.stale_lock, Some(gone));
+        assert_eq!(cleaned.restored, vec![d.path().join("x1.png")]);
+        assert_eq!(cleaned.removed, 2);
+        assert_eq!(std::fs::read(d.path().join("x1.png")).unwrap(), b"old 1");
+        assert_eq!(std::fs::read(d.path().join("x2.png")).unwrap(), b"new 2");
+        drop(held);
+        assert!(!d.path().join(STATE_DIR).exists());
+    }
+
+    #[test]
+    fn an_earlier_versions_leftovers_are_cleaned() {
+        let d = tempfile::tempdir().unwrap();
+        let gone = dead_pid();
+        let p = |name: &str| d.path().join(name);
+        std::fs::write(p(&format!(".x1.png.{gone}.old.pipov-tmp")), b"old 1").unwrap();
+        std::fs::write(p(&format!(".x2.png.{gone}.old.pipov-tmp")), b"old 2").unwrap();
+        std::fs::write(p("x2.png"), b"new 2").unwrap();
+        std::fs::write(p(&format!(".x3.png.{gone}.new.pipov-tmp")), b"half").unwrap();
+        // A live process's are left alone.
+        let me = std::process::id();
+        std::fs::write(p(&format!(".x4.png.{me}.old.pipov-tmp")), b"old 4").unwrap();
+        let (held, cleaned) = lock(d.path()).unwrap();
+        drop(held);
+        assert_eq!(cleaned.restored, vec![p("x1.png")]);
+        assert_eq!(cleaned.removed, 2);
+        let mut names: Vec<String> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                format!(".x4.png.{me}.old.pipov-tmp"),
+                "x1.png".into(),
+                "x2.png".into()
+            ]
+        );
+        assert_eq!(std::fs::read(p("x1.png")).unwrap(), b"old 1");
+    }
+
+    #[test]
+    fn a_live_runs_files_are_never_touched() {
+        let d = tempfile::tempdir().unwrap();
+        let state = ensure_dir(d.path()).unwrap();
+        // A run holds the lock: its backups stand.
+        let (_held, _) = lock(d.path()).unwrap();
+        std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
+        assert!(matches!(lock(d.path()), Err(StateError::Locked { .. })));
+        assert!(state.join("old.aaaaaa.x1.png").exists());
+        assert!(!d.path().join("x1.png").exists());
+    }
+
+    #[test]
+    fn a_linked_state_directory_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let elsewhere = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink(elsewhere.path(), d.path().join(STATE_DIR)).unwrap();
+        assert!(matches!(lock(d.path()), Err(StateError::NotOurs { .. })));
+        assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+    }
+}
