@@ -3,9 +3,11 @@
 //! `-j` stays POV-Ray's jitter switch. clap types live here and nowhere else.
 
 use std::ffi::OsString;
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use clap::error::ErrorKind;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
 use crate::error::Error;
@@ -30,16 +32,25 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Render as `povray ARGS` would, over many POV-Ray workers.
+    #[command(after_help = POVRAY_ARGS_HELP)]
     Render(RenderArgs),
     /// Render with pipov and with stock povray, and compare every frame.
+    #[command(after_help = POVRAY_ARGS_HELP)]
     Verify(VerifyArgs),
     /// Print the options pipov resolved from POV-Ray's arguments, as JSON.
+    #[command(after_help = POVRAY_ARGS_HELP)]
     Options(OptionsArgs),
     /// Compare two images, or two directories of images (decoded pixels and chunks).
     Compare(CompareArgs),
     /// Show which statements depend on time, and how each frame would be rendered.
+    #[command(after_help = POVRAY_ARGS_HELP)]
     Analyze(AnalyzeArgs),
 }
+
+/// The subcommands, for `unknown subcommand` messages.
+const SUBCOMMANDS: [&str; 6] = ["render", "verify", "options", "compare", "analyze", "help"];
+
+const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray     (`povray scene.ini +W640 +H480`) and read as povray reads them; they may come before,     after or among pipov's options, which are long-only (--jobs), so POV-Ray's -X switches stay     POV-Ray's. Everything after `--` goes to POV-Ray.";
 
 /// Overrides of the time-dependence analysis (like `// pipov: static|dynamic` comments).
 #[derive(Debug, Clone, Default, Args)]
@@ -54,11 +65,38 @@ struct OverrideArgs {
 }
 
 impl OverrideArgs {
-    fn overrides(&self) -> crate::scene::analysis::Overrides {
-        crate::scene::analysis::Overrides {
+    /// The overrides; one name cannot be both constant and changing.
+    fn overrides(&self) -> Result<crate::scene::analysis::Overrides, Error> {
+        if let Some(name) = self.dynamic.iter().find(|n| self.constant.contains(n)) {
+            return Err(Error::Usage(format!(
+                "'{name}' is named by both --static and --dynamic: choose one"
+            )));
+        }
+        Ok(crate::scene::analysis::Overrides {
             dynamic: self.dynamic.clone(),
             constant: self.constant.clone(),
-        }
+        })
+    }
+}
+
+/// `--jobs`, `--attempts`: a whole number of at least 1. Negative numbers are read as values
+/// (`allow_negative_numbers`) so that they get this message rather than clap's hint to write
+/// `-- -1`, which would hand `-1` to POV-Ray.
+fn at_least_one<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
+    match s.trim().parse::<i64>() {
+        Ok(n) if n >= 1 => T::try_from(n as u64).map_err(|_| format!("{n} is too large")),
+        Ok(n) if n < 0 => Err(format!("{n} is negative: give a whole number of at least 1")),
+        Ok(_) => Err("give a whole number of at least 1".into()),
+        Err(_) => Err(format!("'{s}' is not a whole number of at least 1")),
+    }
+}
+
+/// `--task-timeout`: seconds, positive and finite.
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} is not a positive number of seconds")),
+        Err(_) => Err(format!("'{s}' is not a number of seconds")),
     }
 }
 
@@ -73,8 +111,12 @@ struct AnalyzeArgs {
     /// time-dependent condition
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
-    /// POV-Ray's arguments
-    #[arg(hide = true)]
+    /// How `render` would split the work: `auto` decides between incremental and complete
+    /// rendering at run time, from an estimate
+    #[arg(long, value_enum, default_value = "auto")]
+    mode: ModeArg,
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
     povray_args: Vec<String>,
 }
 
@@ -102,8 +144,9 @@ enum ModeArg {
 
 #[derive(Debug, Clone, Args)]
 struct RenderArgs {
-    /// POV-Ray processes at once [default: three per core; incremental passes four per core]
-    #[arg(long)]
+    /// POV-Ray processes at once (at least 1) [default: three per core; incremental passes
+    /// four per core]
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least_one::<usize>)]
     jobs: Option<usize>,
     /// How to split the work
     #[arg(long, value_enum, default_value = "auto")]
@@ -111,11 +154,12 @@ struct RenderArgs {
     /// The POV-Ray binary
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
-    /// Attempts per task when POV-Ray crashes, hangs or writes garbage
-    #[arg(long, default_value_t = 3)]
+    /// Attempts per task when POV-Ray crashes, hangs or writes garbage (at least 1)
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true,
+          value_parser = at_least_one::<u32>)]
     attempts: u32,
     /// Kill and retry a POV-Ray run that takes longer than this many seconds
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive_seconds)]
     task_timeout: Option<f64>,
     /// Print nothing but errors and the scene's own #debug text and warnings
     #[arg(long)]
@@ -129,8 +173,8 @@ struct RenderArgs {
     probe_levels: usize,
     #[command(flatten)]
     overrides: OverrideArgs,
-    /// POV-Ray's arguments
-    #[arg(hide = true)]
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
     povray_args: Vec<String>,
 }
 
@@ -154,8 +198,8 @@ struct VerifyArgs {
 
 #[derive(Debug, Args)]
 struct OptionsArgs {
-    /// POV-Ray's arguments
-    #[arg(hide = true)]
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
     povray_args: Vec<String>,
 }
 
@@ -204,6 +248,7 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
             return Cli::try_parse_from(&args).map(|c| c.command);
         }
         None => return Cli::try_parse_from(&args).map(|c| c.command),
+        Some(first) if !is_povray_arg(first) => return Err(unknown_subcommand(first)),
         Some(_) => ("render".to_string(), rest),
     };
     if sub_name == "help" {
@@ -221,6 +266,52 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     Cli::try_parse_from(argv).map(|c| c.command)
 }
 
+/// Whether `pipov FIRST ...` means `pipov render FIRST ...`: FIRST is a POV-Ray switch, a
+/// `KEY=VALUE` option, an ini or scene file, or a name POV-Ray would find as a file (it reads a
+/// bare name as a scene: `povray orbit` renders `orbit.pov`).
+fn is_povray_arg(first: &str) -> bool {
+    let lower = first.to_ascii_lowercase();
+    first.starts_with('+')
+        || first.starts_with('-')
+        || first.contains('=')
+        || [".ini", ".pov", ".inc"].iter().any(|e| lower.ends_with(e))
+        || ["", ".pov", ".ini"]
+            .iter()
+            .any(|e| Path::new(&format!("{first}{e}")).exists())
+}
+
+fn unknown_subcommand(name: &str) -> clap::Error {
+    let near = SUBCOMMANDS
+        .iter()
+        .filter(|s| edit_distance(name, s) <= 2)
+        .min_by_key(|s| edit_distance(name, s));
+    let hint = near.map_or(String::new(), |s| format!("; did you mean '{s}'?"));
+    Cli::command().error(
+        ErrorKind::InvalidSubcommand,
+        format!(
+            "unknown subcommand '{name}'{hint}\n\nsubcommands: {}; or give POV-Ray's arguments \
+             directly (pipov scene.ini ...): there is no file {name}, {name}.pov or {name}.ini here",
+            SUBCOMMANDS.join(", ")
+        ),
+    )
+}
+
+/// Levenshtein distance, for did-you-mean hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            prev = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
 impl RenderArgs {
     fn config(&self) -> Result<RenderConfig, Error> {
         if self.povray_args.is_empty() {
@@ -228,29 +319,15 @@ impl RenderArgs {
                 "no POV-Ray arguments: give a .ini or .pov file (see pipov --help)".into(),
             ));
         }
-        if self.jobs == Some(0) {
-            return Err(Error::Usage("--jobs must be at least 1".into()));
-        }
-        let task_timeout = match self.task_timeout {
-            Some(s) if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
-            Some(s) => {
-                return Err(Error::Usage(format!(
-                    "--task-timeout must be positive, not {s}"
-                )));
-            }
-            None => None,
-        };
+        // The counts and the time-out were checked as they were parsed.
+        self.overrides.overrides()?;
+        let task_timeout = self.task_timeout.map(Duration::from_secs_f64);
         Ok(RenderConfig {
             povray_args: self.povray_args.clone(),
             jobs: self.jobs,
-            mode: match self.mode {
-                ModeArg::Auto => Mode::Auto,
-                ModeArg::Complete => Mode::Complete,
-                ModeArg::Single => Mode::Single,
-                ModeArg::Incremental => Mode::Incremental,
-            },
+            mode: mode_of(self.mode),
             povray: self.povray.clone(),
-            max_attempts: self.attempts.max(1),
+            max_attempts: self.attempts,
             task_timeout,
             probe_levels: self.probe_levels,
         })
@@ -269,11 +346,29 @@ pub fn main_with_args(args: Vec<OsString>) -> i32 {
     };
     match run(command) {
         Ok(()) => 0,
+        // A closed pipe (`pipov analyze s.ini | head -1`) ends pipov quietly, as SIGPIPE ends
+        // `cat`, with the status a shell gives a program SIGPIPE ended.
+        Err(e) if e.is_broken_pipe() => e.exit_code(),
         Err(e) => {
-            eprintln!("pipov: error: {e}");
+            let _ = writeln!(std::io::stderr(), "pipov: error: {e}");
             e.exit_code()
         }
     }
+}
+
+/// Write `text` to standard output. pipov ignores SIGPIPE (as every Rust program does), so a
+/// closed pipe is an error here, which ends the program quietly ([`Error::BrokenPipe`]).
+fn out(text: &str) -> Result<(), Error> {
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())
+        .and_then(|_| o.flush())
+        .map_err(Error::stdout)
+}
+
+fn json_out<T: serde::Serialize>(value: &T) -> Result<(), Error> {
+    let mut text = serde_json::to_string_pretty(value).expect("reports serialise");
+    text.push('\n');
+    out(&text)
 }
 
 fn run(command: Command) -> Result<(), Error> {
@@ -285,7 +380,7 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Verify(v) => {
             let cfg = v.render.config()?;
             let mut prepared = render::prepare(&cfg.povray_args)?;
-            prepared.overrides = v.render.overrides.overrides();
+            prepared.overrides = v.render.overrides.overrides()?;
             verify::check_outputs(&prepared)?;
             let pipov_seconds = if v.no_render {
                 None
@@ -307,7 +402,7 @@ fn run(command: Command) -> Result<(), Error> {
             let stock_dir = match &v.stock_dir {
                 Some(d) => prepared.env.cwd.join(d),
                 None => {
-                    temp = tempfile::Builder::new().prefix("pipov-stock-").tempdir()?;
+                    temp = verify::stock_temp_dir()?;
                     temp.path().to_path_buf()
                 }
             };
@@ -326,12 +421,9 @@ fn run(command: Command) -> Result<(), Error> {
                 frames,
             };
             if v.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("reports serialise")
-                );
+                json_out(&report)?;
             } else {
-                print!("{}", verify::format_table(&report));
+                out(&verify::format_table(&report))?;
             }
             let bad = report.frames.iter().filter(|f| !f.pass).count();
             if bad > 0 {
@@ -348,29 +440,9 @@ fn run(command: Command) -> Result<(), Error> {
                 return Err(Error::Usage(format!("no images in {}", c.a.display())));
             }
             if c.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&frames).expect("verdicts serialise")
-                );
+                json_out(&frames)?;
             } else {
-                for f in &frames {
-                    match (&f.comparison, &f.error) {
-                        (Some(cmp), _) => println!(
-                            "{}: {} differing pixels, max diff {}, chunks {}",
-                            f.pipov.display(),
-                            cmp.differing_pixels,
-                            cmp.max_channel_diff,
-                            if cmp.chunk_differences.is_empty() {
-                                "same".to_string()
-                            } else {
-                                cmp.chunk_differences.join("; ")
-                            }
-                        ),
-                        (None, e) => {
-                            println!("{}: {}", f.pipov.display(), e.as_deref().unwrap_or(""))
-                        }
-                    }
-                }
+                out(&verify::format_verdicts(&frames))?;
             }
             let bad = frames.iter().filter(|f| !f.pass).count();
             if bad > 0 {
@@ -383,67 +455,78 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Analyze(a) => {
             let mut prepared = render::prepare(&a.povray_args)?;
-            prepared.overrides = a.overrides.overrides();
+            prepared.overrides = a.overrides.overrides()?;
+            let mode = mode_of(a.mode);
             let cfg = RenderConfig {
                 povray_args: a.povray_args.clone(),
                 jobs: None,
-                mode: Mode::Incremental,
+                mode,
                 povray: a.povray.clone(),
                 max_attempts: 3,
                 task_timeout: None,
                 probe_levels: 0,
             };
-            let report = crate::report::analysis::build(&prepared, &mut |analysis| {
+            let report = crate::report::analysis::build(&prepared, mode, &mut |analysis| {
                 render::frame_views(&cfg, &prepared, analysis, &mut |_| {})
             })?;
             if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("analyses serialise")
-                );
+                json_out(&report)
             } else {
-                print!("{}", crate::report::analysis::format_table(&report));
+                out(&crate::report::analysis::format_table(&report))
             }
-            Ok(())
         }
         Command::Options(o) => {
-            let env = crate::options::Environment::from_process()?;
+            let env = crate::options::Environment::from_process().map_err(Error::CurrentDir)?;
             let options = crate::options::resolve(&o.povray_args, &env)
                 .map_err(|e| Error::Render(e.into()))?;
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&options).expect("options serialise")
-            );
-            Ok(())
+            json_out(&options)
         }
     }
 }
 
+fn mode_of(m: ModeArg) -> Mode {
+    match m {
+        ModeArg::Auto => Mode::Auto,
+        ModeArg::Complete => Mode::Complete,
+        ModeArg::Single => Mode::Single,
+        ModeArg::Incremental => Mode::Incremental,
+    }
+}
+
 /// Render with progress output and, when asked, the JSON report (written whatever the outcome).
+/// Where the report and the frames go is checked before anything is rendered: a long run must
+/// not end in "cannot write".
 fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderSummary, Error> {
+    let report_file = a
+        .report
+        .as_deref()
+        .map(json::ReportFile::create)
+        .transpose()?;
     let mut reporter = Reporter::new(a.quiet);
     let mut report = ReportBuilder::new(&cfg.povray_args, None);
-    let result = render::prepare(&cfg.povray_args).and_then(|mut prepared| {
-        prepared.overrides = a.overrides.overrides();
+    let result = (|| -> Result<render::RenderSummary, Error> {
+        let mut prepared = render::prepare(&cfg.povray_args)?;
+        prepared.overrides = a.overrides.overrides()?;
         report.set_options(&prepared.options);
-        render::render(cfg, &prepared, &mut |e| {
+        render::check_destination(&prepared)?;
+        Ok(render::render(cfg, &prepared, &mut |e| {
             reporter.event(&e);
             report.event(&e);
-        })
-    });
+        })?)
+    })();
     match &result {
         Ok(summary) => reporter.summary(summary),
         Err(_) => reporter.abandon(),
     }
-    if let Some(path) = &a.report {
+    if let Some(file) = report_file {
         let (outcome, error) = match &result {
             Ok(_) => ("ok", None),
-            Err(render::RenderError::Interrupted) => ("interrupted", None),
+            Err(e) if e.exit_code() == 2 => ("interrupted", None),
             Err(e) => ("failed", Some(e.to_string())),
         };
-        json::write_report(report.finish(outcome, error), path)?;
+        file.write(report.finish(outcome, error))?;
     }
-    Ok(result?)
+    result
 }
 
 #[cfg(test)]

@@ -1044,6 +1044,28 @@ const MARKED_COST: f64 = 1.25;
 /// Row bands of the first frames, timed separately.
 const ESTIMATE_BANDS: u32 = 8;
 
+/// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
+/// (`analyze` says the same).
+pub fn auto_declines(p: &Prepared, frames: usize) -> Option<String> {
+    let o = &p.options;
+    let min = if o.antialias.enabled {
+        AUTO_MIN_FRAMES_AA
+    } else {
+        AUTO_MIN_FRAMES
+    };
+    if frames < min {
+        return Some(format!(
+            "{frames} frames are too few to pay for the reference and the probes (at least {min})"
+        ));
+    }
+    let w = &o.window;
+    let pixels = u64::from(w.end_row + 1 - w.start_row) * u64::from(w.end_col + 1 - w.start_col);
+    if pixels != u64::from(o.width) * u64::from(o.height) {
+        return Some("a partial image is not estimated".into());
+    }
+    None
+}
+
 /// `window` cut into about `n` bands of whole block rows.
 fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
     let block = block.max(1);
@@ -1084,16 +1106,8 @@ pub fn auto_choice(
         announced: false,
         tasks: 0,
     };
-    let min = if o.antialias.enabled {
-        AUTO_MIN_FRAMES_AA
-    } else {
-        AUTO_MIN_FRAMES
-    };
-    if frames.len() < min {
-        return Ok(complete(format!(
-            "{} frames are too few to pay for the reference and the probes (at least {min})",
-            frames.len()
-        )));
+    if let Some(why) = auto_declines(p, frames.len()) {
+        return Ok(complete(why));
     }
     let window = Window {
         start_row: o.window.start_row,
@@ -1101,9 +1115,6 @@ pub fn auto_choice(
         start_col: o.window.start_col,
         end_col: o.window.end_col,
     };
-    if window.pixels() != u64::from(o.width) * u64::from(o.height) {
-        return Ok(complete("a partial image is not estimated".into()));
-    }
     let povray = povray_program(cfg)?;
     let scratch = scratch_dir()?;
     let s = scratch.path();

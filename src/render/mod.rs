@@ -4,6 +4,7 @@
 
 mod assemble;
 mod commit;
+mod destination;
 mod incremental;
 
 use std::path::{Path, PathBuf};
@@ -18,7 +19,10 @@ use crate::scene::{self, SceneFacts};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
-pub use incremental::{IncrementalStats, eligibility, frame_views, render_incremental};
+pub use destination::{DestinationError, check_destination};
+pub use incremental::{
+    IncrementalStats, auto_declines, eligibility, frame_views, render_incremental,
+};
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";
@@ -218,6 +222,7 @@ pub struct RenderSummary {
 pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
     tempfile::Builder::new()
         .prefix("pipov-")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o700))
         .tempdir()
         .map(|mut t| {
             if std::env::var_os("PIPOV_KEEP").is_some() {
@@ -327,7 +332,7 @@ pub fn render(
     let mut incremental_note = None;
     let mut written_before = 0;
     let mut tasks_before = 0;
-    let mode = if mode == Mode::Auto {
+    let mut mode = if mode == Mode::Auto {
         match eligibility(prepared) {
             Err(why) => {
                 incremental_note = Some(why);
@@ -369,7 +374,11 @@ pub fn render(
                 });
             }
             Err(Fallback::Fail(e)) => return Err(e),
-            Err(Fallback::Complete(why)) => incremental_note = Some(why),
+            Err(Fallback::Complete(why)) => {
+                // The header and the report name the mode actually used.
+                mode = Mode::Complete;
+                incremental_note = Some(why);
+            }
         }
     }
     let split = if !prepared.window_invariant() {

@@ -1,11 +1,12 @@
-//! `pipov analyze`: the scene's statements with their time dependence, and how each frame would
-//! be rendered (incrementally, or completely and why), as a table or JSON.
+//! `pipov analyze`: the scene's statements with their time dependence, and how `render` in a
+//! given mode would render each frame (incrementally, completely and why, or left to `auto`'s
+//! estimate at run time), as a table or JSON.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::render::{self, Prepared, RenderError};
+use crate::render::{self, Mode, Prepared, RenderError};
 use crate::scene::analysis::{self, Analysis, Kind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -19,7 +20,8 @@ pub struct StatementRow {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrameRow {
     pub frame: i64,
-    /// "incremental" or "complete".
+    /// "incremental", "complete", "single", or "auto" (auto chooses at run time, from an
+    /// estimate, between incremental and complete rendering).
     pub mode: String,
     pub reason: Option<String>,
 }
@@ -37,7 +39,11 @@ pub struct AnalysisReport {
 /// a camera or light is chosen by a time-dependent condition.
 pub type ViewsOf<'a> = dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
 
-pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
+pub fn build(
+    p: &Prepared,
+    mode: Mode,
+    views_of: &mut ViewsOf,
+) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
     let a = analysis::analyze_with(
         &o.input_file,
@@ -46,7 +52,29 @@ pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, Ren
         &o.library_paths,
         &p.overrides,
     )?;
-    let eligible = render::eligibility(p);
+    // What `render --mode MODE` does before looking at single frames.
+    let eligible = match mode {
+        Mode::Complete => Err("--mode complete".to_string()),
+        Mode::Single => Err("--mode single: single-image mode, frame after frame".to_string()),
+        Mode::Auto | Mode::Incremental => render::eligibility(p),
+    };
+    let eligible = match (mode, eligible) {
+        (Mode::Auto, Ok(a)) => match render::auto_declines(p, p.frames.len()) {
+            Some(why) => Err(format!("auto: {why}")),
+            None => Ok(a),
+        },
+        (_, e) => e,
+    };
+    let fallback = if mode == Mode::Single {
+        "single"
+    } else {
+        "complete"
+    };
+    let chosen = if mode == Mode::Auto {
+        "auto"
+    } else {
+        "incremental"
+    };
     let statements = a
         .statements
         .iter()
@@ -80,7 +108,7 @@ pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, Ren
         .iter()
         .map(|&f| {
             let (mode, reason) = match (&eligible, &views) {
-                (Err(why), _) => ("complete", Some(why.clone())),
+                (Err(why), _) => (fallback, Some(why.clone())),
                 (Ok(_), Some(v)) if first.is_some_and(|first| v.get(&f) != v.get(&first)) => (
                     "complete",
                     Some(format!(
@@ -88,7 +116,15 @@ pub fn build(p: &Prepared, views_of: &mut ViewsOf) -> Result<AnalysisReport, Ren
                         first.unwrap_or_default()
                     )),
                 ),
-                (Ok(_), _) => ("incremental", None),
+                (Ok(_), _) if mode == Mode::Auto => (
+                    chosen,
+                    Some(
+                        "incremental or complete: auto decides at run time, from an estimate \
+                         made while the first frames render"
+                            .into(),
+                    ),
+                ),
+                (Ok(_), _) => (chosen, None),
             };
             FrameRow {
                 frame: f,

@@ -1,6 +1,7 @@
 //! The machine-readable run report (`--report FILE`), built from the same events as the progress
 //! display. Its schema is `docs/report-schema.json`, versioned by `REPORT_VERSION`.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -260,10 +261,98 @@ impl ReportBuilder {
     }
 }
 
-/// Write `report` to `path` (temporary name, then rename).
-pub fn write_report(report: &RunReport, path: &Path) -> std::io::Result<()> {
-    let bytes = serde_json::to_vec_pretty(report).map_err(std::io::Error::other)?;
-    let tmp = path.with_extension("pipov-tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write the report {path}: {source}")]
+pub struct ReportError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// The report's file, opened before the run: a temporary file with an unpredictable name in the
+/// report's directory (created exclusively, so a planted link is never followed), renamed to the
+/// report's name when the report is written. A directory that is missing or read-only shows
+/// before anything is rendered.
+pub struct ReportFile {
+    path: PathBuf,
+    tmp: tempfile::NamedTempFile,
+}
+
+impl ReportFile {
+    pub fn create(path: &Path) -> Result<ReportFile, ReportError> {
+        let err = |source| ReportError {
+            path: path.to_path_buf(),
+            source,
+        };
+        if path.is_dir() {
+            return Err(err(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "it is a directory",
+            )));
+        }
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        // The directory's own error first: the temporary file's would name the temporary.
+        std::fs::metadata(dir).map_err(err)?;
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        let tmp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".pipov-tmp")
+            .tempfile_in(dir)
+            .map_err(err)?;
+        Ok(ReportFile {
+            path: path.to_path_buf(),
+            tmp,
+        })
+    }
+
+    /// Write `report` and put it under its name.
+    pub fn write(mut self, report: &RunReport) -> Result<(), ReportError> {
+        let err = |source| ReportError {
+            path: self.path.clone(),
+            source,
+        };
+        let bytes = serde_json::to_vec_pretty(report).expect("reports serialise");
+        self.tmp
+            .write_all(&bytes)
+            .and_then(|_| self.tmp.as_file().sync_all())
+            .map_err(err)?;
+        let path = self.path.clone();
+        self.tmp.persist(&path).map(drop).map_err(|e| ReportError {
+            path,
+            source: e.error,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_report_in_a_missing_directory_fails_at_once_naming_it() {
+        let e = ReportFile::create(Path::new("/nonexistent/r.json"))
+            .err()
+            .expect("no such directory");
+        assert!(e.to_string().contains("/nonexistent/r.json"), "{e}");
+    }
+
+    #[test]
+    fn a_report_is_written_under_its_name_and_nothing_else_stays() {
+        let t = tempfile::tempdir().unwrap();
+        let path = t.path().join("r.json");
+        let file = ReportFile::create(&path).unwrap();
+        let mut b = ReportBuilder::new(&["x.ini".to_string()], None);
+        file.write(b.finish("ok", None)).unwrap();
+        let names: Vec<_> = std::fs::read_dir(t.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["r.json"]);
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        assert_eq!(v["outcome"], "ok");
+        assert!(ReportFile::create(t.path()).is_err(), "a directory");
+    }
 }

@@ -20,6 +20,16 @@ pub enum VerifyError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error("cannot create a private temporary directory for stock's frames in {dir}: {source}")]
+    StockTemp {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot read the directory {path}: {source}")]
+    ReadDir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("stock povray failed: {0}")]
     Stock(RenderError),
     #[error(transparent)]
@@ -48,6 +58,19 @@ pub struct VerifyReport {
     pub stock_seconds: f64,
     pub frames: Vec<FrameVerdict>,
     pub pass: bool,
+}
+
+/// A private (0700) temporary directory for stock's frames, removed when dropped.
+pub fn stock_temp_dir() -> Result<tempfile::TempDir, VerifyError> {
+    use std::os::unix::fs::PermissionsExt;
+    tempfile::Builder::new()
+        .prefix("pipov-stock-")
+        .permissions(std::fs::Permissions::from_mode(0o700))
+        .tempdir()
+        .map_err(|source| VerifyError::StockTemp {
+            dir: std::env::temp_dir(),
+            source,
+        })
 }
 
 /// Run stock POV-Ray into `stock_dir`; returns the wall time.
@@ -97,9 +120,17 @@ pub fn compare_frames(prepared: &Prepared, stock_dir: &Path, tolerance: u32) -> 
 }
 
 /// Compare two images, or every image of directory `a` with the file of the same name in `b`.
-pub fn compare_paths(a: &Path, b: &Path, tolerance: u32) -> std::io::Result<Vec<FrameVerdict>> {
+pub fn compare_paths(
+    a: &Path,
+    b: &Path,
+    tolerance: u32,
+) -> Result<Vec<FrameVerdict>, VerifyError> {
     let pairs: Vec<(PathBuf, PathBuf)> = if a.is_dir() {
-        let mut names: Vec<_> = std::fs::read_dir(a)?
+        let mut names: Vec<_> = std::fs::read_dir(a)
+            .map_err(|source| VerifyError::ReadDir {
+                path: a.to_path_buf(),
+                source,
+            })?
             .filter_map(|e| e.ok())
             .map(|e| e.file_name())
             .filter(|n| {
@@ -173,6 +204,32 @@ pub fn check_outputs(prepared: &Prepared) -> Result<(), VerifyError> {
     Ok(())
 }
 
+/// One line per verdict of `pipov compare`.
+pub fn format_verdicts(frames: &[FrameVerdict]) -> String {
+    let mut s = String::new();
+    for f in frames {
+        match (&f.comparison, &f.error) {
+            (Some(cmp), _) => s.push_str(&format!(
+                "{}: {} differing pixels, max diff {}, chunks {}\n",
+                f.pipov.display(),
+                cmp.differing_pixels,
+                cmp.max_channel_diff,
+                if cmp.chunk_differences.is_empty() {
+                    "same".to_string()
+                } else {
+                    cmp.chunk_differences.join("; ")
+                }
+            )),
+            (None, e) => s.push_str(&format!(
+                "{}: {}\n",
+                f.pipov.display(),
+                e.as_deref().unwrap_or("")
+            )),
+        }
+    }
+    s
+}
+
 /// Human table of a report.
 pub fn format_table(r: &VerifyReport) -> String {
     let mut s = String::new();
@@ -228,4 +285,17 @@ pub fn format_table(r: &VerifyReport) -> String {
     }
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::fs::PermissionsExt;
+
+    #[test]
+    fn stock_frames_go_to_a_private_directory() {
+        let d = stock_temp_dir().unwrap();
+        let mode = std::fs::metadata(d.path()).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700);
+    }
 }

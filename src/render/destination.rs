@@ -1,0 +1,77 @@
+//! Where the frames go, checked before anything is rendered. Stock POV-Ray fails at once when it
+//! cannot create its render state file beside the output (`Cannot create render state output
+//! file.`, exit 1, for `+Onodir/x.png` with `nodir` missing: it creates no directory), so pipov
+//! refuses too, before rendering, instead of failing at the first frame it writes.
+
+use std::path::{Path, PathBuf};
+
+use super::Prepared;
+
+#[derive(Debug, thiserror::Error)]
+pub enum DestinationError {
+    #[error(
+        "cannot write frames in {dir}: no such directory (povray does not create it either)"
+    )]
+    Missing { dir: PathBuf },
+    #[error("cannot write frames in {dir}: not a directory")]
+    NotADirectory { dir: PathBuf },
+    #[error("cannot write frames in {dir}: {source}")]
+    Unwritable {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// The directory of the first frame's file exists and takes a new file (a real file is created
+/// and removed: permissions, a read-only mount and ACLs all show).
+pub fn check_destination(p: &Prepared) -> Result<(), DestinationError> {
+    let out = &p.options.output;
+    if !out.to_file || out.to_stdout {
+        return Ok(());
+    }
+    let first = p.frame_keys().into_iter().next().flatten();
+    let Some(path) = p.final_path(first) else {
+        return Ok(());
+    };
+    check_dir(path.parent().unwrap_or(Path::new(".")))
+}
+
+fn check_dir(dir: &Path) -> Result<(), DestinationError> {
+    let dir = dir.to_path_buf();
+    match std::fs::metadata(&dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(DestinationError::Missing { dir });
+        }
+        Err(source) => return Err(DestinationError::Unwritable { dir, source }),
+        Ok(m) if !m.is_dir() => return Err(DestinationError::NotADirectory { dir }),
+        Ok(_) => {}
+    }
+    tempfile::Builder::new()
+        .prefix(".pipov-check-")
+        .tempfile_in(&dir)
+        .map(drop)
+        .map_err(|source| DestinationError::Unwritable { dir, source })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_or_plain_file_destination_is_named() {
+        let t = tempfile::tempdir().unwrap();
+        let missing = t.path().join("nodir");
+        let e = check_dir(&missing).unwrap_err();
+        assert!(matches!(e, DestinationError::Missing { .. }));
+        assert!(e.to_string().contains(&*missing.to_string_lossy()), "{e}");
+        let file = t.path().join("file");
+        std::fs::write(&file, b"").unwrap();
+        assert!(matches!(
+            check_dir(&file),
+            Err(DestinationError::NotADirectory { .. })
+        ));
+        check_dir(t.path()).unwrap();
+        // The probe file is gone.
+        assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 1);
+    }
+}
