@@ -85,7 +85,9 @@ impl OverrideArgs {
 fn at_least_one<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
     match s.trim().parse::<i64>() {
         Ok(n) if n >= 1 => T::try_from(n as u64).map_err(|_| format!("{n} is too large")),
-        Ok(n) if n < 0 => Err(format!("{n} is negative: give a whole number of at least 1")),
+        Ok(n) if n < 0 => Err(format!(
+            "{n} is negative: give a whole number of at least 1"
+        )),
         Ok(_) => Err("give a whole number of at least 1".into()),
         Err(_) => Err(format!("'{s}' is not a whole number of at least 1")),
     }
@@ -304,7 +306,9 @@ fn edit_distance(a: &str, b: &str) -> usize {
         let mut prev = row[0];
         row[0] = i + 1;
         for (j, cb) in b.iter().enumerate() {
-            let next = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            let next = (prev + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
             prev = row[j + 1];
             row[j + 1] = next;
         }
@@ -509,6 +513,11 @@ fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderS
         prepared.overrides = a.overrides.overrides()?;
         report.set_options(&prepared.options);
         render::check_destination(&prepared)?;
+        let w = &prepared.options.window;
+        reporter.start(
+            prepared.frame_keys().len(),
+            u64::from(w.end_row + 1 - w.start_row) * u64::from(w.end_col + 1 - w.start_col),
+        );
         Ok(render::render(cfg, &prepared, &mut |e| {
             reporter.event(&e);
             report.event(&e);

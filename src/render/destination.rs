@@ -9,9 +9,7 @@ use super::Prepared;
 
 #[derive(Debug, thiserror::Error)]
 pub enum DestinationError {
-    #[error(
-        "cannot write frames in {dir}: no such directory (povray does not create it either)"
-    )]
+    #[error("cannot write frames in {dir}: no such directory (povray does not create it either)")]
     Missing { dir: PathBuf },
     #[error("cannot write frames in {dir}: not a directory")]
     NotADirectory { dir: PathBuf },

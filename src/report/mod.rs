@@ -4,6 +4,7 @@
 
 pub mod analysis;
 pub mod json;
+pub mod progress;
 
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
@@ -11,11 +12,15 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::plan::{PlanNote, Task};
-use crate::render::{RenderEvent, RenderSummary};
+use crate::render::{Mode, RenderEvent, RenderSummary};
 use crate::run::Event;
+use progress::{Progress, eta_text};
 
 /// How often plain progress lines are printed when stderr is not a terminal.
 const PLAIN_EVERY: Duration = Duration::from_secs(5);
+
+/// Steps of the bar (its position is the run's fraction, in thousandths).
+const BAR_STEPS: u64 = 1000;
 
 pub struct Reporter {
     quiet: bool,
@@ -23,11 +28,31 @@ pub struct Reporter {
     bar: Option<ProgressBar>,
     started: Instant,
     last_line: Instant,
-    pixels_total: u64,
-    pixels_done: u64,
-    frames_total: usize,
-    frames_done: usize,
+    progress: Progress,
     busy: usize,
+}
+
+/// One line for a planned phase, with the number of workers that will actually run: the pool
+/// starts no more workers than it has tasks.
+pub fn plan_line(frames: usize, tasks: usize, phase: &str, jobs: usize, mode: Mode) -> String {
+    format!(
+        "{frames} frame(s): {tasks} {phase} task(s) on {} worker(s), {mode:?} mode",
+        jobs.min(tasks)
+    )
+}
+
+/// The status after the bar: frames written (as they land on disk), busy workers, the ETA.
+pub fn status_line(written: usize, frames: usize, busy: usize, eta: Option<f64>) -> String {
+    format!(
+        "{written}/{frames} frames written, {busy} worker(s) busy, {}",
+        eta_text(eta)
+    )
+}
+
+/// Write to stderr, ignoring errors: a closed stderr must not end (or panic) a run.
+fn err_line(text: &str) {
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(text.as_bytes());
 }
 
 impl Reporter {
@@ -38,12 +63,15 @@ impl Reporter {
             bar: None,
             started: Instant::now(),
             last_line: Instant::now(),
-            pixels_total: 0,
-            pixels_done: 0,
-            frames_total: 0,
-            frames_done: 0,
+            progress: Progress::new(1, 1),
             busy: 0,
         }
+    }
+
+    /// What the run renders: `frames` frames (1 for a still) of `frame_pixels` pixels each.
+    pub fn start(&mut self, frames: usize, frame_pixels: u64) {
+        self.progress = Progress::new(frames, frame_pixels);
+        self.started = Instant::now();
     }
 
     fn say(&self, text: &str) {
@@ -52,19 +80,15 @@ impl Reporter {
         }
         match &self.bar {
             Some(bar) => bar.println(format!("pipov: {text}")),
-            None => eprintln!("pipov: {text}"),
+            None => err_line(&format!("pipov: {text}\n")),
         }
     }
 
     /// Text that is shown whatever `--quiet` says (the scene's own output and errors).
     fn show(&self, text: &str) {
-        let write = || {
-            let mut err = std::io::stderr().lock();
-            let _ = err.write_all(text.as_bytes());
-        };
         match &self.bar {
-            Some(bar) => bar.suspend(write),
-            None => write(),
+            Some(bar) => bar.suspend(|| err_line(text)),
+            None => err_line(text),
         }
     }
 
@@ -91,14 +115,11 @@ impl Reporter {
                 jobs,
                 notes,
             } => {
-                self.tasks.extend(tasks.iter().cloned());
-                self.frames_total = *frames;
-                self.pixels_total += tasks.iter().map(|t| t.weight).sum::<u64>();
+                // Task ids are per phase: the labels are the current phase's.
+                self.tasks = tasks.to_vec();
                 if !tasks.is_empty() {
-                    self.say(&format!(
-                        "{frames} frame(s): {} {phase} task(s) on {jobs} worker(s), {mode:?} mode",
-                        tasks.len()
-                    ));
+                    self.progress.phase(phase, tasks);
+                    self.say(&plan_line(*frames, tasks.len(), phase, *jobs, *mode));
                 }
                 for n in notes.iter() {
                     match n {
@@ -116,25 +137,22 @@ impl Reporter {
                         }
                     }
                 }
-                if self.bar.is_some() {
-                    if let Some(bar) = &self.bar {
-                        bar.set_length(self.pixels_total);
-                    }
-                } else if !self.quiet && std::io::stderr().is_terminal() {
+                if self.bar.is_none() && !self.quiet && std::io::stderr().is_terminal() {
                     let bar = ProgressBar::with_draw_target(
-                        Some(self.pixels_total),
+                        Some(BAR_STEPS),
                         ProgressDrawTarget::stderr(),
                     );
                     bar.set_style(
-                        ProgressStyle::with_template(
-                            "{bar:30} {percent:>3}% of pixels  {msg}  ETA {eta}",
-                        )
-                        .expect("a valid template"),
+                        ProgressStyle::with_template("{bar:30} {percent:>3}%  {msg}")
+                            .expect("a valid template"),
                     );
+                    // Redraw between events, so that the last message shows.
+                    bar.enable_steady_tick(Duration::from_millis(250));
                     self.bar = Some(bar);
                 }
             }
             RenderEvent::Skipped { frame, path } => {
+                self.progress.skipped();
                 self.say(&format!(
                     "frame {frame}: {} exists (Continue_Trace), skipped",
                     path.display()
@@ -143,11 +161,7 @@ impl Reporter {
             RenderEvent::Pool(Event::Started { .. }) => self.busy += 1,
             RenderEvent::Pool(Event::Succeeded { task, .. }) => {
                 self.busy = self.busy.saturating_sub(1);
-                self.pixels_done += self
-                    .tasks
-                    .iter()
-                    .find(|t| t.id == *task)
-                    .map_or(0, |t| t.weight);
+                self.progress.task_done(*task);
             }
             RenderEvent::Pool(Event::Failed {
                 task,
@@ -164,38 +178,28 @@ impl Reporter {
                     ));
                 }
             }
-            RenderEvent::FrameWritten { .. } => self.frames_done += 1,
+            RenderEvent::FrameWritten { frame, .. } => self.progress.frame_written(*frame),
             // The scene's own output is shown even with --quiet, as povray shows it.
             RenderEvent::Warning { text } => self.show(&format!("pipov: povray warning: {text}\n")),
             RenderEvent::Debug { text } => self.show(text),
             _ => {}
         }
-        self.progress();
+        self.update();
     }
 
-    fn progress(&mut self) {
-        let status = format!(
-            "{}/{} frames, {} worker(s) busy",
-            self.frames_done, self.frames_total, self.busy
-        );
+    fn update(&mut self) {
+        let fraction = self.progress.fraction(self.started.elapsed().as_secs_f64());
+        let (written, frames) = self.progress.frames();
+        let status = status_line(written, frames, self.busy, self.progress.eta());
         if let Some(bar) = &self.bar {
-            bar.set_position(self.pixels_done);
+            bar.set_position((fraction * BAR_STEPS as f64) as u64);
             bar.set_message(status);
-        } else if !self.quiet && self.pixels_total > 0 && self.last_line.elapsed() >= PLAIN_EVERY {
+        } else if !self.quiet && self.last_line.elapsed() >= PLAIN_EVERY {
             self.last_line = Instant::now();
-            let done = self.pixels_done as f64 / self.pixels_total as f64;
-            let eta = if done > 0.0 {
-                format!(
-                    "{:.0} s",
-                    self.started.elapsed().as_secs_f64() * (1.0 - done) / done
-                )
-            } else {
-                "unknown".into()
-            };
-            eprintln!(
-                "pipov: progress: {status}, {:.0}% of pixels, ETA {eta}",
-                done * 100.0
-            );
+            err_line(&format!(
+                "pipov: progress: {:.0}%, {status}\n",
+                fraction * 100.0
+            ));
         }
     }
 
@@ -205,7 +209,10 @@ impl Reporter {
         }
         self.say(&format!(
             "wrote {} frame(s) in {:.2} s ({} task(s), {} worker(s))",
-            s.frames_written, s.seconds, s.tasks, s.jobs
+            s.frames_written,
+            s.seconds,
+            s.tasks,
+            s.jobs.min(s.tasks.max(1))
         ));
     }
 
@@ -214,5 +221,28 @@ impl Reporter {
         if let Some(bar) = self.bar.take() {
             bar.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plan_line_counts_the_workers_that_run() {
+        assert_eq!(
+            plan_line(7, 7, "complete", 100000, Mode::Complete),
+            "7 frame(s): 7 complete task(s) on 7 worker(s), Complete mode"
+        );
+        assert!(plan_line(60, 90, "windows", 8, Mode::Incremental).contains("on 8 worker(s)"));
+    }
+
+    #[test]
+    fn the_status_says_eta_unknown_until_there_is_a_rate() {
+        assert_eq!(
+            status_line(0, 60, 6, None),
+            "0/60 frames written, 6 worker(s) busy, ETA unknown"
+        );
+        assert!(status_line(32, 60, 6, Some(12.2)).ends_with("ETA 13 s"));
     }
 }

@@ -120,11 +120,7 @@ pub fn compare_frames(prepared: &Prepared, stock_dir: &Path, tolerance: u32) -> 
 }
 
 /// Compare two images, or every image of directory `a` with the file of the same name in `b`.
-pub fn compare_paths(
-    a: &Path,
-    b: &Path,
-    tolerance: u32,
-) -> Result<Vec<FrameVerdict>, VerifyError> {
+pub fn compare_paths(a: &Path, b: &Path, tolerance: u32) -> Result<Vec<FrameVerdict>, VerifyError> {
     let pairs: Vec<(PathBuf, PathBuf)> = if a.is_dir() {
         let mut names: Vec<_> = std::fs::read_dir(a)
             .map_err(|source| VerifyError::ReadDir {

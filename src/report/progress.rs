@@ -1,0 +1,271 @@
+//! The arithmetic of the progress display, pure (no clock, no terminal): one fraction over the
+//! whole run that never goes back, and an ETA only once a rate has been measured.
+//!
+//! A run is a sequence of phases (complete rendering has one; an incremental run has the
+//! extents pass, the probes and the windows; `auto` first renders the first frames while it
+//! estimates), and no phase knows the ones after it. So the work still ahead is estimated as the
+//! current phase's unfinished tasks plus, for every frame that no task of the current phase will
+//! write, one whole frame's pixels: what complete rendering would trace. When a later phase
+//! turns out cheaper the fraction moves up; when it costs more than that estimate, the fraction
+//! holds where it was instead of going back.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use crate::plan::Task;
+
+/// Phases that only prepare (their images are not frames).
+const PASS_PHASES: [&str; 2] = ["extents", "probes"];
+
+#[derive(Debug, Clone, Default)]
+pub struct Progress {
+    /// Pixels of one frame (the rendered window).
+    frame_pixels: u64,
+    /// Frames this run renders.
+    frames_total: usize,
+    frames_written: usize,
+    /// Work of the phases that are over (what they did, not what they planned: tasks a phase
+    /// dropped never ran).
+    closed: u64,
+    /// The current phase's tasks: id -> (weight, frames it writes).
+    pending: BTreeMap<usize, (u64, Vec<i64>)>,
+    /// Work done in the current phase.
+    done: u64,
+    /// Frames written so far.
+    written: BTreeSet<i64>,
+    /// The largest fraction shown so far.
+    shown: f64,
+    /// When (seconds from the start) and at what fraction the first work was done.
+    first: Option<(f64, f64)>,
+    /// The latest sample.
+    last: Option<(f64, f64)>,
+}
+
+impl Progress {
+    /// `frames`: how many frames the run renders (1 for a still); `frame_pixels`: the pixels of
+    /// one of them.
+    pub fn new(frames: usize, frame_pixels: u64) -> Progress {
+        Progress {
+            frames_total: frames.max(1),
+            frame_pixels: frame_pixels.max(1),
+            ..Default::default()
+        }
+    }
+
+    /// A frame that needs no rendering (Continue_Trace found it).
+    pub fn skipped(&mut self) {
+        self.frames_total = self.frames_total.saturating_sub(1).max(1);
+    }
+
+    /// A new phase: the one before it is over.
+    pub fn phase(&mut self, name: &str, tasks: &[Task]) {
+        self.closed += self.done;
+        self.done = 0;
+        self.pending.clear();
+        for t in tasks {
+            self.pending
+                .insert(t.id, (t.weight, self.frames_of(name, t)));
+        }
+    }
+
+    /// The frames `t` writes: none for a pass, the frames of its range for a frame's window or
+    /// a whole frame. (`auto`'s estimate phase runs the extents pass and the probes among the
+    /// first frames: those are whole-image tasks smaller than a frame.)
+    fn frames_of(&self, phase: &str, t: &Task) -> Vec<i64> {
+        let Some(r) = t.frames else {
+            return vec![i64::MIN];
+        };
+        let n = (r.last - r.first + 1).max(1) as u64;
+        let is_frame = !PASS_PHASES.contains(&phase)
+            && (t.window.is_some() || t.weight >= self.frame_pixels * n);
+        if is_frame {
+            (r.first..=r.last).collect()
+        } else {
+            Vec::new()
+        }
+    }
+
+    pub fn task_done(&mut self, id: usize) {
+        if let Some((w, _)) = self.pending.remove(&id) {
+            self.done += w;
+        }
+    }
+
+    pub fn frame_written(&mut self, frame: Option<i64>) {
+        self.frames_written += 1;
+        self.written.insert(frame.unwrap_or(i64::MIN));
+    }
+
+    pub fn frames(&self) -> (usize, usize) {
+        (self.frames_written, self.frames_total)
+    }
+
+    /// The estimated work still ahead.
+    fn left(&self) -> u64 {
+        let covered: BTreeSet<i64> = self
+            .pending
+            .values()
+            .flat_map(|(_, f)| f.iter().copied())
+            .filter(|f| !self.written.contains(f))
+            .collect();
+        let unplanned = self
+            .frames_total
+            .saturating_sub(self.frames_written)
+            .saturating_sub(covered.len());
+        self.pending.values().map(|(w, _)| w).sum::<u64>() + unplanned as u64 * self.frame_pixels
+    }
+
+    /// The fraction of the run done, at `now` seconds from its start: never less than before.
+    pub fn fraction(&mut self, now: f64) -> f64 {
+        let done = (self.closed + self.done) as f64;
+        let estimate = done / (done + self.left() as f64).max(1.0);
+        self.shown = self.shown.max(estimate.clamp(0.0, 1.0));
+        if self.shown > 0.0 {
+            self.first.get_or_insert((now, self.shown));
+            self.last = Some((now, self.shown));
+        }
+        self.shown
+    }
+
+    /// Seconds left, from the rate measured since the first work was done (the time before it
+    /// is POV-Ray's start-up, which says nothing of the rate); None until there is a rate.
+    pub fn eta(&self) -> Option<f64> {
+        let ((t0, f0), (t, f)) = (self.first?, self.last?);
+        (t > t0 && f > f0).then(|| (1.0 - f) * (t - t0) / (f - f0))
+    }
+}
+
+/// "ETA 12 s", "ETA 3 min", or "ETA unknown".
+pub fn eta_text(eta: Option<f64>) -> String {
+    match eta {
+        None => "ETA unknown".into(),
+        Some(s) if s < 90.0 => format!("ETA {:.0} s", s.ceil()),
+        Some(s) => format!("ETA {:.0} min", (s / 60.0).ceil()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::{FrameRange, Window};
+
+    fn frame(id: usize, f: i64, px: u64) -> Task {
+        Task {
+            id,
+            frames: Some(FrameRange { first: f, last: f }),
+            window: None,
+            weight: px,
+        }
+    }
+
+    fn window(id: usize, f: i64, px: u64) -> Task {
+        Task {
+            window: Some(Window {
+                start_row: 1,
+                end_row: 1,
+                start_col: 1,
+                end_col: 1,
+            }),
+            ..frame(id, f, px)
+        }
+    }
+
+    #[test]
+    fn nothing_done_is_zero_with_no_eta() {
+        let mut p = Progress::new(4, 100);
+        p.phase(
+            "complete",
+            &(0..4)
+                .map(|i| frame(i, i as i64 + 1, 100))
+                .collect::<Vec<_>>(),
+        );
+        assert_eq!(p.fraction(0.0), 0.0);
+        assert_eq!(p.fraction(0.7), 0.0);
+        assert_eq!(p.eta(), None);
+        assert_eq!(eta_text(p.eta()), "ETA unknown");
+        // One sample is no rate either.
+        p.task_done(0);
+        p.frame_written(Some(1));
+        assert_eq!(p.fraction(1.0), 0.25);
+        assert_eq!(p.eta(), None);
+        // From then on: a quarter a second, half left.
+        p.task_done(1);
+        p.frame_written(Some(2));
+        assert_eq!(p.fraction(2.0), 0.5);
+        assert_eq!(p.eta(), Some(2.0));
+        assert_eq!(eta_text(p.eta()), "ETA 2 s");
+        assert_eq!(p.frames(), (2, 4));
+    }
+
+    #[test]
+    fn incremental_phases_make_one_monotone_bar() {
+        // 10 frames of 100 pixels: extents (tiny) and the reference, probes, then windows of
+        // 20 pixels a frame.
+        let mut p = Progress::new(10, 100);
+        let mut seen = vec![0.0];
+        let mut t = 0.0;
+        let mut step = |p: &mut Progress| {
+            t += 1.0;
+            let f = p.fraction(t);
+            assert!(f >= *seen.last().unwrap(), "{f} after {seen:?}");
+            seen.push(f);
+        };
+        p.phase(
+            "extents",
+            &[frame(0, 1, 10), window(1, 1, 50), window(2, 1, 50)],
+        );
+        for id in 0..3 {
+            p.task_done(id);
+            step(&mut p);
+        }
+        p.phase("probes", &[frame(3, 1, 100), frame(4, 1, 100)]);
+        step(&mut p);
+        p.task_done(3);
+        step(&mut p);
+        p.task_done(4);
+        step(&mut p);
+        let windows: Vec<Task> = (0..10).map(|i| window(5 + i, i as i64 + 1, 20)).collect();
+        p.phase("windows", &windows);
+        step(&mut p);
+        for i in 0..10 {
+            p.task_done(5 + i);
+            p.frame_written(Some(i as i64 + 1));
+            step(&mut p);
+        }
+        assert_eq!(*seen.last().unwrap(), 1.0);
+        assert_eq!(p.frames(), (10, 10));
+    }
+
+    #[test]
+    fn dropped_tasks_of_an_earlier_phase_are_not_waited_for() {
+        // auto: the estimate phase plans every frame, renders two and drops the rest when
+        // incremental rendering wins.
+        let mut p = Progress::new(4, 100);
+        let tasks: Vec<Task> = (0..4).map(|i| frame(i, i as i64 + 1, 100)).collect();
+        p.phase("estimate", &tasks);
+        for i in 0..2 {
+            p.task_done(i);
+            p.frame_written(Some(i as i64 + 1));
+        }
+        let before = p.fraction(1.0);
+        assert_eq!(before, 0.5);
+        p.phase("windows", &[window(10, 3, 10), window(11, 4, 10)]);
+        let after = p.fraction(2.0);
+        assert!(after > before, "cheaper windows: {after}");
+        p.task_done(10);
+        p.frame_written(Some(3));
+        p.task_done(11);
+        p.frame_written(Some(4));
+        assert_eq!(p.fraction(3.0), 1.0);
+    }
+
+    #[test]
+    fn skipped_frames_are_not_counted() {
+        let mut p = Progress::new(3, 100);
+        p.skipped();
+        p.phase("complete", &[frame(0, 3, 100), frame(1, 2, 100)]);
+        p.task_done(0);
+        p.frame_written(Some(3));
+        assert_eq!(p.frames(), (1, 2));
+        assert_eq!(p.fraction(1.0), 0.5);
+    }
+}
