@@ -70,11 +70,76 @@ impl std::fmt::Display for Failure {
                 Ok(())
             }
             Failure::TimedOut { seconds } => {
-                write!(f, "povray ran over {seconds:.0} s and was killed")
+                write!(
+                    f,
+                    "povray ran over {} s and was killed",
+                    seconds_text(*seconds)
+                )
             }
             Failure::BadOutput { why } => write!(f, "povray's output is unusable: {why}"),
             Failure::Cancelled => write!(f, "cancelled"),
         }
+    }
+}
+
+/// Seconds as given (`0.5`, `4`, `2.25`), to the millisecond: a time-out of 0.5 s is not "1 s".
+fn seconds_text(s: f64) -> String {
+    format!("{}", (s * 1000.0).round() / 1000.0)
+}
+
+/// Why an attempt that exited with `code` or died of `signal` failed, from POV-Ray's stderr.
+/// POV-Ray's own errors (exit 1 with a message) are deterministic and not retried; among them
+/// the file errors of a full or unwritable disk (`Cannot access data in file.`), which POV-Ray
+/// reports only as a renderer halt after the reason.
+pub fn classify(code: Option<i32>, signal: Option<i32>, stderr: &str) -> Failure {
+    if code == Some(1)
+        && let Some(message) = parse_povray_message(stderr)
+    {
+        return Failure::Povray { message };
+    }
+    Failure::Crashed {
+        code,
+        signal,
+        stderr_tail: tail(stderr, 3),
+    }
+}
+
+/// The last `lines` non-empty lines, joined.
+fn tail(text: &str, lines: usize) -> String {
+    let all: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    all[all.len().saturating_sub(lines)..].join(" / ")
+}
+
+/// POV-Ray's reasons for halting a render that are about files (each printed on a line of its
+/// own, before `Fatal error in renderer: Frontend halted render.`).
+const FILE_REASONS: [&str; 3] = [
+    "Cannot access data in file",
+    "Cannot create render state output file",
+    "Cannot open",
+];
+
+/// `failure`, with a note when the file system of `dir` (where POV-Ray writes its image, state
+/// and console text) has no space left: POV-Ray's own message does not say which disk.
+pub fn note_full_disk(failure: Failure, dir: &std::path::Path) -> Failure {
+    let full = {
+        use std::os::unix::ffi::OsStrExt;
+        let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+            return failure;
+        };
+        // SAFETY: statvfs only writes the struct it is given; `c` is a valid C string.
+        let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+        unsafe { libc::statvfs(c.as_ptr(), &mut st) == 0 && st.f_bavail == 0 }
+    };
+    match failure {
+        Failure::Povray { mut message } if full => {
+            message.message = format!(
+                "{} (no space left on the file system of {})",
+                message.message,
+                dir.display()
+            );
+            Failure::Povray { message }
+        }
+        other => other,
     }
 }
 
@@ -98,6 +163,24 @@ pub fn parse_povray_message(stderr: &str) -> Option<PovrayMessage> {
         Some((file, line, rest)) => (Some(file), line, rest),
         None => (None, None, first.trim().to_string()),
     };
+    // A renderer halt says why on the lines before it.
+    if rest.starts_with("Fatal error in renderer") {
+        let mut reasons: Vec<&str> = Vec::new();
+        for l in &lines[..start] {
+            if let Some(i) = FILE_REASONS.iter().filter_map(|r| l.find(r)).min() {
+                // Progress text can follow on the same line ("...file.Rendered 1024 of").
+                let reason = &l[i..];
+                let reason = reason[..reason.find('.').map_or(reason.len(), |e| e + 1)].trim();
+                if !reasons.contains(&reason) {
+                    reasons.push(reason);
+                }
+            }
+        }
+        for r in reasons {
+            message.push_str(r);
+            message.push(' ');
+        }
+    }
     message.push_str(&rest);
     // POV-Ray wraps long messages; continuation lines start with a space.
     for l in &lines[start + 1..] {
@@ -188,6 +271,31 @@ mod tests {
                 "Parse Warning: assumed_gamma not specified, so gamma_correction is turned off"
             ]
         );
+    }
+
+    #[test]
+    fn a_time_out_is_reported_as_given() {
+        let t = |s| Failure::TimedOut { seconds: s }.to_string();
+        assert_eq!(t(0.5), "povray ran over 0.5 s and was killed");
+        assert_eq!(t(4.0), "povray ran over 4 s and was killed");
+    }
+
+    #[test]
+    fn a_full_disk_is_povray_s_own_error_with_its_reason() {
+        // POV-Ray's stderr when its output file system filled (measured, 3.7.0.10).
+        let stderr = "==== [Rendering...] ====\nCannot access data in file.\nCannot access data \
+                      in file.Rendered 1024 of 6912 pixels (14%)\nRender failed\nFatal error in \
+                      renderer: Frontend halted render.\n";
+        let f = classify(Some(1), None, stderr);
+        assert!(!f.retryable(), "{f:?}");
+        assert_eq!(
+            f.to_string(),
+            "Cannot access data in file. Fatal error in renderer: Frontend halted render."
+        );
+        // No message at all: a crash, retried, with what stderr held.
+        let f = classify(Some(1), None, "Render failed\n");
+        assert!(f.retryable());
+        assert_eq!(f.to_string(), "povray exited with code 1: Render failed");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! SIGTERM. It emits events and prints nothing; tokio lives here and nowhere else.
 
 mod command;
+mod console;
 mod failure;
 pub mod pool;
 

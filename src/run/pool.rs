@@ -14,7 +14,8 @@ use tokio::sync::{mpsc, oneshot};
 use tokio::task::JoinSet;
 
 use super::command::Invocation;
-use super::failure::{Failure, parse_povray_message};
+use super::console;
+use super::failure::{Failure, classify, note_full_disk};
 use crate::plan::Task;
 
 /// Checks an attempt's images after POV-Ray exited 0 (runs off the async loop).
@@ -281,6 +282,12 @@ async fn attempt_task(
     std::fs::create_dir_all(dir).map_err(spawn_error)?;
     let stdout = std::fs::File::create(dir.join("stdout.txt")).map_err(spawn_error)?;
     let stderr = std::fs::File::create(dir.join("stderr.txt")).map_err(spawn_error)?;
+    console::reserve(&stderr).map_err(|e| Failure::Spawn {
+        error: format!(
+            "no room for povray's console text in {}: {e}",
+            dir.display()
+        ),
+    })?;
     let mut cmd = tokio::process::Command::new(&inv.program);
     cmd.args(&inv.args)
         .current_dir(&inv.cwd)
@@ -324,7 +331,7 @@ async fn attempt_task(
             stop_child(&mut child).await;
             return Err(match end {
                 End::TimedOut => Failure::TimedOut {
-                    seconds: started.elapsed().as_secs_f64(),
+                    seconds: timeout.map_or(started.elapsed(), |t| t).as_secs_f64(),
                 },
                 _ => Failure::Cancelled,
             });
@@ -341,16 +348,8 @@ async fn attempt_task(
     }
     let text = std::fs::read(dir.join("stderr.txt")).unwrap_or_default();
     let text = String::from_utf8_lossy(&text);
-    if status.code() == Some(1)
-        && let Some(message) = parse_povray_message(&text)
-    {
-        return Err(Failure::Povray { message });
-    }
-    Err(Failure::Crashed {
-        code: status.code(),
-        signal: status.signal(),
-        stderr_tail: tail(&text, 3),
-    })
+    let failure = classify(status.code(), status.signal(), &text);
+    Err(note_full_disk(failure, dir))
 }
 
 /// SIGTERM to the child's process group, then SIGKILL if it has not gone within a second.
@@ -371,11 +370,6 @@ async fn stop_child(child: &mut tokio::process::Child) {
         }
     }
     let _ = child.kill().await;
-}
-
-fn tail(text: &str, lines: usize) -> String {
-    let all: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-    all[all.len().saturating_sub(lines)..].join(" / ")
 }
 
 /// A pool running on a thread of its own (with its own tokio runtime), so that callers stay
