@@ -169,7 +169,14 @@ fn a_camera_cut_is_incremental_before_the_cut() {
     );
     // `analyze` decides each frame as rendering does.
     let copy = copy_scene("scenes/matrix/camera-cut");
-    let r = pipov(copy.path(), &["analyze", "camera-cut.ini", "--json"]);
+    let args = [
+        "analyze",
+        "camera-cut.ini",
+        "--json",
+        "--mode",
+        "incremental",
+    ];
+    let r = pipov(copy.path(), &args);
     assert!(r.status.success(), "{}", stderr(&r));
     let a: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     let modes: Vec<(i64, &str)> = a["frames"]

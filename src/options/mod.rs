@@ -15,6 +15,7 @@ mod naming;
 mod parser;
 mod tables;
 
+pub use naming::render_state_path;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};

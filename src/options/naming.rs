@@ -83,9 +83,24 @@ pub(crate) fn output_file_name(
     collapse_slashes(&format!("{dir}{stem}{ext}"))
 }
 
+/// The render state file POV-Ray keeps beside an output file while it renders it (`orbit1.png`
+/// -> `orbit1.pov-state`, measured with strace): it writes it for every frame, reads it to
+/// resume with `+C`, and deletes it when the frame is done.
+pub fn render_state_path(output: &std::path::Path) -> std::path::PathBuf {
+    output.with_extension("pov-state")
+}
+
 #[cfg(test)]
 mod tests {
     use super::output_file_name as name;
+
+    #[test]
+    fn the_render_state_file_is_beside_the_frame() {
+        use std::path::Path;
+        let state = |p: &str| super::render_state_path(Path::new(p));
+        assert_eq!(state("out/orbit1.png"), Path::new("out/orbit1.pov-state"));
+        assert_eq!(state("foo.bar.tga"), Path::new("foo.bar.pov-state"));
+    }
 
     #[test]
     fn default_name_goes_next_to_the_input() {

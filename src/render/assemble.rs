@@ -277,6 +277,9 @@ impl<'a> Assembler<'a> {
                 .expect("file output has a name");
             self.committer
                 .commit_bytes(frame.unwrap_or(i64::MIN), &path, &bytes)?;
+            // Stock deletes the frame's render state file when the frame is done; one left by
+            // an interrupted stock `+C` run would otherwise stay.
+            let _ = std::fs::remove_file(crate::options::render_state_path(&path));
             on_event(RenderEvent::FrameWritten {
                 frame,
                 path: Some(&path),
