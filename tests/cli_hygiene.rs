@@ -40,6 +40,16 @@ fn a_closed_stdout_ends_quietly_with_sigpipe_s_status() {
         vec!["analyze", "orbit.ini"],
         vec!["analyze", "orbit.ini", "--json"],
         vec!["options", "orbit.ini"],
+        // Frames to standard output, as `povray +O- | head -c 10` would.
+        vec![
+            "orbit.ini",
+            "+W32",
+            "+H24",
+            "+KFF2",
+            "+O-",
+            "--mode",
+            "complete",
+        ],
         vec![
             "verify",
             "orbit.ini",

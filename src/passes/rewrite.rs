@@ -29,6 +29,11 @@ enum Edit {
     Replace(String),
 }
 
+/// `e`, naming the file it is about (a full scratch disk must say which disk).
+fn at(e: std::io::Error, path: &Path) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+}
+
 /// Write `variant` of the scene into `dir`; returns the main file (named as the user's input,
 /// so POV-Ray names its output files as in a stock run).
 pub fn write_variant(
@@ -38,7 +43,7 @@ pub fn write_variant(
     library_paths: &[PathBuf],
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir.join("files"))?;
+    std::fs::create_dir_all(dir.join("files")).map_err(|e| at(e, &dir.join("files")))?;
     let main = analysis
         .files
         .first()
@@ -111,7 +116,7 @@ pub fn write_variant(
             .push((s.bytes.clone(), edit));
     }
     for (i, file) in analysis.files.iter().enumerate() {
-        let text = std::fs::read(file)?;
+        let text = std::fs::read(file).map_err(|e| at(e, file))?;
         let text = String::from_utf8_lossy(&text).into_owned();
         let mut file_edits = edits.remove(file).unwrap_or_default();
         for (range, name) in include_literals(&text) {
@@ -135,7 +140,8 @@ pub fn write_variant(
                 }
             }
         }
-        std::fs::write(copy_of(i, file), out)?;
+        let copy = copy_of(i, file);
+        std::fs::write(&copy, out).map_err(|e| at(e, &copy))?;
     }
     Ok(copy_of(0, main))
 }

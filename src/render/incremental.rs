@@ -719,7 +719,10 @@ fn write_probe(
     template: &str,
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir)?;
+    let at = |e: std::io::Error, p: &Path| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", p.display()))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| at(e, dir))?;
     let dobs = dir.join("dobs.inc");
     let text: String = boxes
         .iter()
@@ -729,7 +732,7 @@ fn write_probe(
                 .replace("{MAX}", &Aabb::sdl(b.max))
         })
         .collect();
-    std::fs::write(&dobs, text)?;
+    std::fs::write(&dobs, text).map_err(|e| at(e, &dobs))?;
     passes::write_variant(
         analysis,
         &Variant::Probe { dobs },

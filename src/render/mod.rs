@@ -35,7 +35,7 @@ pub enum RenderError {
     Scene(#[from] scene::SceneError),
     #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
     PovrayMissing { program: PathBuf },
-    #[error("cannot create a private temporary directory: {0}")]
+    #[error("cannot create a private temporary directory in {}: {_0}", std::env::temp_dir().display())]
     Scratch(std::io::Error),
     #[error("{}: {failure}", frame_label(*.frame))]
     Frame {

@@ -276,8 +276,9 @@ async fn attempt_task(
     kill: oneshot::Receiver<()>,
     validate: Validator,
 ) -> Result<(), Failure> {
+    // Every I/O error here is about the attempt's directory.
     let spawn_error = |e: std::io::Error| Failure::Spawn {
-        error: e.to_string(),
+        error: format!("{}: {e}", dir.display()),
     };
     std::fs::create_dir_all(dir).map_err(spawn_error)?;
     let stdout = std::fs::File::create(dir.join("stdout.txt")).map_err(spawn_error)?;
