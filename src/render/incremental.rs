@@ -156,7 +156,12 @@ fn run_phase(
     }
     on_event(RenderEvent::Planned {
         phase: phase.name,
-        mode: super::Mode::Incremental,
+        // `auto`'s estimate has not chosen yet.
+        mode: if phase.name == "estimate" {
+            super::Mode::Auto
+        } else {
+            super::Mode::Incremental
+        },
         frames,
         tasks: &phase.tasks,
         jobs,

@@ -34,8 +34,12 @@ pub struct Progress {
     written: BTreeSet<i64>,
     /// The largest fraction shown so far.
     shown: f64,
-    /// When (seconds from the start) and at what fraction the first work was done.
+    /// When (seconds from the start) and at what fraction the current phase's rate is measured
+    /// from: its first sample, or the first work done.
     first: Option<(f64, f64)>,
+    /// Tasks done since `first`: one completion is a step, not a rate (the workers all start
+    /// together, and the first tasks end together).
+    since_first: usize,
     /// The latest sample.
     last: Option<(f64, f64)>,
 }
@@ -56,8 +60,11 @@ impl Progress {
         self.frames_total = self.frames_total.saturating_sub(1).max(1);
     }
 
-    /// A new phase: the one before it is over.
+    /// A new phase: the one before it is over. Its rate is measured afresh: phases differ in
+    /// how much wall time a pixel costs (the extents pass is nearly all POV-Ray start-up).
     pub fn phase(&mut self, name: &str, tasks: &[Task]) {
+        self.first = None;
+        self.since_first = 0;
         self.closed += self.done;
         self.done = 0;
         self.pending.clear();
@@ -87,6 +94,9 @@ impl Progress {
     pub fn task_done(&mut self, id: usize) {
         if let Some((w, _)) = self.pending.remove(&id) {
             self.done += w;
+            if self.first.is_some() {
+                self.since_first += 1;
+            }
         }
     }
 
@@ -126,11 +136,12 @@ impl Progress {
         self.shown
     }
 
-    /// Seconds left, from the rate measured since the first work was done (the time before it
-    /// is POV-Ray's start-up, which says nothing of the rate); None until there is a rate.
+    /// Seconds left, from the rate measured in the current phase (from its start, or for the
+    /// first phase from the first work done: the time before it is POV-Ray's start-up, which
+    /// says nothing of the rate); None until there is a rate.
     pub fn eta(&self) -> Option<f64> {
         let ((t0, f0), (t, f)) = (self.first?, self.last?);
-        (t > t0 && f > f0).then(|| (1.0 - f) * (t - t0) / (f - f0))
+        (self.since_first >= 2 && t > t0 && f > f0).then(|| (1.0 - f) * (t - t0) / (f - f0))
     }
 }
 
@@ -187,13 +198,18 @@ mod tests {
         p.frame_written(Some(1));
         assert_eq!(p.fraction(1.0), 0.25);
         assert_eq!(p.eta(), None);
-        // From then on: a quarter a second, half left.
+        // Nor are two: the first tasks end together.
         p.task_done(1);
         p.frame_written(Some(2));
         assert_eq!(p.fraction(2.0), 0.5);
-        assert_eq!(p.eta(), Some(2.0));
-        assert_eq!(eta_text(p.eta()), "ETA 2 s");
-        assert_eq!(p.frames(), (2, 4));
+        assert_eq!(p.eta(), None);
+        // From then on: a quarter a second, a quarter left.
+        p.task_done(2);
+        p.frame_written(Some(3));
+        assert_eq!(p.fraction(3.0), 0.75);
+        assert_eq!(p.eta(), Some(1.0));
+        assert_eq!(eta_text(p.eta()), "ETA 1 s");
+        assert_eq!(p.frames(), (3, 4));
     }
 
     #[test]
@@ -256,6 +272,29 @@ mod tests {
         p.task_done(11);
         p.frame_written(Some(4));
         assert_eq!(p.fraction(3.0), 1.0);
+    }
+
+    #[test]
+    fn each_phase_measures_its_own_rate() {
+        let mut p = Progress::new(3, 100);
+        p.phase("extents", &[frame(0, 1, 1), frame(1, 2, 1), frame(2, 3, 1)]);
+        for (id, t) in [(0, 1.0), (1, 5.0), (2, 9.0)] {
+            p.task_done(id);
+            p.fraction(t);
+        }
+        assert!(p.eta().is_some());
+        let windows: Vec<Task> = (0..3).map(|i| window(3 + i, i as i64 + 1, 10)).collect();
+        p.phase("windows", &windows);
+        let start = p.fraction(9.0);
+        assert_eq!(p.eta(), None, "no rate in this phase yet");
+        for i in 0..2 {
+            p.task_done(3 + i);
+            p.frame_written(Some(i as i64 + 1));
+        }
+        let f = p.fraction(10.0);
+        assert!(f > start);
+        let eta = p.eta().unwrap();
+        assert!((eta - (1.0 - f) / (f - start)).abs() < 1e-9, "{eta}");
     }
 
     #[test]
