@@ -272,6 +272,11 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
 /// `KEY=VALUE` option, an ini or scene file, or a name POV-Ray would find as a file (it reads a
 /// bare name as a scene: `povray orbit` renders `orbit.pov`).
 fn is_povray_arg(first: &str) -> bool {
+    // `scene.ini[Section]` names a section of an ini file.
+    let first = match first.find('[') {
+        Some(i) if first.ends_with(']') => &first[..i],
+        _ => first,
+    };
     let lower = first.to_ascii_lowercase();
     first.starts_with('+')
         || first.starts_with('-')
@@ -583,6 +588,65 @@ mod tests {
     fn unknown_long_option_is_rejected_by_name() {
         let e = cmd(&["pipov", "render", "scene.ini", "--jbos", "4"]).unwrap_err();
         assert!(e.to_string().contains("--jbos"), "{e}");
+    }
+
+    #[test]
+    fn counts_are_whole_numbers_of_at_least_one() {
+        assert_eq!(at_least_one::<usize>("6"), Ok(6));
+        assert!(at_least_one::<usize>("0").is_err());
+        assert!(at_least_one::<u32>("-1").unwrap_err().contains("negative"));
+        assert!(at_least_one::<u32>("1.5").is_err());
+        assert!(
+            at_least_one::<u32>("99999999999")
+                .unwrap_err()
+                .contains("too large")
+        );
+        assert_eq!(positive_seconds("0.5"), Ok(0.5));
+        assert!(positive_seconds("0").is_err());
+        assert!(positive_seconds("inf").is_err());
+        // A negative value reaches the validator, not clap's "use '-- -1'" hint.
+        let e = cmd(&["pipov", "render", "s.ini", "--jobs", "-1"]).unwrap_err();
+        assert!(e.to_string().contains("-1 is negative"), "{e}");
+        let e = cmd(&["pipov", "render", "s.ini", "--attempts", "0"]).unwrap_err();
+        assert!(e.to_string().contains("at least 1"), "{e}");
+    }
+
+    #[test]
+    fn one_name_cannot_be_static_and_dynamic() {
+        let Ok(Command::Render(r)) = cmd(&[
+            "pipov",
+            "render",
+            "s.ini",
+            "--static",
+            "clock",
+            "--dynamic",
+            "clock",
+        ]) else {
+            panic!("render parses");
+        };
+        let e = r.config().unwrap_err();
+        assert!(e.to_string().contains("'clock'"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_subcommand_is_not_an_ini_file() {
+        let e = cmd(&["pipov", "rendr", "s.ini"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidSubcommand);
+        assert!(e.to_string().contains("did you mean 'render'"), "{e}");
+        for povray_arg in [
+            "+W320",
+            "-D",
+            "Width=3",
+            "scene.POV",
+            "x.ini",
+            "x.ini[Low]",
+            "Cargo.toml",
+        ] {
+            assert!(is_povray_arg(povray_arg), "{povray_arg}");
+        }
+        assert!(!is_povray_arg("rendr"));
+        assert_eq!(edit_distance("rendr", "render"), 1);
+        assert_eq!(edit_distance("", "help"), 4);
     }
 
     #[test]

@@ -29,6 +29,8 @@ pub struct Reporter {
     started: Instant,
     last_line: Instant,
     progress: Progress,
+    /// Whether a phase has been planned (a stock run under `verify` plans none: no progress).
+    planned: bool,
     busy: usize,
 }
 
@@ -64,6 +66,7 @@ impl Reporter {
             started: Instant::now(),
             last_line: Instant::now(),
             progress: Progress::new(1, 1),
+            planned: false,
             busy: 0,
         }
     }
@@ -118,6 +121,7 @@ impl Reporter {
                 // Task ids are per phase: the labels are the current phase's.
                 self.tasks = tasks.to_vec();
                 if !tasks.is_empty() {
+                    self.planned = true;
                     self.progress.phase(phase, tasks);
                     self.say(&plan_line(*frames, tasks.len(), phase, *jobs, *mode));
                 }
@@ -194,7 +198,7 @@ impl Reporter {
         if let Some(bar) = &self.bar {
             bar.set_position((fraction * BAR_STEPS as f64) as u64);
             bar.set_message(status);
-        } else if !self.quiet && self.last_line.elapsed() >= PLAIN_EVERY {
+        } else if !self.quiet && self.planned && self.last_line.elapsed() >= PLAIN_EVERY {
             self.last_line = Instant::now();
             err_line(&format!(
                 "pipov: progress: {:.0}%, {status}\n",
