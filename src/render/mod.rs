@@ -35,6 +35,8 @@ pub enum RenderError {
     Scene(#[from] scene::SceneError),
     #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
     PovrayMissing { program: PathBuf },
+    #[error("cannot find the current directory: {0}")]
+    CurrentDir(std::io::Error),
     #[error("cannot create a private temporary directory in {}: {_0}", std::env::temp_dir().display())]
     Scratch(std::io::Error),
     #[error("{}: {failure}", frame_label(*.frame))]
@@ -140,7 +142,7 @@ impl Prepared {
 }
 
 pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
-    let env = Environment::from_process().map_err(RenderError::Scratch)?;
+    let env = Environment::from_process().map_err(RenderError::CurrentDir)?;
     prepare_in(povray_args, env)
 }
 
