@@ -19,17 +19,18 @@ fn tiny(d: &Path, args: &[&str]) -> Output {
     pipov(d, &a)
 }
 
-/// Run pipov with standard output a pipe whose reader is gone before pipov writes.
+/// Run pipov with standard output a pipe whose reader is gone before pipov writes (closed
+/// before pipov starts, so that no timing can let a write through).
 fn with_closed_stdout(d: &Path, args: &[&str]) -> Output {
-    let mut child = Command::new(pipov_bin())
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    Command::new(pipov_bin())
         .args(args)
         .current_dir(d)
-        .stdout(Stdio::piped())
+        .stdout(writer)
         .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    child.wait_with_output().unwrap()
+        .output()
+        .unwrap()
 }
 
 #[test]
