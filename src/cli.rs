@@ -50,7 +50,10 @@ enum Command {
 /// The subcommands, for `unknown subcommand` messages.
 const SUBCOMMANDS: [&str; 6] = ["render", "verify", "options", "compare", "analyze", "help"];
 
-const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray     (`povray scene.ini +W640 +H480`) and read as povray reads them; they may come before,     after or among pipov's options, which are long-only (--jobs), so POV-Ray's -X switches stay     POV-Ray's. Everything after `--` goes to POV-Ray.";
+const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray \
+    (`povray scene.ini +W640 +H480`) and read as povray reads them. They may come before, after \
+    or among pipov's options, which are long-only (--jobs), so that POV-Ray's -X switches stay \
+    POV-Ray's. Everything after `--` goes to POV-Ray.";
 
 /// Overrides of the time-dependence analysis (like `// pipov: static|dynamic` comments).
 #[derive(Debug, Clone, Default, Args)]
