@@ -216,7 +216,7 @@ impl Reporter {
             s.frames_written,
             s.seconds,
             s.tasks,
-            s.jobs.min(s.tasks.max(1))
+            s.jobs.min(s.tasks)
         ));
     }
 
