@@ -118,9 +118,10 @@ impl Reporter {
                 jobs,
                 notes,
             } => {
-                // Task ids are per phase: the labels are the current phase's.
-                self.tasks = tasks.to_vec();
                 if !tasks.is_empty() {
+                    // Task ids are per phase: the labels are the current phase's (the `auto`
+                    // choice plans nothing and changes no label).
+                    self.tasks = tasks.to_vec();
                     self.planned = true;
                     self.progress.phase(phase, tasks);
                     self.say(&plan_line(*frames, tasks.len(), phase, *jobs, *mode));
