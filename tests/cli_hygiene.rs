@@ -92,12 +92,17 @@ fn a_missing_output_directory_fails_at_once_like_stock() {
         .unwrap();
     assert_eq!(s.status.code(), Some(1), "stock fails");
     assert!(!d.join("nodir").exists(), "stock creates no directory");
-    let r = tiny(d, &["orbit.ini", "+Onodir/x.png"]);
+    let r = tiny(d, &["orbit.ini", "+Onodir/x.png", "--report", "r.json"]);
     assert_eq!(r.status.code(), Some(1));
     let text = stderr(&r);
     assert!(text.contains("nodir: no such directory"), "{text}");
     assert!(!text.contains("frame(s):"), "nothing planned: {text}");
     assert!(!d.join("nodir").exists());
+    // The report is written whatever the outcome.
+    let rep: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("r.json")).unwrap()).unwrap();
+    assert_eq!(rep["outcome"], "failed");
+    assert!(rep["error"].as_str().unwrap().contains("nodir"), "{rep}");
 }
 
 #[test]
