@@ -163,9 +163,15 @@ impl Reporter {
                     path.display()
                 ));
             }
-            RenderEvent::Pool(Event::Started { .. }) => self.busy += 1,
-            RenderEvent::Pool(Event::Succeeded { task, .. }) => {
+            RenderEvent::Pool(Event::Started { task, .. }) => {
+                self.busy += 1;
+                // The pool's clock starts with each phase; the progress counts from the run's.
+                self.progress
+                    .task_started(*task, self.started.elapsed().as_secs_f64());
+            }
+            RenderEvent::Pool(Event::Succeeded { task, seconds, .. }) => {
                 self.busy = self.busy.saturating_sub(1);
+                self.progress.task_took(*task, *seconds);
                 self.progress.task_done(*task);
             }
             RenderEvent::Pool(Event::Failed {
@@ -176,6 +182,7 @@ impl Reporter {
                 ..
             }) => {
                 self.busy = self.busy.saturating_sub(1);
+                self.progress.task_stopped(*task);
                 if *will_retry {
                     self.say(&format!(
                         "{} (attempt {attempt}): {failure}; retrying",

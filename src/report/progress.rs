@@ -30,6 +30,11 @@ pub struct Progress {
     pending: BTreeMap<usize, (u64, Vec<i64>)>,
     /// Work done in the current phase.
     done: u64,
+    /// The current phase's running attempts: task id -> when it started (seconds from the
+    /// start of the run).
+    running: BTreeMap<usize, f64>,
+    /// Seconds and weight of the current phase's finished tasks: how long a unit of work takes.
+    took: (f64, u64),
     /// Frames written so far.
     written: BTreeSet<i64>,
     /// The largest fraction shown so far.
@@ -67,6 +72,8 @@ impl Progress {
         self.since_first = 0;
         self.closed += self.done;
         self.done = 0;
+        self.running.clear();
+        self.took = (0.0, 0);
         self.pending.clear();
         for t in tasks {
             self.pending
@@ -91,7 +98,44 @@ impl Progress {
         }
     }
 
+    pub fn task_started(&mut self, id: usize, at: f64) {
+        self.running.insert(id, at);
+    }
+
+    /// An attempt that ended without its task's images (it may be retried).
+    pub fn task_stopped(&mut self, id: usize) {
+        self.running.remove(&id);
+    }
+
+    /// How long the attempt that did task `id` took (before [`Progress::task_done`]).
+    pub fn task_took(&mut self, id: usize, seconds: f64) {
+        if let Some((w, _)) = self.pending.get(&id) {
+            self.took.0 += seconds;
+            self.took.1 += w;
+        }
+    }
+
+    /// Credit for the running attempts, at the phase's measured pace: between completions the
+    /// fraction moves, and the first completions (the workers start together) are not all the
+    /// evidence of the rate. Never more than most of a task: one that runs long does not fill
+    /// the bar.
+    fn in_flight(&self, now: f64) -> f64 {
+        if self.took.1 == 0 || self.took.0 <= 0.0 {
+            return 0.0;
+        }
+        let per_unit = self.took.0 / self.took.1 as f64;
+        self.running
+            .iter()
+            .filter_map(|(id, at)| {
+                let (w, _) = self.pending.get(id)?;
+                let expected = per_unit * *w as f64;
+                (expected > 0.0).then(|| *w as f64 * ((now - at) / expected).clamp(0.0, 0.9))
+            })
+            .sum()
+    }
+
     pub fn task_done(&mut self, id: usize) {
+        self.running.remove(&id);
         if let Some((w, _)) = self.pending.remove(&id) {
             self.done += w;
             if self.first.is_some() {
@@ -127,8 +171,15 @@ impl Progress {
     /// The fraction of the run done, at `now` seconds from its start: never less than before.
     pub fn fraction(&mut self, now: f64) -> f64 {
         let done = (self.closed + self.done) as f64;
-        let estimate = done / (done + self.left() as f64).max(1.0);
-        self.shown = self.shown.max(estimate.clamp(0.0, 1.0));
+        let estimate = (done + self.in_flight(now)) / (done + self.left() as f64).max(1.0);
+        // Not 100% while a frame is still to come (a small window over many frames can be the
+        // last task).
+        let cap = if self.frames_written < self.frames_total {
+            0.99
+        } else {
+            1.0
+        };
+        self.shown = self.shown.max(estimate.clamp(0.0, cap));
         if self.shown > 0.0 {
             self.first.get_or_insert((now, self.shown));
             self.last = Some((now, self.shown));
@@ -295,6 +346,46 @@ mod tests {
         assert!(f > start);
         let eta = p.eta().unwrap();
         assert!((eta - (1.0 - f) / (f - start)).abs() < 1e-9, "{eta}");
+    }
+
+    #[test]
+    fn running_tasks_count_at_the_measured_pace() {
+        let mut p = Progress::new(4, 100);
+        let tasks: Vec<Task> = (0..4).map(|i| frame(i, i as i64 + 1, 100)).collect();
+        p.phase("complete", &tasks);
+        p.task_started(0, 0.0);
+        p.task_started(1, 0.0);
+        // No pace yet: running tasks count for nothing.
+        assert_eq!(p.fraction(1.0), 0.0);
+        p.task_took(0, 2.0);
+        p.task_done(0);
+        p.frame_written(Some(1));
+        // Task 1 has run as long as task 0 took: most of it, not all.
+        assert!((p.fraction(2.0) - 190.0 / 400.0).abs() < 1e-9);
+        p.task_started(2, 2.0);
+        assert!((p.fraction(3.0) - 240.0 / 400.0).abs() < 1e-9);
+        // A failed attempt is not work done.
+        p.task_stopped(2);
+        assert!(
+            (p.fraction(3.0) - 240.0 / 400.0).abs() < 1e-9,
+            "held, not back"
+        );
+    }
+
+    #[test]
+    fn not_all_done_while_a_frame_is_to_come() {
+        // A big task done, and a small window over the last frame running.
+        let mut p = Progress::new(2, 1000);
+        p.phase("windows", &[window(0, 1, 1000), window(1, 2, 1)]);
+        p.task_started(0, 0.0);
+        p.task_started(1, 0.0);
+        p.task_took(0, 1.0);
+        p.task_done(0);
+        p.frame_written(Some(1));
+        assert_eq!(p.fraction(50.0), 0.99);
+        p.task_done(1);
+        p.frame_written(Some(2));
+        assert_eq!(p.fraction(51.0), 1.0);
     }
 
     #[test]
