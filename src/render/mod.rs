@@ -4,6 +4,7 @@
 
 mod assemble;
 mod commit;
+mod destination;
 mod incremental;
 mod owner;
 pub mod resources;
@@ -22,7 +23,10 @@ use crate::scene::{self, SceneFacts};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
-pub use incremental::{IncrementalStats, eligibility, frame_views, render_incremental};
+pub use destination::{DestinationError, check_destination};
+pub use incremental::{
+    IncrementalStats, auto_declines, eligibility, frame_views, render_incremental,
+};
 pub use state::{STATE_DIR, StateError};
 
 /// The debian package that provides `povray`.
@@ -36,7 +40,9 @@ pub enum RenderError {
     Scene(#[from] scene::SceneError),
     #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
     PovrayMissing { program: PathBuf },
-    #[error("cannot create a private temporary directory: {0}")]
+    #[error("cannot find the current directory: {0}")]
+    CurrentDir(std::io::Error),
+    #[error("cannot create a private temporary directory in {}: {_0}", std::env::temp_dir().display())]
     Scratch(std::io::Error),
     #[error("{}: {failure}", frame_label(*.frame))]
     Frame {
@@ -148,7 +154,7 @@ impl Prepared {
 }
 
 pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
-    let env = Environment::from_process().map_err(RenderError::Scratch)?;
+    let env = Environment::from_process().map_err(RenderError::CurrentDir)?;
     prepare_in(povray_args, env)
 }
 
@@ -241,6 +247,7 @@ pub struct RenderSummary {
 pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
     tempfile::Builder::new()
         .prefix("pipov-")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o700))
         .tempdir()
         .and_then(|mut t| {
             let keep = std::env::var_os("PIPOV_KEEP").is_some();
@@ -413,7 +420,7 @@ pub fn render(
     let mut incremental_note = None;
     let mut written_before = 0;
     let mut tasks_before = 0;
-    let mode = if mode == Mode::Auto {
+    let mut mode = if mode == Mode::Auto {
         match eligibility(prepared) {
             Err(why) => {
                 incremental_note = Some(why);
@@ -455,7 +462,11 @@ pub fn render(
                 });
             }
             Err(Fallback::Fail(e)) => return Err(e),
-            Err(Fallback::Complete(why)) => incremental_note = Some(why),
+            Err(Fallback::Complete(why)) => {
+                // The header and the report name the mode actually used.
+                mode = Mode::Complete;
+                incremental_note = Some(why);
+            }
         }
     }
     let split = if !prepared.window_invariant() {

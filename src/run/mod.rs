@@ -5,6 +5,7 @@
 
 mod buffer;
 mod command;
+mod console;
 mod failure;
 pub mod pool;
 
