@@ -107,9 +107,10 @@ fn a_directory_at_a_frame_name_is_refused_before_rendering() {
 }
 
 /// Run pipov on the orbit scene (8 frames) with the disk "full" from frame `from` on.
-fn orbit_with_enospc_from(d: &Path, from: i64) -> Output {
+fn orbit_with_enospc_from_in(d: &Path, from: i64, mode: &str) -> Output {
     Command::new(pipov_bin())
-        .args(["render", "orbit.ini", "+KFF8", "--mode", "complete"])
+        .args(["render", "orbit.ini", "+KFF8", "--mode", mode])
+        .args(["--report", "run.json"])
         .current_dir(d)
         .env("PIPOV_TEST_ENOSPC_FROM", from.to_string())
         .output()
@@ -118,10 +119,16 @@ fn orbit_with_enospc_from(d: &Path, from: i64) -> Output {
 
 #[test]
 fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
+    for mode in ["complete", "incremental"] {
+        full_disk_in(mode);
+    }
+}
+
+fn full_disk_in(mode: &str) {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
     std::fs::write(d.join("orbit6.png"), b"an earlier frame").unwrap();
-    let r = orbit_with_enospc_from(d, 5);
+    let r = orbit_with_enospc_from_in(d, 5, mode);
     assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
     let text = stderr(&r);
     assert!(text.contains("orbit5.png"), "{text}");
@@ -143,6 +150,17 @@ fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
         b"an earlier frame"
     );
     assert_nothing_of_pipovs(d);
+    // The report lists the frames on disk, not those written and put back.
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    let mut listed: Vec<i64> = report["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["frame"].as_i64().unwrap())
+        .collect();
+    listed.sort();
+    assert_eq!(listed, [1, 2, 3, 4], "{mode}");
     let s = stock(d, &["orbit.ini", "+KFF8"], &d.join("stock"), false);
     assert!(s.status.success());
     for n in 1..=4 {
@@ -419,7 +437,7 @@ fn a_missing_output_directory_is_named_before_rendering() {
     let text = stderr(&r);
     assert!(
         text.contains(&format!(
-            "cannot write frames into {}",
+            "cannot write frames in {}: no such directory",
             d.join("nope").display()
         )),
         "{text}"

@@ -350,17 +350,20 @@ impl<'a> Assembler<'a> {
         }
     }
 
-    /// Frames at and after `first` go back to what they were before this run.
-    pub fn roll_back_from(&mut self, first: i64) {
-        self.committer.roll_back_from(first);
+    /// Frames at and after `first` go back to what they were before this run (each reported,
+    /// so that the report lists only what is on disk).
+    pub fn roll_back_from(&mut self, first: i64, on_event: &mut dyn FnMut(RenderEvent)) {
+        for f in self.committer.roll_back_from(first) {
+            let frame = (f != i64::MIN || !self.prepared.frames.is_empty()).then_some(f);
+            on_event(RenderEvent::RolledBack { frame });
+        }
     }
 
     /// Keep the frames before the first one not written (stock keeps the frames before the one
     /// it failed at) and put back what the frames from there on replaced.
-    pub fn roll_back_unfinished(&mut self) {
+    pub fn roll_back_unfinished(&mut self, on_event: &mut dyn FnMut(RenderEvent)) {
         if let Some(i) = self.states.iter().position(|s| !s.done) {
-            self.committer
-                .roll_back_from(self.order[i].unwrap_or(i64::MIN));
+            self.roll_back_from(self.order[i].unwrap_or(i64::MIN), on_event);
         }
     }
 

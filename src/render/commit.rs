@@ -151,9 +151,10 @@ impl Committer {
     }
 
     /// Put back what frames `first..` replaced (or remove them where nothing was there before).
-    pub fn roll_back_from(&mut self, first: i64) {
+    /// Returns the frames put back.
+    pub fn roll_back_from(&mut self, first: i64) -> Vec<i64> {
         let doomed: Vec<i64> = self.written.range(first..).map(|(f, _)| *f).collect();
-        for frame in doomed {
+        for &frame in &doomed {
             if let Some((path, backup)) = self.written.remove(&frame) {
                 match backup {
                     Some(b) => {
@@ -165,6 +166,7 @@ impl Committer {
                 }
             }
         }
+        doomed
     }
 
     /// The run is over: the replaced files are no longer needed.

@@ -726,7 +726,7 @@ pub fn render_incremental(
         // Interrupted: every frame written stays, as in complete mode. A failure: the frames
         // before the first one not written stay, as stock keeps those before its failure.
         if !matches!(e, RenderError::Interrupted) {
-            assembler.roll_back_unfinished();
+            assembler.roll_back_unfinished(on_event);
         }
         return Err(e);
     }
@@ -1270,24 +1270,25 @@ pub fn auto_choice(
             }
         },
     );
-    let fail = |assembler: &mut Assembler, e: RenderError| {
-        match e {
-            // The frames written before the interrupt stay.
-            RenderError::Interrupted => Err(RenderError::Interrupted),
-            // The complete path renders every frame again and reproduces stock's behaviour
-            // (parse errors...).
-            e => {
-                assembler.roll_back_from(i64::MIN);
-                Ok(complete(format!("the estimate failed: {e}")))
+    let fail =
+        |assembler: &mut Assembler, e: RenderError, on_event: &mut dyn FnMut(RenderEvent)| {
+            match e {
+                // The frames written before the interrupt stay.
+                RenderError::Interrupted => Err(RenderError::Interrupted),
+                // The complete path renders every frame again and reproduces stock's behaviour
+                // (parse errors...).
+                e => {
+                    assembler.roll_back_from(i64::MIN, on_event);
+                    Ok(complete(format!("the estimate failed: {e}")))
+                }
             }
-        }
-    };
+        };
     if let Err(e) = result {
-        return fail(&mut assembler, e);
+        return fail(&mut assembler, e, on_event);
     }
     let extents = match parse_frame_extents(texts.values(), &frames[early..]) {
         Ok(e) => e,
-        Err(e) => return fail(&mut assembler, e),
+        Err(e) => return fail(&mut assembler, e, on_event),
     };
     let rest = &frames[early..];
     let boxes: Vec<Aabb> = rest
@@ -1296,7 +1297,7 @@ pub fn auto_choice(
         .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
         .collect();
     if boxes.iter().any(Aabb::is_unbounded) {
-        assembler.roll_back_from(i64::MIN);
+        assembler.roll_back_from(i64::MIN, on_event);
         return Ok(complete("a dynamic object is unbounded".into()));
     }
 
@@ -1400,7 +1401,7 @@ pub fn auto_choice(
         },
     );
     if let Err(e) = result {
-        return fail(&mut assembler, e);
+        return fail(&mut assembler, e, on_event);
     }
     let done = assembler.finish_done(on_event)?;
     let tasks = next_id;

@@ -229,6 +229,11 @@ pub enum RenderEvent<'a> {
     Incremental {
         stats: &'a IncrementalStats,
     },
+    /// A frame written earlier in the run was put back as it was before the run (the run
+    /// failed at or before it).
+    RolledBack {
+        frame: Option<i64>,
+    },
     /// A plan note on the whole run (not one phase's plan), reported with the plans' notes.
     RunNote {
         note: &'a PlanNote,
@@ -608,11 +613,11 @@ pub fn render(
     drop(control_tx);
     let outcome = pool.join();
     if let Some((from, e)) = failed {
-        assembler.roll_back_from(from);
+        assembler.roll_back_from(from, on_event);
         return Err(e);
     }
     if let Some(e) = assembly_error {
-        assembler.roll_back_from(i64::MIN);
+        assembler.roll_back_from(i64::MIN, on_event);
         return Err(e);
     }
     if let PoolOutcome::Interrupted(_) = outcome {

@@ -230,6 +230,7 @@ impl ReportBuilder {
             }),
             RenderEvent::Warning { text } => r.warnings.push(text.to_string()),
             RenderEvent::RunNote { note } => r.notes.push((*note).clone()),
+            RenderEvent::RolledBack { frame } => r.frames.retain(|f| f.frame != *frame),
             RenderEvent::Incremental { stats } => {
                 r.incremental = serde_json::to_value(stats).ok();
             }

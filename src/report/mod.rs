@@ -192,6 +192,7 @@ impl Reporter {
                 }
             }
             RenderEvent::FrameWritten { frame, .. } => self.progress.frame_written(*frame),
+            RenderEvent::RolledBack { frame } => self.progress.frame_rolled_back(*frame),
             // The scene's own output is shown even with --quiet, as povray shows it.
             RenderEvent::Warning { text } => self.show(&format!("pipov: povray warning: {text}\n")),
             RenderEvent::Debug { text } => self.show(text),

@@ -149,6 +149,13 @@ impl Progress {
         self.written.insert(frame.unwrap_or(i64::MIN));
     }
 
+    /// A frame written earlier was put back as it was before the run: it is not on disk.
+    pub fn frame_rolled_back(&mut self, frame: Option<i64>) {
+        if self.written.remove(&frame.unwrap_or(i64::MIN)) {
+            self.frames_written -= 1;
+        }
+    }
+
     pub fn frames(&self) -> (usize, usize) {
         (self.frames_written, self.frames_total)
     }
