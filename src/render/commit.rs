@@ -144,6 +144,11 @@ impl Committer {
             }
             return Err(e.error);
         }
+        // The rename itself reaches the disk too, so that after a power loss the final name
+        // holds the new frame or the old one, whole.
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+        }
         let previous = self.written.remove(&frame).and_then(|(_, b)| b);
         self.written
             .insert(frame, (path.to_path_buf(), backup.or(previous)));

@@ -11,6 +11,7 @@ pub mod resources;
 mod scratch;
 mod state;
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -258,7 +259,8 @@ pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
             let keep = std::env::var_os("PIPOV_KEEP").is_some();
             if keep {
                 t.disable_cleanup(true);
-                eprintln!("scratch {}", t.path().display());
+                // Never a panic on a closed stderr.
+                let _ = writeln!(std::io::stderr(), "scratch {}", t.path().display());
             }
             // So that a later run cleans up after this one if it is killed.
             scratch::mark_scratch(t.path(), keep)?;
