@@ -254,6 +254,22 @@ fn what_the_scan_cannot_follow_takes_the_safe_path_in_every_mode() {
     matrix("library-path-include", Expect::Incremental);
 }
 
+/// A macro that writes a file counts only where the scene calls it (issue 11): uncalled, the
+/// scene is incremental; called, its frames render in order in one run; both equal stock.
+#[test]
+fn a_macro_that_writes_files_counts_only_where_it_is_called() {
+    matrix("uncalled-macro-fopen", Expect::Incremental);
+    let rep = case_with(
+        "scenes/matrix/called-macro-fopen",
+        "called-macro-fopen.ini",
+        &[],
+        &[],
+        Expect::Complete("writes files"),
+        true,
+    );
+    assert!(notes(&rep).contains("InOrder"), "{}", notes(&rep));
+}
+
 #[test]
 fn a_side_effect_behind_a_computed_include_happens_once_per_frame_in_order() {
     let ini = "computed-include-append.ini";

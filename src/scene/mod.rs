@@ -7,6 +7,7 @@
 pub mod analysis;
 mod tokens;
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -59,6 +60,9 @@ pub struct SceneFacts {
     pub writes_files: Vec<Finding>,
     /// `#include`s whose file name is computed or was not found (not followed).
     pub unresolved_includes: Vec<Finding>,
+    /// Findings left out because they are in the body of a macro the scene never mentions.
+    #[serde(default)]
+    pub unreached: Vec<Finding>,
 }
 
 /// Scan `input` (and `header`, POV-Ray's `Include_Header`) and every file they include.
@@ -69,6 +73,10 @@ pub fn scan(
     library_paths: &[PathBuf],
 ) -> Result<SceneFacts, SceneError> {
     let mut facts = SceneFacts::default();
+    let mut not_window_invariant: Vec<Tagged<Finding>> = Vec::new();
+    let mut writes_files: Vec<Tagged<Finding>> = Vec::new();
+    let mut unresolved: Vec<Tagged<Finding>> = Vec::new();
+    let mut mentions: HashSet<Tagged<String>> = HashSet::new();
     // Each file to read, with the `#include` that names it (None: the input and the header).
     let mut pending: Vec<(PathBuf, Option<Place>)> = Vec::new();
     let first = cwd.join(input);
@@ -104,14 +112,14 @@ pub fn scan(
         let text = String::from_utf8_lossy(&text);
         facts.files.push(path.clone());
         let found = scan_tokens(&tokenize(&text), &path);
-        facts
-            .not_window_invariant
-            .extend(found.not_window_invariant);
-        facts.writes_files.extend(found.writes_files);
-        for (name, place) in found.includes {
+        not_window_invariant.extend(found.not_window_invariant);
+        writes_files.extend(found.writes_files);
+        mentions.extend(found.mentions);
+        for ((name, place), inside) in found.includes {
             let what = match &name {
                 None => "#include with a computed file name".to_string(),
                 Some(n) => match resolve_include(n, cwd, library_paths) {
+                    // Followed even from a macro that never runs: conservative.
                     Some(p) => {
                         pending.push((p, Some(place)));
                         continue;
@@ -119,9 +127,31 @@ pub fn scan(
                     None => format!("#include \"{n}\" (file not found)"),
                 },
             };
-            facts.unresolved_includes.push(Finding { what, place });
+            unresolved.push((Finding { what, place }, inside));
         }
     }
+    // What sits in the body of a macro the scene never mentions cannot run.
+    let reached = reachable_macros(&mentions);
+    let mut keep = |v: Vec<Tagged<Finding>>| -> Vec<Finding> {
+        let mut kept = Vec::new();
+        for (f, inside) in v {
+            match inside {
+                Some(m) if !reached.contains(&m) => facts.unreached.push(Finding {
+                    what: format!("{} in macro {m}, which the scene never invokes", f.what),
+                    place: f.place,
+                }),
+                _ => kept.push(f),
+            }
+        }
+        kept
+    };
+    let nwi = keep(not_window_invariant);
+    let writes = keep(writes_files);
+    let unresolved = keep(unresolved);
+    facts.not_window_invariant = nwi;
+    facts.writes_files = writes;
+    // Before the ones the loop above found: a missing header comes first.
+    facts.unresolved_includes.extend(unresolved);
     Ok(facts)
 }
 
@@ -164,34 +194,81 @@ pub const NOT_WINDOW_INVARIANT: &[&str] = &[
     "subsurface",
 ];
 
+/// A finding, and the macro whose body it is in (None: outside every macro body).
+type Tagged<T> = (T, Option<String>);
+
 struct FileScan {
-    not_window_invariant: Vec<Finding>,
-    writes_files: Vec<Finding>,
-    includes: Vec<(Option<String>, Place)>,
+    not_window_invariant: Vec<Tagged<Finding>>,
+    writes_files: Vec<Tagged<Finding>>,
+    includes: Vec<Tagged<(Option<String>, Place)>>,
+    /// Every word, with the macro whose body it is in: a macro runs only if its name is
+    /// mentioned where code runs.
+    mentions: HashSet<Tagged<String>>,
 }
+
+/// Directives that open a block closed by `#end`.
+const BLOCKS: &[&str] = &["if", "ifdef", "ifndef", "while", "for", "switch", "macro"];
 
 fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
     let mut scan = FileScan {
         not_window_invariant: Vec::new(),
         writes_files: Vec::new(),
         includes: Vec::new(),
+        mentions: HashSet::new(),
     };
     let place = |t: &Token| Place {
         file: file.to_path_buf(),
         line: t.line,
     };
+    // The open blocks, each with the name of the macro it defines.
+    let mut blocks: Vec<Option<String>> = Vec::new();
+    let mut balanced = true;
     for (i, t) in tokens.iter().enumerate() {
+        let inside = blocks.iter().rev().find_map(|b| b.clone());
+        match (&t.kind, t.text.as_str()) {
+            (TokenKind::Directive, d) if BLOCKS.contains(&d) => {
+                let name = tokens
+                    .get(i + 1)
+                    .filter(|n| d == "macro" && n.kind == TokenKind::Word)
+                    .map(|n| n.text.clone());
+                if d == "macro" && name.is_none() {
+                    balanced = false;
+                }
+                blocks.push(name);
+            }
+            (TokenKind::Directive, "end") => {
+                // An `#end` with no block open: the file's blocks do not pair up.
+                let closed = blocks.pop();
+                balanced &= closed.is_some();
+            }
+            (TokenKind::Word, w) => {
+                // A macro's own name where it is defined is no call of it.
+                let defines = i > 0
+                    && tokens[i - 1].kind == TokenKind::Directive
+                    && tokens[i - 1].text == "macro";
+                if !defines {
+                    scan.mentions.insert((w.to_string(), inside.clone()));
+                }
+            }
+            _ => {}
+        }
         match (&t.kind, t.text.as_str()) {
             (TokenKind::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => {
-                scan.not_window_invariant.push(Finding {
-                    what: w.into(),
-                    place: place(t),
-                })
+                scan.not_window_invariant.push((
+                    Finding {
+                        what: w.into(),
+                        place: place(t),
+                    },
+                    inside,
+                ))
             }
-            (TokenKind::Word, "save_file") => scan.writes_files.push(Finding {
-                what: "save_file".into(),
-                place: place(t),
-            }),
+            (TokenKind::Word, "save_file") => scan.writes_files.push((
+                Finding {
+                    what: "save_file".into(),
+                    place: place(t),
+                },
+                inside,
+            )),
             (TokenKind::Directive, "fopen") => {
                 // #fopen IDENT "name" read|write|append: the mode ends the statement.
                 let mode = tokens[i + 1..]
@@ -204,10 +281,13 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     .map(|t| t.text.clone())
                     .filter(|m| m != "read");
                 if let Some(mode) = mode {
-                    scan.writes_files.push(Finding {
-                        what: format!("#fopen ... {mode}"),
-                        place: place(t),
-                    });
+                    scan.writes_files.push((
+                        Finding {
+                            what: format!("#fopen ... {mode}"),
+                            place: place(t),
+                        },
+                        inside,
+                    ));
                 }
             }
             (TokenKind::Directive, "include") => {
@@ -218,12 +298,46 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     }
                     _ => None,
                 };
-                scan.includes.push((name, place(t)));
+                scan.includes.push(((name, place(t)), inside));
             }
             _ => {}
         }
     }
+    if !balanced || !blocks.is_empty() {
+        // Blocks that do not pair up in this file: where a macro body ends is not known, so
+        // every finding and mention counts as outside every macro.
+        let clear = |v: &mut Vec<Tagged<Finding>>| v.iter_mut().for_each(|(_, m)| *m = None);
+        clear(&mut scan.not_window_invariant);
+        clear(&mut scan.writes_files);
+        scan.includes.iter_mut().for_each(|(_, m)| *m = None);
+        scan.mentions = scan.mentions.drain().map(|(w, _)| (w, None)).collect();
+    }
     scan
+}
+
+/// The macros that can run: those mentioned outside every macro body, and, again and again,
+/// those mentioned in the body of a macro that can run. (Mentioned, not only called: passing a
+/// name counts. SDL has no other way to reach a macro; what a computed include or a parsed
+/// string adds is unknown, and such a scene takes the safe path anyway.)
+fn reachable_macros(mentions: &HashSet<Tagged<String>>) -> HashSet<String> {
+    let mut reached: HashSet<String> = mentions
+        .iter()
+        .filter(|(_, m)| m.is_none())
+        .map(|(w, _)| w.clone())
+        .collect();
+    loop {
+        let more: Vec<String> = mentions
+            .iter()
+            .filter(|(w, m)| {
+                m.as_ref().is_some_and(|m| reached.contains(m)) && !reached.contains(w)
+            })
+            .map(|(w, _)| w.clone())
+            .collect();
+        if more.is_empty() {
+            return reached;
+        }
+        reached.extend(more);
+    }
 }
 
 #[cfg(test)]
@@ -240,8 +354,8 @@ mod tests {
             "// radiosity\n/* photons /* nested */ jitter */\n#debug \"media crand\"\nglobal_settings { radiosity {} }\n",
         );
         assert_eq!(s.not_window_invariant.len(), 1);
-        assert_eq!(s.not_window_invariant[0].what, "radiosity");
-        assert_eq!(s.not_window_invariant[0].place.line, 4);
+        assert_eq!(s.not_window_invariant[0].0.what, "radiosity");
+        assert_eq!(s.not_window_invariant[0].0.place.line, 4);
     }
 
     #[test]
@@ -249,17 +363,17 @@ mod tests {
         let s = scan_text(
             "#fopen In \"data.txt\" read\n# fopen Out concat(\"a\",\"b\") write\n#fopen L \"log\" append\n",
         );
-        let whats: Vec<_> = s.writes_files.iter().map(|f| f.what.as_str()).collect();
+        let whats: Vec<_> = s.writes_files.iter().map(|f| f.0.what.as_str()).collect();
         assert_eq!(whats, ["#fopen ... write", "#fopen ... append"]);
-        assert_eq!(s.writes_files[0].place.line, 2);
+        assert_eq!(s.writes_files[0].0.place.line, 2);
     }
 
     #[test]
     fn includes_with_literal_and_computed_names() {
         let s = scan_text("#include \"colors.inc\"\n#include concat(\"a\", \".inc\")\n");
         assert_eq!(s.includes.len(), 2);
-        assert_eq!(s.includes[0].0.as_deref(), Some("colors.inc"));
-        assert_eq!(s.includes[1].0, None);
+        assert_eq!(s.includes[0].0.0.as_deref(), Some("colors.inc"));
+        assert_eq!(s.includes[1].0.0, None);
     }
 
     /// The order measured with Debian's POV-Ray 3.7 (`+L./lib`, names given without and with
@@ -316,5 +430,41 @@ mod tests {
             ]
         );
         assert_eq!(facts.writes_files.len(), 1, "here.inc is followed");
+    }
+
+    /// Measured keywords in the body of a macro the scene never mentions cannot run (the
+    /// standard includes' `Parse_String`, `HFCreate_`); called, directly or through another
+    /// called macro, they count; mentioned only by an uncalled macro, they do not.
+    #[test]
+    fn findings_in_macros_count_only_where_the_macro_can_run() {
+        let d = tempfile::tempdir().unwrap();
+        let lib = "#macro Parse_String(S)\n #fopen F \"p.tmp\" write\n #include \"p.tmp\"\n#end\n\
+                   #macro Uses() Parse_String(\"x\") #end\n\
+                   #macro Grainy() finish { crand 0.2 } #end\n\
+                   #macro Calls_Grainy() #if (1) Grainy() #end #end\n";
+        std::fs::write(d.path().join("lib.inc"), lib).unwrap();
+        let facts_of = |scene: &str| {
+            std::fs::write(d.path().join("s.pov"), scene).unwrap();
+            scan(Path::new("s.pov"), None, d.path(), &[]).unwrap()
+        };
+        let none = facts_of("#include \"lib.inc\"\nsphere { 0, 1 }\n");
+        assert!(none.writes_files.is_empty(), "{:?}", none.writes_files);
+        assert!(none.unresolved_includes.is_empty());
+        assert!(none.not_window_invariant.is_empty());
+        assert_eq!(none.unreached.len(), 3, "{:?}", none.unreached);
+        assert!(
+            none.unreached
+                .iter()
+                .any(|f| f.what.contains("in macro Parse_String"))
+        );
+        let called = facts_of("#include \"lib.inc\"\nUses()\nsphere { 0, 1 Calls_Grainy() }\n");
+        assert_eq!(called.writes_files.len(), 1);
+        assert_eq!(called.unresolved_includes.len(), 1);
+        assert_eq!(called.not_window_invariant.len(), 1);
+        assert!(called.unreached.is_empty());
+        // Blocks that do not pair up: nothing is left out.
+        std::fs::write(d.path().join("odd.inc"), "#macro M() crand #end #end\n").unwrap();
+        let odd = facts_of("#include \"odd.inc\"\n");
+        assert_eq!(odd.not_window_invariant.len(), 1);
     }
 }

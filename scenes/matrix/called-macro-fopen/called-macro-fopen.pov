@@ -1,0 +1,12 @@
+// pipov stability matrix, case called-macro-fopen: the same macro as uncalled-macro-fopen, called
+// every frame: the scene writes a file, so its frames render in order in one POV-Ray run.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+#include "log.inc"
+Log_Frame(concat("// frame ", str(frame_number, 0, 0)))
+camera { location <0, 2.5, -6> look_at <0, 0.8, 0> angle 50 }
+light_source { <-5, 8, -6> color rgb 1 }
+background { color rgb <0.6, 0.7, 0.9> }
+plane { y, 0 pigment { checker color rgb 0.85 color rgb <0.2, 0.3, 0.4> } finish { diffuse 0.8 } }
+sphere { <-1.2, 0.8, 0.8>, 0.8 pigment { color rgb <0.8, 0.2, 0.1> } finish { phong 0.5 } }
+sphere { <-2 + 4 * clock, 0.5, -0.5>, 0.5 pigment { color rgb <0.2, 0.5, 0.9> } finish { phong 0.6 } }
