@@ -270,6 +270,26 @@ fn a_macro_that_writes_files_counts_only_where_it_is_called() {
     assert!(notes(&rep).contains("InOrder"), "{}", notes(&rep));
 }
 
+/// A texture with `crand` counts only where the scene uses it (issue 11): unused, the scene is
+/// incremental; used, it renders completely; both equal stock `+WT1`.
+#[test]
+fn a_texture_with_crand_counts_only_where_it_is_used() {
+    case(
+        "scenes/matrix/unused-texture-crand",
+        "unused-texture-crand.ini",
+        &[],
+        Expect::Incremental,
+        true,
+    );
+    case(
+        "scenes/matrix/used-texture-crand",
+        "used-texture-crand.ini",
+        &[],
+        Expect::Complete("crand"),
+        true,
+    );
+}
+
 #[test]
 fn a_side_effect_behind_a_computed_include_happens_once_per_frame_in_order() {
     let ini = "computed-include-append.ini";

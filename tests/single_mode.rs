@@ -100,3 +100,33 @@ fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
         "{rep}"
     );
 }
+
+/// POV-Ray's woodbox sample includes `textures.inc` (a `crand` in a texture it never uses) and
+/// `shapes.inc` (file writes in macros it never calls): a still of it renders in windows, in
+/// single-image mode, and equals stock.
+#[test]
+fn a_still_that_includes_the_standard_textures_gets_windows_and_equals_stock() {
+    let sample = Path::new("/usr/share/povray-3.7/scenes/advanced");
+    let copy = tempfile::Builder::new()
+        .prefix("pipov-test-")
+        .tempdir()
+        .unwrap();
+    let d = copy.path();
+    std::fs::copy(sample.join("woodbox.pov"), d.join("woodbox.pov")).unwrap();
+    let args = ["woodbox.pov", "+W64", "+H48", "+A0.3"];
+    let s = stock(d, &args, &d.join("stock"), true);
+    assert!(s.status.success(), "{}", stderr(&s));
+    let out = d.join("ours");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = format!("+O{}/", out.display());
+    let mut ours = args.to_vec();
+    ours.extend([o.as_str(), "--report", "run.json", "--jobs", "3"]);
+    let r = pipov(d, &ours);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_same_frames(&out, &d.join("stock"));
+    let rep: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    assert_eq!(rep["mode"], "Single");
+    assert_eq!(rep["notes"], serde_json::json!([]), "{}", rep["notes"]);
+    assert!(rep["tasks"].as_array().unwrap().len() > 1, "one window");
+}

@@ -60,7 +60,8 @@ pub struct SceneFacts {
     pub writes_files: Vec<Finding>,
     /// `#include`s whose file name is computed or was not found (not followed).
     pub unresolved_includes: Vec<Finding>,
-    /// Findings left out because they are in the body of a macro the scene never mentions.
+    /// Findings left out because they are in the body of a macro that cannot run, or (features,
+    /// not directives) in a declaration the scene never uses.
     #[serde(default)]
     pub unreached: Vec<Finding>,
 }
@@ -77,6 +78,7 @@ pub fn scan(
     let mut writes_files: Vec<Tagged<Finding>> = Vec::new();
     let mut unresolved: Vec<Tagged<Finding>> = Vec::new();
     let mut mentions: HashSet<Tagged<String>> = HashSet::new();
+    let mut macros: HashSet<String> = HashSet::new();
     // Each file to read, with the `#include` that names it (None: the input and the header).
     let mut pending: Vec<(PathBuf, Option<Place>)> = Vec::new();
     let first = cwd.join(input);
@@ -115,6 +117,7 @@ pub fn scan(
         not_window_invariant.extend(found.not_window_invariant);
         writes_files.extend(found.writes_files);
         mentions.extend(found.mentions);
+        macros.extend(found.macros);
         for ((name, place), inside) in found.includes {
             let what = match &name {
                 None => "#include with a computed file name".to_string(),
@@ -130,24 +133,37 @@ pub fn scan(
             unresolved.push((Finding { what, place }, inside));
         }
     }
-    // What sits in the body of a macro the scene never mentions cannot run.
-    let reached = reachable_macros(&mentions);
-    let mut keep = |v: Vec<Tagged<Finding>>| -> Vec<Finding> {
+    // What sits in the body of a macro that cannot run, or in a declaration the scene never
+    // uses, cannot take effect.
+    let reached = reachable_names(&mentions, &macros);
+    let mut keep = |v: Vec<Tagged<Finding>>, value: bool| -> Vec<Finding> {
         let mut kept = Vec::new();
-        for (f, inside) in v {
-            match inside {
-                Some(m) if !reached.contains(&m) => facts.unreached.push(Finding {
-                    what: format!("{} in macro {m}, which the scene never invokes", f.what),
-                    place: f.place,
-                }),
+        for (f, ctx) in v {
+            let needs = if value {
+                ctx.for_value()
+            } else {
+                ctx.for_running()
+            };
+            match needs {
+                Some(u) if !reached.contains(u) => {
+                    let why = if ctx.declaration.as_ref() == Some(u) {
+                        format!("in the declaration of {u}, which the scene never uses")
+                    } else {
+                        format!("in macro {u}, which the scene never invokes")
+                    };
+                    facts.unreached.push(Finding {
+                        what: format!("{} {why}", f.what),
+                        place: f.place,
+                    });
+                }
                 _ => kept.push(f),
             }
         }
         kept
     };
-    let nwi = keep(not_window_invariant);
-    let writes = keep(writes_files);
-    let unresolved = keep(unresolved);
+    let nwi = keep(not_window_invariant, true);
+    let writes = keep(writes_files, false);
+    let unresolved = keep(unresolved, false);
     facts.not_window_invariant = nwi;
     facts.writes_files = writes;
     // Before the ones the loop above found: a missing header comes first.
@@ -194,20 +210,95 @@ pub const NOT_WINDOW_INVARIANT: &[&str] = &[
     "subsurface",
 ];
 
-/// A finding, and the macro whose body it is in (None: outside every macro body).
-type Tagged<T> = (T, Option<String>);
+/// Where a token sits: the body of the innermost macro, and the innermost declaration within
+/// that body whose extent is certain (`#declare NAME = WORD { ... }`, to its closing brace).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+struct Ctx {
+    macro_body: Option<String>,
+    declaration: Option<String>,
+}
+
+impl Ctx {
+    /// What must be reachable for a feature here to count: a declaration's value only matters
+    /// where it is used.
+    fn for_value(&self) -> Option<&String> {
+        self.declaration.as_ref().or(self.macro_body.as_ref())
+    }
+
+    /// What must be reachable for a directive here to run: a declaration's right-hand side runs
+    /// when the declaration does, used or not, with every directive and macro call in it.
+    fn for_running(&self) -> Option<&String> {
+        self.macro_body.as_ref()
+    }
+}
+
+/// A finding, and where it sits.
+type Tagged<T> = (T, Ctx);
 
 struct FileScan {
     not_window_invariant: Vec<Tagged<Finding>>,
     writes_files: Vec<Tagged<Finding>>,
     includes: Vec<Tagged<(Option<String>, Place)>>,
-    /// Every word, with the macro whose body it is in: a macro runs only if its name is
-    /// mentioned where code runs.
+    /// Every word, with where it sits: a macro runs, and a declaration counts, only where its
+    /// name is mentioned where code runs.
     mentions: HashSet<Tagged<String>>,
+    /// The names of the macros this file defines.
+    macros: HashSet<String>,
 }
 
 /// Directives that open a block closed by `#end`.
 const BLOCKS: &[&str] = &["if", "ifdef", "ifndef", "while", "for", "switch", "macro"];
+
+/// `#declare NAME = WORD {` (or `#local`) at `i`: the name and the index of the closing brace.
+fn declaration_extent(tokens: &[Token], i: usize) -> Option<(String, usize)> {
+    let is = |k: usize, kind: TokenKind, text: Option<&str>| {
+        tokens
+            .get(k)
+            .is_some_and(|t| t.kind == kind && text.is_none_or(|x| t.text == x))
+    };
+    let d = &tokens[i];
+    if d.kind != TokenKind::Directive || !matches!(d.text.as_str(), "declare" | "local") {
+        return None;
+    }
+    if !(is(i + 1, TokenKind::Word, None)
+        && is(i + 2, TokenKind::Punct, Some("="))
+        && is(i + 3, TokenKind::Word, None)
+        && is(i + 4, TokenKind::Punct, Some("{")))
+    {
+        return None;
+    }
+    let mut end = closing_brace(tokens, i + 4)?;
+    // A layered texture: further `texture { ... }` groups belong to the same declaration (a
+    // texture cannot stand alone as a statement).
+    if tokens[i + 3].text == "texture" {
+        while is(end + 1, TokenKind::Word, Some("texture"))
+            && is(end + 2, TokenKind::Punct, Some("{"))
+        {
+            end = closing_brace(tokens, end + 2)?;
+        }
+    }
+    Some((tokens[i + 1].text.clone(), end))
+}
+
+/// The index of the `}` that closes the `{` at `open`.
+fn closing_brace(tokens: &[Token], open: usize) -> Option<usize> {
+    let mut depth = 0usize;
+    for (k, t) in tokens.iter().enumerate().skip(open) {
+        if t.kind == TokenKind::Punct {
+            match t.text.as_str() {
+                "{" => depth += 1,
+                "}" => {
+                    depth = depth.checked_sub(1)?;
+                    if depth == 0 {
+                        return Some(k);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    None
+}
 
 fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
     let mut scan = FileScan {
@@ -215,6 +306,7 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
         writes_files: Vec::new(),
         includes: Vec::new(),
         mentions: HashSet::new(),
+        macros: HashSet::new(),
     };
     let place = |t: &Token| Place {
         file: file.to_path_buf(),
@@ -222,17 +314,38 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
     };
     // The open blocks, each with the name of the macro it defines.
     let mut blocks: Vec<Option<String>> = Vec::new();
+    // The open declarations: name, closing brace, and how many blocks were open at its start.
+    let mut declarations: Vec<(String, usize, usize)> = Vec::new();
     let mut balanced = true;
     for (i, t) in tokens.iter().enumerate() {
-        let inside = blocks.iter().rev().find_map(|b| b.clone());
+        while declarations.last().is_some_and(|(_, end, _)| *end < i) {
+            declarations.pop();
+        }
+        if let Some((name, end)) = declaration_extent(tokens, i) {
+            declarations.push((name, end, blocks.len()));
+        }
+        let innermost_macro = blocks.iter().rposition(Option::is_some);
+        let ctx = Ctx {
+            macro_body: innermost_macro.and_then(|k| blocks[k].clone()),
+            // A declaration counts only within the innermost macro body it starts in.
+            declaration: declarations
+                .last()
+                .filter(|(_, _, depth)| innermost_macro.is_none_or(|k| *depth > k))
+                .map(|(name, _, _)| name.clone()),
+        };
         match (&t.kind, t.text.as_str()) {
             (TokenKind::Directive, d) if BLOCKS.contains(&d) => {
                 let name = tokens
                     .get(i + 1)
                     .filter(|n| d == "macro" && n.kind == TokenKind::Word)
                     .map(|n| n.text.clone());
-                if d == "macro" && name.is_none() {
-                    balanced = false;
+                if d == "macro" {
+                    match &name {
+                        Some(n) => {
+                            scan.macros.insert(n.clone());
+                        }
+                        None => balanced = false,
+                    }
                 }
                 blocks.push(name);
             }
@@ -242,12 +355,12 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                 balanced &= closed.is_some();
             }
             (TokenKind::Word, w) => {
-                // A macro's own name where it is defined is no call of it.
+                // A name where it is defined is no use of it.
                 let defines = i > 0
                     && tokens[i - 1].kind == TokenKind::Directive
-                    && tokens[i - 1].text == "macro";
+                    && matches!(tokens[i - 1].text.as_str(), "macro" | "declare" | "local");
                 if !defines {
-                    scan.mentions.insert((w.to_string(), inside.clone()));
+                    scan.mentions.insert((w.to_string(), ctx.clone()));
                 }
             }
             _ => {}
@@ -259,7 +372,7 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                         what: w.into(),
                         place: place(t),
                     },
-                    inside,
+                    ctx,
                 ))
             }
             (TokenKind::Word, "save_file") => scan.writes_files.push((
@@ -267,7 +380,7 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     what: "save_file".into(),
                     place: place(t),
                 },
-                inside,
+                ctx,
             )),
             (TokenKind::Directive, "fopen") => {
                 // #fopen IDENT "name" read|write|append: the mode ends the statement.
@@ -286,7 +399,7 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                             what: format!("#fopen ... {mode}"),
                             place: place(t),
                         },
-                        inside,
+                        ctx,
                     ));
                 }
             }
@@ -298,38 +411,55 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     }
                     _ => None,
                 };
-                scan.includes.push(((name, place(t)), inside));
+                scan.includes.push(((name, place(t)), ctx));
             }
             _ => {}
         }
     }
     if !balanced || !blocks.is_empty() {
         // Blocks that do not pair up in this file: where a macro body ends is not known, so
-        // every finding and mention counts as outside every macro.
-        let clear = |v: &mut Vec<Tagged<Finding>>| v.iter_mut().for_each(|(_, m)| *m = None);
+        // every finding and mention counts as outside every macro and declaration.
+        let clear = |v: &mut Vec<Tagged<Finding>>| {
+            v.iter_mut().for_each(|(_, c)| *c = Ctx::default());
+        };
         clear(&mut scan.not_window_invariant);
         clear(&mut scan.writes_files);
-        scan.includes.iter_mut().for_each(|(_, m)| *m = None);
-        scan.mentions = scan.mentions.drain().map(|(w, _)| (w, None)).collect();
+        scan.includes
+            .iter_mut()
+            .for_each(|(_, c)| *c = Ctx::default());
+        scan.mentions = scan
+            .mentions
+            .drain()
+            .map(|(w, _)| (w, Ctx::default()))
+            .collect();
     }
     scan
 }
 
-/// The macros that can run: those mentioned outside every macro body, and, again and again,
-/// those mentioned in the body of a macro that can run. (Mentioned, not only called: passing a
-/// name counts. SDL has no other way to reach a macro; what a computed include or a parsed
-/// string adds is unknown, and such a scene takes the safe path anyway.)
-fn reachable_macros(mentions: &HashSet<Tagged<String>>) -> HashSet<String> {
-    let mut reached: HashSet<String> = mentions
-        .iter()
-        .filter(|(_, m)| m.is_none())
-        .map(|(w, _)| w.clone())
-        .collect();
+/// The names that can take effect: those mentioned outside every macro body and declaration,
+/// and, again and again, those mentioned in the body of a macro or the right-hand side of a
+/// declaration that can. A macro's name mentioned inside a declaration counts where that
+/// declaration runs (its right-hand side is evaluated, used or not). Mentioned, not only
+/// called or used: passing a name counts. SDL has no other way to reach a macro or an
+/// identifier; what a computed include or a parsed string adds is unknown, and such a scene
+/// takes the safe path anyway.
+fn reachable_names(
+    mentions: &HashSet<Tagged<String>>,
+    macros: &HashSet<String>,
+) -> HashSet<String> {
+    let context = |w: &String, c: &Ctx| -> Option<String> {
+        if macros.contains(w) {
+            c.for_running().cloned()
+        } else {
+            c.for_value().cloned()
+        }
+    };
+    let mut reached: HashSet<String> = HashSet::new();
     loop {
         let more: Vec<String> = mentions
             .iter()
-            .filter(|(w, m)| {
-                m.as_ref().is_some_and(|m| reached.contains(m)) && !reached.contains(w)
+            .filter(|(w, c)| {
+                !reached.contains(w) && context(w, c).is_none_or(|u| reached.contains(&u))
             })
             .map(|(w, _)| w.clone())
             .collect();
@@ -466,5 +596,55 @@ mod tests {
         std::fs::write(d.path().join("odd.inc"), "#macro M() crand #end #end\n").unwrap();
         let odd = facts_of("#include \"odd.inc\"\n");
         assert_eq!(odd.not_window_invariant.len(), 1);
+    }
+
+    /// A feature in a declaration counts only where the declaration is used, directly or
+    /// through another used declaration; a macro called in an unused declaration's right-hand
+    /// side still runs, and so does a directive there.
+    #[test]
+    fn features_in_declarations_count_only_where_they_are_used() {
+        let d = tempfile::tempdir().unwrap();
+        let lib = "#declare Grainy = texture { pigment { rgb 1 } finish { crand 0.2 } }\n\
+                   #declare Wrapped = texture { Grainy }\n\
+                   #macro Writes() #fopen F \"w.txt\" write #fclose F 1 #end\n\
+                   #declare Calls = texture { pigment { rgb Writes() } }\n\
+                   #declare Layered = texture { pigment { rgb 1 } } texture { finish { crand 0.1 } }\n";
+        std::fs::write(d.path().join("lib.inc"), lib).unwrap();
+        let facts_of = |scene: &str| {
+            std::fs::write(d.path().join("s.pov"), scene).unwrap();
+            scan(Path::new("s.pov"), None, d.path(), &[]).unwrap()
+        };
+        let whats = |v: &[Finding]| -> Vec<u32> { v.iter().map(|f| f.place.line).collect() };
+        // Unused: Grainy's crand is left out, and so is the one in Layered's second layer;
+        // Writes runs (Calls' right-hand side runs, used or not).
+        let unused = facts_of("#include \"lib.inc\"\nsphere { 0, 1 }\n");
+        assert_eq!(whats(&unused.not_window_invariant), Vec::<u32>::new());
+        assert_eq!(unused.writes_files.len(), 1, "{:?}", unused.writes_files);
+        assert!(
+            unused.unreached[0].what.contains("declaration of Grainy"),
+            "{:?}",
+            unused.unreached
+        );
+        // Used through another used declaration: it counts.
+        let used = facts_of(
+            "#include \"lib.inc\"\nsphere { 0, 1 texture { Wrapped } texture { Layered } }\n",
+        );
+        assert_eq!(whats(&used.not_window_invariant), [1, 5]);
+        // Used only by an unused declaration: left out.
+        let via_unused = facts_of("#include \"lib.inc\"\n#declare T = texture { Wrapped }\n");
+        assert!(via_unused.not_window_invariant.is_empty());
+        // A layer after a declaration that is not a texture is not part of it.
+        let odd = facts_of(
+            "#declare P = pigment { rgb 1 } texture { finish { crand 1 } }\nsphere { 0, 1 }\n",
+        );
+        assert_eq!(whats(&odd.not_window_invariant), [1]);
+        // A statement after a declaration is not part of it.
+        let after = facts_of(
+            "#declare A = texture { pigment { rgb 1 } }\nsphere { 0, 1 finish { crand 0.3 } }\n",
+        );
+        assert_eq!(whats(&after.not_window_invariant), [2]);
+        // A declaration without braces (an expression, an array) counts whole.
+        let plain = facts_of("#declare A = array[1] { texture { finish { crand 1 } } }\n");
+        assert_eq!(whats(&plain.not_window_invariant), [1]);
     }
 }
