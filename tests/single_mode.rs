@@ -76,28 +76,37 @@ fn an_animation_in_single_mode_equals_stock() {
     assert_same_frames(d, &d.join("stock"));
 }
 
-/// POV-Ray's subsurface sample: subsurface scattering is not window-invariant (a `+SR33 +ER64`
-/// window differs from the whole render), so the still renders whole and equals stock `+WT1`.
-#[test]
-fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
-    let sample = Path::new("/usr/share/povray-3.7/scenes/subsurface");
-    let dir = copy_scene(sample.to_str().unwrap());
-    let d = dir.path();
-    let args = ["subsurface.pov", "+W48", "+H36", "+A0.3"];
-    let s = stock(d, &args, &d.join("stock"), true);
+/// Render `args` in `d` with stock `+WT1` and with pipov (`ours` added), assert the frames are
+/// the same, and return pipov's run report.
+fn still_against_stock(d: &Path, args: &[&str], ours: &[&str]) -> serde_json::Value {
+    let s = stock(d, args, &d.join("stock"), true);
     assert!(s.status.success(), "{}", stderr(&s));
     let out = d.join("ours");
     std::fs::create_dir_all(&out).unwrap();
     let o = format!("+O{}/", out.display());
-    let mut ours = args.to_vec();
-    ours.extend([o.as_str(), "--report", "run.json"]);
-    let r = pipov(d, &ours);
+    let mut all = args.to_vec();
+    all.extend([o.as_str(), "--report", "run.json"]);
+    all.extend_from_slice(ours);
+    let r = pipov(d, &all);
     assert!(r.status.success(), "{}", stderr(&r));
     assert_same_frames(&out, &d.join("stock"));
-    let rep = std::fs::read_to_string(d.join("run.json")).unwrap();
+    serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap()
+}
+
+/// POV-Ray's subsurface sample: subsurface scattering is not window-invariant (a `+SR33 +ER64`
+/// window differs from the whole render), so the still renders whole and equals stock `+WT1`.
+#[test]
+fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
+    let dir = copy_scene("/usr/share/povray-3.7/scenes/subsurface");
+    let rep = still_against_stock(
+        dir.path(),
+        &["subsurface.pov", "+W48", "+H36", "+A0.3"],
+        &[],
+    );
+    let notes = rep["notes"].to_string();
     assert!(
-        rep.contains("WholeFrames") && rep.contains("subsurface"),
-        "{rep}"
+        notes.contains("WholeFrames") && notes.contains("subsurface"),
+        "{notes}"
     );
 }
 
@@ -106,26 +115,18 @@ fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
 /// single-image mode, and equals stock.
 #[test]
 fn a_still_that_includes_the_standard_textures_gets_windows_and_equals_stock() {
-    let sample = Path::new("/usr/share/povray-3.7/scenes/advanced");
     let copy = tempfile::Builder::new()
         .prefix("pipov-test-")
         .tempdir()
         .unwrap();
     let d = copy.path();
-    std::fs::copy(sample.join("woodbox.pov"), d.join("woodbox.pov")).unwrap();
-    let args = ["woodbox.pov", "+W64", "+H48", "+A0.3"];
-    let s = stock(d, &args, &d.join("stock"), true);
-    assert!(s.status.success(), "{}", stderr(&s));
-    let out = d.join("ours");
-    std::fs::create_dir_all(&out).unwrap();
-    let o = format!("+O{}/", out.display());
-    let mut ours = args.to_vec();
-    ours.extend([o.as_str(), "--report", "run.json", "--jobs", "3"]);
-    let r = pipov(d, &ours);
-    assert!(r.status.success(), "{}", stderr(&r));
-    assert_same_frames(&out, &d.join("stock"));
-    let rep: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    let sample = Path::new("/usr/share/povray-3.7/scenes/advanced/woodbox.pov");
+    std::fs::copy(sample, d.join("woodbox.pov")).unwrap();
+    let rep = still_against_stock(
+        d,
+        &["woodbox.pov", "+W64", "+H48", "+A0.3"],
+        &["--jobs", "3"],
+    );
     assert_eq!(rep["mode"], "Single");
     assert_eq!(rep["notes"], serde_json::json!([]), "{}", rep["notes"]);
     assert!(rep["tasks"].as_array().unwrap().len() > 1, "one window");

@@ -66,3 +66,12 @@ pub(super) fn start_time(pid: u32) -> Option<u64> {
     }
     Some(rest.nth(18)?.parse().unwrap_or(0))
 }
+
+/// A PID that no process has now (a child that ran and was reaped), for tests.
+#[cfg(test)]
+pub(super) fn dead_pid() -> u32 {
+    let mut c = std::process::Command::new("true").spawn().unwrap();
+    let pid = c.id();
+    c.wait().unwrap();
+    pid
+}

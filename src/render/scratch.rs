@@ -70,13 +70,7 @@ mod tests {
     use super::*;
     use std::path::PathBuf;
 
-    /// A PID that no process has now (a child that ran and was reaped).
-    fn dead_pid() -> u32 {
-        let mut c = std::process::Command::new("true").spawn().unwrap();
-        let pid = c.id();
-        c.wait().unwrap();
-        pid
-    }
+    use crate::render::owner::dead_pid;
 
     #[test]
     fn a_killed_runs_scratch_and_buffers_are_removed() {

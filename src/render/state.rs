@@ -370,13 +370,7 @@ pub(super) fn check_destinations(prepared: &Prepared, frames: &[i64]) -> Result<
 mod tests {
     use super::*;
 
-    /// A PID that no process has now (a child that ran and was reaped).
-    fn dead_pid() -> u32 {
-        let mut c = std::process::Command::new("true").spawn().unwrap();
-        let pid = c.id();
-        c.wait().unwrap();
-        pid
-    }
+    use crate::render::owner::dead_pid;
 
     #[test]
     fn backup_names_give_their_frame() {
