@@ -3,7 +3,7 @@
 //! setting) whether it can change from frame to frame. POV-Ray stays the evaluator: this only
 //! tracks what depends on time, conservatively (when in doubt, dynamic).
 
-mod lexer;
+pub(crate) mod lexer;
 mod walker;
 
 use std::ops::Range;

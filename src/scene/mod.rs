@@ -5,6 +5,7 @@
 //! this is a conservative scan of tokens, not an interpreter.
 
 pub mod analysis;
+pub mod reach;
 mod tokens;
 
 use std::collections::HashSet;
