@@ -22,7 +22,7 @@ pub enum Variant {
     Probe { dobs: PathBuf },
 }
 
-enum Edit {
+pub(super) enum Edit {
     /// Put text before and after, on the same lines (so later line numbers do not move).
     Wrap { before: String, after: String },
     /// Replace with this text (an include's file name).
@@ -43,27 +43,6 @@ pub fn write_variant(
     library_paths: &[PathBuf],
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir.join("files")).map_err(|e| at(e, &dir.join("files")))?;
-    let main = analysis
-        .files
-        .first()
-        .ok_or_else(|| std::io::Error::other("no scene files"))?;
-    let copy_of = |i: usize, f: &Path| -> PathBuf {
-        if i == 0 {
-            dir.join(f.file_name().unwrap_or_default())
-        } else {
-            dir.join("files").join(format!(
-                "{i}-{}",
-                f.file_name().unwrap_or_default().to_string_lossy()
-            ))
-        }
-    };
-    let copies: HashMap<PathBuf, PathBuf> = analysis
-        .files
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.clone(), copy_of(i, f)))
-        .collect();
     let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
     for s in &analysis.statements {
         if matches!(s.kind, Kind::Camera | Kind::Light { .. }) && *variant == Variant::Extents {
@@ -115,7 +94,48 @@ pub fn write_variant(
             .or_default()
             .push((s.bytes.clone(), edit));
     }
-    for (i, file) in analysis.files.iter().enumerate() {
+    let tail = match variant {
+        Variant::Static => String::new(),
+        Variant::Extents => {
+            debug_assert!(templates::FRAME_END.contains(FRAME_MARKER.trim()));
+            format!("\n{}", templates::FRAME_END)
+        }
+        Variant::Probe { dobs } => format!("\n#include \"{}\"\n", dobs.display()),
+    };
+    write_copies(&analysis.files, edits, &tail, cwd, library_paths, dir)
+}
+
+/// Copy `files` (the input first) into `dir` with `edits` applied and `tail` appended to the
+/// input, every literal `#include` of one of them pointing at its copy; returns the input's
+/// copy (named as the user's input, so POV-Ray names its output files as in a stock run).
+pub(super) fn write_copies(
+    files: &[PathBuf],
+    mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>>,
+    tail: &str,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+    dir: &Path,
+) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir.join("files")).map_err(|e| at(e, &dir.join("files")))?;
+    let main = files
+        .first()
+        .ok_or_else(|| std::io::Error::other("no scene files"))?;
+    let copy_of = |i: usize, f: &Path| -> PathBuf {
+        if i == 0 {
+            dir.join(f.file_name().unwrap_or_default())
+        } else {
+            dir.join("files").join(format!(
+                "{i}-{}",
+                f.file_name().unwrap_or_default().to_string_lossy()
+            ))
+        }
+    };
+    let copies: HashMap<PathBuf, PathBuf> = files
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.clone(), copy_of(i, f)))
+        .collect();
+    for (i, file) in files.iter().enumerate() {
         let text = std::fs::read(file).map_err(|e| at(e, file))?;
         let text = String::from_utf8_lossy(&text).into_owned();
         let mut file_edits = edits.remove(file).unwrap_or_default();
@@ -128,17 +148,7 @@ pub fn write_variant(
         }
         let mut out = apply(&text, file_edits);
         if i == 0 {
-            match variant {
-                Variant::Static => {}
-                Variant::Extents => {
-                    out.push('\n');
-                    out.push_str(templates::FRAME_END);
-                    debug_assert!(templates::FRAME_END.contains(FRAME_MARKER.trim()));
-                }
-                Variant::Probe { dobs } => {
-                    out.push_str(&format!("\n#include \"{}\"\n", dobs.display()));
-                }
-            }
+            out.push_str(tail);
         }
         let copy = copy_of(i, file);
         std::fs::write(&copy, out).map_err(|e| at(e, &copy))?;

@@ -1,0 +1,1 @@
+#debug "\n@@pipov-reach {NONCE} {ID}@@\n"

@@ -1,0 +1,145 @@
+//! The reach probe's scene: private copies of every scene file in which each statement asked
+//! about (`scene::reach::Question`) is replaced by a `#debug` marker carrying the run's nonce
+//! and the statement's id, so that it never executes and POV-Ray says whether it was reached;
+//! the input ends with a marker per frame, so that a frame parsed to its end is known. And
+//! reading POV-Ray's answer back from the debug stream. Runs nothing.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::hash::{BuildHasher, Hasher};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use super::rewrite::{Edit, write_copies};
+use super::templates;
+use crate::scene::reach::Question;
+
+/// Starts the marker of a statement reached.
+const MARK: &str = "@@pipov-reach ";
+/// Starts the marker of a frame parsed to its end.
+const END: &str = "@@pipov-reach-end ";
+
+/// A fresh random nonce (the scene cannot print a marker it does not know).
+pub fn reach_nonce() -> String {
+    let random = std::collections::hash_map::RandomState::new()
+        .build_hasher()
+        .finish();
+    let time = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    format!("{:016x}", random ^ time.rotate_left(17) ^ u64::from(std::process::id()))
+}
+
+/// Write the probe's copies of `files` (the input first) into `dir`; returns the input's copy.
+pub fn write_reach(
+    files: &[PathBuf],
+    questions: &[Question],
+    nonce: &str,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+    dir: &Path,
+) -> std::io::Result<PathBuf> {
+    let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
+    for q in questions {
+        let text = std::fs::read(&q.finding.place.file)?;
+        let lines = text
+            .get(q.bytes.clone())
+            .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count());
+        let mark = templates::REACH_MARK
+            .trim_end()
+            .replace("{NONCE}", nonce)
+            .replace("{ID}", &q.id.to_string());
+        // The same number of lines, so that POV-Ray's messages keep the user's line numbers.
+        edits
+            .entry(q.finding.place.file.clone())
+            .or_default()
+            .push((q.bytes.clone(), Edit::Replace(mark + &"\n".repeat(lines))));
+    }
+    let tail = format!("\n{}", templates::REACH_END.replace("{NONCE}", nonce));
+    write_copies(files, edits, &tail, cwd, library_paths, dir)
+}
+
+/// What the probe's debug streams say.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ReachAnswer {
+    /// Each statement reached, with the frames it was reached in (None: in a frame that did not
+    /// end).
+    pub reached: BTreeMap<usize, BTreeSet<Option<i64>>>,
+    /// The frames parsed to their end (`frame_number`; 0 for a still).
+    pub ended: BTreeSet<i64>,
+}
+
+/// Read the markers carrying `nonce` from one run's debug stream (its frames in order).
+pub fn read_reach(text: &str, nonce: &str, answer: &mut ReachAnswer) {
+    let mut pending: Vec<usize> = Vec::new();
+    let field = |line: &str, start: &str| -> Option<String> {
+        let rest = line.trim().strip_prefix(start)?.strip_prefix(nonce)?;
+        Some(rest.trim().strip_suffix("@@")?.trim().to_string())
+    };
+    for line in text.lines() {
+        if let Some(frame) = field(line, END).and_then(|f| f.parse::<i64>().ok()) {
+            answer.ended.insert(frame);
+            for id in pending.drain(..) {
+                answer.reached.entry(id).or_default().insert(Some(frame));
+            }
+        } else if let Some(id) = field(line, MARK).and_then(|i| i.parse::<usize>().ok()) {
+            pending.push(id);
+        }
+    }
+    for id in pending {
+        answer.reached.entry(id).or_default().insert(None);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Finding, Place};
+
+    #[test]
+    fn statements_are_replaced_by_markers_on_the_same_lines() {
+        let d = tempfile::tempdir().unwrap();
+        let main = d.path().join("s.pov");
+        let inc = d.path().join("w.inc");
+        let text = "#macro W(N)\n #if (N != \"\") #fopen F N\n  write #end\n#end\nW(\"\")\n";
+        std::fs::write(&inc, text).unwrap();
+        std::fs::write(&main, "#include \"w.inc\"\nsphere { 0, 1 }\n").unwrap();
+        let start = text.find("#fopen").unwrap();
+        let q = Question {
+            id: 7,
+            finding: Finding {
+                what: "#fopen ... write".into(),
+                place: Place {
+                    file: inc.clone(),
+                    line: 2,
+                },
+            },
+            bytes: start..text.find("write").unwrap() + 5,
+        };
+        let out = d.path().join("probe");
+        let copy = write_reach(&[main, inc], &[q], "abc", d.path(), &[], &out).unwrap();
+        let copied = std::fs::read_to_string(&copy).unwrap();
+        let inc_copy = out.join("files/1-w.inc");
+        assert!(
+            copied.starts_with(&format!("#include \"{}\"\n", inc_copy.display())),
+            "{copied}"
+        );
+        assert!(copied.contains("@@pipov-reach-end abc "), "{copied}");
+        let w = std::fs::read_to_string(&inc_copy).unwrap();
+        assert_eq!(
+            w,
+            "#macro W(N)\n #if (N != \"\") #debug \"\\n@@pipov-reach abc 7@@\\n\"\n #end\n#end\nW(\"\")\n"
+        );
+    }
+
+    #[test]
+    fn markers_are_read_per_frame_and_only_with_the_nonce() {
+        let mut a = ReachAnswer::default();
+        let text = "\n@@pipov-reach n1 0@@\nscene text\n@@pipov-reach-end n1 3@@\n\
+                    @@pipov-reach n2 1@@\n@@pipov-reach-end n1 4@@\n@@pipov-reach n1 1@@\n";
+        read_reach(text, "n1", &mut a);
+        assert_eq!(a.ended, BTreeSet::from([3, 4]));
+        assert_eq!(a.reached[&0], BTreeSet::from([Some(3)]));
+        assert_eq!(a.reached[&1], BTreeSet::from([None]));
+        assert_eq!(a.reached.len(), 2);
+    }
+}
