@@ -26,7 +26,10 @@ pub fn reach_nonce() -> String {
     let time = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64);
-    format!("{:016x}", random ^ time.rotate_left(17) ^ u64::from(std::process::id()))
+    format!(
+        "{:016x}",
+        random ^ time.rotate_left(17) ^ u64::from(std::process::id())
+    )
 }
 
 /// Write the probe's copies of `files` (the input first) into `dir`; returns the input's copy.
@@ -61,32 +64,29 @@ pub fn write_reach(
 /// What the probe's debug streams say.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ReachAnswer {
-    /// Each statement reached, with the frames it was reached in (None: in a frame that did not
-    /// end).
-    pub reached: BTreeMap<usize, BTreeSet<Option<i64>>>,
-    /// The frames parsed to their end (`frame_number`; 0 for a still).
+    /// Each statement reached, with the frames it was reached in (`frame_number`; 0 for a
+    /// still).
+    pub reached: BTreeMap<usize, BTreeSet<i64>>,
+    /// The frames parsed to their end.
     pub ended: BTreeSet<i64>,
 }
 
-/// Read the markers carrying `nonce` from one run's debug stream (its frames in order).
-pub fn read_reach(text: &str, nonce: &str, answer: &mut ReachAnswer) {
-    let mut pending: Vec<usize> = Vec::new();
+/// Read the markers carrying `nonce` from the debug stream of one run of the frames from
+/// `first` on, in order (a still: 0), ended or not: a statement reached after the last frame
+/// that ended was reached in the frame after it.
+pub fn read_reach(text: &str, nonce: &str, first: i64, answer: &mut ReachAnswer) {
     let field = |line: &str, start: &str| -> Option<String> {
         let rest = line.trim().strip_prefix(start)?.strip_prefix(nonce)?;
         Some(rest.trim().strip_suffix("@@")?.trim().to_string())
     };
+    let mut frame = first;
     for line in text.lines() {
-        if let Some(frame) = field(line, END).and_then(|f| f.parse::<i64>().ok()) {
-            answer.ended.insert(frame);
-            for id in pending.drain(..) {
-                answer.reached.entry(id).or_default().insert(Some(frame));
-            }
+        if let Some(ended) = field(line, END).and_then(|f| f.parse::<i64>().ok()) {
+            answer.ended.insert(ended);
+            frame = ended + 1;
         } else if let Some(id) = field(line, MARK).and_then(|i| i.parse::<usize>().ok()) {
-            pending.push(id);
+            answer.reached.entry(id).or_default().insert(frame);
         }
-    }
-    for id in pending {
-        answer.reached.entry(id).or_default().insert(None);
     }
 }
 
@@ -136,10 +136,11 @@ mod tests {
         let mut a = ReachAnswer::default();
         let text = "\n@@pipov-reach n1 0@@\nscene text\n@@pipov-reach-end n1 3@@\n\
                     @@pipov-reach n2 1@@\n@@pipov-reach-end n1 4@@\n@@pipov-reach n1 1@@\n";
-        read_reach(text, "n1", &mut a);
+        read_reach(text, "n1", 3, &mut a);
         assert_eq!(a.ended, BTreeSet::from([3, 4]));
-        assert_eq!(a.reached[&0], BTreeSet::from([Some(3)]));
-        assert_eq!(a.reached[&1], BTreeSet::from([None]));
+        assert_eq!(a.reached[&0], BTreeSet::from([3]));
+        // In frame 5, which did not end.
+        assert_eq!(a.reached[&1], BTreeSet::from([5]));
         assert_eq!(a.reached.len(), 2);
     }
 }

@@ -59,4 +59,26 @@ pub enum PlanNote {
     Auto { why: String },
     /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
     FewerWorkers { why: String },
+    /// The reach probe asked POV-Ray whether statements that would render the frames in order
+    /// run in any frame (docs/DESIGN.md, "Asking POV-Ray").
+    Reach {
+        /// The answer and what the run does with it, in a line.
+        why: String,
+        /// Each statement asked about, and the frames it was reached in.
+        asked: Vec<ReachAsked>,
+        /// None of them runs in any frame (and the probe ended well): rendered as if they were
+        /// absent.
+        none_ran: bool,
+        /// The probe's wall time, milliseconds.
+        millis: u64,
+    },
+}
+
+/// One statement the reach probe asked about.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ReachAsked {
+    /// The statement and its place.
+    pub statement: String,
+    /// The frames POV-Ray reached it in (0 for a still); empty: never, or the probe failed.
+    pub ran_in: Vec<i64>,
 }

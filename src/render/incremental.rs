@@ -126,24 +126,24 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
 }
 
 /// One phase: its tasks, how to start each, how to check its output.
-struct Phase {
-    name: &'static str,
-    tasks: Vec<Task>,
-    notes: Vec<plan::PlanNote>,
-    build: run::pool::Builder,
-    validate: run::Validator,
+pub(super) struct Phase {
+    pub(super) name: &'static str,
+    pub(super) tasks: Vec<Task>,
+    pub(super) notes: Vec<plan::PlanNote>,
+    pub(super) build: run::pool::Builder,
+    pub(super) validate: run::Validator,
     /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
-    drop_queued: Option<DropQueued>,
+    pub(super) drop_queued: Option<DropQueued>,
 }
 
 /// A request to drop queued tasks, raised from inside a phase.
-struct DropQueued {
+pub(super) struct DropQueued {
     when: Rc<Cell<bool>>,
     which: Box<dyn Fn(&Task) -> bool + Send>,
 }
 
 /// What a phase does with each finished task (its directory holds the images).
-type TaskDone<'a> =
+pub(super) type TaskDone<'a> =
     dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
 
 /// Run a phase over the pool; `done` gets each finished task and its directory.
@@ -154,7 +154,7 @@ fn phase_task(tasks: &[Task], id: usize) -> &Task {
         .expect("a task of this phase")
 }
 
-fn run_phase(
+pub(super) fn run_phase(
     cfg: &RenderConfig,
     jobs: usize,
     frames: usize,
@@ -170,10 +170,11 @@ fn run_phase(
     on_event(RenderEvent::Planned {
         phase: phase.name,
         // `auto`'s estimate has not chosen yet.
-        mode: if phase.name == "estimate" {
-            super::Mode::Auto
-        } else {
-            super::Mode::Incremental
+        mode: match phase.name {
+            "estimate" => super::Mode::Auto,
+            // Before the mode is chosen.
+            "reach" => cfg.mode,
+            _ => super::Mode::Incremental,
         },
         frames,
         tasks: &phase.tasks,
@@ -268,7 +269,7 @@ fn run_phase(
 
 /// How long a task took: wall seconds, and its share of the cores while it ran.
 #[derive(Debug, Clone, Copy)]
-struct Took {
+pub(super) struct Took {
     wall: f64,
     core: f64,
 }
@@ -958,7 +959,7 @@ pub fn frame_views(
 }
 
 /// A pass run is good when POV-Ray wrote its debug stream.
-fn debug_stream_validator() -> run::Validator {
+pub(super) fn debug_stream_validator() -> run::Validator {
     Arc::new(|_: &Task, dir: &Path| {
         if dir.join(run::DEBUG_FILE).exists() {
             Ok(())
@@ -985,7 +986,7 @@ fn contiguous<'a>(seg: &'a [i64], frames: &[i64]) -> Vec<&'a [i64]> {
 }
 
 /// `items` cut into `parts` consecutive runs of nearly equal length.
-fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
+pub(super) fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
     let parts = parts.clamp(1, items.len().max(1));
     let mut out = Vec::with_capacity(parts);
     let mut start = 0;
@@ -1000,7 +1001,7 @@ fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
 }
 
 /// "1-3, 7".
-fn list(frames: &[i64]) -> String {
+pub(super) fn list(frames: &[i64]) -> String {
     let mut out: Vec<String> = Vec::new();
     let mut i = 0;
     while i < frames.len() {
@@ -1019,7 +1020,10 @@ fn list(frames: &[i64]) -> String {
 }
 
 /// Builds pass invocations: the worker's command line for the task, then the pass's arguments.
-fn pass_builder(worker: &WorkerArgs, specs: BTreeMap<usize, Vec<String>>) -> run::pool::Builder {
+pub(super) fn pass_builder(
+    worker: &WorkerArgs,
+    specs: BTreeMap<usize, Vec<String>>,
+) -> run::pool::Builder {
     let worker = worker.clone();
     Arc::new(move |task: &Task, dir: &Path| {
         let mut inv = run::worker_invocation(&worker, task, dir);

@@ -7,6 +7,7 @@ mod commit;
 mod destination;
 mod incremental;
 mod owner;
+mod reach;
 pub mod resources;
 mod scratch;
 mod state;
@@ -28,6 +29,7 @@ pub use destination::{DestinationError, check_destination};
 pub use incremental::{
     IncrementalStats, auto_declines, eligibility, frame_views, render_incremental,
 };
+pub use reach::{Reach, ask as ask_reach};
 pub use state::{STATE_DIR, StateError};
 
 /// The debian package that provides `povray`.
@@ -167,6 +169,11 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
         &env.cwd,
         &options.library_paths,
     )?;
+    Ok(judge(env, options, facts))
+}
+
+/// What the options and the scan's facts mean for rendering.
+fn judge(env: Environment, options: Options, facts: SceneFacts) -> Prepared {
     let mut not_window_invariant: Vec<String> = facts
         .not_window_invariant
         .iter()
@@ -183,14 +190,14 @@ pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, 
     } else {
         Vec::new()
     };
-    Ok(Prepared {
+    Prepared {
         env,
         options,
         facts,
         not_window_invariant,
         frames,
         overrides: Default::default(),
-    })
+    }
 }
 
 /// What happened, for the reporters.
@@ -423,6 +430,17 @@ pub fn render(
 
     // A directory at a frame's name is refused before anything is rendered, never moved.
     state::check_destinations(prepared, &frames)?;
+
+    // Where statements that may or may not run hold the scene to the in-order path, POV-Ray
+    // is asked first whether they do.
+    let cleared;
+    let prepared = match reach::ask(cfg, prepared, &frames, jobs, on_event)?.cleared {
+        Some(c) => {
+            cleared = c;
+            &cleared
+        }
+        None => prepared,
+    };
 
     let mut incremental_note = None;
     let mut written_before = 0;

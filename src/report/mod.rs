@@ -140,7 +140,9 @@ impl Reporter {
                         PlanNote::Auto { why } => {
                             self.say(&format!("rendering incrementally: {why}"))
                         }
-                        PlanNote::FewerWorkers { why } => self.say(why),
+                        PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => {
+                            self.say(why)
+                        }
                     }
                 }
                 if self.bar.is_none() && !self.quiet && std::io::stderr().is_terminal() {
@@ -199,6 +201,12 @@ impl Reporter {
             RenderEvent::RunNote {
                 note: PlanNote::FewerWorkers { why },
             } => self.say(why),
+            RenderEvent::RunNote {
+                note: PlanNote::Reach { why, millis, .. },
+            } => self.say(&format!(
+                "reach probe, {:.1} s: {why}",
+                *millis as f64 / 1000.0
+            )),
             RenderEvent::Note { text } => self.say(text),
             _ => {}
         }

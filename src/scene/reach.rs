@@ -46,9 +46,8 @@ pub fn questions(
             &bytes,
         ));
     }
-    let followed = |name: &str| {
-        resolve_include(name, cwd, library_paths).filter(|p| facts.files.contains(p))
-    };
+    let followed =
+        |name: &str| resolve_include(name, cwd, library_paths).filter(|p| facts.files.contains(p));
     let always = always_parsed(&sources, roots, &followed);
     let mut out: Vec<Question> = Vec::new();
     let findings = facts
@@ -58,7 +57,9 @@ pub fn questions(
         .chain(facts.unresolved_includes.iter().map(|f| (f, false)));
     for (finding, write) in findings {
         if write && !finding.what.starts_with("#fopen") {
-            return Err(format!("{finding} is not a statement that can be asked about"));
+            return Err(format!(
+                "{finding} is not a statement that can be asked about"
+            ));
         }
         let file = sources
             .iter()
@@ -73,7 +74,10 @@ pub fn questions(
             if always.contains(&file) && !enclosed(src, i) {
                 return Err(format!("{finding} runs whenever the scene is parsed"));
             }
-            if !out.iter().any(|q| q.finding.place.file == src.path && q.bytes == bytes) {
+            if !out
+                .iter()
+                .any(|q| q.finding.place.file == src.path && q.bytes == bytes)
+            {
                 out.push(Question {
                     id: out.len(),
                     finding: finding.clone(),

@@ -1,0 +1,363 @@
+//! The reach probe: where the only reasons to render a scene's frames in order are statements
+//! that may or may not run (`scene::reach`), POV-Ray parses every frame of a copy of the scene
+//! in which each of them is replaced by a marker (`passes::reach`), before any frame is
+//! rendered. No marker in any frame: none of them runs, and the scene renders as if they were
+//! absent. A marker, or a probe that fails in any way: the in-order answer stands. The probe
+//! writes nothing of the user's: its images go nowhere (`-F`), its streams to its scratch
+//! directory (docs/DESIGN.md, "Asking POV-Ray").
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use super::incremental::{
+    Phase, debug_stream_validator, list, pass_builder, run_phase, split_evenly,
+};
+use super::{
+    Prepared, RenderConfig, RenderError, RenderEvent, cores, in_order_reason, judge,
+    povray_program, scratch_dir,
+};
+use crate::passes::{self, ReachAnswer};
+use crate::plan::{FrameRange, PlanNote, ReachAsked, Task};
+use crate::run::{self, Event, WorkerArgs};
+use crate::scene::Finding;
+use crate::scene::reach::{Question, questions};
+
+/// What the probe found.
+pub struct Reach {
+    /// The scene as if the statements asked about were absent: none of them runs in any frame.
+    pub cleared: Option<Prepared>,
+    /// What was asked and answered (None: nothing was asked).
+    pub note: Option<PlanNote>,
+}
+
+impl Reach {
+    fn nothing() -> Reach {
+        Reach {
+            cleared: None,
+            note: None,
+        }
+    }
+}
+
+/// Ask POV-Ray, over `frames` (empty for a still), whether the statements that hold `p` to
+/// the in-order path run, where the scan leaves that open and nothing else holds it there;
+/// the note, if any, is also sent as a [`RenderEvent::RunNote`]. Only an interrupt or a
+/// scratch directory that cannot be made is an error: a probe that fails keeps the in-order
+/// answer.
+pub fn ask(
+    cfg: &RenderConfig,
+    p: &Prepared,
+    frames: &[i64],
+    jobs: usize,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<Reach, RenderError> {
+    let o = &p.options;
+    // The header is not rewritten: a statement in it would run for real.
+    if in_order_reason(p).is_none() || o.include_header.is_some() {
+        return Ok(Reach::nothing());
+    }
+    let roots = [p.env.cwd.join(&o.input_file)];
+    let asked = match questions(&p.facts, &roots, &p.env.cwd, &o.library_paths) {
+        Ok(q) if !q.is_empty() => q,
+        _ => return Ok(Reach::nothing()),
+    };
+    let cleared = without(p, &asked);
+    if in_order_reason(&cleared).is_some() {
+        return Ok(Reach::nothing());
+    }
+    let started = Instant::now();
+    let (answer, error) = probe(cfg, p, &asked, frames, jobs, on_event);
+    let millis = started.elapsed().as_millis() as u64;
+    // A marker printed is an answer, however the probe ended; otherwise the probe must have
+    // ended well and parsed every frame to its end.
+    let answer = match error {
+        // What would stop any render stops this one.
+        Some(
+            e @ (RenderError::Interrupted
+            | RenderError::Scratch(_)
+            | RenderError::PovrayMissing { .. }),
+        ) => return Err(e),
+        _ if !answer.reached.is_empty() => Ok(answer),
+        Some(e) => Err(e.to_string()),
+        None => check(&answer, frames).map(|()| answer),
+    };
+    let ran_in = |q: &Question, a: &ReachAnswer| -> Vec<i64> {
+        a.reached
+            .get(&q.id)
+            .map(|fs| fs.iter().copied().collect())
+            .unwrap_or_default()
+    };
+    let rows: Vec<ReachAsked> = asked
+        .iter()
+        .map(|q| ReachAsked {
+            statement: q.finding.to_string(),
+            ran_in: answer.as_ref().map_or(Vec::new(), |a| ran_in(q, a)),
+        })
+        .collect();
+    let n = asked.len();
+    let what = if n == 1 {
+        format!("whether {} runs", asked[0].finding)
+    } else {
+        format!("whether any of {n} statements runs")
+    };
+    let (why, none_ran) = match &answer {
+        Err(e) => (
+            format!("asked POV-Ray {what}; the probe failed ({e}), so the frames render in order"),
+            false,
+        ),
+        Ok(a) if a.reached.is_empty() => (
+            format!(
+                "asked POV-Ray {what}: none runs in any frame, so the scene renders as if {} absent",
+                if n == 1 { "it were" } else { "they were" }
+            ),
+            true,
+        ),
+        Ok(a) => {
+            let ran: Vec<String> = rows
+                .iter()
+                .filter(|r| !r.ran_in.is_empty())
+                .map(|r| match frames.is_empty() {
+                    true => r.statement.clone(),
+                    false => format!("{} in frames {}", r.statement, list(&r.ran_in)),
+                })
+                .collect();
+            debug_assert!(!a.reached.is_empty());
+            (
+                format!(
+                    "asked POV-Ray {what}: it runs ({}), so the frames render in order",
+                    ran.join("; ")
+                ),
+                false,
+            )
+        }
+    };
+    let note = PlanNote::Reach {
+        why,
+        asked: rows,
+        none_ran,
+        millis,
+    };
+    on_event(RenderEvent::RunNote { note: &note });
+    Ok(Reach {
+        cleared: none_ran.then_some(cleared),
+        note: Some(note),
+    })
+}
+
+/// `p` without the findings of `asked`, which are listed as unreached instead.
+fn without(p: &Prepared, asked: &[Question]) -> Prepared {
+    let findings: Vec<&Finding> = asked.iter().map(|q| &q.finding).collect();
+    let mut facts = p.facts.clone();
+    facts.writes_files.retain(|f| !findings.contains(&f));
+    facts.unresolved_includes.retain(|f| !findings.contains(&f));
+    for f in &findings {
+        let f = Finding {
+            what: format!("{} (POV-Ray reached it in no frame)", f.what),
+            place: f.place.clone(),
+        };
+        if !facts.unreached.contains(&f) {
+            facts.unreached.push(f);
+        }
+    }
+    Prepared {
+        overrides: p.overrides.clone(),
+        ..judge(p.env.clone(), p.options.clone(), facts)
+    }
+}
+
+/// Every frame must have been parsed to its end: a frame that stopped early may have stopped
+/// before a statement it would have reached.
+fn check(a: &ReachAnswer, frames: &[i64]) -> Result<(), String> {
+    if frames.is_empty() {
+        return match a.ended.is_empty() {
+            true => Err("the image was not parsed to its end".into()),
+            false => Ok(()),
+        };
+    }
+    let missing: Vec<i64> = frames
+        .iter()
+        .copied()
+        .filter(|f| !a.ended.contains(f))
+        .collect();
+    match missing.is_empty() {
+        true => Ok(()),
+        false => Err(format!(
+            "frames {} were not parsed to their end",
+            list(&missing)
+        )),
+    }
+}
+
+/// Run the probe: the frames split into one run per worker, each parsing its frames and
+/// tracing one pixel of each.
+fn probe(
+    cfg: &RenderConfig,
+    p: &Prepared,
+    asked: &[Question],
+    frames: &[i64],
+    jobs: usize,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> (ReachAnswer, Option<RenderError>) {
+    let o = &p.options;
+    let fail = |e| (ReachAnswer::default(), Some(e));
+    let povray = match povray_program(cfg) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    let scratch = match scratch_dir() {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    let s = scratch.path();
+    let nonce = passes::reach_nonce();
+    let main = match passes::write_reach(
+        &p.facts.files,
+        asked,
+        &nonce,
+        &p.env.cwd,
+        &o.library_paths,
+        &s.join("reach"),
+    ) {
+        Ok(m) => m,
+        Err(e) => {
+            return fail(RenderError::Assemble(format!(
+                "cannot write the reach probe: {e}"
+            )));
+        }
+    };
+    let worker = WorkerArgs {
+        povray,
+        cwd: p.env.cwd.clone(),
+        user_args: o.args.clone(),
+        threads: 1,
+        animation: !frames.is_empty(),
+    };
+    // POV-Ray idles at start-up and between frames: more runs than cores, as in the extents
+    // pass, unless the user chose how many.
+    let jobs = cfg.jobs.unwrap_or_else(|| jobs.max(4 * cores()));
+    let runs: Vec<Option<FrameRange>> = if frames.is_empty() {
+        vec![None]
+    } else {
+        split_evenly(frames, jobs)
+            .into_iter()
+            .map(|c| {
+                Some(FrameRange {
+                    first: c[0],
+                    last: *c.last().expect("runs are not empty"),
+                })
+            })
+            .collect()
+    };
+    let spec = probe_args(&main, o.width, o.height);
+    let tasks: Vec<Task> = runs
+        .into_iter()
+        .enumerate()
+        .map(|(id, frames)| Task {
+            id,
+            frames,
+            window: None,
+            weight: frames.map_or(1, |r| (r.last - r.first + 1) as u64),
+        })
+        .collect();
+    let specs: BTreeMap<usize, Vec<String>> = tasks.iter().map(|t| (t.id, spec.clone())).collect();
+    let mut answer = ReachAnswer::default();
+    // A failed run's markers count too: a statement reached is reached, however the run
+    // ended (a `#write` to a replaced `#fopen`'s file fails just after its marker).
+    let mut failed_texts: Vec<(i64, String)> = Vec::new();
+    let firsts: Vec<i64> = tasks
+        .iter()
+        .map(|t| t.frames.map_or(0, |r| r.first))
+        .collect();
+    let first_of = |task: usize| firsts.get(task).copied().unwrap_or(0);
+    let read = |dir: &std::path::Path| {
+        let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
+        String::from_utf8_lossy(&text).into_owned()
+    };
+    let ran = run_phase(
+        cfg,
+        jobs,
+        frames.len().max(1),
+        Phase {
+            name: "reach",
+            tasks,
+            notes: Vec::new(),
+            build: pass_builder(&worker, specs),
+            validate: debug_stream_validator(),
+            drop_queued: None,
+        },
+        s,
+        &mut |e| {
+            if let RenderEvent::Pool(Event::Failed { dir, task, .. }) = &e {
+                failed_texts.push((first_of(*task), read(dir)));
+            }
+            on_event(e)
+        },
+        &mut |task, dir, _| {
+            passes::read_reach(&read(dir), &nonce, first_of(task.id), &mut answer);
+            Ok(())
+        },
+    );
+    for (first, text) in &failed_texts {
+        passes::read_reach(text, &nonce, *first, &mut answer);
+    }
+    (answer, ran.err())
+}
+
+/// The probe's own arguments, after the worker's: the copy as input, the user's image size
+/// (the scene sees `image_width` and `image_height`) but one pixel traced without
+/// antialiasing, no image written, the debug stream on.
+fn probe_args(main: &std::path::Path, width: u32, height: u32) -> Vec<String> {
+    // A whole pixel number of at least 2 is a pixel; an end of exactly 1 is the fraction 1.0,
+    // the last row or column, which is pixel 1 only when the image is one pixel high or wide.
+    let row = height.min(2);
+    let col = width.min(2);
+    vec![
+        format!("+I{}", main.display()),
+        "-A".into(),
+        "-F".into(),
+        "+GD".into(),
+        format!("+SR{row}"),
+        format!("+ER{row}"),
+        format!("+SC{col}"),
+        format!("+EC{col}"),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    #[test]
+    fn the_probe_traces_one_pixel_at_the_users_size_and_writes_no_image() {
+        let a = probe_args(&PathBuf::from("/s/reach/x.pov"), 640, 480);
+        assert_eq!(
+            a,
+            [
+                "+I/s/reach/x.pov",
+                "-A",
+                "-F",
+                "+GD",
+                "+SR2",
+                "+ER2",
+                "+SC2",
+                "+EC2"
+            ]
+        );
+        let one = probe_args(&PathBuf::from("x.pov"), 1, 1);
+        assert_eq!(&one[4..], ["+SR1", "+ER1", "+SC1", "+EC1"]);
+    }
+
+    #[test]
+    fn every_frame_must_end() {
+        let mut a = ReachAnswer::default();
+        a.ended.extend([1, 2, 4]);
+        assert_eq!(
+            check(&a, &[1, 2, 3, 4, 5]),
+            Err("frames 3, 5 were not parsed to their end".into())
+        );
+        a.ended.extend([3, 5]);
+        assert_eq!(check(&a, &[1, 2, 3, 4, 5]), Ok(()));
+        assert!(check(&ReachAnswer::default(), &[]).is_err());
+    }
+}
