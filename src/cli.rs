@@ -480,9 +480,20 @@ fn run(command: Command) -> Result<(), Error> {
                 probe_levels: 0,
                 worker_cap: None,
             };
-            let report = crate::report::analysis::build(&prepared, mode, &mut |analysis| {
+            // As `render` would, before deciding anything per frame.
+            let frames = prepared.frames.clone();
+            let reach = render::ask_reach(
+                &cfg,
+                &prepared,
+                &frames,
+                render::default_jobs(mode),
+                &mut |_| {},
+            )?;
+            let prepared = reach.cleared.unwrap_or(prepared);
+            let mut report = crate::report::analysis::build(&prepared, mode, &mut |analysis| {
                 render::frame_views(&cfg, &prepared, analysis, &mut |_| {})
             })?;
+            report.reach = reach.note;
             if a.json {
                 json_out(&report)
             } else {

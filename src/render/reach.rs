@@ -13,7 +13,7 @@ use super::incremental::{
     Phase, debug_stream_validator, list, pass_builder, run_phase, split_evenly,
 };
 use super::{
-    Prepared, RenderConfig, RenderError, RenderEvent, cores, in_order_reason, judge,
+    Prepared, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason, judge,
     povray_program, scratch_dir,
 };
 use crate::passes::{self, ReachAnswer};
@@ -62,7 +62,7 @@ pub fn ask(
         _ => return Ok(Reach::nothing()),
     };
     let cleared = without(p, &asked);
-    if in_order_reason(&cleared).is_some() {
+    if in_order_reason(&cleared).is_some() || !splits(&cleared, frames) {
         return Ok(Reach::nothing());
     }
     let started = Instant::now();
@@ -142,6 +142,14 @@ pub fn ask(
         cleared: none_ran.then_some(cleared),
         note: Some(note),
     })
+}
+
+/// Whether rendering `frames` of `p` out of order can be more than one task: several frames,
+/// or one split into windows. Otherwise the in-order answer costs nothing and is not asked.
+fn splits(p: &Prepared, frames: &[i64]) -> bool {
+    let o = &p.options;
+    frames.len() > 1
+        || (p.window_invariant() && !o.animation.field_render && compositable(o).is_ok())
 }
 
 /// `p` without the findings of `asked`, which are listed as unreached instead.

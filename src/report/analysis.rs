@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::plan::PlanNote;
 use crate::render::{self, Mode, Prepared, RenderError};
 use crate::scene::analysis::{self, Analysis, Kind};
 
@@ -33,6 +34,9 @@ pub struct AnalysisReport {
     pub statements: Vec<StatementRow>,
     pub frames: Vec<FrameRow>,
     pub warnings: Vec<String>,
+    /// What the reach probe asked POV-Ray, and its answer (None: nothing was asked).
+    #[serde(default)]
+    pub reach: Option<PlanNote>,
 }
 
 /// The camera and light statements each frame executes (an extents pass); asked for only when
@@ -139,6 +143,7 @@ pub fn build(
         statements,
         frames,
         warnings: a.warnings.clone(),
+        reach: None,
     })
 }
 
@@ -165,6 +170,22 @@ pub fn format_table(r: &AnalysisReport) -> String {
             f.mode,
             f.reason.as_deref().unwrap_or("")
         ));
+    }
+    if let Some(PlanNote::Reach {
+        why, asked, millis, ..
+    }) = &r.reach
+    {
+        s.push_str(&format!(
+            "reach probe ({:.1} s): {why}\n",
+            *millis as f64 / 1000.0
+        ));
+        for a in asked {
+            let ran = match a.ran_in.is_empty() {
+                true => "not reached".to_string(),
+                false => format!("reached in frame(s) {:?}", a.ran_in),
+            };
+            s.push_str(&format!("  {}: {ran}\n", a.statement));
+        }
     }
     for w in &r.warnings {
         s.push_str(&format!("warning: {w}\n"));
