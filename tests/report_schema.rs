@@ -147,3 +147,30 @@ fn an_incremental_run_reports_its_phases_and_figures() {
     );
     assert_eq!(report["totals"]["frames_written"], 12);
 }
+
+#[test]
+fn a_run_with_the_reach_probe_reports_its_question_and_answer() {
+    let copy = copy_scene("scenes/matrix/guarded-fopen-off");
+    let d = copy.path();
+    let r = pipov(
+        d,
+        &[
+            "guarded-fopen-off.ini",
+            "--mode",
+            "complete",
+            "--quiet",
+            "--report",
+            "run.json",
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    assert_valid(&schema(), &report);
+    let tasks = report["tasks"].as_array().unwrap();
+    assert!(tasks.iter().any(|t| t["phase"] == "reach"), "{report}");
+    assert!(
+        report["notes"].to_string().contains("\"Reach\""),
+        "{report}"
+    );
+}
