@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use super::rewrite::{Edit, write_copies};
 use super::templates;
+use crate::scene::analysis::lexer::{SourceFile, Tk};
 use crate::scene::reach::Question;
 
 /// Starts the marker of a statement reached.
@@ -58,7 +59,59 @@ pub fn write_reach(
             .push((q.bytes.clone(), Edit::Replace(mark + &"\n".repeat(lines))));
     }
     let tail = format!("\n{}", templates::REACH_END.replace("{NONCE}", nonce));
-    write_copies(files, edits, &tail, cwd, library_paths, dir)
+    let main = write_copies(files, edits, &tail, cwd, library_paths, dir)?;
+    check_copies(dir, files, questions.len(), nonce, cwd, library_paths)?;
+    Ok(main)
+}
+
+/// A statement left in place would run for real: every statement asked about must have become
+/// its marker, and no copy may include a user's file (which holds the statements as they are).
+fn check_copies(
+    dir: &Path,
+    files: &[PathBuf],
+    markers: usize,
+    nonce: &str,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+) -> std::io::Result<()> {
+    let mut copies: Vec<PathBuf> = Vec::new();
+    for d in [dir.to_path_buf(), dir.join("files")] {
+        for e in std::fs::read_dir(&d)? {
+            let p = e?.path();
+            if p.is_file() {
+                copies.push(p);
+            }
+        }
+    }
+    let mut found = 0;
+    for copy in &copies {
+        let text = std::fs::read(copy)?;
+        let src = SourceFile::new(copy.clone(), copy.display().to_string(), &text);
+        for (i, t) in src.toks.iter().enumerate() {
+            if t.kind == Tk::Str && t.text.starts_with(&format!("\\n{MARK}{nonce} ")) {
+                found += 1;
+            }
+            let user_file = (t.kind == Tk::Directive && t.text == "include")
+                .then(|| src.toks.get(i + 1))
+                .flatten()
+                .filter(|n| n.kind == Tk::Str)
+                .and_then(|n| crate::scene::resolve_include(&n.text, cwd, library_paths))
+                .filter(|p| files.contains(p));
+            if let Some(p) = user_file {
+                return Err(std::io::Error::other(format!(
+                    "{} still includes {}",
+                    copy.display(),
+                    p.display()
+                )));
+            }
+        }
+    }
+    match found == markers {
+        true => Ok(()),
+        false => Err(std::io::Error::other(format!(
+            "{found} of {markers} statements were replaced"
+        ))),
+    }
 }
 
 /// What the probe's debug streams say.
@@ -129,6 +182,31 @@ mod tests {
             w,
             "#macro W(N)\n #if (N != \"\") #debug \"\\n@@pipov-reach abc 7@@\\n\"\n #end\n#end\nW(\"\")\n"
         );
+    }
+
+    /// A statement that could not be replaced would run for real: the probe is not written.
+    #[test]
+    fn every_statement_must_become_its_marker() {
+        let d = tempfile::tempdir().unwrap();
+        let main = d.path().join("s.pov");
+        let text = "#if (clock > 2) #fopen F \"x\" write #end\n";
+        std::fs::write(&main, text).unwrap();
+        let start = text.find("#fopen").unwrap();
+        let q = |id| Question {
+            id,
+            finding: Finding {
+                what: "#fopen ... write".into(),
+                place: Place {
+                    file: main.clone(),
+                    line: 1,
+                },
+            },
+            bytes: start..start + 20,
+        };
+        let out = d.path().join("probe");
+        let e = write_reach(&[main.clone()], &[q(0), q(1)], "n", d.path(), &[], &out);
+        assert!(e.unwrap_err().to_string().contains("1 of 2"));
+        assert!(write_reach(&[main.clone()], &[q(0)], "n", d.path(), &[], &out).is_ok());
     }
 
     #[test]
