@@ -204,9 +204,26 @@ mod tests {
             bytes: start..start + 20,
         };
         let out = d.path().join("probe");
-        let e = write_reach(&[main.clone()], &[q(0), q(1)], "n", d.path(), &[], &out);
+        let e = write_reach(
+            std::slice::from_ref(&main),
+            &[q(0), q(1)],
+            "n",
+            d.path(),
+            &[],
+            &out,
+        );
         assert!(e.unwrap_err().to_string().contains("1 of 2"));
-        assert!(write_reach(&[main.clone()], &[q(0)], "n", d.path(), &[], &out).is_ok());
+        assert!(
+            write_reach(
+                std::slice::from_ref(&main),
+                &[q(0)],
+                "n",
+                d.path(),
+                &[],
+                &out
+            )
+            .is_ok()
+        );
     }
 
     #[test]
