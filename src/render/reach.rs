@@ -107,7 +107,12 @@ pub fn ask(
         ),
         Ok(a) if a.reached.is_empty() => (
             format!(
-                "asked POV-Ray {what}: none runs in any frame, so the scene renders as if {} absent",
+                "asked POV-Ray {what}: none runs in {}, so the scene renders as if {} absent",
+                if frames.is_empty() {
+                    "the image"
+                } else {
+                    "any frame"
+                },
                 if n == 1 { "it were" } else { "they were" }
             ),
             true,
