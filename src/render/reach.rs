@@ -41,9 +41,9 @@ impl Reach {
 
 /// Ask POV-Ray, over `frames` (empty for a still), whether the statements that hold `p` to
 /// the in-order path run, where the scan leaves that open and nothing else holds it there;
-/// the note, if any, is also sent as a [`RenderEvent::RunNote`]. Only an interrupt or a
-/// scratch directory that cannot be made is an error: a probe that fails keeps the in-order
-/// answer.
+/// the note, if any, is also sent as a [`RenderEvent::RunNote`]. Only what would stop any
+/// render (an interrupt, no povray, no scratch directory) is an error: a probe that fails in
+/// any other way keeps the in-order answer.
 pub fn ask(
     cfg: &RenderConfig,
     p: &Prepared,
