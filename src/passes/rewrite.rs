@@ -8,6 +8,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::{FRAME_MARKER, templates};
+use crate::scene::analysis::lexer::{Tk, lex};
 use crate::scene::analysis::{Analysis, Kind};
 
 /// Which scene to write.
@@ -116,8 +117,9 @@ pub fn write_variant(
             .push((s.bytes.clone(), edit));
     }
     for (i, file) in analysis.files.iter().enumerate() {
+        // The bytes as they are: the statements' ranges are byte ranges of the file, and a
+        // string in another encoding (a `text` object's) must reach POV-Ray unchanged.
         let text = std::fs::read(file).map_err(|e| at(e, file))?;
-        let text = String::from_utf8_lossy(&text).into_owned();
         let mut file_edits = edits.remove(file).unwrap_or_default();
         for (range, name) in include_literals(&text) {
             if let Some(target) = crate::scene::resolve_include(&name, cwd, library_paths)
@@ -131,12 +133,14 @@ pub fn write_variant(
             match variant {
                 Variant::Static => {}
                 Variant::Extents => {
-                    out.push('\n');
-                    out.push_str(templates::FRAME_END);
+                    out.push(b'\n');
+                    out.extend_from_slice(templates::FRAME_END.as_bytes());
                     debug_assert!(templates::FRAME_END.contains(FRAME_MARKER.trim()));
                 }
                 Variant::Probe { dobs } => {
-                    out.push_str(&format!("\n#include \"{}\"\n", dobs.display()));
+                    out.extend_from_slice(
+                        format!("\n#include \"{}\"\n", dobs.display()).as_bytes(),
+                    );
                 }
             }
         }
@@ -146,104 +150,43 @@ pub fn write_variant(
     Ok(copy_of(0, main))
 }
 
-fn apply(text: &str, mut edits: Vec<(Range<usize>, Edit)>) -> String {
+fn apply(text: &[u8], mut edits: Vec<(Range<usize>, Edit)>) -> Vec<u8> {
     edits.sort_by_key(|(r, _)| r.start);
-    let mut out = String::with_capacity(text.len() + 256);
+    let mut out = Vec::with_capacity(text.len() + 256);
     let mut at = 0;
     for (range, edit) in edits {
         if range.start < at || range.end > text.len() {
             // Overlapping edits cannot happen for outermost statements; keep the text as is.
             continue;
         }
-        out.push_str(&text[at..range.start]);
+        out.extend_from_slice(&text[at..range.start]);
         let body = &text[range.clone()];
         match edit {
             Edit::Wrap { before, after } => {
-                out.push_str(&before);
-                out.push_str(body);
-                out.push_str(&after);
+                out.extend_from_slice(before.as_bytes());
+                out.extend_from_slice(body);
+                out.extend_from_slice(after.as_bytes());
             }
-            Edit::Replace(t) => out.push_str(&t),
+            Edit::Replace(t) => out.extend_from_slice(t.as_bytes()),
         }
         at = range.end;
     }
-    out.push_str(&text[at..]);
+    out.extend_from_slice(&text[at..]);
     out
 }
 
-/// The string literals of `#include "name"` directives: (byte range inside the quotes, name).
-fn include_literals(text: &str) -> Vec<(Range<usize>, String)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    let mut depth = 0usize;
-    while i < b.len() {
-        if depth > 0 {
-            if b[i..].starts_with(b"/*") {
-                depth += 1;
-                i += 2;
-            } else if b[i..].starts_with(b"*/") {
-                depth -= 1;
-                i += 2;
-            } else {
-                i += 1;
-            }
-            continue;
-        }
-        if b[i..].starts_with(b"//") {
-            while i < b.len() && b[i] != b'\n' {
-                i += 1;
-            }
-        } else if b[i..].starts_with(b"/*") {
-            depth = 1;
-            i += 2;
-        } else if b[i] == b'"' {
-            i = skip_string(b, i);
-        } else if b[i] == b'#' {
-            let mut j = i + 1;
-            while j < b.len() && (b[j] == b' ' || b[j] == b'\t') {
-                j += 1;
-            }
-            if b[j..].starts_with(b"include")
-                && !b
-                    .get(j + 7)
-                    .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_')
-            {
-                let mut k = j + 7;
-                while k < b.len() && b[k].is_ascii_whitespace() {
-                    k += 1;
-                }
-                if k < b.len() && b[k] == b'"' {
-                    let end = skip_string(b, k);
-                    let inner = k + 1..end.saturating_sub(1).max(k + 1);
-                    // Only a literal that is the whole file name (no concat after it).
-                    let mut m = end;
-                    while m < b.len() && (b[m] == b' ' || b[m] == b'\t') {
-                        m += 1;
-                    }
-                    out.push((inner.clone(), text[inner].to_string()));
-                    i = end;
-                    continue;
-                }
-            }
-            i = j;
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
-/// Index just past the string literal starting at `start` (a `"`).
-fn skip_string(b: &[u8], start: usize) -> usize {
-    let mut i = start + 1;
-    while i < b.len() && b[i] != b'"' {
-        if b[i] == b'\\' {
-            i += 1;
-        }
-        i += 1;
-    }
-    (i + 1).min(b.len())
+/// The string literals of `#include "name"` directives as the scene's one lexer reads them (so
+/// every include the walk followed is pointed at its copy): (byte range inside the quotes, name).
+fn include_literals(text: &[u8]) -> Vec<(Range<usize>, String)> {
+    let (toks, _) = lex(text);
+    toks.windows(2)
+        .filter(|w| w[0].kind == Tk::Directive && w[0].text == "include" && w[1].kind == Tk::Str)
+        .map(|w| {
+            let b = &w[1].bytes;
+            let closed = b.len() >= 2 && text[b.end - 1] == b'"';
+            (b.start + 1..b.end - usize::from(closed), w[1].text.clone())
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -253,9 +196,12 @@ mod tests {
     #[test]
     fn include_literals_outside_comments() {
         let t = "// #include \"no.inc\"\n#include \"a.inc\"\n/* #include \"b\" */ # include \"c.inc\"\n#declare S = \"#include \\\"x\\\"\";";
-        let found: Vec<String> = include_literals(t).into_iter().map(|(_, n)| n).collect();
+        let found: Vec<String> = include_literals(t.as_bytes())
+            .into_iter()
+            .map(|(_, n)| n)
+            .collect();
         assert_eq!(found, ["a.inc", "c.inc"]);
-        let (r, _) = &include_literals(t)[0];
+        let (r, _) = &include_literals(t.as_bytes())[0];
         assert_eq!(&t[r.clone()], "a.inc");
     }
 
@@ -264,7 +210,7 @@ mod tests {
         let t = "a\nsphere { 0,\n 1 }\nb";
         let r = t.find("sphere").unwrap()..t.find('}').unwrap() + 1;
         let out = apply(
-            t,
+            t.as_bytes(),
             vec![(
                 r,
                 Edit::Wrap {
@@ -273,6 +219,41 @@ mod tests {
                 },
             )],
         );
-        assert_eq!(out, "a\n#declare X = sphere { 0,\n 1 } #debug \"x\"\nb");
+        assert_eq!(out, b"a\n#declare X = sphere { 0,\n 1 } #debug \"x\"\nb");
+    }
+
+    /// The walk follows what the lexer reads as an include, so the copies must be found by the
+    /// same rules: a comment or a newline between `#`, `include` and the name is allowed.
+    #[test]
+    fn include_literals_follow_the_lexer() {
+        let t = "#include /* c */ \"a.inc\"\n#\ninclude\n\"b.inc\"\n#include \"open";
+        let found: Vec<String> = include_literals(t.as_bytes())
+            .into_iter()
+            .map(|(_, n)| n)
+            .collect();
+        assert_eq!(found, ["a.inc", "b.inc", "open"]);
+        let r = &include_literals(t.as_bytes())[2].0;
+        assert_eq!(&t[r.clone()], "open");
+    }
+
+    /// A file in another encoding is copied byte for byte around the edits (a Latin-1 `text`
+    /// object must render the same letters as in the user's file).
+    #[test]
+    fn edits_keep_bytes_that_are_not_utf8() {
+        let t = b"text { ttf \"x.ttf\" \"caf\xe9\" 1, 0 }\nsphere { 0, 1 }";
+        let at = t.windows(6).position(|w| w == b"sphere").unwrap();
+        let out = apply(
+            t,
+            vec![(
+                at..t.len(),
+                Edit::Wrap {
+                    before: "#declare H = ".into(),
+                    after: String::new(),
+                },
+            )],
+        );
+        let mut want = t[..at].to_vec();
+        want.extend_from_slice(b"#declare H = sphere { 0, 1 }");
+        assert_eq!(out, want);
     }
 }

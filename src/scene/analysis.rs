@@ -3,7 +3,7 @@
 //! setting) whether it can change from frame to frame. POV-Ray stays the evaluator: this only
 //! tracks what depends on time, conservatively (when in doubt, dynamic).
 
-mod lexer;
+pub(crate) mod lexer;
 mod walker;
 
 use std::ops::Range;
@@ -133,15 +133,8 @@ pub fn analyze_with(
     loop {
         let mut w = walker::Walker::new(cwd, library_paths, scene_writes);
         w.overrides = overrides.clone();
-        let first = cwd.join(input);
-        let input_path = if first.is_file() {
-            first
-        } else {
-            input
-                .to_str()
-                .and_then(|name| w.resolve(name))
-                .unwrap_or(first)
-        };
+        let input_path =
+            super::resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
         let main = w.load(&input_path).map_err(|source| SceneError::Read {
             path: input_path.clone(),
             source,

@@ -5,15 +5,14 @@
 //! this is a conservative scan of tokens, not an interpreter.
 
 pub mod analysis;
-mod tokens;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use analysis::lexer::{SourceFile, Tk, Tok};
 pub use analysis::{Analysis, analyze};
-pub use tokens::{Token, TokenKind, tokenize};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -81,8 +80,8 @@ pub fn scan(
     let mut macros: HashSet<String> = HashSet::new();
     // Each file to read, with the `#include` that names it (None: the input and the header).
     let mut pending: Vec<(PathBuf, Option<Place>)> = Vec::new();
-    let first = cwd.join(input);
-    pending.push((first.clone(), None));
+    let first = resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
+    pending.push((first, None));
     if let Some(h) = header {
         match resolve_include(h, cwd, library_paths) {
             Some(p) => pending.push((p, None)),
@@ -111,9 +110,9 @@ pub fn scan(
             }
             (Err(source), None) => return Err(SceneError::Read { path, source }),
         };
-        let text = String::from_utf8_lossy(&text);
         facts.files.push(path.clone());
-        let found = scan_tokens(&tokenize(&text), &path);
+        let src = SourceFile::new(path.clone(), path.display().to_string(), &text);
+        let found = scan_tokens(&src.toks, &path);
         not_window_invariant.extend(found.not_window_invariant);
         writes_files.extend(found.writes_files);
         mentions.extend(found.mentions);
@@ -179,11 +178,25 @@ pub fn scan(
 /// (so `lib/z.inc` wins over `./z` for `#include "z"`). This is the one resolver: the scan, the
 /// time-dependence walk and the rewritten scene files must agree with POV-Ray and each other.
 pub fn resolve_include(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
+    resolve(name, [".inc", ".INC"], cwd, library_paths)
+}
+
+/// Where POV-Ray 3.7 finds the scene file itself (`+I`, `Input_File_Name`): as an include, with
+/// `.pov` and `.POV` for extensions (measured: `+Id` reads `lib/d.pov` before `./d`, `+Id.pov`
+/// reads `./d.pov`, then `lib/d.pov`).
+pub fn resolve_input(input: &Path, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
+    match input.to_str() {
+        Some(name) => resolve(name, [".pov", ".POV"], cwd, library_paths),
+        None => Some(cwd.join(input)).filter(|p| p.is_file()),
+    }
+}
+
+fn resolve(name: &str, exts: [&str; 2], cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
     let with_ext = |e: &str| format!("{name}{e}");
     let names = if Path::new(name).extension().is_some() {
-        [name.to_string(), with_ext(".inc"), with_ext(".INC")]
+        [name.to_string(), with_ext(exts[0]), with_ext(exts[1])]
     } else {
-        [with_ext(".inc"), with_ext(".INC"), name.to_string()]
+        [with_ext(exts[0]), with_ext(exts[1]), name.to_string()]
     };
     let dirs: Vec<PathBuf> = std::iter::once(cwd.to_path_buf())
         .chain(library_paths.iter().map(|d| cwd.join(d)))
@@ -250,20 +263,20 @@ struct FileScan {
 const BLOCKS: &[&str] = &["if", "ifdef", "ifndef", "while", "for", "switch", "macro"];
 
 /// `#declare NAME = WORD {` (or `#local`) at `i`: the name and the index of the closing brace.
-fn declaration_extent(tokens: &[Token], i: usize) -> Option<(String, usize)> {
-    let is = |k: usize, kind: TokenKind, text: Option<&str>| {
+fn declaration_extent(tokens: &[Tok], i: usize) -> Option<(String, usize)> {
+    let is = |k: usize, kind: Tk, text: Option<&str>| {
         tokens
             .get(k)
             .is_some_and(|t| t.kind == kind && text.is_none_or(|x| t.text == x))
     };
     let d = &tokens[i];
-    if d.kind != TokenKind::Directive || !matches!(d.text.as_str(), "declare" | "local") {
+    if d.kind != Tk::Directive || !matches!(d.text.as_str(), "declare" | "local") {
         return None;
     }
-    if !(is(i + 1, TokenKind::Word, None)
-        && is(i + 2, TokenKind::Punct, Some("="))
-        && is(i + 3, TokenKind::Word, None)
-        && is(i + 4, TokenKind::Punct, Some("{")))
+    if !(is(i + 1, Tk::Word, None)
+        && is(i + 2, Tk::Punct, Some("="))
+        && is(i + 3, Tk::Word, None)
+        && is(i + 4, Tk::Punct, Some("{")))
     {
         return None;
     }
@@ -271,9 +284,7 @@ fn declaration_extent(tokens: &[Token], i: usize) -> Option<(String, usize)> {
     // A layered texture: further `texture { ... }` groups belong to the same declaration (a
     // texture cannot stand alone as a statement).
     if tokens[i + 3].text == "texture" {
-        while is(end + 1, TokenKind::Word, Some("texture"))
-            && is(end + 2, TokenKind::Punct, Some("{"))
-        {
+        while is(end + 1, Tk::Word, Some("texture")) && is(end + 2, Tk::Punct, Some("{")) {
             end = closing_brace(tokens, end + 2)?;
         }
     }
@@ -281,10 +292,10 @@ fn declaration_extent(tokens: &[Token], i: usize) -> Option<(String, usize)> {
 }
 
 /// The index of the `}` that closes the `{` at `open`.
-fn closing_brace(tokens: &[Token], open: usize) -> Option<usize> {
+fn closing_brace(tokens: &[Tok], open: usize) -> Option<usize> {
     let mut depth = 0usize;
     for (k, t) in tokens.iter().enumerate().skip(open) {
-        if t.kind == TokenKind::Punct {
+        if t.kind == Tk::Punct {
             match t.text.as_str() {
                 "{" => depth += 1,
                 "}" => {
@@ -300,7 +311,7 @@ fn closing_brace(tokens: &[Token], open: usize) -> Option<usize> {
     None
 }
 
-fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
+fn scan_tokens(tokens: &[Tok], file: &Path) -> FileScan {
     let mut scan = FileScan {
         not_window_invariant: Vec::new(),
         writes_files: Vec::new(),
@@ -308,7 +319,7 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
         mentions: HashSet::new(),
         macros: HashSet::new(),
     };
-    let place = |t: &Token| Place {
+    let place = |t: &Tok| Place {
         file: file.to_path_buf(),
         line: t.line,
     };
@@ -334,10 +345,10 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                 .map(|(name, _, _)| name.clone()),
         };
         match (&t.kind, t.text.as_str()) {
-            (TokenKind::Directive, d) if BLOCKS.contains(&d) => {
+            (Tk::Directive, d) if BLOCKS.contains(&d) => {
                 let name = tokens
                     .get(i + 1)
-                    .filter(|n| d == "macro" && n.kind == TokenKind::Word)
+                    .filter(|n| d == "macro" && n.kind == Tk::Word)
                     .map(|n| n.text.clone());
                 if d == "macro" {
                     match &name {
@@ -349,15 +360,15 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                 }
                 blocks.push(name);
             }
-            (TokenKind::Directive, "end") => {
+            (Tk::Directive, "end") => {
                 // An `#end` with no block open: the file's blocks do not pair up.
                 let closed = blocks.pop();
                 balanced &= closed.is_some();
             }
-            (TokenKind::Word, w) => {
+            (Tk::Word, w) => {
                 // A name where it is defined is no use of it.
                 let defines = i > 0
-                    && tokens[i - 1].kind == TokenKind::Directive
+                    && tokens[i - 1].kind == Tk::Directive
                     && matches!(tokens[i - 1].text.as_str(), "macro" | "declare" | "local");
                 if !defines {
                     scan.mentions.insert((w.to_string(), ctx.clone()));
@@ -366,30 +377,27 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
             _ => {}
         }
         match (&t.kind, t.text.as_str()) {
-            (TokenKind::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => {
-                scan.not_window_invariant.push((
-                    Finding {
-                        what: w.into(),
-                        place: place(t),
-                    },
-                    ctx,
-                ))
-            }
-            (TokenKind::Word, "save_file") => scan.writes_files.push((
+            (Tk::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => scan.not_window_invariant.push((
+                Finding {
+                    what: w.into(),
+                    place: place(t),
+                },
+                ctx,
+            )),
+            (Tk::Word, "save_file") => scan.writes_files.push((
                 Finding {
                     what: "save_file".into(),
                     place: place(t),
                 },
                 ctx,
             )),
-            (TokenKind::Directive, "fopen") => {
+            (Tk::Directive, "fopen") => {
                 // #fopen IDENT "name" read|write|append: the mode ends the statement.
                 let mode = tokens[i + 1..]
                     .iter()
                     .take(32)
                     .find(|t| {
-                        t.kind == TokenKind::Word
-                            && matches!(t.text.as_str(), "read" | "write" | "append")
+                        t.kind == Tk::Word && matches!(t.text.as_str(), "read" | "write" | "append")
                     })
                     .map(|t| t.text.clone())
                     .filter(|m| m != "read");
@@ -403,9 +411,9 @@ fn scan_tokens(tokens: &[Token], file: &Path) -> FileScan {
                     ));
                 }
             }
-            (TokenKind::Directive, "include") => {
+            (Tk::Directive, "include") => {
                 let name = match tokens.get(i + 1) {
-                    Some(n) if n.kind == TokenKind::Str => {
+                    Some(n) if n.kind == Tk::Str => {
                         // A literal only when the statement does not go on with `concat` etc.
                         Some(n.text.clone())
                     }
@@ -475,7 +483,7 @@ mod tests {
     use super::*;
 
     fn scan_text(text: &str) -> FileScan {
-        scan_tokens(&tokenize(text), Path::new("x.pov"))
+        scan_tokens(&analysis::lexer::lex(text.as_bytes()).0, Path::new("x.pov"))
     }
 
     #[test]
@@ -496,6 +504,19 @@ mod tests {
         let whats: Vec<_> = s.writes_files.iter().map(|f| f.0.what.as_str()).collect();
         assert_eq!(whats, ["#fopen ... write", "#fopen ... append"]);
         assert_eq!(s.writes_files[0].0.place.line, 2);
+    }
+
+    /// The scan reads through the one lexer: a directive's name may follow its `#` on a later
+    /// line or after a comment, and in a file with old Mac line ends (CR) a `//` comment ends
+    /// at the line's end, as POV-Ray reads them.
+    #[test]
+    fn scans_as_povray_tokenizes() {
+        let s = scan_text("#\n fopen Out \"o\" write\n# /* c */ fopen L \"l\" append\n");
+        let lines: Vec<_> = s.writes_files.iter().map(|f| f.0.place.line).collect();
+        assert_eq!(lines, [1, 3]);
+        let s = scan_text("// settings\rglobal_settings { radiosity { } }\r");
+        assert_eq!(s.not_window_invariant.len(), 1);
+        assert_eq!(s.not_window_invariant[0].0.place.line, 2);
     }
 
     #[test]
@@ -535,6 +556,26 @@ mod tests {
         assert_eq!(find("y"), Some(lib.join("y.inc")), "Library_Path");
         touch(&sub.join("w.inc"));
         assert_eq!(find("w.inc"), None, "never the scene's own directory");
+    }
+
+    /// The scene file itself, measured the same way: `.pov`/`.POV` are its extensions, and
+    /// Library_Path is searched as for an include.
+    #[test]
+    fn the_input_resolves_as_povray_resolves_it() {
+        let d = tempfile::tempdir().unwrap();
+        let lib = d.path().join("lib");
+        std::fs::create_dir_all(&lib).unwrap();
+        let libs = [PathBuf::from("lib")];
+        let find = |n: &str| resolve_input(Path::new(n), d.path(), &libs);
+        let touch = |p: &Path| std::fs::write(p, "").unwrap();
+        touch(&d.path().join("d"));
+        touch(&d.path().join("d.inc"));
+        touch(&lib.join("d.pov"));
+        assert_eq!(find("d"), Some(lib.join("d.pov")));
+        assert_eq!(find("d.pov"), Some(lib.join("d.pov")));
+        touch(&d.path().join("d.pov"));
+        assert_eq!(find("d.pov"), Some(d.path().join("d.pov")));
+        assert_eq!(find("e"), None);
     }
 
     #[test]
