@@ -226,13 +226,14 @@ mod tests {
     /// same rules: a comment or a newline between `#`, `include` and the name is allowed.
     #[test]
     fn include_literals_follow_the_lexer() {
-        let t = "#include /* c */ \"a.inc\"\n#\ninclude\n\"b.inc\"\n#include \"open";
+        let t =
+            "#include /* c */ \"a.inc\"\n#\ninclude\n\"b.inc\"\ninclude \"c.inc\"\n#include \"open";
         let found: Vec<String> = include_literals(t.as_bytes())
             .into_iter()
             .map(|(_, n)| n)
             .collect();
-        assert_eq!(found, ["a.inc", "b.inc", "open"]);
-        let r = &include_literals(t.as_bytes())[2].0;
+        assert_eq!(found, ["a.inc", "b.inc", "c.inc", "open"]);
+        let r = &include_literals(t.as_bytes())[3].0;
         assert_eq!(&t[r.clone()], "open");
     }
 

@@ -157,7 +157,8 @@ fn char_len(s: &[u8], i: usize) -> usize {
 ///   name as the next token: `# fopen`, and `#` alone on a line before `declare`, are directives);
 /// - a number is digits with at most a `.` and an exponent (`1.5e-2`, `1.e3`, `.5`, `3.`); a `.`
 ///   before a non-digit is punctuation;
-/// - a word is a letter or `_` and then letters, digits and `_`;
+/// - a word is a letter or `_` and then letters, digits and `_`; the words `include` and
+///   `declare` are directives (POV-Ray runs them without their `#`, measured);
 /// - lines are counted as POV-Ray counts them ([`newline_at`]).
 pub(crate) fn lex(s: &[u8]) -> (Vec<Tok>, Vec<Comment>) {
     let mut lx = Lexer {
@@ -298,7 +299,13 @@ impl Lexer<'_> {
             while self.i < s.len() && is_ident_byte(s[self.i]) {
                 self.i += 1;
             }
-            self.push(Tk::Word, start..self.i, line, start..self.i);
+            // POV-Ray 3.7 still runs `include` and `declare` without their `#` (with a warning)
+            // where a statement may stand, and rejects them anywhere else.
+            let kind = match &s[start..self.i] {
+                b"include" | b"declare" => Tk::Directive,
+                _ => Tk::Word,
+            };
+            self.push(kind, start..self.i, line, start..self.i);
         } else if c.is_ascii_digit()
             || (c == b'.' && s.get(start + 1).is_some_and(u8::is_ascii_digit))
         {
@@ -493,6 +500,12 @@ mod tests {
             [" c ", " d"]
         );
         assert_eq!(t.last().unwrap().text, "{");
+        // Without `#`: the directive all the same.
+        let (t, _) = lex(b"include \"a.inc\" declare X = 1; local");
+        let kinds: Vec<(Tk, &str)> = t.iter().map(|t| (t.kind, t.text.as_str())).collect();
+        assert_eq!(kinds[0], (Tk::Directive, "include"));
+        assert_eq!(kinds[2], (Tk::Directive, "declare"));
+        assert_eq!(kinds.last(), Some(&(Tk::Word, "local")));
     }
 
     /// Comments nest; `//` inside a block comment and `/*` inside a line comment are text; an
