@@ -290,6 +290,27 @@ fn a_texture_with_crand_counts_only_where_it_is_used() {
     );
 }
 
+/// A feature behind `#if` on a literal constant counts only if the branch can run (issue 11):
+/// radiosity switched off by `#declare Use_Rad = off;` leaves the scene incremental; switched
+/// on, it renders completely; both equal stock `+WT1`.
+#[test]
+fn radiosity_behind_a_constant_if_counts_only_when_it_runs() {
+    case(
+        "scenes/matrix/if-off-radiosity",
+        "if-off-radiosity.ini",
+        &[],
+        Expect::Incremental,
+        true,
+    );
+    case(
+        "scenes/matrix/if-on-radiosity",
+        "if-on-radiosity.ini",
+        &[],
+        Expect::Complete("radiosity"),
+        true,
+    );
+}
+
 #[test]
 fn a_side_effect_behind_a_computed_include_happens_once_per_frame_in_order() {
     let ini = "computed-include-append.ini";

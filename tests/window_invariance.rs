@@ -56,7 +56,7 @@ fn measure(d: &Path, scene: &str) -> Measured {
     let full = [0, 0, SIZE, SIZE];
     let rows = render(d, scene, &["+SR33", "+ER64"], "rows.png");
     let block = render(d, scene, &["+SR1", "+ER32", "+SC33", "+EC64"], "block.png");
-    let facts = pipov::scene::scan(Path::new(scene), None, d, &[]).unwrap();
+    let facts = pipov::scene::scan(Path::new(scene), None, d, &[], &[]).unwrap();
     Measured {
         name: scene.trim_end_matches(".pov").to_string(),
         repeatable: differing(&whole, &again, full) == 0,

@@ -161,11 +161,13 @@ pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
 
 pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, RenderError> {
     let options = options::resolve(povray_args, &env)?;
+    let declared: Vec<String> = options.declares.iter().map(|(n, _)| n.clone()).collect();
     let facts = scene::scan(
         &options.input_file,
         options.include_header.as_deref(),
         &env.cwd,
         &options.library_paths,
+        &declared,
     )?;
     let mut not_window_invariant: Vec<String> = facts
         .not_window_invariant

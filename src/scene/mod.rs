@@ -2,9 +2,11 @@
 //! (`#include` resolved as POV-Ray resolves it), features that make stock POV-Ray's output depend
 //! on how the image is split (radiosity, jitter, `crand`, media, photons), and side effects
 //! (`#fopen` for writing, `save_file`). No POV-Ray runs here; POV-Ray stays the evaluator, so
-//! this is a conservative scan of tokens, not an interpreter.
+//! this is a conservative scan of tokens, not an interpreter: it follows identifiers and literal
+//! includes, and folds only the conditions whose value is certain from the text (`fold`).
 
 pub mod analysis;
+mod fold;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -66,71 +68,108 @@ pub struct SceneFacts {
 }
 
 /// Scan `input` (and `header`, POV-Ray's `Include_Header`) and every file they include.
+/// `declared` are the names given by `Declare=` (their values are unknown here).
 pub fn scan(
     input: &Path,
     header: Option<&str>,
     cwd: &Path,
     library_paths: &[PathBuf],
+    declared: &[String],
 ) -> Result<SceneFacts, SceneError> {
     let mut facts = SceneFacts::default();
+    if let Some(h) = header
+        && resolve_include(h, cwd, library_paths).is_none()
+    {
+        facts.unresolved_includes.push(Finding {
+            what: format!("Include_Header \"{h}\" (file not found)"),
+            place: Place {
+                file: PathBuf::from("(options)"),
+                line: 0,
+            },
+        });
+    }
+    // Every file first, followed from every literal include (reached or not), so that what
+    // binds an identifier anywhere is known before any condition is folded.
+    let loaded = load(input, header, cwd, library_paths)?;
+    let files: Vec<&SourceFile> = loaded.files.iter().map(|(s, _)| s).collect();
+    let bindings = fold::Bindings::new(&files, declared);
+    let scans: Vec<FileScan> = files
+        .iter()
+        .enumerate()
+        .map(|(f, src)| scan_tokens(src, &src.path, &fold::dead_branches(src, f, &bindings)))
+        .collect();
+    let index_of = |p: &Path| files.iter().position(|s| s.path == p);
+    // A file runs only if an include of it can run: from the input and the header, through
+    // includes outside the branches that never run.
+    let mut live: Vec<bool> = loaded.files.iter().map(|(_, root)| *root).collect();
+    let mut todo: Vec<usize> = (0..live.len()).filter(|&f| live[f]).collect();
+    while let Some(f) = todo.pop() {
+        for ((name, _, _), _) in &scans[f].includes {
+            let target = name
+                .as_deref()
+                .and_then(|n| resolve_include(n, cwd, library_paths))
+                .and_then(|p| index_of(&p));
+            if let Some(g) = target
+                && !live[g]
+            {
+                live[g] = true;
+                todo.push(g);
+            }
+        }
+    }
+    for (finding, f, k) in loaded.cannot_read {
+        match scans[f].dead_at(k) {
+            Some(why) if live[f] => facts.unreached.push(finding.with(why)),
+            _ if !live[f] => facts
+                .unreached
+                .push(finding.with(&not_live(&files[f].path))),
+            _ => facts.unresolved_includes.push(finding),
+        }
+    }
     let mut not_window_invariant: Vec<Tagged<Finding>> = Vec::new();
     let mut writes_files: Vec<Tagged<Finding>> = Vec::new();
     let mut unresolved: Vec<Tagged<Finding>> = Vec::new();
     let mut mentions: HashSet<Tagged<String>> = HashSet::new();
     let mut macros: HashSet<String> = HashSet::new();
-    // Each file to read, with the `#include` that names it (None: the input and the header).
-    let mut pending: Vec<(PathBuf, Option<Place>)> = Vec::new();
-    let first = resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
-    pending.push((first, None));
-    if let Some(h) = header {
-        match resolve_include(h, cwd, library_paths) {
-            Some(p) => pending.push((p, None)),
-            None => facts.unresolved_includes.push(Finding {
-                what: format!("Include_Header \"{h}\" (file not found)"),
-                place: Place {
-                    file: PathBuf::from("(options)"),
-                    line: 0,
-                },
-            }),
-        }
-    }
-    while let Some((path, from)) = pending.pop() {
-        if facts.files.contains(&path) {
-            continue;
-        }
-        let text = match (std::fs::read(&path), from) {
-            (Ok(t), _) => t,
-            // POV-Ray fails on an include it cannot read only where the scene reaches it.
-            (Err(e), Some(place)) => {
-                facts.unresolved_includes.push(Finding {
-                    what: format!("#include of {} (cannot read it: {e})", path.display()),
-                    place,
-                });
-                continue;
-            }
-            (Err(source), None) => return Err(SceneError::Read { path, source }),
-        };
-        facts.files.push(path.clone());
-        let src = SourceFile::new(path.clone(), path.display().to_string(), &text);
-        let found = scan_tokens(&src.toks, &path);
-        not_window_invariant.extend(found.not_window_invariant);
-        writes_files.extend(found.writes_files);
-        mentions.extend(found.mentions);
+    for (f, found) in scans.into_iter().enumerate() {
+        facts.files.push(files[f].path.clone());
         macros.extend(found.macros);
-        for ((name, place), inside) in found.includes {
+        let mut unresolved_here = Vec::new();
+        for ((name, place, _), inside) in found.includes {
             let what = match &name {
                 None => "#include with a computed file name".to_string(),
-                Some(n) => match resolve_include(n, cwd, library_paths) {
-                    // Followed even from a macro that never runs: conservative.
-                    Some(p) => {
-                        pending.push((p, Some(place)));
-                        continue;
-                    }
-                    None => format!("#include \"{n}\" (file not found)"),
-                },
+                Some(n) if resolve_include(n, cwd, library_paths).is_none() => {
+                    format!("#include \"{n}\" (file not found)")
+                }
+                // Followed (even from a macro that never runs: conservative).
+                Some(_) => continue,
             };
-            unresolved.push((Finding { what, place }, inside));
+            unresolved_here.push((Finding { what, place }, inside));
         }
+        for (name, place, why) in found.dead_includes {
+            let what = match &name {
+                None => "#include with a computed file name".to_string(),
+                Some(n) if resolve_include(n, cwd, library_paths).is_none() => {
+                    format!("#include \"{n}\" (file not found)")
+                }
+                Some(_) => continue,
+            };
+            facts.unreached.push(Finding { what, place }.with(&why));
+        }
+        if !live[f] {
+            let why = not_live(&files[f].path);
+            let all = found.not_window_invariant.into_iter();
+            let all = all.chain(found.writes_files).chain(unresolved_here);
+            facts
+                .unreached
+                .extend(all.map(|(finding, _)| finding.with(&why)));
+            continue;
+        }
+        facts.unreached.extend(found.dead);
+        not_window_invariant.extend(found.not_window_invariant);
+        writes_files.extend(found.writes_files);
+        unresolved.extend(unresolved_here);
+        mentions.extend(found.mentions);
     }
     // What sits in the body of a macro that cannot run, or in a declaration the scene never
     // uses, cannot take effect.
@@ -150,10 +189,7 @@ pub fn scan(
                     } else {
                         format!("in macro {u}, which the scene never invokes")
                     };
-                    facts.unreached.push(Finding {
-                        what: format!("{} {why}", f.what),
-                        place: f.place,
-                    });
+                    facts.unreached.push(f.with(&why));
                 }
                 _ => kept.push(f),
             }
@@ -165,9 +201,89 @@ pub fn scan(
     let unresolved = keep(unresolved, false);
     facts.not_window_invariant = nwi;
     facts.writes_files = writes;
-    // Before the ones the loop above found: a missing header comes first.
+    // After a missing header and the includes that cannot be read.
     facts.unresolved_includes.extend(unresolved);
     Ok(facts)
+}
+
+fn not_live(path: &Path) -> String {
+    format!(
+        "in {}, which the scene includes only where the include never runs",
+        path.display()
+    )
+}
+
+impl Finding {
+    /// This finding, left out for `why`.
+    fn with(self, why: &str) -> Finding {
+        Finding {
+            what: format!("{} {why}", self.what),
+            place: self.place,
+        }
+    }
+}
+
+/// An `#include`: where it is, the index of its file and of its token.
+type Site = (Place, usize, usize);
+
+/// The scene's files as read, in the order the scan has always listed them.
+struct Loaded {
+    /// Each file, and whether it is the input or the header (not reached by an include).
+    files: Vec<(SourceFile, bool)>,
+    /// Includes whose file cannot be read: the finding, the including file and the token of
+    /// its `#include`.
+    cannot_read: Vec<(Finding, usize, usize)>,
+}
+
+fn load(
+    input: &Path,
+    header: Option<&str>,
+    cwd: &Path,
+    library_paths: &[PathBuf],
+) -> Result<Loaded, SceneError> {
+    let mut loaded = Loaded {
+        files: Vec::new(),
+        cannot_read: Vec::new(),
+    };
+    // Each file to read, with the `#include` that names it (None: the input and the header).
+    let mut pending: Vec<(PathBuf, Option<Site>)> = Vec::new();
+    let first = resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
+    pending.push((first, None));
+    if let Some(p) = header.and_then(|h| resolve_include(h, cwd, library_paths)) {
+        pending.push((p, None));
+    }
+    while let Some((path, from)) = pending.pop() {
+        if loaded.files.iter().any(|(s, _)| s.path == path) {
+            continue;
+        }
+        let text = match (std::fs::read(&path), from.clone()) {
+            (Ok(t), _) => t,
+            // POV-Ray fails on an include it cannot read only where the scene reaches it.
+            (Err(e), Some((place, f, k))) => {
+                let what = format!("#include of {} (cannot read it: {e})", path.display());
+                loaded.cannot_read.push((Finding { what, place }, f, k));
+                continue;
+            }
+            (Err(source), None) => return Err(SceneError::Read { path, source }),
+        };
+        let src = SourceFile::new(path.clone(), path.display().to_string(), &text);
+        let f = loaded.files.len();
+        for (k, t) in src.toks.iter().enumerate() {
+            if t.kind != Tk::Directive || t.text != "include" {
+                continue;
+            }
+            let name = src.toks.get(k + 1).filter(|n| n.kind == Tk::Str);
+            if let Some(p) = name.and_then(|n| resolve_include(&n.text, cwd, library_paths)) {
+                let place = Place {
+                    file: path.clone(),
+                    line: t.line,
+                };
+                pending.push((p, Some((place, f, k))));
+            }
+        }
+        loaded.files.push((src, from.is_none()));
+    }
+    Ok(loaded)
 }
 
 /// Where POV-Ray 3.7 finds `#include "name"` (measured with Debian's povray, cwd `.` and
@@ -251,7 +367,15 @@ type Tagged<T> = (T, Ctx);
 struct FileScan {
     not_window_invariant: Vec<Tagged<Finding>>,
     writes_files: Vec<Tagged<Finding>>,
-    includes: Vec<Tagged<(Option<String>, Place)>>,
+    /// The includes that can run: the name if literal, where, and the token of the `#include`.
+    includes: Vec<Tagged<(Option<String>, Place, usize)>>,
+    /// Findings in branches that never run, each with why.
+    dead: Vec<Finding>,
+    /// Includes in branches that never run: the name if literal, where, and why.
+    dead_includes: Vec<(Option<String>, Place, String)>,
+    /// For each token, why it never runs (an index into `dead_why`), if it never does.
+    dead_at: Vec<Option<usize>>,
+    dead_why: Vec<String>,
     /// Every word, with where it sits: a macro runs, and a declaration counts, only where its
     /// name is mentioned where code runs.
     mentions: HashSet<Tagged<String>>,
@@ -311,11 +435,33 @@ fn closing_brace(tokens: &[Tok], open: usize) -> Option<usize> {
     None
 }
 
-fn scan_tokens(tokens: &[Tok], file: &Path) -> FileScan {
+impl FileScan {
+    /// Why token `k` never runs, if it never does.
+    fn dead_at(&self, k: usize) -> Option<&str> {
+        let w = (*self.dead_at.get(k)?)?;
+        Some(&self.dead_why[w])
+    }
+}
+
+/// The findings, mentions and includes of one file; what sits in `dead` (branches that never
+/// run) is kept apart.
+fn scan_tokens(src: &SourceFile, file: &Path, dead: &[fold::Dead]) -> FileScan {
+    let tokens = &src.toks[..];
+    let mut dead_at = vec![None; tokens.len()];
+    for (w, d) in dead.iter().enumerate() {
+        for k in d.toks.clone() {
+            // Nested: the outer branch says why.
+            dead_at[k].get_or_insert(w);
+        }
+    }
     let mut scan = FileScan {
         not_window_invariant: Vec::new(),
         writes_files: Vec::new(),
         includes: Vec::new(),
+        dead: Vec::new(),
+        dead_includes: Vec::new(),
+        dead_at,
+        dead_why: dead.iter().map(|d| d.why.clone()).collect(),
         mentions: HashSet::new(),
         macros: HashSet::new(),
     };
@@ -329,6 +475,7 @@ fn scan_tokens(tokens: &[Tok], file: &Path) -> FileScan {
     let mut declarations: Vec<(String, usize, usize)> = Vec::new();
     let mut balanced = true;
     for (i, t) in tokens.iter().enumerate() {
+        let dead_why = scan.dead_at[i].map(|w| scan.dead_why[w].clone());
         while declarations.last().is_some_and(|(_, end, _)| *end < i) {
             declarations.pop();
         }
@@ -370,46 +517,49 @@ fn scan_tokens(tokens: &[Tok], file: &Path) -> FileScan {
                 let defines = i > 0
                     && tokens[i - 1].kind == Tk::Directive
                     && matches!(tokens[i - 1].text.as_str(), "macro" | "declare" | "local");
-                if !defines {
+                // A name mentioned only where code never runs reaches nothing.
+                if !defines && dead_why.is_none() {
                     scan.mentions.insert((w.to_string(), ctx.clone()));
                 }
             }
             _ => {}
         }
-        match (&t.kind, t.text.as_str()) {
-            (Tk::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => scan.not_window_invariant.push((
+        // (finding, whether it is a feature rather than a file write)
+        let found: Option<(Finding, bool)> = match (&t.kind, t.text.as_str()) {
+            (Tk::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => Some((
                 Finding {
                     what: w.into(),
                     place: place(t),
                 },
-                ctx,
+                true,
             )),
-            (Tk::Word, "save_file") => scan.writes_files.push((
+            (Tk::Word, "save_file") => Some((
                 Finding {
                     what: "save_file".into(),
                     place: place(t),
                 },
-                ctx,
+                false,
             )),
             (Tk::Directive, "fopen") => {
                 // #fopen IDENT "name" read|write|append: the mode ends the statement.
-                let mode = tokens[i + 1..]
+                tokens[i + 1..]
                     .iter()
                     .take(32)
                     .find(|t| {
                         t.kind == Tk::Word && matches!(t.text.as_str(), "read" | "write" | "append")
                     })
                     .map(|t| t.text.clone())
-                    .filter(|m| m != "read");
-                if let Some(mode) = mode {
-                    scan.writes_files.push((
-                        Finding {
-                            what: format!("#fopen ... {mode}"),
-                            place: place(t),
-                        },
-                        ctx,
-                    ));
-                }
+                    .filter(|m| m != "read")
+                    .map(|mode| {
+                        let what = format!("#fopen ... {mode}");
+                        (
+                            Finding {
+                                what,
+                                place: place(t),
+                            },
+                            false,
+                        )
+                    })
             }
             (Tk::Directive, "include") => {
                 let name = match tokens.get(i + 1) {
@@ -419,9 +569,19 @@ fn scan_tokens(tokens: &[Tok], file: &Path) -> FileScan {
                     }
                     _ => None,
                 };
-                scan.includes.push(((name, place(t)), ctx));
+                match &dead_why {
+                    Some(why) => scan.dead_includes.push((name, place(t), why.clone())),
+                    None => scan.includes.push(((name, place(t), i), ctx.clone())),
+                }
+                None
             }
-            _ => {}
+            _ => None,
+        };
+        match (found, dead_why) {
+            (Some((f, _)), Some(why)) => scan.dead.push(f.with(&why)),
+            (Some((f, true)), None) => scan.not_window_invariant.push((f, ctx)),
+            (Some((f, false)), None) => scan.writes_files.push((f, ctx)),
+            (None, _) => {}
         }
     }
     if !balanced || !blocks.is_empty() {
@@ -483,7 +643,8 @@ mod tests {
     use super::*;
 
     fn scan_text(text: &str) -> FileScan {
-        scan_tokens(&analysis::lexer::lex(text.as_bytes()).0, Path::new("x.pov"))
+        let src = SourceFile::new("x.pov".into(), "x.pov".into(), text.as_bytes());
+        scan_tokens(&src, Path::new("x.pov"), &[])
     }
 
     #[test]
@@ -587,7 +748,7 @@ mod tests {
         )
         .unwrap();
         std::fs::write(d.path().join("here.inc"), "#fopen F \"x\" append\n").unwrap();
-        let facts = scan(Path::new("s.pov"), None, d.path(), &[]).unwrap();
+        let facts = scan(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap();
         let whats: Vec<_> = facts
             .unresolved_includes
             .iter()
@@ -616,7 +777,7 @@ mod tests {
         std::fs::write(d.path().join("lib.inc"), lib).unwrap();
         let facts_of = |scene: &str| {
             std::fs::write(d.path().join("s.pov"), scene).unwrap();
-            scan(Path::new("s.pov"), None, d.path(), &[]).unwrap()
+            scan(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap()
         };
         let none = facts_of("#include \"lib.inc\"\nsphere { 0, 1 }\n");
         assert!(none.writes_files.is_empty(), "{:?}", none.writes_files);
@@ -653,7 +814,7 @@ mod tests {
         std::fs::write(d.path().join("lib.inc"), lib).unwrap();
         let facts_of = |scene: &str| {
             std::fs::write(d.path().join("s.pov"), scene).unwrap();
-            scan(Path::new("s.pov"), None, d.path(), &[]).unwrap()
+            scan(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap()
         };
         let whats = |v: &[Finding]| -> Vec<u32> { v.iter().map(|f| f.place.line).collect() };
         // Unused: Grainy's crand is left out, and so is the one in Layered's second layer;
@@ -687,5 +848,160 @@ mod tests {
         // A declaration without braces (an expression, an array) counts whole.
         let plain = facts_of("#declare A = array[1] { texture { finish { crand 1 } } }\n");
         assert_eq!(whats(&plain.not_window_invariant), [1]);
+    }
+
+    /// The scan of `scene` (with `files` beside it), given `declared` by `Declare=`: the lines
+    /// of its counted features and file writes, and what it left out.
+    fn folded(
+        scene: &str,
+        files: &[(&str, &str)],
+        declared: &[&str],
+    ) -> (Vec<u32>, Vec<u32>, Vec<String>) {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("s.pov"), scene).unwrap();
+        for (name, text) in files {
+            std::fs::write(d.path().join(name), text).unwrap();
+        }
+        let declared: Vec<String> = declared.iter().map(|s| s.to_string()).collect();
+        let facts = scan(Path::new("s.pov"), None, d.path(), &[], &declared).unwrap();
+        let lines = |v: &[Finding]| v.iter().map(|f| f.place.line).collect();
+        let unreached = facts.unreached.iter().map(|f| f.what.clone()).collect();
+        let counted: Vec<u32> = lines(&facts.not_window_invariant);
+        let mut writes: Vec<u32> = lines(&facts.writes_files);
+        writes.extend(
+            facts
+                .unresolved_includes
+                .iter()
+                .map(|f| f.place.line + 1000),
+        );
+        (counted, writes, unreached)
+    }
+
+    const RAD: &str = "global_settings { radiosity { } }";
+
+    #[test]
+    fn literal_conditions_fold() {
+        for c in [
+            "0", "off", "false", "no", "!on", "1 < 0", "on & off", "0 | 0",
+        ] {
+            let (nwi, _, why) = folded(&format!("#if ({c})\n{RAD}\n#end\n"), &[], &[]);
+            assert_eq!(nwi, Vec::<u32>::new(), "#if ({c})");
+            assert!(
+                why[0].starts_with("radiosity in a branch that never runs (#if at"),
+                "{why:?}"
+            );
+        }
+        for c in ["1", "on", "yes", "2 >= 2", "clock > 0.5", "0.00000000001"] {
+            let (nwi, _, _) = folded(&format!("#if ({c})\n{RAD}\n#end\n"), &[], &[]);
+            assert_eq!(nwi, [2], "#if ({c})");
+        }
+    }
+
+    #[test]
+    fn else_and_elseif_branches() {
+        let scene = |c: &str| format!("#if ({c})\nsphere {{ 0, 1 }}\n#else\n{RAD}\n#end\n");
+        assert_eq!(folded(&scene("0"), &[], &[]).0, [4], "#else taken");
+        assert_eq!(
+            folded(&scene("1"), &[], &[]).0,
+            Vec::<u32>::new(),
+            "#else not"
+        );
+        assert_eq!(folded(&scene("clock"), &[], &[]).0, [4], "unknown");
+        let chain = |a: &str, b: &str| {
+            format!("#if ({a})\nmedia {{ }}\n#elseif ({b})\njitter\n#else\ncrand\n#end\n")
+        };
+        assert_eq!(folded(&chain("0", "0"), &[], &[]).0, [6]);
+        assert_eq!(folded(&chain("0", "1"), &[], &[]).0, [4]);
+        assert_eq!(folded(&chain("clock", "1"), &[], &[]).0, [2, 4]);
+        assert_eq!(folded(&chain("1", "clock"), &[], &[]).0, [2]);
+        assert_eq!(folded(&chain("clock", "clock"), &[], &[]).0, [2, 4, 6]);
+    }
+
+    #[test]
+    fn identifiers_with_one_constant_declaration_fold() {
+        let scene = |v: &str| format!("#declare Use_Rad = {v};\n#if (Use_Rad)\n{RAD}\n#end\n");
+        assert_eq!(folded(&scene("off"), &[], &[]).0, Vec::<u32>::new());
+        assert_eq!(folded(&scene("0"), &[], &[]).0, Vec::<u32>::new());
+        assert_eq!(folded(&scene("on"), &[], &[]).0, [3]);
+        // Not a constant, or not certain: both branches count.
+        assert_eq!(folded(&scene("clock"), &[], &[]).0, [3]);
+        assert_eq!(folded(&scene("0 + 0"), &[], &[]).0, [3]);
+        // Given by Declare= (whatever the case): unknown.
+        assert_eq!(folded(&scene("off"), &[], &["Use_Rad"]).0, [3]);
+        assert_eq!(folded(&scene("off"), &[], &["use_rad"]).0, [3]);
+        // Bound again anywhere, in any way: unknown.
+        for again in [
+            "#declare Use_Rad = 1;",
+            "#macro Set() #local Use_Rad = 1; #end",
+            "#macro M(Use_Rad) #end",
+            "#macro Set(V) #declare V = 1; #end Set(Use_Rad)",
+            "#for (Use_Rad, 0, 1) #end",
+            "#fopen F \"d.txt\" read #read (F, Use_Rad)",
+            "#undef Use_Rad",
+        ] {
+            let s = format!("{}{again}\n", scene("off"));
+            assert_eq!(folded(&s, &[], &[]).0, [3], "{again}");
+            // In an included file too.
+            let s = format!("#include \"again.inc\"\n{}", scene("off"));
+            assert_eq!(folded(&s, &[("again.inc", again)], &[]).0, [4], "{again}");
+        }
+        // Declared once but inside a block: unknown.
+        let s = format!("#if (clock) #declare Use_Rad = 0; #end\n#if (Use_Rad)\n{RAD}\n#end\n");
+        assert_eq!(folded(&s, &[], &[]).0, [3]);
+        // Declared once, in an include: known.
+        let s = format!("#include \"cfg.inc\"\n#if (Use_Rad)\n{RAD}\n#end\n");
+        assert_eq!(
+            folded(&s, &[("cfg.inc", "#declare Use_Rad = no;\n")], &[]).0,
+            Vec::<u32>::new()
+        );
+    }
+
+    #[test]
+    fn ifdef_and_ifndef_fold() {
+        let log = "#fopen F \"log.txt\" write";
+        let ifdef = format!("#ifdef (Debug_Log)\n{log}\n#end\n");
+        // Declared nowhere: #ifdef is false.
+        let (_, writes, why) = folded(&ifdef, &[], &[]);
+        assert_eq!(writes, Vec::<u32>::new());
+        assert!(why[0].contains("#ifdef at"), "{why:?}");
+        // Declared somewhere, or by Declare=, or by POV-Ray itself: unknown.
+        let later = format!("{ifdef}#declare Debug_Log = 1;\n");
+        assert_eq!(folded(&later, &[], &[]).1, [2]);
+        assert_eq!(folded(&ifdef, &[], &["Debug_Log"]).1, [2]);
+        let builtin = format!("#ifdef (image_width)\n{log}\n#end\n");
+        assert_eq!(folded(&builtin, &[], &[]).1, [2]);
+        // Declared at top level before the test: true, so its #else never runs.
+        let before = format!("#declare Debug_Log = 1;\n#ifdef (Debug_Log)\n#else\n{log}\n#end\n");
+        assert_eq!(folded(&before, &[], &[]).1, Vec::<u32>::new());
+        let undef = format!(
+            "#declare Debug_Log = 1;\n#undef Debug_Log\n#ifdef (Debug_Log)\n#else\n{log}\n#end\n"
+        );
+        assert_eq!(folded(&undef, &[], &[]).1, [5]);
+        // #ifndef: the opposite.
+        let ifndef = format!("#ifndef (Debug_Log)\nsphere {{ 0, 1 }}\n#else\n{log}\n#end\n");
+        assert_eq!(folded(&ifndef, &[], &[]).1, Vec::<u32>::new());
+        let ifndef = format!("#ifndef (Debug_Log)\n{log}\n#end\n");
+        assert_eq!(folded(&ifndef, &[], &[]).1, [2]);
+    }
+
+    /// What a branch that never runs holds cannot take effect: its macro calls, uses of
+    /// declarations and includes (and what the included file holds, if nothing else includes
+    /// it); a computed include there is no unknown.
+    #[test]
+    fn what_a_dead_branch_reaches_does_not_count() {
+        let scene = "#macro Grainy() finish { crand 0.2 } #end\n\
+                     #if (0)\nsphere { 0, 1 Grainy() }\n#include \"rad.inc\"\n#include concat(\"a\", \"b\")\n#end\n";
+        let (nwi, writes, why) = folded(scene, &[("rad.inc", RAD)], &[]);
+        assert_eq!((nwi, writes), (vec![], vec![]));
+        assert_eq!(why.len(), 3, "{why:?}");
+        // Included from a branch that runs too: it counts.
+        let both = format!("{scene}#include \"rad.inc\"\n");
+        assert_eq!(folded(&both, &[("rad.inc", RAD)], &[]).0, [1]);
+        // Called outside the branch too: it counts.
+        let called = format!("{scene}sphere {{ 0, 1 Grainy() }}\n");
+        assert_eq!(folded(&called, &[("rad.inc", RAD)], &[]).0, [1]);
+        // Blocks that do not pair up: nothing folds.
+        let odd = format!("#if (0)\n{RAD}\n#end\n#end\n");
+        assert_eq!(folded(&odd, &[], &[]).0, [2]);
     }
 }
