@@ -190,7 +190,7 @@ mod tests {
         for (name, text) in files {
             std::fs::write(d.path().join(name), text).unwrap();
         }
-        let facts = scan(Path::new("s.pov"), None, d.path(), &[]).unwrap();
+        let facts = scan(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap();
         let texts: Vec<String> = facts
             .files
             .iter()
