@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use super::rewrite::{Edit, write_copies};
 use super::templates;
+use crate::scene::SceneModel;
 use crate::scene::analysis::lexer::{SourceFile, Tk};
 use crate::scene::reach::Question;
 
@@ -33,19 +34,21 @@ pub fn reach_nonce() -> String {
     )
 }
 
-/// Write the probe's copies of `files` (the input first) into `dir`; returns the input's copy.
+/// Write the probe's copies of the model's files (the input first) into `dir`; returns the
+/// input's copy.
 pub fn write_reach(
-    files: &[PathBuf],
+    model: &SceneModel,
     questions: &[Question],
     nonce: &str,
-    cwd: &Path,
-    library_paths: &[PathBuf],
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
     let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
     for q in questions {
-        let text = std::fs::read(&q.finding.place.file)?;
-        let lines = text
+        let src = model.source(&q.finding.place.file).ok_or_else(|| {
+            std::io::Error::other(format!("{}: not a file of the scene", q.finding))
+        })?;
+        let lines = src
+            .bytes
             .get(q.bytes.clone())
             .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count());
         let mark = templates::REACH_MARK
@@ -59,8 +62,8 @@ pub fn write_reach(
             .push((q.bytes.clone(), Edit::Replace(mark + &"\n".repeat(lines))));
     }
     let tail = format!("\n{}", templates::REACH_END.replace("{NONCE}", nonce));
-    let main = write_copies(files, edits, &tail, cwd, library_paths, dir)?;
-    check_copies(dir, files, questions.len(), nonce, cwd, library_paths)?;
+    let main = write_copies(model, edits, &tail, dir)?;
+    check_copies(dir, model, questions.len(), nonce)?;
     Ok(main)
 }
 
@@ -68,12 +71,11 @@ pub fn write_reach(
 /// its marker, and no copy may include a user's file (which holds the statements as they are).
 fn check_copies(
     dir: &Path,
-    files: &[PathBuf],
+    model: &SceneModel,
     markers: usize,
     nonce: &str,
-    cwd: &Path,
-    library_paths: &[PathBuf],
 ) -> std::io::Result<()> {
+    let files = model.paths();
     let mut copies: Vec<PathBuf> = Vec::new();
     for d in [dir.to_path_buf(), dir.join("files")] {
         for e in std::fs::read_dir(&d)? {
@@ -95,7 +97,9 @@ fn check_copies(
                 .then(|| src.toks.get(i + 1))
                 .flatten()
                 .filter(|n| n.kind == Tk::Str)
-                .and_then(|n| crate::scene::resolve_include(&n.text, cwd, library_paths))
+                .and_then(|n| {
+                    crate::scene::resolve_include(&n.text, &model.cwd, &model.library_paths)
+                })
                 .filter(|p| files.contains(p));
             if let Some(p) = user_file {
                 return Err(std::io::Error::other(format!(
@@ -169,7 +173,10 @@ mod tests {
             bytes: start..text.find("write").unwrap() + 5,
         };
         let out = d.path().join("probe");
-        let copy = write_reach(&[main, inc], &[q], "abc", d.path(), &[], &out).unwrap();
+        let model = SceneModel::read(&main, None, d.path(), &[], &[]).unwrap();
+        // The copies are written from the model's text, not from the files.
+        std::fs::remove_file(&inc).unwrap();
+        let copy = write_reach(&model, &[q], "abc", &out).unwrap();
         let copied = std::fs::read_to_string(&copy).unwrap();
         let inc_copy = out.join("files/1-w.inc");
         assert!(
@@ -204,26 +211,10 @@ mod tests {
             bytes: start..start + 20,
         };
         let out = d.path().join("probe");
-        let e = write_reach(
-            std::slice::from_ref(&main),
-            &[q(0), q(1)],
-            "n",
-            d.path(),
-            &[],
-            &out,
-        );
+        let model = SceneModel::read(&main, None, d.path(), &[], &[]).unwrap();
+        let e = write_reach(&model, &[q(0), q(1)], "n", &out);
         assert!(e.unwrap_err().to_string().contains("1 of 2"));
-        assert!(
-            write_reach(
-                std::slice::from_ref(&main),
-                &[q(0)],
-                "n",
-                d.path(),
-                &[],
-                &out
-            )
-            .is_ok()
-        );
+        assert!(write_reach(&model, &[q(0)], "n", &out).is_ok());
     }
 
     #[test]

@@ -8,7 +8,8 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::{FRAME_MARKER, templates};
-use crate::scene::analysis::lexer::{Tk, lex};
+use crate::scene::SceneModel;
+use crate::scene::analysis::lexer::{SourceFile, Tk};
 use crate::scene::analysis::{Analysis, Kind};
 
 /// Which scene to write.
@@ -35,13 +36,12 @@ fn at(e: std::io::Error, path: &Path) -> std::io::Error {
     std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
 
-/// Write `variant` of the scene into `dir`; returns the main file (named as the user's input,
-/// so POV-Ray names its output files as in a stock run).
+/// Write `variant` of the scene (`analysis` is the model's) into `dir`; returns the main file
+/// (named as the user's input, so POV-Ray names its output files as in a stock run).
 pub fn write_variant(
+    model: &SceneModel,
     analysis: &Analysis,
     variant: &Variant,
-    cwd: &Path,
-    library_paths: &[PathBuf],
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
     let mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>> = HashMap::new();
@@ -103,25 +103,26 @@ pub fn write_variant(
         }
         Variant::Probe { dobs } => format!("\n#include \"{}\"\n", dobs.display()),
     };
-    write_copies(&analysis.files, edits, &tail, cwd, library_paths, dir)
+    write_copies(model, edits, &tail, dir)
 }
 
-/// Copy `files` (the input first) into `dir` with `edits` applied and `tail` appended to the
-/// input, every literal `#include` of one of them pointing at its copy; returns the input's
-/// copy (named as the user's input, so POV-Ray names its output files as in a stock run).
+/// Copy the model's files (the input first) into `dir` with `edits` applied and `tail`
+/// appended to the input, every literal `#include` of one of them pointing at its copy;
+/// returns the input's copy (named as the user's input, so POV-Ray names its output files as
+/// in a stock run). The text is the model's: no scene file is read again.
 pub(super) fn write_copies(
-    files: &[PathBuf],
+    model: &SceneModel,
     mut edits: HashMap<PathBuf, Vec<(Range<usize>, Edit)>>,
     tail: &str,
-    cwd: &Path,
-    library_paths: &[PathBuf],
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
     std::fs::create_dir_all(dir.join("files")).map_err(|e| at(e, &dir.join("files")))?;
+    let files = model.files();
     let main = files
         .first()
         .ok_or_else(|| std::io::Error::other("no scene files"))?;
-    let copy_of = |i: usize, f: &Path| -> PathBuf {
+    let copy_of = |i: usize| -> PathBuf {
+        let f = &files[i].source.path;
         if i == 0 {
             dir.join(f.file_name().unwrap_or_default())
         } else {
@@ -131,31 +132,26 @@ pub(super) fn write_copies(
             ))
         }
     };
-    let copies: HashMap<PathBuf, PathBuf> = files
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.clone(), copy_of(i, f)))
-        .collect();
     for (i, file) in files.iter().enumerate() {
+        let src = &file.source;
         // The bytes as they are: the statements' ranges are byte ranges of the file, and a
         // string in another encoding (a `text` object's) must reach POV-Ray unchanged.
-        let text = std::fs::read(file).map_err(|e| at(e, file))?;
-        let mut file_edits = edits.remove(file).unwrap_or_default();
-        for (range, name) in include_literals(&text) {
-            if let Some(target) = crate::scene::resolve_include(&name, cwd, library_paths)
-                && let Some(copy) = copies.get(&target)
-            {
-                file_edits.push((range, Edit::Replace(copy.to_string_lossy().into_owned())));
+        let mut file_edits = edits.remove(&src.path).unwrap_or_default();
+        for (k, range) in include_literals(src) {
+            if let Some(crate::scene::model::Target::File(g)) = model.include(i, k) {
+                let copy = copy_of(*g).to_string_lossy().into_owned();
+                file_edits.push((range, Edit::Replace(copy)));
             }
         }
-        let mut out = apply(&text, file_edits);
+        let mut out = apply(&src.bytes, file_edits);
         if i == 0 {
             out.extend_from_slice(tail.as_bytes());
         }
-        let copy = copy_of(i, file);
+        let copy = copy_of(i);
         std::fs::write(&copy, out).map_err(|e| at(e, &copy))?;
     }
-    Ok(copy_of(0, main))
+    debug_assert!(main.root);
+    Ok(copy_of(0))
 }
 
 fn apply(text: &[u8], mut edits: Vec<(Range<usize>, Edit)>) -> Vec<u8> {
@@ -184,15 +180,19 @@ fn apply(text: &[u8], mut edits: Vec<(Range<usize>, Edit)>) -> Vec<u8> {
 }
 
 /// The string literals of `#include "name"` directives as the scene's one lexer reads them (so
-/// every include the walk followed is pointed at its copy): (byte range inside the quotes, name).
-fn include_literals(text: &[u8]) -> Vec<(Range<usize>, String)> {
-    let (toks, _) = lex(text);
+/// every include the walk followed is pointed at its copy): the token of each `#include` and
+/// the byte range inside the quotes.
+fn include_literals(src: &SourceFile) -> Vec<(usize, Range<usize>)> {
+    let (toks, text) = (&src.toks, &src.bytes);
     toks.windows(2)
-        .filter(|w| w[0].kind == Tk::Directive && w[0].text == "include" && w[1].kind == Tk::Str)
-        .map(|w| {
+        .enumerate()
+        .filter(|(_, w)| {
+            w[0].kind == Tk::Directive && w[0].text == "include" && w[1].kind == Tk::Str
+        })
+        .map(|(k, w)| {
             let b = &w[1].bytes;
             let closed = b.len() >= 2 && text[b.end - 1] == b'"';
-            (b.start + 1..b.end - usize::from(closed), w[1].text.clone())
+            (k, b.start + 1..b.end - usize::from(closed))
         })
         .collect()
 }
@@ -201,16 +201,19 @@ fn include_literals(text: &[u8]) -> Vec<(Range<usize>, String)> {
 mod tests {
     use super::*;
 
+    /// The names of a text's include literals, as [`include_literals`] delimits them.
+    fn literals(t: &str) -> Vec<String> {
+        let src = SourceFile::new("x.pov".into(), "x.pov".into(), t.as_bytes());
+        include_literals(&src)
+            .into_iter()
+            .map(|(_, r)| t[r].to_string())
+            .collect()
+    }
+
     #[test]
     fn include_literals_outside_comments() {
         let t = "// #include \"no.inc\"\n#include \"a.inc\"\n/* #include \"b\" */ # include \"c.inc\"\n#declare S = \"#include \\\"x\\\"\";";
-        let found: Vec<String> = include_literals(t.as_bytes())
-            .into_iter()
-            .map(|(_, n)| n)
-            .collect();
-        assert_eq!(found, ["a.inc", "c.inc"]);
-        let (r, _) = &include_literals(t.as_bytes())[0];
-        assert_eq!(&t[r.clone()], "a.inc");
+        assert_eq!(literals(t), ["a.inc", "c.inc"]);
     }
 
     #[test]
@@ -236,13 +239,7 @@ mod tests {
     fn include_literals_follow_the_lexer() {
         let t =
             "#include /* c */ \"a.inc\"\n#\ninclude\n\"b.inc\"\ninclude \"c.inc\"\n#include \"open";
-        let found: Vec<String> = include_literals(t.as_bytes())
-            .into_iter()
-            .map(|(_, n)| n)
-            .collect();
-        assert_eq!(found, ["a.inc", "b.inc", "c.inc", "open"]);
-        let r = &include_literals(t.as_bytes())[3].0;
-        assert_eq!(&t[r.clone()], "open");
+        assert_eq!(literals(t), ["a.inc", "b.inc", "c.inc", "open"]);
     }
 
     /// A file in another encoding is copied byte for byte around the edits (a Latin-1 `text`

@@ -34,7 +34,7 @@ use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::{self, FrameRange, Task, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
-use crate::scene::analysis::{self, Analysis, Kind};
+use crate::scene::analysis::{Analysis, Kind};
 
 /// What the incremental run measured (marked against truly changed).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -55,7 +55,7 @@ pub struct IncrementalStats {
 }
 
 /// Whether the whole animation can be rendered incrementally; the analysis if so.
-pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
+pub fn eligibility(p: &Prepared) -> Result<Arc<Analysis>, String> {
     if p.frames.is_empty() {
         return Err("a still has nothing to reuse".into());
     }
@@ -84,15 +84,9 @@ pub fn eligibility(p: &Prepared) -> Result<Analysis, String> {
     if p.options.include_header.is_some() {
         return Err("an Include_Header is not analysed yet".into());
     }
-    let a = analysis::analyze_with(
-        &p.options.input_file,
-        None,
-        &p.env.cwd,
-        &p.options.library_paths,
-        &p.overrides,
-    )
-    .map_err(|e| e.to_string())?;
-    if let Some(what) = a.unfollowed.first() {
+    let a = p.scene.analysis(&p.overrides);
+    // An include the reach probe proved never runs in any frame adds nothing.
+    if let Some(what) = a.unfollowed.iter().find(|u| !p.never_runs(u)) {
         return Err(format!(
             "the analysis cannot follow the whole scene: {what}"
         ));
@@ -333,22 +327,12 @@ pub fn render_incremental(
     let scratch = scratch_dir()?;
     let s = scratch.path();
     let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
-    let static_main = passes::write_variant(
-        analysis,
-        &Variant::Static,
-        &p.env.cwd,
-        &o.library_paths,
-        &s.join("static"),
-    )
-    .map_err(io)?;
-    let extents_main = passes::write_variant(
-        analysis,
-        &Variant::Extents,
-        &p.env.cwd,
-        &o.library_paths,
-        &s.join("extents"),
-    )
-    .map_err(io)?;
+    let static_main =
+        passes::write_variant(&p.scene, analysis, &Variant::Static, &s.join("static"))
+            .map_err(io)?;
+    let extents_main =
+        passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
+            .map_err(io)?;
     let worker = WorkerArgs {
         povray,
         cwd: p.env.cwd.clone(),
@@ -766,13 +750,7 @@ fn write_probe(
         })
         .collect();
     std::fs::write(&dobs, text).map_err(|e| at(e, &dobs))?;
-    passes::write_variant(
-        analysis,
-        &Variant::Probe { dobs },
-        &p.env.cwd,
-        &p.options.library_paths,
-        dir,
-    )
+    passes::write_variant(&p.scene, analysis, &Variant::Probe { dobs }, dir)
 }
 
 /// A run of frames probed together, in the windows its parent marked.
@@ -907,14 +885,8 @@ pub fn frame_views(
     let o = &p.options;
     let scratch = scratch_dir()?;
     let s = scratch.path();
-    let main = passes::write_variant(
-        analysis,
-        &Variant::Extents,
-        &p.env.cwd,
-        &o.library_paths,
-        &s.join("extents"),
-    )
-    .map_err(|e| RenderError::Assemble(format!("cannot write a pass: {e}")))?;
+    let main = passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
+        .map_err(|e| RenderError::Assemble(format!("cannot write a pass: {e}")))?;
     let worker = WorkerArgs {
         povray,
         cwd: p.env.cwd.clone(),
@@ -1158,14 +1130,9 @@ pub fn auto_choice(
     let scratch = scratch_dir()?;
     let s = scratch.path();
     let io = |e: std::io::Error| RenderError::Assemble(format!("cannot write a pass: {e}"));
-    let extents_main = passes::write_variant(
-        analysis,
-        &Variant::Extents,
-        &p.env.cwd,
-        &o.library_paths,
-        &s.join("extents"),
-    )
-    .map_err(io)?;
+    let extents_main =
+        passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
+            .map_err(io)?;
     let worker = WorkerArgs {
         povray,
         cwd: p.env.cwd.clone(),

@@ -14,6 +14,7 @@ mod state;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -21,7 +22,8 @@ use serde::{Deserialize, Serialize};
 use crate::options::{self, Environment, FileType, Options};
 use crate::plan::{self, PlanNote, Task, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
-use crate::scene::{self, SceneFacts};
+use crate::scene::analysis::Unfollowed;
+use crate::scene::{self, Finding, SceneFacts, SceneModel};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
@@ -124,6 +126,13 @@ pub fn cores() -> usize {
 pub struct Prepared {
     pub env: Environment,
     pub options: Options,
+    /// The scene's files, read and lexed once, what the scan found in them, and the
+    /// time-dependence analysis once it is asked for: everything after `prepare` takes the
+    /// scene from here. Shared by every copy of this value (a clone is cheap).
+    #[serde(skip)]
+    pub scene: Arc<SceneModel>,
+    /// What the scan found (`scene.facts`), less the statements the reach probe proved never
+    /// run (`render::reach`): what rendering goes by.
     pub facts: SceneFacts,
     /// Why a window of this scene can differ from the same window of a full render (empty: it
     /// cannot, and plain stock `povray` is the reference; otherwise stock with `+WT1` is).
@@ -146,6 +155,17 @@ impl Prepared {
             .map(|p| self.env.cwd.join(p))
     }
 
+    /// Whether the reach probe proved that this include, which the analysis did not follow,
+    /// never runs in any frame: the scan could not follow it either, and it is no longer among
+    /// what the scene's facts cannot follow (the probe asked about every such include on its
+    /// line, and none ran).
+    pub fn never_runs(&self, include: &Unfollowed) -> bool {
+        let at = |f: &&Finding| f.place == include.place;
+        include.why.scan_cannot_follow()
+            && self.scene.facts.unresolved_includes.iter().any(|f| at(&f))
+            && !self.facts.unresolved_includes.iter().any(|f| at(&f))
+    }
+
     /// The frame keys in order: the frames of an animation, or the one image of a still.
     pub fn frame_keys(&self) -> Vec<Option<i64>> {
         if self.frames.is_empty() {
@@ -164,18 +184,24 @@ pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
 pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, RenderError> {
     let options = options::resolve(povray_args, &env)?;
     let declared: Vec<String> = options.declares.iter().map(|(n, _)| n.clone()).collect();
-    let facts = scene::scan(
+    let scene = SceneModel::read(
         &options.input_file,
         options.include_header.as_deref(),
         &env.cwd,
         &options.library_paths,
         &declared,
     )?;
-    Ok(judge(env, options, facts))
+    let facts = scene.facts.clone();
+    Ok(judge(env, options, Arc::new(scene), facts))
 }
 
-/// What the options and the scan's facts mean for rendering.
-fn judge(env: Environment, options: Options, facts: SceneFacts) -> Prepared {
+/// What the options and the scene's facts mean for rendering.
+fn judge(
+    env: Environment,
+    options: Options,
+    scene: Arc<SceneModel>,
+    facts: SceneFacts,
+) -> Prepared {
     let mut not_window_invariant: Vec<String> = facts
         .not_window_invariant
         .iter()
@@ -195,6 +221,7 @@ fn judge(env: Environment, options: Options, facts: SceneFacts) -> Prepared {
     Prepared {
         env,
         options,
+        scene,
         facts,
         not_window_invariant,
         frames,

@@ -56,8 +56,7 @@ pub fn ask(
     if in_order_reason(p).is_none() || o.include_header.is_some() {
         return Ok(Reach::nothing());
     }
-    let roots = [p.env.cwd.join(&o.input_file)];
-    let asked = match questions(&p.facts, &roots, &p.env.cwd, &o.library_paths) {
+    let asked = match questions(&p.scene, &p.facts) {
         Ok(q) if !q.is_empty() => q,
         _ => return Ok(Reach::nothing()),
     };
@@ -174,7 +173,7 @@ fn without(p: &Prepared, asked: &[Question]) -> Prepared {
     }
     Prepared {
         overrides: p.overrides.clone(),
-        ..judge(p.env.clone(), p.options.clone(), facts)
+        ..judge(p.env.clone(), p.options.clone(), p.scene.clone(), facts)
     }
 }
 
@@ -223,14 +222,7 @@ fn probe(
     };
     let s = scratch.path();
     let nonce = passes::reach_nonce();
-    let main = match passes::write_reach(
-        &p.facts.files,
-        asked,
-        &nonce,
-        &p.env.cwd,
-        &o.library_paths,
-        &s.join("reach"),
-    ) {
+    let main = match passes::write_reach(&p.scene, asked, &nonce, &s.join("reach")) {
         Ok(m) => m,
         Err(e) => {
             return fail(RenderError::Assemble(format!(

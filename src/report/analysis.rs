@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::plan::PlanNote;
 use crate::render::{self, Mode, Prepared, RenderError};
-use crate::scene::analysis::{self, Analysis, Kind};
+use crate::scene::analysis::{Analysis, Kind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StatementRow {
@@ -49,13 +49,8 @@ pub fn build(
     views_of: &mut ViewsOf,
 ) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
-    let a = analysis::analyze_with(
-        &o.input_file,
-        o.include_header.as_deref(),
-        &p.env.cwd,
-        &o.library_paths,
-        &p.overrides,
-    )?;
+    // Computed once: the eligibility below takes the same analysis.
+    let a = p.scene.analysis(&p.overrides);
     // What `render --mode MODE` does before looking at single frames.
     let eligible = match mode {
         Mode::Complete => Err("--mode complete".to_string()),

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::SceneError;
+use super::{Place, SceneError, SceneModel};
 
 /// What a scene-adding statement adds.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -95,7 +95,44 @@ pub struct Analysis {
     pub warnings: Vec<String>,
     /// The `#include`s the walk reached and could not follow (computed or missing names,
     /// unreadable files, nesting too deep): the scene may hold more than was found.
-    pub unfollowed: Vec<String>,
+    pub unfollowed: Vec<Unfollowed>,
+}
+
+/// An `#include` the walk reached and did not follow.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Unfollowed {
+    /// Where the `#include` is (its `#`'s line).
+    pub place: Place,
+    pub why: NotFollowed,
+    /// The walk's message (also in [`Analysis::warnings`]).
+    pub message: String,
+}
+
+impl std::fmt::Display for Unfollowed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// Why an `#include` was not followed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NotFollowed {
+    /// Its file name is computed (`#include concat(...)`, an identifier).
+    ComputedName,
+    /// No file of that name where POV-Ray looks.
+    NotFound,
+    /// Its file cannot be read.
+    Unreadable,
+    /// Includes nested too deeply for the walk.
+    TooDeep,
+}
+
+impl NotFollowed {
+    /// Whether the scan reports such an include as one it cannot follow too (and so the reach
+    /// probe may ask about it): not [`NotFollowed::TooDeep`], which the scan follows.
+    pub fn scan_cannot_follow(self) -> bool {
+        !matches!(self, NotFollowed::TooDeep)
+    }
 }
 
 /// Identifiers whose time dependence the user states on the command line, overriding the
@@ -121,7 +158,8 @@ pub fn analyze(
 
 /// Analyse `input` (relative to `cwd`), after `header` (POV-Ray's `Include_Header`), and every
 /// file they include, resolved as POV-Ray resolves them: `cwd`, then each of `library_paths`
-/// taken relative to `cwd`.
+/// taken relative to `cwd`. Reads the files; pipov itself reads them once, into a
+/// [`SceneModel`], and asks it ([`SceneModel::analysis`]).
 pub fn analyze_with(
     input: &Path,
     header: Option<&str>,
@@ -129,25 +167,24 @@ pub fn analyze_with(
     library_paths: &[PathBuf],
     overrides: &Overrides,
 ) -> Result<Analysis, SceneError> {
+    let model = SceneModel::read(input, header, cwd, library_paths, &[])?;
+    Ok(analyze_model(&model, overrides))
+}
+
+/// The analysis of the model's files, the header (if any) first, then the input.
+pub(super) fn analyze_model(model: &SceneModel, overrides: &Overrides) -> Analysis {
     let mut scene_writes = false;
     loop {
-        let mut w = walker::Walker::new(cwd, library_paths, scene_writes);
+        let mut w = walker::Walker::new(model, scene_writes);
         w.overrides = overrides.clone();
-        let input_path =
-            super::resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
-        let main = w.load(&input_path).map_err(|source| SceneError::Read {
-            path: input_path.clone(),
-            source,
-        })?;
-        if let Some(h) = header {
-            match w.resolve(h) {
-                Some(p) => match w.load(&p) {
-                    Ok(hf) => w.walk_file(hf),
-                    Err(e) => w.warnings.push(format!(
-                        "Include_Header {h}: cannot read {}: {e}",
-                        p.display()
-                    )),
-                },
+        // The model's first file is the input.
+        let main = w.load(0);
+        if let Some(h) = &model.header {
+            match model.header_file() {
+                Some(m) => {
+                    let hf = w.load(m);
+                    w.walk_file(hf);
+                }
                 None => w
                     .warnings
                     .push(format!("Include_Header {h}: file not found, not followed")),
@@ -160,13 +197,13 @@ pub fn analyze_with(
             scene_writes = true;
             continue;
         }
-        return Ok(Analysis {
+        return Analysis {
             files: w.files.iter().map(|f| f.path.clone()).collect(),
             statements: w.records,
             dynamic_identifiers: w.dynamic_identifiers,
             dynamic_macros: w.dynamic_macros,
             warnings: w.warnings,
             unfollowed: w.unfollowed,
-        });
+        };
     }
 }

@@ -315,12 +315,12 @@ fn block_dead(src: &SourceFile, file: usize, i: usize, bindings: &Bindings) -> V
                 None => return Vec::new(),
             }
         };
-        let place = src.place(d);
+        let place = src.full_place(d);
         let why = match (taken, cond) {
             (Some(t), _) => Some(format!(
                 "in a branch that never runs (#{} at {} is always true)",
                 names[t],
-                src.place(directives[t])
+                src.full_place(directives[t])
             )),
             (None, Some(false)) => Some(format!(
                 "in a branch that never runs (#{} at {place} is always false)",

@@ -7,6 +7,7 @@
 
 pub mod analysis;
 mod fold;
+pub(crate) mod model;
 pub mod reach;
 
 use std::collections::HashSet;
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use analysis::lexer::{SourceFile, Tk, Tok};
 pub use analysis::{Analysis, analyze};
+pub use model::SceneModel;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -69,7 +71,8 @@ pub struct SceneFacts {
 }
 
 /// Scan `input` (and `header`, POV-Ray's `Include_Header`) and every file they include.
-/// `declared` are the names given by `Declare=` (their values are unknown here).
+/// `declared` are the names given by `Declare=` (their values are unknown here). The facts of
+/// [`SceneModel::read`], which reads the files once for everything else too.
 pub fn scan(
     input: &Path,
     header: Option<&str>,
@@ -77,9 +80,14 @@ pub fn scan(
     library_paths: &[PathBuf],
     declared: &[String],
 ) -> Result<SceneFacts, SceneError> {
+    Ok(SceneModel::read(input, header, cwd, library_paths, declared)?.facts)
+}
+
+/// The scan of the model's files.
+fn scan_model(model: &SceneModel, declared: &[String]) -> SceneFacts {
     let mut facts = SceneFacts::default();
-    if let Some(h) = header
-        && resolve_include(h, cwd, library_paths).is_none()
+    if let Some(h) = &model.header
+        && model.header_file().is_none()
     {
         facts.unresolved_includes.push(Finding {
             what: format!("Include_Header \"{h}\" (file not found)"),
@@ -91,26 +99,21 @@ pub fn scan(
     }
     // Every file first, followed from every literal include (reached or not), so that what
     // binds an identifier anywhere is known before any condition is folded.
-    let loaded = load(input, header, cwd, library_paths)?;
-    let files: Vec<&SourceFile> = loaded.files.iter().map(|(s, _)| s).collect();
+    let files: Vec<&SourceFile> = model.files().iter().map(|f| &*f.source).collect();
     let bindings = fold::Bindings::new(&files, declared);
     let scans: Vec<FileScan> = files
         .iter()
         .enumerate()
         .map(|(f, src)| scan_tokens(src, &src.path, &fold::dead_branches(src, f, &bindings)))
         .collect();
-    let index_of = |p: &Path| files.iter().position(|s| s.path == p);
+    let target = |f: usize, k: usize| model.include(f, k);
     // A file runs only if an include of it can run: from the input and the header, through
     // includes outside the branches that never run.
-    let mut live: Vec<bool> = loaded.files.iter().map(|(_, root)| *root).collect();
+    let mut live: Vec<bool> = model.files().iter().map(|f| f.root).collect();
     let mut todo: Vec<usize> = (0..live.len()).filter(|&f| live[f]).collect();
     while let Some(f) = todo.pop() {
-        for ((name, _, _), _) in &scans[f].includes {
-            let target = name
-                .as_deref()
-                .and_then(|n| resolve_include(n, cwd, library_paths))
-                .and_then(|p| index_of(&p));
-            if let Some(g) = target
+        for ((_, _, k), _) in &scans[f].includes {
+            if let Some(&model::Target::File(g)) = target(f, *k)
                 && !live[g]
             {
                 live[g] = true;
@@ -118,7 +121,7 @@ pub fn scan(
             }
         }
     }
-    for (finding, f, k) in loaded.cannot_read {
+    for (finding, f, k) in model.unreadable_includes() {
         match scans[f].dead_at(k) {
             Some(why) if live[f] => facts.unreached.push(finding.with(why)),
             _ if !live[f] => facts
@@ -127,6 +130,18 @@ pub fn scan(
             _ => facts.unresolved_includes.push(finding),
         }
     }
+    // What an include that is not followed is (None: it is followed, or cannot be read, which
+    // is said above).
+    let unfollowed = |f: usize, name: &Option<String>, k: usize| -> Option<String> {
+        match (name, target(f, k)) {
+            (None, _) => Some("#include with a computed file name".to_string()),
+            (Some(n), Some(model::Target::NotFound)) => {
+                Some(format!("#include \"{n}\" (file not found)"))
+            }
+            // Followed (even from a macro that never runs: conservative).
+            _ => None,
+        }
+    };
     let mut not_window_invariant: Vec<Tagged<Finding>> = Vec::new();
     let mut writes_files: Vec<Tagged<Finding>> = Vec::new();
     let mut unresolved: Vec<Tagged<Finding>> = Vec::new();
@@ -136,26 +151,15 @@ pub fn scan(
         facts.files.push(files[f].path.clone());
         macros.extend(found.macros);
         let mut unresolved_here = Vec::new();
-        for ((name, place, _), inside) in found.includes {
-            let what = match &name {
-                None => "#include with a computed file name".to_string(),
-                Some(n) if resolve_include(n, cwd, library_paths).is_none() => {
-                    format!("#include \"{n}\" (file not found)")
-                }
-                // Followed (even from a macro that never runs: conservative).
-                Some(_) => continue,
-            };
-            unresolved_here.push((Finding { what, place }, inside));
+        for ((name, place, k), inside) in found.includes {
+            if let Some(what) = unfollowed(f, &name, k) {
+                unresolved_here.push((Finding { what, place }, inside));
+            }
         }
-        for (name, place, why) in found.dead_includes {
-            let what = match &name {
-                None => "#include with a computed file name".to_string(),
-                Some(n) if resolve_include(n, cwd, library_paths).is_none() => {
-                    format!("#include \"{n}\" (file not found)")
-                }
-                Some(_) => continue,
-            };
-            facts.unreached.push(Finding { what, place }.with(&why));
+        for (name, place, k, why) in found.dead_includes {
+            if let Some(what) = unfollowed(f, &name, k) {
+                facts.unreached.push(Finding { what, place }.with(&why));
+            }
         }
         if !live[f] {
             let why = not_live(&files[f].path);
@@ -204,7 +208,7 @@ pub fn scan(
     facts.writes_files = writes;
     // After a missing header and the includes that cannot be read.
     facts.unresolved_includes.extend(unresolved);
-    Ok(facts)
+    facts
 }
 
 fn not_live(path: &Path) -> String {
@@ -222,69 +226,6 @@ impl Finding {
             place: self.place,
         }
     }
-}
-
-/// An `#include`: where it is, the index of its file and of its token.
-type Site = (Place, usize, usize);
-
-/// The scene's files as read, in the order the scan has always listed them.
-struct Loaded {
-    /// Each file, and whether it is the input or the header (not reached by an include).
-    files: Vec<(SourceFile, bool)>,
-    /// Includes whose file cannot be read: the finding, the including file and the token of
-    /// its `#include`.
-    cannot_read: Vec<(Finding, usize, usize)>,
-}
-
-fn load(
-    input: &Path,
-    header: Option<&str>,
-    cwd: &Path,
-    library_paths: &[PathBuf],
-) -> Result<Loaded, SceneError> {
-    let mut loaded = Loaded {
-        files: Vec::new(),
-        cannot_read: Vec::new(),
-    };
-    // Each file to read, with the `#include` that names it (None: the input and the header).
-    let mut pending: Vec<(PathBuf, Option<Site>)> = Vec::new();
-    let first = resolve_input(input, cwd, library_paths).unwrap_or_else(|| cwd.join(input));
-    pending.push((first, None));
-    if let Some(p) = header.and_then(|h| resolve_include(h, cwd, library_paths)) {
-        pending.push((p, None));
-    }
-    while let Some((path, from)) = pending.pop() {
-        if loaded.files.iter().any(|(s, _)| s.path == path) {
-            continue;
-        }
-        let text = match (std::fs::read(&path), from.clone()) {
-            (Ok(t), _) => t,
-            // POV-Ray fails on an include it cannot read only where the scene reaches it.
-            (Err(e), Some((place, f, k))) => {
-                let what = format!("#include of {} (cannot read it: {e})", path.display());
-                loaded.cannot_read.push((Finding { what, place }, f, k));
-                continue;
-            }
-            (Err(source), None) => return Err(SceneError::Read { path, source }),
-        };
-        let src = SourceFile::new(path.clone(), path.display().to_string(), &text);
-        let f = loaded.files.len();
-        for (k, t) in src.toks.iter().enumerate() {
-            if t.kind != Tk::Directive || t.text != "include" {
-                continue;
-            }
-            let name = src.toks.get(k + 1).filter(|n| n.kind == Tk::Str);
-            if let Some(p) = name.and_then(|n| resolve_include(&n.text, cwd, library_paths)) {
-                let place = Place {
-                    file: path.clone(),
-                    line: t.line,
-                };
-                pending.push((p, Some((place, f, k))));
-            }
-        }
-        loaded.files.push((src, from.is_none()));
-    }
-    Ok(loaded)
 }
 
 /// Where POV-Ray 3.7 finds `#include "name"` (measured with Debian's povray, cwd `.` and
@@ -372,8 +313,9 @@ struct FileScan {
     includes: Vec<Tagged<(Option<String>, Place, usize)>>,
     /// Findings in branches that never run, each with why.
     dead: Vec<Finding>,
-    /// Includes in branches that never run: the name if literal, where, and why.
-    dead_includes: Vec<(Option<String>, Place, String)>,
+    /// Includes in branches that never run: the name if literal, where, the token of the
+    /// `#include`, and why.
+    dead_includes: Vec<(Option<String>, Place, usize, String)>,
     /// For each token, why it never runs (an index into `dead_why`), if it never does.
     dead_at: Vec<Option<usize>>,
     dead_why: Vec<String>,
@@ -571,7 +513,7 @@ fn scan_tokens(src: &SourceFile, file: &Path, dead: &[fold::Dead]) -> FileScan {
                     _ => None,
                 };
                 match &dead_why {
-                    Some(why) => scan.dead_includes.push((name, place(t), why.clone())),
+                    Some(why) => scan.dead_includes.push((name, place(t), i, why.clone())),
                     None => scan.includes.push(((name, place(t), i), ctx.clone())),
                 }
                 None

@@ -7,12 +7,12 @@
 
 use std::collections::HashSet;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::analysis::lexer::{SourceFile, Tk};
-use super::{Finding, SceneFacts, resolve_include};
+use super::model::Target;
+use super::{Finding, SceneFacts, SceneModel};
 
 /// A statement whose running POV-Ray is asked about.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -25,30 +25,15 @@ pub struct Question {
     pub bytes: Range<usize>,
 }
 
-/// The statements of `facts`' in-order findings (file writes and unfollowed includes), each of
-/// which may or may not run; `roots` are the files POV-Ray reads first (the input, the
-/// `Include_Header`). `Err` says why the in-order answer stands without asking: a statement
-/// that runs whenever the scene is parsed (at the top level, outside every block, of a root
-/// or of a file included from such a place), a `save_file`, a missing `Include_Header`, or a
-/// statement this module cannot delimit. `Ok` of nothing: there is nothing to ask.
-pub fn questions(
-    facts: &SceneFacts,
-    roots: &[PathBuf],
-    cwd: &Path,
-    library_paths: &[PathBuf],
-) -> Result<Vec<Question>, String> {
-    let mut sources = Vec::new();
-    for path in &facts.files {
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        sources.push(SourceFile::new(
-            path.clone(),
-            path.display().to_string(),
-            &bytes,
-        ));
-    }
-    let followed =
-        |name: &str| resolve_include(name, cwd, library_paths).filter(|p| facts.files.contains(p));
-    let always = always_parsed(&sources, roots, &followed);
+/// The statements of `facts`' in-order findings (file writes and unfollowed includes) in the
+/// files of `model`, each of which may or may not run. `Err` says why the in-order answer
+/// stands without asking: a statement that runs whenever the scene is parsed (at the top
+/// level, outside every block, of a file POV-Ray reads first, the input or the
+/// `Include_Header`, or of a file included from such a place), a `save_file`, a missing
+/// `Include_Header`, or a statement this module cannot delimit. `Ok` of nothing: there is
+/// nothing to ask.
+pub fn questions(model: &SceneModel, facts: &SceneFacts) -> Result<Vec<Question>, String> {
+    let always = always_parsed(model);
     let mut out: Vec<Question> = Vec::new();
     let findings = facts
         .writes_files
@@ -61,12 +46,11 @@ pub fn questions(
                 "{finding} is not a statement that can be asked about"
             ));
         }
-        let file = sources
-            .iter()
-            .position(|s| s.path == finding.place.file)
+        let file = model
+            .index_of(&finding.place.file)
             .ok_or_else(|| format!("{finding}: not a file of the scene"))?;
-        let src = &sources[file];
-        let on_line = statements_on_line(src, finding.place.line, write, &followed)?;
+        let src = &model.files()[file].source;
+        let on_line = statements_on_line(model, file, finding.place.line, write)?;
         if on_line.is_empty() {
             return Err(format!("{finding}: the statement was not found"));
         }
@@ -89,14 +73,23 @@ pub fn questions(
     Ok(out)
 }
 
-/// The statements of the kind of a finding on `line` of `src`: `#fopen`s for writing or
+/// Whether the `#include` at token `i` of file `f` is followed (its file is one of the scene's).
+fn followed(model: &SceneModel, f: usize, i: usize) -> Option<usize> {
+    match model.include(f, i) {
+        Some(Target::File(g)) => Some(*g),
+        _ => None,
+    }
+}
+
+/// The statements of the kind of a finding on `line` of file `f`: `#fopen`s for writing or
 /// appending, or `#include`s that are not followed; (token index, bytes) of each.
 fn statements_on_line(
-    src: &SourceFile,
+    model: &SceneModel,
+    f: usize,
     line: u32,
     write: bool,
-    followed: &dyn Fn(&str) -> Option<PathBuf>,
 ) -> Result<Vec<(usize, Range<usize>)>, String> {
+    let src = &model.files()[f].source;
     let mut out = Vec::new();
     for (i, t) in src.toks.iter().enumerate() {
         if t.line != line || t.kind != Tk::Directive {
@@ -114,10 +107,10 @@ fn statements_on_line(
             }
         } else if !write && t.text == "include" {
             let Some(name) = src.toks.get(i + 1) else {
-                return Err(format!("{}: an #include without a name", src.place(i)));
+                return Err(format!("{}: an #include without a name", src.full_place(i)));
             };
             let end = match name.kind {
-                Tk::Str if followed(&name.text).is_some() => continue,
+                Tk::Str if followed(model, f, i).is_some() => continue,
                 Tk::Str => i + 1,
                 // An identifier, a function or macro call, an array element.
                 Tk::Word => {
@@ -125,7 +118,7 @@ fn statements_on_line(
                     while src.is_punct(end + 1, "(") || src.is_punct(end + 1, "[") {
                         end = src.close_of(end + 1);
                         if end >= src.toks.len() {
-                            return Err(format!("{}: an unclosed bracket", src.place(i)));
+                            return Err(format!("{}: an unclosed bracket", src.full_place(i)));
                         }
                     }
                     end
@@ -133,7 +126,7 @@ fn statements_on_line(
                 _ => {
                     return Err(format!(
                         "{}: an #include whose name cannot be delimited",
-                        src.place(i)
+                        src.full_place(i)
                     ));
                 }
             };
@@ -148,29 +141,19 @@ fn enclosed(src: &SourceFile, i: usize) -> bool {
     src.blocks.iter().any(|(&open, b)| open < i && i < b.end)
 }
 
-/// The files (indices into `sources`) POV-Ray reads whenever it parses the scene: the roots, and
-/// again and again the files they include by a literal name outside every block.
-fn always_parsed(
-    sources: &[SourceFile],
-    roots: &[PathBuf],
-    followed: &dyn Fn(&str) -> Option<PathBuf>,
-) -> HashSet<usize> {
-    let index = |p: &Path| sources.iter().position(|s| s.path == p);
-    let mut always: HashSet<usize> = roots.iter().filter_map(|r| index(r)).collect();
+/// The files (indices into the model's) POV-Ray reads whenever it parses the scene: the roots,
+/// and again and again the files they include by a literal name outside every block.
+fn always_parsed(model: &SceneModel) -> HashSet<usize> {
+    let files = model.files();
+    let mut always: HashSet<usize> = (0..files.len()).filter(|&f| files[f].root).collect();
     let mut todo: Vec<usize> = always.iter().copied().collect();
     while let Some(f) = todo.pop() {
-        let src = &sources[f];
+        let src = &files[f].source;
         for (i, t) in src.toks.iter().enumerate() {
             if t.kind != Tk::Directive || t.text != "include" || enclosed(src, i) {
                 continue;
             }
-            let target = src
-                .toks
-                .get(i + 1)
-                .filter(|n| n.kind == Tk::Str)
-                .and_then(|n| followed(&n.text))
-                .and_then(|p| index(&p));
-            if let Some(g) = target
+            if let Some(g) = followed(model, f, i)
                 && always.insert(g)
             {
                 todo.push(g);
@@ -183,20 +166,21 @@ fn always_parsed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::scan;
+    use std::path::Path;
 
     fn asked(files: &[(&str, &str)]) -> Result<Vec<(u32, String)>, String> {
         let d = tempfile::tempdir().unwrap();
         for (name, text) in files {
             std::fs::write(d.path().join(name), text).unwrap();
         }
-        let facts = scan(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap();
+        let model = SceneModel::read(Path::new("s.pov"), None, d.path(), &[], &[]).unwrap();
+        let facts = &model.facts;
         let texts: Vec<String> = facts
             .files
             .iter()
             .map(|f| std::fs::read_to_string(f).unwrap())
             .collect();
-        let qs = questions(&facts, &[d.path().join("s.pov")], d.path(), &[])?;
+        let qs = questions(&model, facts)?;
         Ok(qs
             .iter()
             .map(|q| {

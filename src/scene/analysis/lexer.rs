@@ -49,8 +49,10 @@ pub(crate) struct Block {
 #[derive(Debug)]
 pub(crate) struct SourceFile {
     pub path: PathBuf,
-    /// The name used in messages.
+    /// The name used in the walk's messages (the path relative to the current directory).
     pub shown: String,
+    /// The file's bytes as read: the copies pipov writes keep them as they are.
+    pub bytes: Vec<u8>,
     pub toks: Vec<Tok>,
     pub comments: Vec<Comment>,
     /// For each bracket token, the index of its partner (`usize::MAX` if none or not a bracket).
@@ -77,6 +79,7 @@ impl SourceFile {
         SourceFile {
             path,
             shown,
+            bytes: bytes.to_vec(),
             toks,
             comments,
             partner,
@@ -107,6 +110,12 @@ impl SourceFile {
     pub fn place(&self, i: usize) -> String {
         let line = self.toks.get(i).map_or(0, |t| t.line);
         format!("{}:{}", self.shown, line)
+    }
+
+    /// Token `i`'s place with the file's whole path (the scan's and the reach probe's messages).
+    pub fn full_place(&self, i: usize) -> String {
+        let line = self.toks.get(i).map_or(0, |t| t.line);
+        format!("{}:{}", self.path.display(), line)
     }
 }
 

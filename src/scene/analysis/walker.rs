@@ -4,11 +4,13 @@
 
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::path::PathBuf;
+use std::sync::Arc;
 
 use super::lexer::{SourceFile, Tk};
-use super::{Annotation, Kind, SceneStatement, Why};
+use super::{Annotation, Kind, NotFollowed, SceneStatement, Unfollowed, Why};
+use crate::scene::Place;
+use crate::scene::model::{SceneModel, Target};
 
 /// POV-Ray 3.7's identifiers that change from frame to frame (or with the animation settings).
 pub(crate) const SEEDS: &[&str] = &[
@@ -208,10 +210,12 @@ struct Scope {
     saved: HashMap<String, Option<Why>>,
 }
 
-pub(crate) struct Walker {
-    cwd: PathBuf,
-    library_paths: Vec<PathBuf>,
-    pub files: Vec<Rc<SourceFile>>,
+pub(crate) struct Walker<'m> {
+    /// Where the files come from: nothing is read here.
+    model: &'m SceneModel,
+    pub files: Vec<Arc<SourceFile>>,
+    /// The model's index of each of `files`.
+    in_model: Vec<usize>,
     by_path: HashMap<PathBuf, usize>,
     state: State,
     macros: HashMap<String, Macro>,
@@ -231,7 +235,7 @@ pub(crate) struct Walker {
     pub dynamic_macros: Vec<(String, Why)>,
     pub warnings: Vec<String>,
     /// The includes this walk reached and did not follow (also in `warnings`).
-    pub unfollowed: Vec<String>,
+    pub unfollowed: Vec<Unfollowed>,
     /// The scene writes files (so a `#read` may see what an earlier frame wrote).
     pub scene_writes: bool,
     /// Identifiers the user declared time-dependent (`--dynamic`) or constant (`--static`).
@@ -243,16 +247,16 @@ pub(crate) struct Walker {
     memo: HashMap<MemoKey, Memo>,
 }
 
-impl Walker {
-    pub fn new(cwd: &Path, library_paths: &[PathBuf], scene_writes: bool) -> Walker {
+impl<'m> Walker<'m> {
+    pub fn new(model: &'m SceneModel, scene_writes: bool) -> Walker<'m> {
         let state = SEEDS
             .iter()
             .map(|s| (s.to_string(), why(format!("uses {s}"))))
             .collect();
         Walker {
-            cwd: cwd.to_path_buf(),
-            library_paths: library_paths.to_vec(),
+            model,
             files: Vec::new(),
+            in_model: Vec::new(),
             by_path: HashMap::new(),
             state,
             macros: HashMap::new(),
@@ -280,10 +284,17 @@ impl Walker {
         }
     }
 
-    /// An include reached and not followed: what it adds is unknown.
-    fn not_followed(&mut self, w: String) {
-        if self.speculative == 0 && !self.unfollowed.contains(&w) {
-            self.unfollowed.push(w.clone());
+    /// An include reached and not followed (at token `i` of `src`): what it adds is unknown.
+    fn not_followed(&mut self, src: &SourceFile, i: usize, why: NotFollowed, w: String) {
+        if self.speculative == 0 && !self.unfollowed.iter().any(|u| u.message == w) {
+            self.unfollowed.push(Unfollowed {
+                place: Place {
+                    file: src.path.clone(),
+                    line: src.toks.get(i).map_or(0, |t| t.line),
+                },
+                why,
+                message: w.clone(),
+            });
         }
         self.warn(w);
     }
@@ -298,27 +309,16 @@ impl Walker {
         }
     }
 
-    /// Load (once) and tokenize a file; its index in `files`.
-    pub fn load(&mut self, path: &Path) -> std::io::Result<usize> {
-        if let Some(&i) = self.by_path.get(path) {
-            return Ok(i);
+    /// The model's file `m` in this walk (added the first time); its index in `files`.
+    pub fn load(&mut self, m: usize) -> usize {
+        let src = &self.model.files()[m].source;
+        if let Some(&i) = self.by_path.get(&src.path) {
+            return i;
         }
-        let bytes = std::fs::read(path)?;
-        let shown = path
-            .strip_prefix(&self.cwd)
-            .unwrap_or(path)
-            .display()
-            .to_string();
-        self.files
-            .push(Rc::new(SourceFile::new(path.to_path_buf(), shown, &bytes)));
-        self.by_path
-            .insert(path.to_path_buf(), self.files.len() - 1);
-        Ok(self.files.len() - 1)
-    }
-
-    /// Where POV-Ray finds an include ([`crate::scene::resolve_include`]).
-    pub fn resolve(&self, name: &str) -> Option<PathBuf> {
-        crate::scene::resolve_include(name, &self.cwd, &self.library_paths)
+        self.files.push(Arc::clone(src));
+        self.in_model.push(m);
+        self.by_path.insert(src.path.clone(), self.files.len() - 1);
+        self.files.len() - 1
     }
 
     /// Walk a whole file at top level (the header or the input).
@@ -329,7 +329,7 @@ impl Walker {
     }
 
     fn run(&mut self, f: usize, mut i: usize, end: usize, ctx: &Ctx, found: &mut Found) {
-        let src = Rc::clone(&self.files[f]);
+        let src = Arc::clone(&self.files[f]);
         let end = end.min(src.toks.len());
         while i < end {
             self.spent += 1;
@@ -372,7 +372,7 @@ impl Walker {
 
     fn word(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -412,7 +412,7 @@ impl Walker {
     #[allow(clippy::too_many_arguments)]
     fn statement(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         brace: usize,
@@ -574,7 +574,7 @@ impl Walker {
 
     fn directive(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         end: usize,
@@ -621,7 +621,7 @@ impl Walker {
 
     fn include(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -646,44 +646,51 @@ impl Walker {
                     ),
                     None => String::new(),
                 };
-                self.not_followed(format!(
+                let w = format!(
                     "#include with a computed file name at {} not followed{dep}",
                     src.place(i)
-                ));
+                );
+                self.not_followed(src, i, NotFollowed::ComputedName, w);
                 return stop;
             }
         };
-        let Some(path) = self.resolve(&name) else {
-            self.not_followed(format!(
-                "#include \"{name}\" at {}: file not found, not followed",
-                src.place(i)
-            ));
-            return i + 2;
-        };
-        if self.include_depth >= MAX_INCLUDE_DEPTH {
-            self.not_followed(format!(
-                "#include \"{name}\" at {}: includes nested too deeply, not followed",
-                src.place(i)
-            ));
-            return i + 2;
-        }
-        let g = match self.load(&path) {
-            Ok(g) => g,
-            Err(e) => {
-                self.not_followed(format!(
-                    "#include \"{name}\" at {}: cannot read {}: {e}",
-                    src.place(i),
-                    path.display()
-                ));
+        // Resolved once, when the model read the files (it holds every literal include).
+        let deep = self.include_depth >= MAX_INCLUDE_DEPTH;
+        let (why, w) = match self.model.include(self.in_model[f], i).cloned() {
+            Some(Target::File(m)) if !deep => {
+                let g = self.load(m);
+                self.include_depth += 1;
+                self.push_scope();
+                let len = self.files[g].toks.len();
+                self.run(g, 0, len, ctx, found);
+                self.pop_scope();
+                self.include_depth -= 1;
                 return i + 2;
             }
+            Some(Target::File(_) | Target::Unreadable { .. }) if deep => (
+                NotFollowed::TooDeep,
+                format!(
+                    "#include \"{name}\" at {}: includes nested too deeply, not followed",
+                    src.place(i)
+                ),
+            ),
+            Some(Target::Unreadable { path, error }) => (
+                NotFollowed::Unreadable,
+                format!(
+                    "#include \"{name}\" at {}: cannot read {}: {error}",
+                    src.place(i),
+                    path.display()
+                ),
+            ),
+            _ => (
+                NotFollowed::NotFound,
+                format!(
+                    "#include \"{name}\" at {}: file not found, not followed",
+                    src.place(i)
+                ),
+            ),
         };
-        self.include_depth += 1;
-        self.push_scope();
-        let len = self.files[g].toks.len();
-        self.run(g, 0, len, ctx, found);
-        self.pop_scope();
-        self.include_depth -= 1;
+        self.not_followed(src, i, why, w);
         i + 2
     }
 
@@ -751,7 +758,7 @@ impl Walker {
 
     fn declare(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         end: usize,
@@ -823,7 +830,7 @@ impl Walker {
         next
     }
 
-    fn define_macro(&mut self, src: &Rc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
+    fn define_macro(&mut self, src: &Arc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
         let Some(block_end) = src.blocks.get(&i).map(|b| b.end) else {
             return i + 1;
         };
@@ -924,7 +931,7 @@ impl Walker {
 
     fn call(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -1097,7 +1104,7 @@ impl Walker {
 
     fn conditional(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -1164,7 +1171,7 @@ impl Walker {
 
     fn looping(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -1222,7 +1229,7 @@ impl Walker {
 
     fn switch(
         &mut self,
-        src: &Rc<SourceFile>,
+        src: &Arc<SourceFile>,
         f: usize,
         i: usize,
         ctx: &Ctx,
@@ -1282,7 +1289,7 @@ impl Walker {
         block.end + 1
     }
 
-    fn read(&mut self, src: &Rc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
+    fn read(&mut self, src: &Arc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
         self.saw_read = true;
         let (args, next) = Self::group(src, i + 1);
         let parts = Self::split_args(src, args);
@@ -1331,7 +1338,7 @@ impl Walker {
         next
     }
 
-    fn fopen(&mut self, src: &Rc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
+    fn fopen(&mut self, src: &Arc<SourceFile>, f: usize, i: usize, ctx: &Ctx) -> usize {
         if !src.is_word(i + 1) {
             return i + 1;
         }

@@ -1,0 +1,220 @@
+//! The scene as one invocation of pipov reads it: every file the scene can include (the input
+//! first, then the `Include_Header`, then every file named by a literal `#include` in any of
+//! them, reached or not), each resolved once as POV-Ray resolves it, read once and lexed once;
+//! what the scan found in them (`SceneFacts`); and the time-dependence analysis, computed the
+//! first time it is asked for. The scan, the walk, the reach probe's statement finder and the
+//! scene files pipov writes (`passes`) all take their text from here: nothing after
+//! [`SceneModel::read`] reads a scene file again, so they all see the same bytes. This module
+//! must not run POV-Ray, nor evaluate SDL (see `scene`).
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use super::analysis::lexer::{SourceFile, Tk};
+use super::analysis::{Analysis, Overrides};
+use super::{Finding, Place, SceneError, SceneFacts, resolve_include, resolve_input};
+
+/// What a literal `#include "name"` names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum Target {
+    /// A file of the model (its index).
+    File(usize),
+    /// No file of that name where POV-Ray looks.
+    NotFound,
+    /// Found at this path, and it cannot be read (why).
+    Unreadable { path: PathBuf, error: String },
+}
+
+/// One file of the scene.
+#[derive(Debug)]
+pub(crate) struct SceneFile {
+    pub source: Arc<SourceFile>,
+    /// The input or the header: read first, not through an `#include`.
+    pub root: bool,
+    /// Each literal `#include`'s token (the directive's) and what it names.
+    pub includes: BTreeMap<usize, Target>,
+}
+
+/// The scene's files, lexed once, with what the scan found; see the module's comment.
+#[derive(Debug, Default)]
+pub struct SceneModel {
+    pub cwd: PathBuf,
+    pub library_paths: Vec<PathBuf>,
+    /// POV-Ray's `Include_Header`, as given.
+    pub header: Option<String>,
+    /// The header's file (None: no header, or none found).
+    header_file: Option<usize>,
+    files: Vec<SceneFile>,
+    /// What the scan found, before anything asked POV-Ray (the reach probe).
+    pub facts: SceneFacts,
+    /// The analysis, once computed, with the overrides it was computed with.
+    analysis: Mutex<Option<(Overrides, Arc<Analysis>)>>,
+    /// How many times the analysis was computed (a test hook).
+    analyses: Mutex<usize>,
+}
+
+impl SceneModel {
+    /// Read `input` (relative to `cwd`) and `header`, and every file they include by a literal
+    /// name, resolved as POV-Ray resolves them; then scan them. `declared` are the names given
+    /// by `Declare=` (their values are unknown here).
+    pub fn read(
+        input: &Path,
+        header: Option<&str>,
+        cwd: &Path,
+        library_paths: &[PathBuf],
+        declared: &[String],
+    ) -> Result<SceneModel, SceneError> {
+        let mut model = SceneModel {
+            cwd: cwd.to_path_buf(),
+            library_paths: library_paths.to_vec(),
+            header: header.map(str::to_string),
+            ..SceneModel::default()
+        };
+        model.load(input, header)?;
+        model.facts = super::scan_model(&model, declared);
+        Ok(model)
+    }
+
+    fn load(&mut self, input: &Path, header: Option<&str>) -> Result<(), SceneError> {
+        let (cwd, libs) = (self.cwd.clone(), self.library_paths.clone());
+        // Each file to read, and whether it is a root (the input, the header). A stack: the
+        // files of one include chain are read one after the other.
+        let mut pending: Vec<(PathBuf, bool)> = Vec::new();
+        let header_path = header.and_then(|h| resolve_include(h, &cwd, &libs));
+        if let Some(p) = &header_path {
+            pending.push((p.clone(), true));
+        }
+        let first = resolve_input(input, &cwd, &libs).unwrap_or_else(|| cwd.join(input));
+        pending.push((first, true));
+        // The literal includes, by (including file, token), resolved once.
+        let mut sites: Vec<(usize, usize, Option<PathBuf>)> = Vec::new();
+        let mut unreadable: HashMap<PathBuf, String> = HashMap::new();
+        let mut index: HashMap<PathBuf, usize> = HashMap::new();
+        while let Some((path, root)) = pending.pop() {
+            if index.contains_key(&path) || unreadable.contains_key(&path) {
+                continue;
+            }
+            let text = match std::fs::read(&path) {
+                Ok(t) => t,
+                // POV-Ray fails on an include it cannot read only where the scene reaches it.
+                Err(e) if !root => {
+                    unreadable.insert(path, e.to_string());
+                    continue;
+                }
+                Err(source) => return Err(SceneError::Read { path, source }),
+            };
+            let shown = path
+                .strip_prefix(&cwd)
+                .unwrap_or(&path)
+                .display()
+                .to_string();
+            let src = SourceFile::new(path.clone(), shown, &text);
+            let f = self.files.len();
+            for (k, t) in src.toks.iter().enumerate() {
+                if t.kind != Tk::Directive || t.text != "include" {
+                    continue;
+                }
+                let Some(name) = src.toks.get(k + 1).filter(|n| n.kind == Tk::Str) else {
+                    continue;
+                };
+                let target = resolve_include(&name.text, &cwd, &libs);
+                if let Some(p) = &target {
+                    pending.push((p.clone(), false));
+                }
+                sites.push((f, k, target));
+            }
+            index.insert(path, f);
+            self.files.push(SceneFile {
+                source: Arc::new(src),
+                root,
+                includes: BTreeMap::new(),
+            });
+        }
+        for (f, k, target) in sites {
+            let target = match target {
+                None => Target::NotFound,
+                Some(p) => match index.get(&p) {
+                    Some(&g) => Target::File(g),
+                    None => Target::Unreadable {
+                        error: unreadable.get(&p).cloned().unwrap_or_default(),
+                        path: p,
+                    },
+                },
+            };
+            self.files[f].includes.insert(k, target);
+        }
+        self.header_file = header_path.and_then(|p| index.get(&p).copied());
+        Ok(())
+    }
+
+    /// Every file, the input first.
+    pub(crate) fn files(&self) -> &[SceneFile] {
+        &self.files
+    }
+
+    /// The paths of every file, the input first.
+    pub fn paths(&self) -> Vec<PathBuf> {
+        self.files.iter().map(|f| f.source.path.clone()).collect()
+    }
+
+    /// The file at `path`, if it is one of the scene's.
+    pub(crate) fn index_of(&self, path: &Path) -> Option<usize> {
+        self.files.iter().position(|f| f.source.path == path)
+    }
+
+    /// The file at `path`, lexed.
+    pub(crate) fn source(&self, path: &Path) -> Option<&Arc<SourceFile>> {
+        self.index_of(path).map(|f| &self.files[f].source)
+    }
+
+    /// What the literal `#include` at token `tok` of file `f` names (None: not a literal
+    /// include).
+    pub(crate) fn include(&self, f: usize, tok: usize) -> Option<&Target> {
+        self.files.get(f)?.includes.get(&tok)
+    }
+
+    /// The header's file, if there is a header and it was found.
+    pub(crate) fn header_file(&self) -> Option<usize> {
+        self.header_file
+    }
+
+    /// The time-dependence analysis with `overrides` (docs/ANALYSIS.md), computed once: asked
+    /// again with the same overrides, the same analysis.
+    pub fn analysis(&self, overrides: &Overrides) -> Arc<Analysis> {
+        let mut cached = self.analysis.lock().expect("the analysis lock");
+        if let Some((o, a)) = cached.as_ref()
+            && o == overrides
+        {
+            return Arc::clone(a);
+        }
+        *self.analyses.lock().expect("the count lock") += 1;
+        let a = Arc::new(super::analysis::analyze_model(self, overrides));
+        *cached = Some((overrides.clone(), Arc::clone(&a)));
+        a
+    }
+
+    /// How many times [`SceneModel::analysis`] computed the analysis.
+    pub fn analyses(&self) -> usize {
+        *self.analyses.lock().expect("the count lock")
+    }
+
+    /// The findings of includes that cannot be read, with the including file and the token
+    /// of its `#include`.
+    pub(crate) fn unreadable_includes(&self) -> Vec<(Finding, usize, usize)> {
+        let mut out = Vec::new();
+        for (f, file) in self.files.iter().enumerate() {
+            for (&k, target) in &file.includes {
+                if let Target::Unreadable { path, error } = target {
+                    let what = format!("#include of {} (cannot read it: {error})", path.display());
+                    let place = Place {
+                        file: file.source.path.clone(),
+                        line: file.source.toks[k].line,
+                    };
+                    out.push((Finding { what, place }, f, k));
+                }
+            }
+        }
+        out
+    }
+}
