@@ -123,20 +123,51 @@ fn a_guarded_fopen_reached_from_frame_3_renders_in_order_and_writes_as_stock() {
     assert_eq!(log, "// frame 5\n");
 }
 
+/// Complete mode gets windows; incremental rendering is not refused for the include either
+/// (the analysis cannot follow it, but POV-Ray reached it in no frame).
 #[test]
 fn an_unfollowable_include_in_a_branch_that_never_runs_gets_windows() {
-    let (rep, _copy) = render_case("guarded-include-off", &["--mode", "complete"]);
-    let note = reach_note(&rep);
-    assert_eq!(note["none_ran"], true, "{note}");
-    let asked = note["asked"].to_string();
-    assert!(asked.contains("parse_string.tmp"), "{asked}");
-    assert!(!in_order(&rep), "{}", rep["notes"]);
-    assert!(
-        !rep["notes"].to_string().contains("WholeFrames"),
-        "{}",
-        rep["notes"]
+    for mode in ["complete", "incremental"] {
+        let (rep, _copy) = render_case("guarded-include-off", &["--mode", mode]);
+        let note = reach_note(&rep);
+        assert_eq!(note["none_ran"], true, "{mode}: {note}");
+        let asked = note["asked"].to_string();
+        assert!(asked.contains("parse_string.tmp"), "{asked}");
+        assert!(!in_order(&rep), "{mode}: {}", rep["notes"]);
+        let notes = rep["notes"].to_string();
+        assert!(!notes.contains("WholeFrames"), "{mode}: {notes}");
+        let phases = phases(&rep);
+        if mode == "incremental" {
+            assert!(!notes.contains("NotIncremental"), "{notes}");
+            for phase in ["extents", "windows"] {
+                assert!(phases.contains(&phase.to_string()), "{phases:?}");
+            }
+        } else {
+            assert!(phases.iter().filter(|p| *p == "complete").count() > 1);
+        }
+    }
+}
+
+/// `analyze` says the same: POV-Ray asked, the frames render incrementally.
+#[test]
+fn analyze_renders_an_unfollowable_include_never_reached_incrementally() {
+    let copy = copy_scene("scenes/matrix/guarded-include-off");
+    let r = pipov(
+        copy.path(),
+        &[
+            "analyze",
+            "guarded-include-off.ini",
+            "--mode",
+            "incremental",
+            "--json",
+        ],
     );
-    assert!(phases(&rep).iter().filter(|p| *p == "complete").count() > 1);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let a: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(a["reach"]["Reach"]["none_ran"], true, "{a}");
+    for f in a["frames"].as_array().unwrap() {
+        assert_eq!(f["mode"], "incremental", "{f}");
+    }
 }
 
 #[test]

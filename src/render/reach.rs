@@ -366,3 +366,67 @@ mod tests {
         assert!(check(&ReachAnswer::default(), &[]).is_err());
     }
 }
+
+#[cfg(test)]
+mod eligibility_tests {
+    use super::*;
+    use crate::options::Environment;
+
+    /// An animation of `scene` prepared in a directory of its own, as `prepare` would.
+    fn prepared(scene: &str) -> (tempfile::TempDir, Prepared) {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("s.pov"), scene).unwrap();
+        let env = Environment {
+            cwd: d.path().to_path_buf(),
+            povini: None,
+            home: None,
+            system_ini: d.path().join("no-povray.ini"),
+        };
+        let args: Vec<String> = ["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"]
+            .map(String::from)
+            .to_vec();
+        let p = super::super::prepare_in(&args, env).unwrap();
+        (d, p)
+    }
+
+    /// An include the analysis cannot follow refuses incremental rendering, unless the reach
+    /// probe proved it never runs; the analysis is computed once for both questions, and from
+    /// the files as `prepare` read them.
+    #[test]
+    fn an_include_the_probe_cleared_does_not_refuse_incremental_rendering() {
+        let (d, p) = prepared(
+            "#if (clock > 2)\n#include concat(\"x\", \".inc\")\n#end\nsphere { <clock, 0, 5>, 1 }\n",
+        );
+        std::fs::remove_file(d.path().join("s.pov")).unwrap();
+        let refused = super::super::eligibility(&p).unwrap_err();
+        assert!(refused.contains("computed file name"), "{refused}");
+        let asked = questions(&p.scene, &p.facts).unwrap();
+        assert_eq!(asked.len(), 1);
+        // As `ask` clears the scene when no marker was printed in any frame.
+        let cleared = without(&p, &asked);
+        let a = super::super::eligibility(&cleared).unwrap();
+        assert_eq!(a.unfollowed.len(), 1, "still not followed, but never run");
+        assert_eq!(p.scene.analyses(), 1);
+    }
+
+    /// The probe clears only what it asked about: an include the walk does not follow because
+    /// includes nest too deeply is followed by the scan, never asked about, and still refuses
+    /// incremental rendering.
+    #[test]
+    fn only_what_the_probe_asked_about_is_cleared() {
+        let (d, p) = prepared(
+            "#if (clock > 2)\n#include concat(\"x\", \".inc\")\n#end\n#include \"r.inc\"\nsphere { <clock, 0, 5>, 1 }\n",
+        );
+        std::fs::write(
+            d.path().join("r.inc"),
+            "#if (clock > 5) #include \"r.inc\" #end\n",
+        )
+        .unwrap();
+        let p = super::super::prepare_in(&p.options.args, p.env.clone()).unwrap();
+        let asked = questions(&p.scene, &p.facts).unwrap();
+        assert_eq!(asked.len(), 1, "only the computed include is asked about");
+        let cleared = without(&p, &asked);
+        let refused = super::super::eligibility(&cleared).unwrap_err();
+        assert!(refused.contains("nested too deeply"), "{refused}");
+    }
+}

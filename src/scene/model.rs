@@ -218,3 +218,126 @@ impl SceneModel {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::analysis::NotFollowed;
+
+    fn scene(files: &[(&str, &str)]) -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        for (name, text) in files {
+            std::fs::write(d.path().join(name), text).unwrap();
+        }
+        d
+    }
+
+    fn read(d: &Path) -> SceneModel {
+        SceneModel::read(Path::new("s"), None, d, &[], &[]).unwrap()
+    }
+
+    /// The input first (found as POV-Ray finds it), each file once however often it is
+    /// included, every literal include resolved to its file or to why it has none.
+    #[test]
+    fn every_file_once_the_input_first_and_each_include_resolved() {
+        let d = scene(&[
+            (
+                "s.pov",
+                "#include \"a\"\n#include \"b.inc\"\n#include \"gone.inc\"\n#include N\n",
+            ),
+            ("a.inc", "#include \"b.inc\"\n"),
+            ("b.inc", "sphere { 0, 1 }\n"),
+        ]);
+        let m = read(d.path());
+        let names: Vec<String> = m
+            .paths()
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names[0], "s.pov");
+        assert_eq!(names.len(), 3, "{names:?}");
+        let a = m.index_of(&d.path().join("a.inc")).unwrap();
+        let b = m.index_of(&d.path().join("b.inc")).unwrap();
+        let targets: Vec<&Target> = m.files()[0].includes.values().collect();
+        assert_eq!(
+            targets,
+            [&Target::File(a), &Target::File(b), &Target::NotFound],
+            "a computed name is no literal include"
+        );
+        assert_eq!(
+            m.files()[a].includes.values().next(),
+            Some(&Target::File(b))
+        );
+        assert!(m.files()[0].root && !m.files()[a].root);
+        assert_eq!(m.facts.files, m.paths());
+    }
+
+    /// Nothing reads a scene file after the model: with the files gone, the analysis, the
+    /// reach probe's questions and the scene variants are what they were.
+    #[test]
+    fn a_scene_whose_files_are_deleted_after_reading_still_analyses() {
+        let d = scene(&[
+            (
+                "s.pov",
+                "#include \"moves.inc\"\n#if (clock > 2)\n#include concat(\"x\", \".inc\")\n#end\n",
+            ),
+            ("moves.inc", "sphere { <clock, 0, 0>, 1 }\nbox { 0, 1 }\n"),
+        ]);
+        let m = read(d.path());
+        let before = crate::scene::analysis::analyze(Path::new("s"), None, d.path(), &[]).unwrap();
+        std::fs::remove_file(d.path().join("s.pov")).unwrap();
+        std::fs::remove_file(d.path().join("moves.inc")).unwrap();
+        let a = m.analysis(&Overrides::default());
+        assert_eq!(a.statements, before.statements);
+        assert_eq!(a.statements.len(), 2);
+        assert!(a.statements[0].dynamic.is_some() && a.statements[1].dynamic.is_none());
+        let asked = crate::scene::reach::questions(&m, &m.facts).unwrap();
+        assert_eq!(asked.len(), 1);
+        let out = d.path().join("static");
+        let main =
+            crate::passes::write_variant(&m, &a, &crate::passes::Variant::Static, &out).unwrap();
+        assert!(
+            std::fs::read_to_string(main)
+                .unwrap()
+                .contains("1-moves.inc")
+        );
+        let copy = std::fs::read_to_string(out.join("files/1-moves.inc")).unwrap();
+        assert!(copy.starts_with("#declare Pipov_Hidden"), "{copy}");
+    }
+
+    /// The analysis is computed once for the same overrides, whoever asks.
+    #[test]
+    fn the_analysis_is_computed_once() {
+        let d = scene(&[("s.pov", "#declare K = clock;\nsphere { K, 1 }\n")]);
+        let m = read(d.path());
+        let none = Overrides::default();
+        let first = m.analysis(&none);
+        let again = m.analysis(&none);
+        assert!(Arc::ptr_eq(&first, &again));
+        assert_eq!(m.analyses(), 1);
+        let constant = Overrides {
+            constant: vec!["K".into()],
+            ..Overrides::default()
+        };
+        assert!(m.analysis(&constant).statements[0].dynamic.is_none());
+        assert_eq!(m.analyses(), 2);
+    }
+
+    /// What the walk reaches and cannot follow is data: where, and why.
+    #[test]
+    fn unfollowed_includes_say_where_and_why() {
+        let d = scene(&[(
+            "s.pov",
+            "#include concat(\"a\", \".inc\")\n\n#include \"gone.inc\"\n",
+        )]);
+        let a = read(d.path()).analysis(&Overrides::default());
+        let got: Vec<(u32, NotFollowed)> =
+            a.unfollowed.iter().map(|u| (u.place.line, u.why)).collect();
+        assert_eq!(
+            got,
+            [(1, NotFollowed::ComputedName), (3, NotFollowed::NotFound)]
+        );
+        assert_eq!(a.unfollowed[0].place.file, d.path().join("s.pov"));
+        assert!(a.unfollowed[1].to_string().contains("gone.inc"));
+    }
+}
