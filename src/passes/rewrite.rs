@@ -1,7 +1,8 @@
-//! Rewriting the user's scene files into a variant: every file the scene reads is copied into a
-//! private directory with its edits applied, and `#include`s of those files point at the copies
-//! (POV-Ray resolves includes against the working directory and Library_Path, never against the
-//! including file's directory, so the copies must be named absolutely).
+//! Rewriting the user's scene files into a variant: every file of the scene model is copied into
+//! a private directory with its edits applied, and `#include`s of those files point at the
+//! copies (POV-Ray resolves includes against the working directory and Library_Path, never
+//! against the including file's directory, so the copies must be named absolutely). The text
+//! and the includes' targets are the model's: this module reads no scene file.
 
 use std::collections::HashMap;
 use std::ops::Range;

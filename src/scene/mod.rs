@@ -3,7 +3,8 @@
 //! on how the image is split (radiosity, jitter, `crand`, media, photons), and side effects
 //! (`#fopen` for writing, `save_file`). No POV-Ray runs here; POV-Ray stays the evaluator, so
 //! this is a conservative scan of tokens, not an interpreter: it follows identifiers and literal
-//! includes, and folds only the conditions whose value is certain from the text (`fold`).
+//! includes, and folds only the conditions whose value is certain from the text (`fold`). The
+//! files are read once, into the scene model (`model`), which everything else takes them from.
 
 pub mod analysis;
 mod fold;

@@ -1,8 +1,9 @@
 //! The scene's one tokenizer ([`lex`], POV-Ray's rules) and its view of a scene file: tokens
 //! with byte ranges and lines, the comments kept aside (for `// pipov:` annotations), matching
-//! brackets, and the directive blocks (`#if ... #else ... #end` and the like). The scan
-//! (`scene::scan`), the time-dependence walk and the rewritten scene files (`passes`) all read
-//! scene files through it, so they agree on what is code, comment and string.
+//! brackets, and the directive blocks (`#if ... #else ... #end` and the like). The scene model
+//! (`scene::SceneModel`) lexes each scene file once with it, and the scan, the time-dependence
+//! walk, the reach probe and the rewritten scene files (`passes`) take those tokens, so they
+//! agree on what is code, comment and string.
 
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
