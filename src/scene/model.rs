@@ -9,6 +9,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use super::analysis::lexer::{SourceFile, Tk};
@@ -51,7 +52,7 @@ pub struct SceneModel {
     /// The analysis, once computed, with the overrides it was computed with.
     analysis: Mutex<Option<(Overrides, Arc<Analysis>)>>,
     /// How many times the analysis was computed (a test hook).
-    analyses: Mutex<usize>,
+    analyses: AtomicUsize,
 }
 
 impl SceneModel {
@@ -188,7 +189,7 @@ impl SceneModel {
         {
             return Arc::clone(a);
         }
-        *self.analyses.lock().expect("the count lock") += 1;
+        self.analyses.fetch_add(1, Ordering::Relaxed);
         let a = Arc::new(super::analysis::analyze_model(self, overrides));
         *cached = Some((overrides.clone(), Arc::clone(&a)));
         a
@@ -196,7 +197,7 @@ impl SceneModel {
 
     /// How many times [`SceneModel::analysis`] computed the analysis.
     pub fn analyses(&self) -> usize {
-        *self.analyses.lock().expect("the count lock")
+        self.analyses.load(Ordering::Relaxed)
     }
 
     /// The findings of includes that cannot be read, with the including file and the token
