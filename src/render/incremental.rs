@@ -353,7 +353,6 @@ pub fn render_incremental(
         povray,
         cwd: p.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads: 1,
         animation: true,
     };
     let window = Window {
@@ -693,10 +692,7 @@ pub fn render_incremental(
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
     assembler.set_base(reference, &debug, on_event)?;
     let build: run::pool::Builder = {
-        let worker = WorkerArgs {
-            threads: (cores() / window_jobs).max(1) as u32,
-            ..worker.clone()
-        };
+        let worker = worker.clone();
         Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
     };
     let validate: run::Validator = {
@@ -919,7 +915,6 @@ pub fn frame_views(
         povray,
         cwd: p.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads: 1,
         animation: true,
     };
     let jobs = cfg.jobs.unwrap_or_else(cores).max(1);
@@ -1170,7 +1165,6 @@ pub fn auto_choice(
         povray,
         cwd: p.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads: 1,
         animation: true,
     };
     let pass_jobs = cfg

@@ -551,14 +551,12 @@ pub fn render(
     });
 
     let scratch = scratch_dir()?;
-    // One thread per process: stock POV-Ray with several threads is not repeatable on some
-    // scenes (docs/DESIGN.md); more processes than cores fill the cores instead.
-    let threads = 1;
+    // One thread per process (`run::worker_invocation`): more processes than cores fill the
+    // cores instead.
     let worker = WorkerArgs {
         povray,
         cwd: prepared.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads,
         animation: !prepared.frames.is_empty(),
     };
     let build: run::pool::Builder = {

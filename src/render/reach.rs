@@ -242,7 +242,6 @@ fn probe(
         povray,
         cwd: p.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads: 1,
         animation: !frames.is_empty(),
     };
     // POV-Ray idles at start-up and between frames: more runs than cores, as in the extents

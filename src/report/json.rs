@@ -25,6 +25,9 @@ pub struct AttemptRecord {
     /// "running", "ok" or "failed".
     pub status: String,
     pub failure: Option<String>,
+    /// POV-Ray's arguments for this attempt (the user's, then pipov's overrides).
+    #[serde(default)]
+    pub args: Vec<String>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -177,7 +180,7 @@ impl ReportBuilder {
                 worker,
                 attempt,
                 at,
-                ..
+                args,
             }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.worker = Some(*worker);
@@ -190,6 +193,7 @@ impl ReportBuilder {
                         seconds: None,
                         status: "running".into(),
                         failure: None,
+                        args: args.clone(),
                     });
                 }
             }

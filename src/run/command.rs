@@ -23,8 +23,6 @@ pub struct WorkerArgs {
     pub cwd: PathBuf,
     /// The user's POV-Ray arguments, verbatim.
     pub user_args: Vec<String>,
-    /// `+WT`: render threads per worker.
-    pub threads: u32,
     /// The scene is an animation: frame tasks pass `+SF/+EF`.
     pub animation: bool,
 }
@@ -55,7 +53,10 @@ pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocat
     // POV-Ray accepts stream files only as plain names inside the output directory.
     args.push(format!("Debug_File={DEBUG_FILE}"));
     args.push(format!("Warning_File={WARNING_FILE}"));
-    args.push(format!("+WT{}", w.threads.max(1)));
+    // One thread per process, whatever `--jobs` and the cores: stock POV-Ray with several
+    // threads is not repeatable on some scenes (docs/DESIGN.md, "Threads"), so no worker is
+    // given more, and the user's own `+WT` is overridden.
+    args.push("+WT1".into());
     if w.animation
         && let Some(frames) = task.frames
     {
@@ -108,7 +109,6 @@ mod tests {
             povray: "/usr/bin/povray".into(),
             cwd: "/home/u/anim".into(),
             user_args: vec!["scene.ini".into(), "+W64".into(), "-j".into()],
-            threads: 1,
             animation: true,
         }
     }
@@ -189,7 +189,6 @@ mod tests {
     fn a_still_gets_no_frame_switches() {
         let mut w = setup();
         w.animation = false;
-        w.threads = 2;
         let task = Task {
             id: 0,
             frames: None,
@@ -198,11 +197,53 @@ mod tests {
         };
         let inv = worker_invocation(&w, &task, Path::new("/tmp/p/t0/"));
         assert!(inv.args.contains(&"+O/tmp/p/t0/".to_string()));
-        assert!(inv.args.contains(&"+WT2".to_string()));
+        assert!(inv.args.contains(&"+WT1".to_string()));
         assert!(
             !inv.args
                 .iter()
                 .any(|a| a.starts_with("+SF") || a.starts_with("+SR"))
         );
+    }
+
+    #[test]
+    fn every_worker_has_one_thread_whatever_the_user_asked() {
+        let mut w = setup();
+        w.user_args.push("+WT8".into());
+        w.user_args.push("Work_Threads=4".into());
+        let tasks = [
+            Task {
+                id: 0,
+                frames: Some(FrameRange { first: 1, last: 9 }),
+                window: None,
+                weight: 1,
+            },
+            Task {
+                id: 1,
+                frames: Some(FrameRange { first: 2, last: 5 }),
+                window: Some(Window {
+                    start_row: 33,
+                    end_row: 64,
+                    start_col: 33,
+                    end_col: 64,
+                }),
+                weight: 1,
+            },
+            Task {
+                id: 2,
+                frames: None,
+                window: None,
+                weight: 1,
+            },
+        ];
+        for task in &tasks {
+            let inv = worker_invocation(&w, task, Path::new("/tmp/p/t"));
+            let threads: Vec<&String> = inv
+                .args
+                .iter()
+                .filter(|a| a.starts_with("+WT") || a.starts_with("Work_Threads"))
+                .collect();
+            // POV-Ray lets the last one win.
+            assert_eq!(threads.last().map(|s| s.as_str()), Some("+WT1"), "{task:?}");
+        }
     }
 }
