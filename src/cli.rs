@@ -487,6 +487,7 @@ fn run(command: Command) -> Result<(), Error> {
                 &prepared,
                 &frames,
                 render::default_jobs(mode),
+                &mut crate::plan::TaskIds::default(),
                 &mut |_| {},
             )?;
             let prepared = reach.cleared.unwrap_or(prepared);

@@ -572,4 +572,18 @@ fn auto_renders_incrementally_where_it_pays() {
     // Some frames were left to incremental rendering.
     let inc = &rep["incremental"];
     assert!(inc["frames"].as_u64().unwrap() > 0, "{inc}");
+    // Task ids are unique over the estimate and the incremental phases (they once restarted at
+    // 0 after the estimate, and the progress display and the report then told tasks apart
+    // differently).
+    let mut ids: Vec<u64> = rep["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["id"].as_u64().unwrap())
+        .collect();
+    let n = ids.len();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), n, "task ids repeat: {:?}", rep["tasks"]);
+    assert_eq!(rep["totals"]["tasks"].as_u64(), Some(n as u64));
 }

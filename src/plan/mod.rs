@@ -36,7 +36,8 @@ impl Window {
 /// One unit of work for one POV-Ray worker.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Task {
-    /// Index into the plan's task list.
+    /// Unique over the run's phases (a plan numbers its tasks from 0; [`TaskIds::renumber`]
+    /// moves them after the phases before it).
     pub id: usize,
     /// The frames this run renders; None for a still.
     pub frames: Option<FrameRange>,
@@ -44,6 +45,34 @@ pub struct Task {
     pub window: Option<Window>,
     /// Relative cost used to hand out the largest tasks first (pixels x frames).
     pub weight: u64,
+}
+
+/// Hands out task ids, unique over every phase of one run (the reach probe, `auto`'s estimate,
+/// the incremental passes, complete rendering): the progress display and the report key tasks
+/// by id.
+#[derive(Debug, Default)]
+pub struct TaskIds {
+    next: usize,
+}
+
+impl TaskIds {
+    /// The next unused id.
+    pub fn next_id(&mut self) -> usize {
+        self.next += 1;
+        self.next - 1
+    }
+
+    /// How many ids were handed out.
+    pub fn used(&self) -> usize {
+        self.next
+    }
+
+    /// Give `tasks` (a plan's, numbered from 0 in order) the next ids, in their order.
+    pub fn renumber(&mut self, tasks: &mut [Task]) {
+        for t in tasks {
+            t.id = self.next_id();
+        }
+    }
 }
 
 /// Why a plan renders some frames differently from the default; shown to the user and reported.
@@ -81,4 +110,27 @@ pub struct ReachAsked {
     pub statement: String,
     /// The frames POV-Ray reached it in (0 for a still); empty: never, or the probe failed.
     pub ran_in: Vec<i64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_continue_over_phases() {
+        let mut ids = TaskIds::default();
+        let first: Vec<usize> = (0..3).map(|_| ids.next_id()).collect();
+        let task = |id| Task {
+            id,
+            frames: None,
+            window: None,
+            weight: 1,
+        };
+        let mut plan: Vec<Task> = (0..4).map(task).collect();
+        ids.renumber(&mut plan);
+        assert_eq!(first, [0, 1, 2]);
+        assert_eq!(plan.iter().map(|t| t.id).collect::<Vec<_>>(), [3, 4, 5, 6]);
+        assert_eq!(ids.used(), 7);
+        assert_eq!(ids.next_id(), 7);
+    }
 }

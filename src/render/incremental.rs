@@ -32,7 +32,7 @@ use super::{
 use crate::image::{self, Mask};
 use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
-use crate::plan::{self, FrameRange, Task, Window};
+use crate::plan::{self, FrameRange, Task, TaskIds, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
 use crate::scene::analysis::{self, Analysis, Kind};
 
@@ -325,9 +325,11 @@ pub fn render_incremental(
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
+    let first_id = ids.used();
     let povray = povray_program(cfg)?;
     let o = &p.options;
     let scratch = scratch_dir()?;
@@ -362,11 +364,7 @@ pub fn render_incremental(
         end_col: o.window.end_col,
     };
     let first = frames[0];
-    let mut next_id = 0usize;
-    let mut id = || {
-        next_id += 1;
-        next_id - 1
-    };
+    let mut id = || ids.next_id();
     let mut stats = IncrementalStats {
         frames: frames.len(),
         pixels_per_frame: window.pixels(),
@@ -733,7 +731,7 @@ pub fn render_incremental(
     on_event(RenderEvent::Incremental { stats: &stats });
     Ok(RenderSummary {
         frames_written,
-        tasks: next_id,
+        tasks: ids.used() - first_id,
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
@@ -1057,8 +1055,6 @@ pub struct AutoChoice {
     pub why: String,
     /// Whether the choice was already announced (a `Planned` event with its note).
     pub announced: bool,
-    /// Tasks the estimate ran.
-    pub tasks: usize,
 }
 
 /// Animations shorter than this are rendered completely by `auto` without estimating: with
@@ -1130,6 +1126,7 @@ pub fn auto_choice(
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<AutoChoice, RenderError> {
     let o = &p.options;
@@ -1138,7 +1135,6 @@ pub fn auto_choice(
         incremental: false,
         why,
         announced: false,
-        tasks: 0,
     };
     if let Some(why) = auto_declines(p, frames.len()) {
         return Ok(complete(why));
@@ -1170,11 +1166,7 @@ pub fn auto_choice(
     let pass_jobs = cfg
         .jobs
         .unwrap_or_else(|| jobs.max(WINDOW_JOBS_PER_CORE * cores()));
-    let mut next_id = 0usize;
-    let mut id = || {
-        next_id += 1;
-        next_id - 1
-    };
+    let mut id = || ids.next_id();
     // Phase 1: the extents pass (POV-Ray mostly idles in it), and the first frames.
     let early = cores().min(frames.len());
     let mut specs: BTreeMap<usize, Vec<String>> = BTreeMap::new();
@@ -1402,28 +1394,24 @@ pub fn auto_choice(
         return fail(&mut assembler, e, on_event);
     }
     let done = assembler.finish_done(on_event)?;
-    let tasks = next_id;
     Ok(match choice {
         Some(Ok((incremental, why))) => AutoChoice {
             done,
             incremental,
             why,
             announced: true,
-            tasks,
         },
         Some(Err(why)) => AutoChoice {
             done,
             incremental: false,
             why,
             announced: true,
-            tasks,
         },
         None => AutoChoice {
             done,
             incremental: false,
             why: "the estimate's probes are missing".into(),
             announced: false,
-            tasks,
         },
     })
 }

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use crate::options::{self, Environment, FileType, Options};
-use crate::plan::{self, PlanNote, Task, Window};
+use crate::plan::{self, PlanNote, Task, TaskIds, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
 use crate::scene::{self, SceneFacts};
 
@@ -436,7 +436,10 @@ pub fn render(
     // Where statements that may or may not run hold the scene to the in-order path, POV-Ray
     // is asked first whether they do.
     let cleared;
-    let prepared = match reach::ask(cfg, prepared, &frames, jobs, on_event)?.cleared {
+    // Task ids are unique over every phase of the run: the progress display and the report
+    // key tasks by id.
+    let mut ids = TaskIds::default();
+    let prepared = match reach::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared {
         Some(c) => {
             cleared = c;
             &cleared
@@ -446,7 +449,6 @@ pub fn render(
 
     let mut incremental_note = None;
     let mut written_before = 0;
-    let mut tasks_before = 0;
     let mut mode = if mode == Mode::Auto {
         match eligibility(prepared) {
             Err(why) => {
@@ -454,15 +456,15 @@ pub fn render(
                 Mode::Complete
             }
             Ok(analysis) => {
-                let choice =
-                    incremental::auto_choice(cfg, prepared, &analysis, jobs, &frames, on_event)?;
+                let choice = incremental::auto_choice(
+                    cfg, prepared, &analysis, jobs, &frames, &mut ids, on_event,
+                )?;
                 written_before = choice.done.len();
-                tasks_before = choice.tasks;
                 frames.retain(|f| !choice.done.contains(f));
                 if frames.is_empty() {
                     return Ok(RenderSummary {
                         frames_written: written_before,
-                        tasks: tasks_before,
+                        tasks: ids.used(),
                         jobs,
                         seconds: started.elapsed().as_secs_f64(),
                     });
@@ -480,11 +482,11 @@ pub fn render(
         mode
     };
     if mode == Mode::Incremental {
-        match incremental_path(cfg, prepared, jobs, &frames, on_event) {
+        match incremental_path(cfg, prepared, jobs, &frames, &mut ids, on_event) {
             Ok(summary) => {
                 return Ok(RenderSummary {
                     frames_written: summary.frames_written + written_before,
-                    tasks: summary.tasks + tasks_before,
+                    tasks: ids.used(),
                     ..summary
                 });
             }
@@ -537,6 +539,10 @@ pub fn render(
     if let Some(why) = incremental_note {
         plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
+    // After the ids of the phases before this one.
+    let first_id = ids.used();
+    ids.renumber(&mut plan.tasks);
+    let task_of = |id: usize| &plan.tasks[id - first_id];
     on_event(RenderEvent::Planned {
         phase: if mode == Mode::Single {
             "single"
@@ -596,7 +602,7 @@ pub fn render(
         on_event(RenderEvent::Pool(&event));
         match &event {
             Event::Succeeded { task, dir, .. } => {
-                let task = &plan.tasks[*task];
+                let task = task_of(*task);
                 match assembler.task_done(task, dir, on_event) {
                     Ok(()) => {}
                     Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
@@ -613,7 +619,7 @@ pub fn render(
                 dir,
                 ..
             } if *failure != Failure::Cancelled => {
-                let task = &plan.tasks[*task];
+                let task = task_of(*task);
                 // A run of frames in one process: keep the frames it finished, as stock would.
                 match assembler.salvage(task, dir, on_event) {
                     Ok(frame) => {
@@ -646,7 +652,7 @@ pub fn render(
     let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
         frames_written,
-        tasks: plan.tasks.len() + tasks_before,
+        tasks: ids.used(),
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
@@ -665,6 +671,7 @@ fn incremental_path(
     prepared: &Prepared,
     jobs: usize,
     frames: &[i64],
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, Fallback> {
     let analysis = eligibility(prepared).map_err(Fallback::Complete)?;
@@ -678,7 +685,7 @@ fn incremental_path(
         }
         on_event(e)
     };
-    match render_incremental(cfg, prepared, &analysis, jobs, frames, &mut events) {
+    match render_incremental(cfg, prepared, &analysis, jobs, frames, ids, &mut events) {
         Ok(s) => Ok(s),
         Err(RenderError::Interrupted) => Err(Fallback::Fail(RenderError::Interrupted)),
         Err(e) if wrote => Err(Fallback::Fail(e)),

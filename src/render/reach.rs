@@ -17,7 +17,7 @@ use super::{
     povray_program, scratch_dir,
 };
 use crate::passes::{self, ReachAnswer};
-use crate::plan::{FrameRange, PlanNote, ReachAsked, Task};
+use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
 use crate::run::{self, Event, WorkerArgs};
 use crate::scene::Finding;
 use crate::scene::reach::{Question, questions};
@@ -49,6 +49,7 @@ pub fn ask(
     p: &Prepared,
     frames: &[i64],
     jobs: usize,
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Reach, RenderError> {
     let o = &p.options;
@@ -66,7 +67,7 @@ pub fn ask(
         return Ok(Reach::nothing());
     }
     let started = Instant::now();
-    let (answer, error) = probe(cfg, p, &asked, frames, jobs, on_event);
+    let (answer, error) = probe(cfg, p, &asked, frames, jobs, ids, on_event);
     let millis = started.elapsed().as_millis() as u64;
     // A marker printed is an answer, however the probe ended; otherwise the probe must have
     // ended well and parsed every frame to its end.
@@ -209,6 +210,7 @@ fn probe(
     asked: &[Question],
     frames: &[i64],
     jobs: usize,
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> (ReachAnswer, Option<RenderError>) {
     let o = &p.options;
@@ -263,9 +265,8 @@ fn probe(
     let spec = probe_args(&main, o.width, o.height);
     let tasks: Vec<Task> = runs
         .into_iter()
-        .enumerate()
-        .map(|(id, frames)| Task {
-            id,
+        .map(|frames| Task {
+            id: ids.next_id(),
             frames,
             window: None,
             weight: frames.map_or(1, |r| (r.last - r.first + 1) as u64),
@@ -276,11 +277,11 @@ fn probe(
     // A failed run's markers count too: a statement reached is reached, however the run
     // ended (a `#write` to a replaced `#fopen`'s file fails just after its marker).
     let mut failed_texts: Vec<(i64, String)> = Vec::new();
-    let firsts: Vec<i64> = tasks
+    let firsts: BTreeMap<usize, i64> = tasks
         .iter()
-        .map(|t| t.frames.map_or(0, |r| r.first))
+        .map(|t| (t.id, t.frames.map_or(0, |r| r.first)))
         .collect();
-    let first_of = |task: usize| firsts.get(task).copied().unwrap_or(0);
+    let first_of = |task: usize| firsts.get(&task).copied().unwrap_or(0);
     let read = |dir: &std::path::Path| {
         let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
         String::from_utf8_lossy(&text).into_owned()

@@ -119,8 +119,8 @@ impl Reporter {
                 notes,
             } => {
                 if !tasks.is_empty() {
-                    // Task ids are per phase: the labels are the current phase's (the `auto`
-                    // choice plans nothing and changes no label).
+                    // The labels are the current phase's tasks (ids are unique over the run;
+                    // the `auto` choice plans nothing and changes no label).
                     self.tasks = tasks.to_vec();
                     self.planned = true;
                     self.progress.phase(phase, tasks);
