@@ -45,10 +45,17 @@ enum Command {
     /// Show which statements depend on time, and how each frame would be rendered.
     #[command(after_help = POVRAY_ARGS_HELP)]
     Analyze(AnalyzeArgs),
+    /// Measure the best any marking could do for incremental rendering of an animation: each
+    /// truly changed 32x32 block of every STEP-th stock frame rendered alone, counting POV-Ray's
+    /// trace CPU time, against the frames rendered whole
+    #[command(after_help = POVRAY_ARGS_HELP)]
+    Bound(BoundArgs),
 }
 
 /// The subcommands, for `unknown subcommand` messages.
-const SUBCOMMANDS: [&str; 6] = ["render", "verify", "options", "compare", "analyze", "help"];
+const SUBCOMMANDS: [&str; 7] = [
+    "render", "verify", "options", "compare", "analyze", "bound", "help",
+];
 
 const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray \
     (`povray scene.ini +W640 +H480`) and read as povray reads them. They may come before, after \
@@ -202,6 +209,31 @@ struct VerifyArgs {
 }
 
 #[derive(Debug, Args)]
+struct BoundArgs {
+    /// Measure every STEP-th frame (at least 1)
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true,
+          value_parser = at_least_one::<usize>)]
+    step: usize,
+    /// POV-Ray processes at once (at least 1) [default: four per core]
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least_one::<usize>)]
+    jobs: Option<usize>,
+    /// The POV-Ray binary
+    #[arg(long, default_value = "povray")]
+    povray: PathBuf,
+    /// Print nothing but the bound (and errors)
+    #[arg(long)]
+    quiet: bool,
+    /// Print the figures and the bound as JSON
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    overrides: OverrideArgs,
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
+    povray_args: Vec<String>,
+}
+
+#[derive(Debug, Args)]
 struct OptionsArgs {
     /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
     #[arg(value_name = "POVRAY_ARGS")]
@@ -248,7 +280,9 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
         Some("compare") => return Cli::try_parse_from(&args).map(|c| c.command),
-        Some("render" | "verify" | "options" | "analyze" | "help") => (rest[0].clone(), &rest[1..]),
+        Some("render" | "verify" | "options" | "analyze" | "bound" | "help") => {
+            (rest[0].clone(), &rest[1..])
+        }
         Some(first) if first.starts_with("--") || first == "-h" || first == "-V" => {
             return Cli::try_parse_from(&args).map(|c| c.command);
         }
@@ -501,6 +535,29 @@ fn run(command: Command) -> Result<(), Error> {
                 out(&crate::report::analysis::format_table(&report))
             }
         }
+        Command::Bound(b) => {
+            if b.povray_args.is_empty() {
+                return Err(Error::Usage(
+                    "no POV-Ray arguments: give the animation's .ini or .pov file".into(),
+                ));
+            }
+            let mut prepared = render::prepare(&b.povray_args)?;
+            prepared.overrides = b.overrides.overrides()?;
+            let cfg = verify::bound::BoundConfig {
+                povray: b.povray.clone(),
+                step: b.step,
+                jobs: b.jobs.unwrap_or(4 * render::cores()),
+            };
+            let mut reporter = Reporter::new(b.quiet || b.json);
+            let bound = verify::bound::measure(&prepared, &cfg, &mut |e| reporter.event(&e))?;
+            if b.json {
+                json_out(&bound)
+            } else if b.quiet {
+                out(&format!("{:.3}\n", bound.bound))
+            } else {
+                out(&verify::bound::format_bound(&bound))
+            }
+        }
         Command::Options(o) => {
             let env = crate::options::Environment::from_process().map_err(Error::CurrentDir)?;
             let options = crate::options::resolve(&o.povray_args, &env)
@@ -664,6 +721,21 @@ mod tests {
         assert!(!is_povray_arg("rendr"));
         assert_eq!(edit_distance("rendr", "render"), 1);
         assert_eq!(edit_distance("", "help"), 4);
+    }
+
+    #[test]
+    fn bound_is_a_subcommand_with_its_step() {
+        let Ok(Command::Bound(b)) = cmd(&["pipov", "bound", "a.ini", "+KFF4", "--step", "2"])
+        else {
+            panic!("bound parses");
+        };
+        assert_eq!(b.step, 2);
+        assert_eq!(b.povray_args, ["a.ini", "+KFF4"]);
+        let Ok(Command::Bound(b)) = cmd(&["pipov", "bound", "a.ini"]) else {
+            panic!("bound parses");
+        };
+        assert_eq!(b.step, 5);
+        assert!(cmd(&["pipov", "bound", "a.ini", "--step", "0"]).is_err());
     }
 
     #[test]

@@ -5,6 +5,7 @@
 use crate::render::{DestinationError, RenderError};
 use crate::report::json::ReportError;
 use crate::verify::VerifyError;
+use crate::verify::bound::BoundError;
 
 /// The status a shell gives a program that SIGPIPE ended (128 + 13), as `cat` or `yes` have when
 /// the reader of their output goes away.
@@ -20,6 +21,8 @@ pub enum Error {
     Verify(#[from] VerifyError),
     #[error(transparent)]
     Report(#[from] ReportError),
+    #[error(transparent)]
+    Bound(#[from] BoundError),
     #[error(transparent)]
     Destination(#[from] DestinationError),
     #[error("{bad} of {total} frames differ from the reference")]
@@ -59,7 +62,8 @@ impl Error {
         match self {
             _ if self.is_broken_pipe() => BROKEN_PIPE_EXIT,
             Error::Render(RenderError::Interrupted)
-            | Error::Verify(VerifyError::Render(RenderError::Interrupted)) => 2,
+            | Error::Verify(VerifyError::Render(RenderError::Interrupted))
+            | Error::Bound(BoundError::Render(RenderError::Interrupted)) => 2,
             Error::Mismatch { .. } => 3,
             _ => 1,
         }

@@ -1,6 +1,9 @@
 //! `pipov verify`: render the same frames with stock `povray` and compare them with pipov's,
 //! frame by frame (decoded samples and container chunks). The reference is stock POV-Ray with
-//! `+WT1`, the one stock run that is repeatable on every scene.
+//! `+WT1`, the one stock run that is repeatable on every scene. `bound` measures, against stock,
+//! the best incremental rendering could do for a scene.
+
+pub mod bound;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
