@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::plan::{PlanNote, Task};
-use crate::render::{Mode, RenderEvent, RenderSummary};
+use crate::render::{IncrementalStats, Mode, RenderEvent, RenderSummary};
 use crate::run::Event;
 use progress::{Progress, eta_text};
 
@@ -32,6 +32,27 @@ pub struct Reporter {
     /// Whether a phase has been planned (a stock run under `verify` plans none: no progress).
     planned: bool,
     busy: usize,
+}
+
+/// What an incremental run measured, in a line: marked, truly changed and re-rendered pixels as
+/// percentages of the frames it rendered, and each phase's wall time.
+pub fn incremental_line(s: &IncrementalStats) -> String {
+    let all = (s.frames as u64 * s.pixels_per_frame).max(1) as f64;
+    let pc = |n: u64| 100.0 * n as f64 / all;
+    let phases: Vec<String> = s
+        .phase_seconds
+        .iter()
+        .map(|(k, v)| format!("{k} {v:.1} s"))
+        .collect();
+    format!(
+        "incremental: {} frame(s), marked {:.1}% of pixels, truly changed {:.1}%, re-rendered \
+         {:.1}%; phases: {}",
+        s.frames,
+        pc(s.marked_pixels),
+        pc(s.changed_pixels),
+        pc(s.rendered_pixels),
+        phases.join(", ")
+    )
 }
 
 /// One line for a planned phase, with the number of workers that will actually run: the pool
@@ -208,6 +229,7 @@ impl Reporter {
                 *millis as f64 / 1000.0
             )),
             RenderEvent::Note { text } => self.say(text),
+            RenderEvent::Incremental { stats } => self.say(&incremental_line(stats)),
             _ => {}
         }
         self.update();
@@ -261,6 +283,27 @@ mod tests {
             "7 frame(s): 7 complete task(s) on 7 worker(s), Complete mode"
         );
         assert!(plan_line(60, 90, "windows", 8, Mode::Incremental).contains("on 8 worker(s)"));
+    }
+
+    #[test]
+    fn the_incremental_line_gives_percentages_of_the_frames_rendered() {
+        let s = IncrementalStats {
+            frames: 2,
+            pixels_per_frame: 1000,
+            marked_pixels: 500,
+            changed_pixels: 100,
+            changed_blocks: 3,
+            rendered_pixels: 640,
+            blocks_per_frame: 4,
+            phase_seconds: [("extents".to_string(), 1.25), ("windows".to_string(), 3.0)]
+                .into_iter()
+                .collect(),
+        };
+        assert_eq!(
+            incremental_line(&s),
+            "incremental: 2 frame(s), marked 25.0% of pixels, truly changed 5.0%, re-rendered \
+             32.0%; phases: extents 1.2 s, windows 3.0 s"
+        );
     }
 
     #[test]
