@@ -51,7 +51,7 @@ pub fn incremental_line(s: &IncrementalStats) -> String {
         pc(s.marked_pixels),
         pc(s.changed_pixels),
         pc(s.rendered_pixels),
-        phases.join(", ")
+        phases.join("; ")
     )
 }
 
@@ -302,7 +302,7 @@ mod tests {
         assert_eq!(
             incremental_line(&s),
             "incremental: 2 frame(s), marked 25.0% of pixels, truly changed 5.0%, re-rendered \
-             32.0%; phases: extents 1.2 s, windows 3.0 s"
+             32.0%; phases: extents 1.2 s; windows 3.0 s"
         );
     }
 
