@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use crate::options::{self, Environment, FileType, Options};
-use crate::plan::{self, PlanNote, Task, Window};
+use crate::plan::{self, PlanNote, Task, TaskIds, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
 use crate::scene::analysis::Unfollowed;
 use crate::scene::{self, Finding, SceneFacts, SceneModel};
@@ -463,7 +463,10 @@ pub fn render(
     // Where statements that may or may not run hold the scene to the in-order path, POV-Ray
     // is asked first whether they do.
     let cleared;
-    let prepared = match reach::ask(cfg, prepared, &frames, jobs, on_event)?.cleared {
+    // Task ids are unique over every phase of the run: the progress display and the report
+    // key tasks by id.
+    let mut ids = TaskIds::default();
+    let prepared = match reach::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared {
         Some(c) => {
             cleared = c;
             &cleared
@@ -473,7 +476,6 @@ pub fn render(
 
     let mut incremental_note = None;
     let mut written_before = 0;
-    let mut tasks_before = 0;
     let mut mode = if mode == Mode::Auto {
         match eligibility(prepared) {
             Err(why) => {
@@ -481,15 +483,15 @@ pub fn render(
                 Mode::Complete
             }
             Ok(analysis) => {
-                let choice =
-                    incremental::auto_choice(cfg, prepared, &analysis, jobs, &frames, on_event)?;
+                let choice = incremental::auto_choice(
+                    cfg, prepared, &analysis, jobs, &frames, &mut ids, on_event,
+                )?;
                 written_before = choice.done.len();
-                tasks_before = choice.tasks;
                 frames.retain(|f| !choice.done.contains(f));
                 if frames.is_empty() {
                     return Ok(RenderSummary {
                         frames_written: written_before,
-                        tasks: tasks_before,
+                        tasks: ids.used(),
                         jobs,
                         seconds: started.elapsed().as_secs_f64(),
                     });
@@ -507,11 +509,11 @@ pub fn render(
         mode
     };
     if mode == Mode::Incremental {
-        match incremental_path(cfg, prepared, jobs, &frames, on_event) {
+        match incremental_path(cfg, prepared, jobs, &frames, &mut ids, on_event) {
             Ok(summary) => {
                 return Ok(RenderSummary {
                     frames_written: summary.frames_written + written_before,
-                    tasks: summary.tasks + tasks_before,
+                    tasks: ids.used(),
                     ..summary
                 });
             }
@@ -564,6 +566,10 @@ pub fn render(
     if let Some(why) = incremental_note {
         plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
+    // After the ids of the phases before this one.
+    let first_id = ids.used();
+    ids.renumber(&mut plan.tasks);
+    let task_of = |id: usize| &plan.tasks[id - first_id];
     on_event(RenderEvent::Planned {
         phase: if mode == Mode::Single {
             "single"
@@ -578,14 +584,12 @@ pub fn render(
     });
 
     let scratch = scratch_dir()?;
-    // One thread per process: stock POV-Ray with several threads is not repeatable on some
-    // scenes (docs/DESIGN.md); more processes than cores fill the cores instead.
-    let threads = 1;
+    // One thread per process (`run::worker_invocation`): more processes than cores fill the
+    // cores instead.
     let worker = WorkerArgs {
         povray,
         cwd: prepared.env.cwd.clone(),
         user_args: o.args.clone(),
-        threads,
         animation: !prepared.frames.is_empty(),
     };
     let build: run::pool::Builder = {
@@ -625,7 +629,7 @@ pub fn render(
         on_event(RenderEvent::Pool(&event));
         match &event {
             Event::Succeeded { task, dir, .. } => {
-                let task = &plan.tasks[*task];
+                let task = task_of(*task);
                 match assembler.task_done(task, dir, on_event) {
                     Ok(()) => {}
                     Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
@@ -642,7 +646,7 @@ pub fn render(
                 dir,
                 ..
             } if *failure != Failure::Cancelled => {
-                let task = &plan.tasks[*task];
+                let task = task_of(*task);
                 // A run of frames in one process: keep the frames it finished, as stock would.
                 match assembler.salvage(task, dir, on_event) {
                     Ok(frame) => {
@@ -675,7 +679,7 @@ pub fn render(
     let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
         frames_written,
-        tasks: plan.tasks.len() + tasks_before,
+        tasks: ids.used(),
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
@@ -694,6 +698,7 @@ fn incremental_path(
     prepared: &Prepared,
     jobs: usize,
     frames: &[i64],
+    ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, Fallback> {
     let analysis = eligibility(prepared).map_err(Fallback::Complete)?;
@@ -707,7 +712,7 @@ fn incremental_path(
         }
         on_event(e)
     };
-    match render_incremental(cfg, prepared, &analysis, jobs, frames, &mut events) {
+    match render_incremental(cfg, prepared, &analysis, jobs, frames, ids, &mut events) {
         Ok(s) => Ok(s),
         Err(RenderError::Interrupted) => Err(Fallback::Fail(RenderError::Interrupted)),
         Err(e) if wrote => Err(Fallback::Fail(e)),
