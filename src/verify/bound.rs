@@ -201,17 +201,11 @@ pub fn measure(
     let scratch = render::scratch_dir()?;
     let s = scratch.path();
     let static_dir = s.join("static");
-    let static_main = passes::write_variant(
-        &analysis,
-        &Variant::Static,
-        &p.env.cwd,
-        &o.library_paths,
-        &static_dir,
-    )
-    .map_err(|source| BoundError::StaticScene {
-        dir: static_dir.clone(),
-        source,
-    })?;
+    let static_main = passes::write_variant(&p.scene, &analysis, &Variant::Static, &static_dir)
+        .map_err(|source| BoundError::StaticScene {
+            dir: static_dir.clone(),
+            source,
+        })?;
     let worker = WorkerArgs {
         povray,
         cwd: p.env.cwd.clone(),
