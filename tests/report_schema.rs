@@ -19,6 +19,13 @@ fn assert_valid(v: &jsonschema::Validator, report: &serde_json::Value) {
     assert!(errors.is_empty(), "{errors:#?}");
 }
 
+/// The report a run wrote at `path`, checked against the schema.
+fn valid_report(path: &std::path::Path) -> serde_json::Value {
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    assert_valid(&schema(), &report);
+    report
+}
+
 #[test]
 fn a_successful_run_reports_every_task() {
     let dir = copy_scene("scenes/test/orbit");
@@ -82,9 +89,7 @@ fn a_failed_run_still_writes_a_valid_report() {
         ],
     );
     assert_eq!(r.status.code(), Some(1));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
-    assert_valid(&schema(), &report);
+    let report = valid_report(&d.join("run.json"));
     assert_eq!(report["outcome"], "failed");
     assert!(report["error"].as_str().unwrap().contains("frame 3"));
     let failed: Vec<&serde_json::Value> = report["tasks"]
@@ -113,9 +118,7 @@ fn an_incremental_run_reports_its_phases_and_figures() {
         ],
     );
     assert!(r.status.success(), "{}", stderr(&r));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
-    assert_valid(&schema(), &report);
+    let report = valid_report(&d.join("run.json"));
     assert_eq!(report["mode"], "Incremental");
     let phases: std::collections::BTreeSet<&str> = report["tasks"]
         .as_array()
@@ -135,9 +138,7 @@ fn an_incremental_run_reports_its_phases_and_figures() {
     // `auto` with an estimate: its phase and its note are in the schema too.
     let r = pipov(d, &["orbit.ini", "+KFF12", "-A", "--report", "auto.json"]);
     assert!(r.status.success(), "{}", stderr(&r));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("auto.json")).unwrap()).unwrap();
-    assert_valid(&schema(), &report);
+    let report = valid_report(&d.join("auto.json"));
     assert!(
         report["tasks"]
             .as_array()
@@ -164,9 +165,7 @@ fn a_run_with_the_reach_probe_reports_its_question_and_answer() {
         ],
     );
     assert!(r.status.success(), "{}", stderr(&r));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
-    assert_valid(&schema(), &report);
+    let report = valid_report(&d.join("run.json"));
     let tasks = report["tasks"].as_array().unwrap();
     assert!(tasks.iter().any(|t| t["phase"] == "reach"), "{report}");
     assert!(

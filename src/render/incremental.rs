@@ -299,10 +299,10 @@ fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usi
     out
 }
 
-/// The one image file a pass wrote into its attempt directory.
-fn pass_image(dir: &Path) -> Result<PathBuf, String> {
+/// The one image file a pass (or any attempt) wrote into its attempt directory.
+pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
     let mut found = std::fs::read_dir(dir)
-        .map_err(|e| e.to_string())?
+        .map_err(|e| format!("{}: {e}", dir.display()))?
         .filter_map(|e| e.ok())
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|x| x != "txt"));

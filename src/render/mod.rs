@@ -29,7 +29,7 @@ pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
 pub use destination::{DestinationError, check_destination};
 pub use incremental::{
-    IncrementalStats, auto_declines, eligibility, frame_views, render_incremental,
+    IncrementalStats, auto_declines, eligibility, frame_views, pass_image, render_incremental,
 };
 pub use reach::{Reach, ask as ask_reach};
 pub use state::{STATE_DIR, StateError};

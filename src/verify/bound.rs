@@ -256,7 +256,7 @@ pub fn measure(
         on_event,
         &mut |t, dir| {
             cpu.insert(t.id, trace_cpu(dir, &describe(t))?);
-            images.insert(t.id, one_image(dir).map_err(|why| output(t, why))?);
+            images.insert(t.id, render::pass_image(dir).map_err(|why| output(t, why))?);
             Ok(())
         },
     )?;
@@ -342,19 +342,6 @@ fn trace_cpu(dir: &Path, what: &str) -> Result<f64, BoundError> {
     })
 }
 
-/// The one image file POV-Ray wrote into an attempt directory.
-fn one_image(dir: &Path) -> Result<PathBuf, String> {
-    let mut found = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
-    match (found.next(), found.next()) {
-        (Some(p), None) => Ok(p),
-        _ => Err(format!("{}: expected exactly one image", dir.display())),
-    }
-}
-
 /// Run `tasks` over the pool, `done` getting each finished one and its attempt directory; the
 /// first task that fails for good stops the rest.
 fn run_tasks(
@@ -370,8 +357,11 @@ fn run_tasks(
     }
     let jobs = jobs.max(1);
     let by_id: BTreeMap<usize, &Task> = tasks.iter().map(|t| (t.id, t)).collect();
-    let validate: run::Validator =
-        Arc::new(|_: &Task, dir: &Path| one_image(dir).map(|_| ()).map_err(|e| e.to_string()));
+    let validate: run::Validator = Arc::new(|_: &Task, dir: &Path| {
+        render::pass_image(dir)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    });
     let config = PoolConfig {
         jobs,
         max_attempts: 3,
