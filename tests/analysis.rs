@@ -1,8 +1,11 @@
 //! The scene analysis (`pipov::scene::analysis`) on small fixtures, one rule each, and on the
 //! sample animations Debian ships. No POV-Ray runs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
+use common::{INCLUDES, SAMPLES, installed};
 use pipov::scene::analysis::{Analysis, Annotation, Kind, SceneStatement, analyze};
 
 fn cases() -> PathBuf {
@@ -376,18 +379,15 @@ fn byte_ranges_slice_exactly_the_statement() {
     );
 }
 
-// The sample animations Debian ships (package povray-examples).
+// The sample animations Debian ships (package povray-examples): a test fails, saying what to
+// install, if they are missing.
 
-const ANIMATIONS: &str = "/usr/share/povray-3.7/scenes/animations";
-const INCLUDES: &str = "/usr/share/povray-3.7/include";
-
-fn sample(dir: &str, file: &str) -> Option<Analysis> {
-    let cwd = Path::new(ANIMATIONS).join(dir);
-    if !cwd.join(file).is_file() {
-        eprintln!("skipped: {} not installed", cwd.join(file).display());
-        return None;
-    }
-    Some(analyze(Path::new(file), None, &cwd, &[PathBuf::from(INCLUDES)]).unwrap())
+/// The analysis of `animations/DIR/FILE` of POV-Ray's samples.
+fn sample(dir: &str, file: &str) -> Analysis {
+    let cwd = Path::new(SAMPLES).join("animations").join(dir);
+    installed(cwd.join(file));
+    let includes = installed(INCLUDES);
+    analyze(Path::new(file), None, &cwd, &[includes]).unwrap()
 }
 
 fn main_file_statements(a: &Analysis) -> impl Iterator<Item = &SceneStatement> {
@@ -411,7 +411,7 @@ fn incremental_sample_animations_have_a_static_frame_and_moving_objects() {
         ("vect2", "vect2.pov"),
         ("quilted", "plotqlt.pov"),
     ] {
-        let Some(a) = sample(dir, file) else { continue };
+        let a = sample(dir, file);
         assert!(a.warnings.is_empty(), "{file}: {:?}", a.warnings);
         let mut dynamic_objects = 0;
         for s in &a.statements {
@@ -439,7 +439,7 @@ fn moving_cameras_are_dynamic() {
         ("camera2", "camera2.pov"),
         ("splinefollow", "splinefollow.pov"),
     ] {
-        let Some(a) = sample(dir, file) else { continue };
+        let a = sample(dir, file);
         let cameras: Vec<_> = a
             .statements
             .iter()
@@ -455,9 +455,7 @@ fn moving_cameras_are_dynamic() {
             }
         }
     }
-    let Some(a) = sample("splinefollow", "splinefollow.pov") else {
-        return;
-    };
+    let a = sample("splinefollow", "splinefollow.pov");
     // The first-person camera is the moving one; the default camera stands still.
     let cameras: Vec<_> = a
         .statements
@@ -486,9 +484,7 @@ fn moving_cameras_are_dynamic() {
 
 #[test]
 fn radiosity_sample() {
-    let Some(a) = sample("raddem", "raddem.pov") else {
-        return;
-    };
+    let a = sample("raddem", "raddem.pov");
     let main: Vec<_> = main_file_statements(&a).collect();
     let got: Vec<(String, bool)> = main
         .iter()
@@ -515,10 +511,8 @@ fn radiosity_sample() {
 /// `PIPOV_ALL_SCENES=1`): the analysis finishes, quickly, without panicking.
 #[test]
 fn sample_scenes_are_analysed() {
-    let root = Path::new("/usr/share/povray-3.7/scenes");
-    if !root.is_dir() {
-        return;
-    }
+    let root = installed(SAMPLES);
+    installed(INCLUDES);
     let mut stack = if std::env::var_os("PIPOV_ALL_SCENES").is_some() {
         vec![root.to_path_buf()]
     } else {

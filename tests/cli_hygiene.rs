@@ -85,11 +85,11 @@ fn a_report_that_cannot_be_written_fails_before_rendering_and_names_its_path() {
 fn a_missing_output_directory_fails_at_once_like_stock() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let s = Command::new("povray")
-        .args(["orbit.ini", "+W32", "+H24", "+KFF2", "-D", "+Onodir/x.png"])
-        .current_dir(d)
-        .output()
-        .unwrap();
+    let s = run_povray(
+        Command::new("povray")
+            .args(["orbit.ini", "+W32", "+H24", "+KFF2", "-D", "+Onodir/x.png"])
+            .current_dir(d),
+    );
     assert_eq!(s.status.code(), Some(1), "stock fails");
     assert!(!d.join("nodir").exists(), "stock creates no directory");
     let r = tiny(d, &["orbit.ini", "+Onodir/x.png", "--report", "r.json"]);
@@ -306,11 +306,11 @@ fn a_frame_s_render_state_file_goes_when_the_frame_is_written_as_with_stock() {
         // What an interrupted stock `+C` run leaves.
         std::fs::write(d.join("orbit2.pov-state"), b"state").unwrap();
         let r = if who == "stock" {
-            Command::new("povray")
-                .args(["orbit.ini", "+W32", "+H24", "+KFF2", "-D", "+C"])
-                .current_dir(d)
-                .output()
-                .unwrap()
+            run_povray(
+                Command::new("povray")
+                    .args(["orbit.ini", "+W32", "+H24", "+KFF2", "-D", "+C"])
+                    .current_dir(d),
+            )
         } else {
             tiny(d, &["orbit.ini", "+C", "--mode", "complete"])
         };
@@ -345,6 +345,8 @@ impl Drop for SmallDisk {
 fn a_full_scratch_disk_shows_povray_s_reason_and_is_not_retried() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
+    // Not about POV-Ray: only root can mount the small disk this needs (CI runs as root), so a
+    // run as another user skips it rather than fail.
     let Some(disk) = SmallDisk::mount(&d.join("small"), 256) else {
         eprintln!("skipped: cannot mount a tmpfs (not root)");
         return;

@@ -1,35 +1,12 @@
-//! Complete-animation mode against stock POV-Ray, with the real povray.
+//! Complete-animation mode against stock POV-Ray, with the real povray. One test per case.
 
 mod common;
 
 use common::*;
 
-#[test]
-fn orbit_equals_stock_at_several_job_counts() {
-    let dir = copy_scene("scenes/test/orbit");
-    let d = dir.path();
-    let s = stock(d, &["orbit.ini"], &d.join("stock"), false);
-    assert!(s.status.success(), "{}", stderr(&s));
-    for jobs in ["1", "3", "8"] {
-        let out = d.join(format!("out{jobs}"));
-        std::fs::create_dir_all(&out).unwrap();
-        let o = format!("+O{}/", out.display());
-        let r = pipov(
-            d,
-            &[
-                "render",
-                "orbit.ini",
-                &o,
-                "--jobs",
-                jobs,
-                "--mode",
-                "complete",
-            ],
-        );
-        assert!(r.status.success(), "jobs {jobs}: {}", stderr(&r));
-        assert_same_frames(&out, &d.join("stock"));
-        assert!(leftovers(&out).is_empty());
-    }
+cases! {
+    orbit_equals_stock_at_several_job_counts:
+        Case::scene("scenes/test/orbit").mode(Mode::Complete).jobs(&["1", "3", "8"]);
 }
 
 #[test]
@@ -52,39 +29,27 @@ fn default_names_and_debug_text_once_per_frame() {
     assert_same_frames(d, &d.join("stock"));
 }
 
-#[test]
-fn other_formats_bit_depths_and_alpha() {
-    let dir = copy_scene("scenes/test/orbit");
-    let d = dir.path();
-    for (i, extra) in [
-        vec!["+FN16"],
-        vec!["+UA", "+FN"],
-        vec!["+FT"],
-        vec!["+FC"],
-        vec!["+FP"],
-        vec!["+FB"],
-        // JPEG is lossy, so pipov renders it in whole frames only; the decoded pixels are
-        // then POV-Ray's own.
-        vec!["+FJ"],
-        vec!["+AM2", "+R2"],
-        vec!["-A"],
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let mut args = vec!["orbit.ini", "+KFF3"];
-        args.extend(extra.iter().copied());
-        let out = d.join(format!("ours{i}"));
-        std::fs::create_dir_all(&out).unwrap();
-        let o = format!("+O{}/", out.display());
-        let mut ours = args.clone();
-        ours.extend(["--jobs", "4", o.as_str()]);
-        let r = pipov(d, &ours);
-        assert!(r.status.success(), "{extra:?}: {}", stderr(&r));
-        let s = stock(d, &args, &d.join(format!("stock{i}")), false);
-        assert!(s.status.success(), "{}", stderr(&s));
-        assert_same_frames(&out, &d.join(format!("stock{i}")));
-    }
+/// Three frames of orbit with `extra`, in pipov's default mode with 4 jobs.
+fn orbit3(extra: &[&str]) -> Case {
+    Case::scene("scenes/test/orbit")
+        .args(&["+KFF3"])
+        .args(extra)
+        .jobs(&["4"])
+}
+
+cases! {
+    // Other formats, bit depths and alpha.
+    png16: orbit3(&["+FN16"]);
+    png_alpha: orbit3(&["+UA", "+FN"]);
+    targa: orbit3(&["+FT"]);
+    targa_rle: orbit3(&["+FC"]);
+    ppm: orbit3(&["+FP"]);
+    bmp: orbit3(&["+FB"]);
+    /// JPEG is lossy, so pipov renders it in whole frames only; the decoded pixels are then
+    /// POV-Ray's own.
+    jpeg: orbit3(&["+FJ"]);
+    adaptive_antialiasing: orbit3(&["+AM2", "+R2"]);
+    no_antialiasing: orbit3(&["-A"]);
 }
 
 #[test]
@@ -136,11 +101,11 @@ fn stdout_output_in_frame_order() {
     let d = dir.path();
     let r = pipov(d, &["orbit.ini", "+KFF4", "+O-", "--jobs", "4"]);
     assert!(r.status.success(), "{}", stderr(&r));
-    let s = std::process::Command::new("povray")
-        .args(["orbit.ini", "+KFF4", "+O-", "-D"])
-        .current_dir(d)
-        .output()
-        .unwrap();
+    let s = run_povray(
+        std::process::Command::new("povray")
+            .args(["orbit.ini", "+KFF4", "+O-", "-D"])
+            .current_dir(d),
+    );
     assert!(s.status.success());
     let ours = split_pngs(&r.stdout);
     let theirs = split_pngs(&s.stdout);

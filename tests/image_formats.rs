@@ -54,7 +54,12 @@ impl Batch {
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
-            .expect("cannot start /usr/bin/povray");
+            .unwrap_or_else(|e| {
+                panic!(
+                    "cannot start /usr/bin/povray: {e}. POV-Ray 3.7 is needed: apt-get install \
+                     povray povray-includes povray-examples (or run ci/install)"
+                )
+            });
         self.children.push((out.to_string(), child));
         path
     }

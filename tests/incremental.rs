@@ -1,172 +1,81 @@
 //! The stability matrix (docs/INCREMENTAL.md): each case renders with `--mode incremental`,
 //! takes the path it must (asserted from the run report), and equals stock POV-Ray pixel for
-//! pixel. Plus POV-Ray's own sample animations, and the paper's scenes (small versions).
+//! pixel. Plus POV-Ray's own sample animations, and the paper's scenes (small versions). One
+//! test per case (see tests/common for [`Case`]).
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
 
-enum Expect {
-    Incremental,
-    /// Incremental for some frames; the others completely, with a note naming this.
-    Partly(&'static str),
-    /// Falls back to complete rendering; the reason names this.
-    Complete(&'static str),
+/// A case of the matrix rendered with `--mode incremental`.
+fn incremental(name: &str) -> Case {
+    Case::matrix(name).mode(Mode::Incremental)
 }
 
-fn report(d: &Path) -> serde_json::Value {
-    serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap()
-}
-
-/// The phase of every task in a run report.
-fn phases(r: &serde_json::Value) -> Vec<&str> {
-    r["tasks"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t["phase"].as_str().unwrap())
-        .collect()
-}
-
-fn fallback_reason(r: &serde_json::Value) -> Option<String> {
-    r["notes"].as_array().unwrap().iter().find_map(|n| {
-        n.get("NotIncremental")
-            .map(|w| w["why"].as_str().unwrap().to_string())
-    })
-}
-
-/// Render `ini` in a copy of `dir` with pipov (incremental) and stock, compare, check the path.
-fn case(dir: &str, ini: &str, extra: &[&str], expect: Expect, single_thread: bool) {
-    case_with(dir, ini, extra, &[], expect, single_thread);
-}
-
-/// Render `ini` (with `extra`) in a copy of `dir` with stock and with pipov (given `ours` too),
-/// assert every frame is the same; returns pipov's run report.
-fn render_and_compare(
-    dir: &str,
-    ini: &str,
-    extra: &[&str],
-    ours: &[&str],
-    single_thread: bool,
-) -> serde_json::Value {
-    let copy = copy_scene(dir);
-    let d = copy.path();
-    let mut args = vec![ini];
-    args.extend_from_slice(extra);
-    let s = stock(d, &args, &d.join("stock"), single_thread);
-    assert!(s.status.success(), "{dir}: stock failed: {}", stderr(&s));
-    let out = d.join("ours");
-    std::fs::create_dir_all(&out).unwrap();
-    let o = format!("+O{}/", out.display());
-    let mut pipov_args = args.clone();
-    pipov_args.extend(["--quiet", "--report", "run.json", o.as_str()]);
-    pipov_args.extend_from_slice(ours);
-    let r = pipov(d, &pipov_args);
-    assert!(r.status.success(), "{dir}: {}", stderr(&r));
-    assert_same_frames(&out, &d.join("stock"));
-    report(d)
-}
-
-/// [`case`], with `ours` passed to pipov only; returns the run report.
-fn case_with(
-    dir: &str,
-    ini: &str,
-    extra: &[&str],
-    ours_only: &[&str],
-    expect: Expect,
-    single_thread: bool,
-) -> serde_json::Value {
-    let mut ours = vec!["--mode", "incremental"];
-    ours.extend_from_slice(ours_only);
-    let rep = render_and_compare(dir, ini, extra, &ours, single_thread);
-    let phases = phases(&rep);
-    match expect {
-        Expect::Incremental => {
-            assert_eq!(fallback_reason(&rep), None, "{dir} fell back");
-            assert!(phases.contains(&"extents"), "{dir}: {phases:?}");
-            let inc = &rep["incremental"];
-            assert!(inc.is_object(), "{dir}: no incremental figures");
-            let marked = inc["marked_pixels"].as_u64().unwrap();
-            let changed = inc["changed_pixels"].as_u64().unwrap();
-            assert!(
-                marked >= changed,
-                "{dir}: marked {marked} < changed {changed}"
-            );
-        }
-        Expect::Partly(why) => {
-            let reason = fallback_reason(&rep).unwrap_or_else(|| panic!("{dir}: no note"));
-            assert!(reason.contains(why), "{dir}: note {reason:?} lacks {why:?}");
-            assert!(
-                phases.contains(&"extents") && phases.contains(&"windows"),
-                "{dir}: {phases:?}"
-            );
-            assert!(
-                rep["incremental"].is_object(),
-                "{dir}: no incremental figures"
-            );
-        }
-        Expect::Complete(why) => {
-            let reason = fallback_reason(&rep).unwrap_or_else(|| panic!("{dir} did not fall back"));
-            assert!(
-                reason.contains(why),
-                "{dir}: reason {reason:?} lacks {why:?}"
-            );
-            assert!(!phases.contains(&"extents"), "{dir}: {phases:?}");
-        }
-    }
-    rep
-}
-
-fn matrix(name: &str, expect: Expect) {
-    case(
-        &format!("scenes/matrix/{name}"),
-        &format!("{name}.ini"),
-        &[],
-        expect,
-        false,
-    );
-}
-
-#[test]
-fn seen_only_in_a_mirror_or_through_glass() {
-    matrix("mirror-only", Expect::Incremental);
-    matrix("glass-only", Expect::Incremental);
-}
-
-#[test]
-fn shadows_far_from_the_object() {
-    matrix("far-shadow-point", Expect::Incremental);
-    matrix("far-shadow-area", Expect::Incremental);
-}
-
-#[test]
-fn textures_macros_loops_includes_and_one_frame_objects() {
-    for name in [
-        "texture-change",
-        "macro-motion",
-        "while-motion",
-        "include-motion",
-        "one-frame",
-    ] {
-        matrix(name, Expect::Incremental);
-    }
-}
-
-#[test]
-fn object_flags_and_fog() {
-    for name in ["no-shadow", "no-reflection", "no-image", "fog"] {
-        matrix(name, Expect::Incremental);
-    }
+cases! {
+    // Seen only in a mirror or through glass.
+    mirror_only: incremental("mirror-only").expect(Expect::Incremental);
+    glass_only: incremental("glass-only").expect(Expect::Incremental);
+    // Shadows far from the object.
+    far_shadow_point: incremental("far-shadow-point").expect(Expect::Incremental);
+    far_shadow_area: incremental("far-shadow-area").expect(Expect::Incremental);
+    // Textures, macros, loops, includes and one-frame objects.
+    texture_change: incremental("texture-change").expect(Expect::Incremental);
+    macro_motion: incremental("macro-motion").expect(Expect::Incremental);
+    while_motion: incremental("while-motion").expect(Expect::Incremental);
+    include_motion: incremental("include-motion").expect(Expect::Incremental);
+    one_frame: incremental("one-frame").expect(Expect::Incremental);
+    // Object flags and fog.
+    no_shadow: incremental("no-shadow").expect(Expect::Incremental);
+    no_reflection: incremental("no-reflection").expect(Expect::Incremental);
+    no_image: incremental("no-image").expect(Expect::Incremental);
+    fog: incremental("fog").expect(Expect::Incremental);
+    /// Data files are read.
+    reads_data: incremental("reads-data").expect(Expect::Incremental);
+    // Fallbacks say why and stay exact.
+    moving_camera_falls_back: incremental("moving-camera").expect(Expect::Complete("camera"));
+    moving_light_falls_back: incremental("moving-light").expect(Expect::Complete("light"));
+    unbounded_dynamic_falls_back:
+        incremental("unbounded-dynamic").expect(Expect::Complete("unbounded"));
+    radiosity_falls_back:
+        incremental("radiosity").stock_one_thread().expect(Expect::Complete("radiosity"));
+    photons_fall_back:
+        incremental("photons").stock_one_thread().expect(Expect::Complete("photons"));
+    moving_media_falls_back:
+        incremental("media-moving").stock_one_thread().expect(Expect::Complete("media"));
+    jittered_area_light_falls_back:
+        incremental("jittered-area-light").stock_one_thread().expect(Expect::Complete("jitter"));
+    /// Radiosity switched on behind a computed include name is rendered whole, like stock +WT1.
+    radiosity_behind_a_computed_include:
+        incremental("computed-include-radiosity")
+            .stock_one_thread()
+            .expect(Expect::Complete("computed file name"));
+    /// An include found only through Library_Path, by a name POV-Ray completes with `.inc`, is
+    /// followed: the ball in it is found and the frames are incremental.
+    library_path_include: incremental("library-path-include").expect(Expect::Incremental);
+    /// A macro that writes a file counts only where the scene calls it (issue 11): uncalled,
+    /// the scene is incremental.
+    uncalled_macro_fopen: incremental("uncalled-macro-fopen").expect(Expect::Incremental);
+    /// A texture with `crand` counts only where the scene uses it (issue 11): unused, the scene
+    /// is incremental; used, it renders completely; both equal stock `+WT1`.
+    unused_texture_crand:
+        incremental("unused-texture-crand").stock_one_thread().expect(Expect::Incremental);
+    used_texture_crand:
+        incremental("used-texture-crand").stock_one_thread().expect(Expect::Complete("crand"));
+    /// A feature behind `#if` on a literal constant counts only if the branch can run (issue
+    /// 11): radiosity switched off by `#declare Use_Rad = off;` leaves the scene incremental;
+    /// switched on, it renders completely; both equal stock `+WT1`.
+    if_off_radiosity:
+        incremental("if-off-radiosity").stock_one_thread().expect(Expect::Incremental);
+    if_on_radiosity:
+        incremental("if-on-radiosity").stock_one_thread().expect(Expect::Complete("radiosity"));
 }
 
 #[test]
 fn a_camera_cut_is_incremental_before_the_cut() {
-    matrix(
-        "camera-cut",
-        Expect::Partly("frames 3-5 rendered completely"),
-    );
+    incremental("camera-cut")
+        .expect(Expect::Partly("frames 3-5 rendered completely"))
+        .same_as_stock();
     // `analyze` decides each frame as rendering does.
     let copy = copy_scene("scenes/matrix/camera-cut");
     let args = [
@@ -199,115 +108,48 @@ fn a_camera_cut_is_incremental_before_the_cut() {
     assert!(reason.contains("differ from frame 1"), "{reason}");
 }
 
-#[test]
-fn fallbacks_say_why_and_stay_exact() {
-    matrix("moving-camera", Expect::Complete("camera"));
-    matrix("moving-light", Expect::Complete("light"));
-    matrix("unbounded-dynamic", Expect::Complete("unbounded"));
-    for (name, why) in [
-        ("radiosity", "radiosity"),
-        ("photons", "photons"),
-        ("media-moving", "media"),
-        ("jittered-area-light", "jitter"),
-    ] {
-        case(
-            &format!("scenes/matrix/{name}"),
-            &format!("{name}.ini"),
-            &[],
-            Expect::Complete(why),
-            true,
-        );
+/// A computed include name hides the moving ball: whole frames, one thread, in order, in every
+/// mode (`mode` None: pipov's default).
+fn computed_include_motion(mode: Option<Mode>) {
+    let mut case = Case::matrix("computed-include-motion").stock_one_thread();
+    if let Some(m) = mode {
+        case = case.mode(m);
     }
-}
-
-/// Every plan note of a run report, as text.
-fn notes(r: &serde_json::Value) -> String {
-    r["notes"].to_string()
+    let done = case.same_as_stock();
+    let rep = done.report();
+    let n = notes(rep);
+    assert!(n.contains("computed file name"), "{mode:?}: {n}");
+    assert!(n.contains("InOrder"), "{mode:?}: {n}");
+    assert!(!phases(rep).contains(&"extents"), "{mode:?}: {n}");
 }
 
 #[test]
-fn what_the_scan_cannot_follow_takes_the_safe_path_in_every_mode() {
-    // A computed include name hides the moving ball: whole frames, one thread, in order.
-    for mode in [&["--mode", "incremental"][..], &["--mode", "auto"], &[]] {
-        let rep = render_and_compare(
-            "scenes/matrix/computed-include-motion",
-            "computed-include-motion.ini",
-            &[],
-            mode,
-            true,
-        );
-        let n = notes(&rep);
-        assert!(n.contains("computed file name"), "{mode:?}: {n}");
-        assert!(n.contains("InOrder"), "{mode:?}: {n}");
-        assert!(!phases(&rep).contains(&"extents"), "{mode:?}: {n}");
-    }
-    // Radiosity switched on behind one is rendered whole, like stock +WT1.
-    case(
-        "scenes/matrix/computed-include-radiosity",
-        "computed-include-radiosity.ini",
-        &[],
-        Expect::Complete("computed file name"),
-        true,
-    );
-    // An include found only through Library_Path, by a name POV-Ray completes with `.inc`, is
-    // followed: the ball in it is found and the frames are incremental.
-    matrix("library-path-include", Expect::Incremental);
+fn a_computed_include_takes_the_safe_path_incremental() {
+    computed_include_motion(Some(Mode::Incremental));
 }
 
-/// A macro that writes a file counts only where the scene calls it (issue 11): uncalled, the
-/// scene is incremental; called, its frames render in order in one run; both equal stock.
 #[test]
-fn a_macro_that_writes_files_counts_only_where_it_is_called() {
-    matrix("uncalled-macro-fopen", Expect::Incremental);
-    let rep = case_with(
-        "scenes/matrix/called-macro-fopen",
-        "called-macro-fopen.ini",
-        &[],
-        &[],
-        Expect::Complete("writes files"),
-        true,
-    );
-    assert!(notes(&rep).contains("InOrder"), "{}", notes(&rep));
+fn a_computed_include_takes_the_safe_path_auto() {
+    computed_include_motion(Some(Mode::Auto));
 }
 
-/// A texture with `crand` counts only where the scene uses it (issue 11): unused, the scene is
-/// incremental; used, it renders completely; both equal stock `+WT1`.
 #[test]
-fn a_texture_with_crand_counts_only_where_it_is_used() {
-    case(
-        "scenes/matrix/unused-texture-crand",
-        "unused-texture-crand.ini",
-        &[],
-        Expect::Incremental,
-        true,
-    );
-    case(
-        "scenes/matrix/used-texture-crand",
-        "used-texture-crand.ini",
-        &[],
-        Expect::Complete("crand"),
-        true,
-    );
+fn a_computed_include_takes_the_safe_path_by_default() {
+    computed_include_motion(None);
 }
 
-/// A feature behind `#if` on a literal constant counts only if the branch can run (issue 11):
-/// radiosity switched off by `#declare Use_Rad = off;` leaves the scene incremental; switched
-/// on, it renders completely; both equal stock `+WT1`.
+/// A macro that writes a file counts only where the scene calls it (issue 11): called, its
+/// frames render in order in one run, and equal stock.
 #[test]
-fn radiosity_behind_a_constant_if_counts_only_when_it_runs() {
-    case(
-        "scenes/matrix/if-off-radiosity",
-        "if-off-radiosity.ini",
-        &[],
-        Expect::Incremental,
-        true,
-    );
-    case(
-        "scenes/matrix/if-on-radiosity",
-        "if-on-radiosity.ini",
-        &[],
-        Expect::Complete("radiosity"),
-        true,
+fn a_called_macro_that_writes_files_renders_in_order() {
+    let done = incremental("called-macro-fopen")
+        .stock_one_thread()
+        .expect(Expect::Complete("writes files"))
+        .same_as_stock();
+    assert!(
+        notes(done.report()).contains("InOrder"),
+        "{}",
+        notes(done.report())
     );
 }
 
@@ -334,12 +176,15 @@ fn a_side_effect_behind_a_computed_include_happens_once_per_frame_in_order() {
         let log = std::fs::read_to_string(d.join("frames.log")).unwrap();
         assert_eq!(log, expected, "{mode}: frames.log");
         assert_same_frames(&d.join("out"), &stock_copy.path().join("out"));
-        assert!(notes(&report(d)).contains("InOrder"), "{mode}");
+        assert!(
+            notes(&read_report(&d.join("run.json"))).contains("InOrder"),
+            "{mode}"
+        );
     }
 }
 
 #[test]
-fn a_parse_error_at_one_frame_fails_like_stock_and_data_files_are_read() {
+fn a_parse_error_at_one_frame_fails_like_stock() {
     let copy = copy_scene("scenes/matrix/parse-error-frame");
     let d = copy.path();
     let r = pipov(d, &["parse-error-frame.ini", "--mode", "incremental"]);
@@ -348,99 +193,81 @@ fn a_parse_error_at_one_frame_fails_like_stock_and_data_files_are_read() {
     let s = stock(d, &["parse-error-frame.ini"], &d.join("stock"), false);
     assert_eq!(s.status.code(), Some(1));
     assert_same_frames(d, &d.join("stock"));
-    matrix("reads-data", Expect::Incremental);
 }
 
-const SAMPLES: &str = "/usr/share/povray-3.7/scenes/animations";
-
-#[test]
-fn povray_sample_animations() {
-    for (name, ini, extra) in [
-        ("ambient", "ambient.ini", vec![]),
-        ("clockd", "clockd.ini", vec![]),
-        ("diffuse", "diffuse.ini", vec![]),
-        ("float1", "float1.ini", vec![]),
-        ("float2", "float2.ini", vec![]),
-        ("float3", "float3.ini", vec![]),
-        ("float4", "float4.ini", vec![]),
-        ("reflection", "reflection.ini", vec!["+Ireflection.pov"]),
-        ("speclr", "speclr.ini", vec![]),
-        ("vect1", "vect1.ini", vec![]),
-        ("vect2", "vect2.ini", vec![]),
-        ("quilted", "plotqlt.ini", vec![]),
-    ] {
-        let mut args = vec!["+W64", "+H48"];
-        args.extend(extra);
-        case(
-            &format!("{SAMPLES}/{name}"),
-            ini,
-            &args,
-            Expect::Incremental,
-            false,
-        );
-    }
-    case(
-        &format!("{SAMPLES}/camera2"),
-        "camera2.ini",
-        &["+W64", "+H48"],
-        Expect::Complete("camera"),
-        false,
-    );
-    case(
-        &format!("{SAMPLES}/splinefollow"),
-        "splinefollow.ini",
-        &["+W64", "+H48"],
-        Expect::Complete("camera"),
-        false,
-    );
-    case(
-        &format!("{SAMPLES}/raddem"),
-        "raddem.ini",
-        &["+W64", "+H48"],
-        Expect::Complete("radiosity"),
-        true,
-    );
+/// One of POV-Ray's sample animations, small, in `--mode incremental`.
+fn sample(dir: &str, ini: &str) -> Case {
+    Case::sample(&format!("animations/{dir}"))
+        .ini(ini)
+        .args(&["+W64", "+H48"])
+        .mode(Mode::Incremental)
 }
 
-#[test]
-fn the_papers_scenes_small() {
-    // Against single-threaded stock: with several threads stock is not repeatable on these
-    // (measured on balls: ±1 in one pixel of some frames).
-    for name in ["balls", "magglass", "swing"] {
-        case(
-            &format!("scenes/{name}"),
-            &format!("{name}-small.ini"),
-            &[],
-            Expect::Incremental,
-            true,
-        );
-    }
+cases! {
+    sample_ambient: sample("ambient", "ambient.ini").expect(Expect::Incremental);
+    sample_clockd: sample("clockd", "clockd.ini").expect(Expect::Incremental);
+    sample_diffuse: sample("diffuse", "diffuse.ini").expect(Expect::Incremental);
+    sample_float1: sample("float1", "float1.ini").expect(Expect::Incremental);
+    sample_float2: sample("float2", "float2.ini").expect(Expect::Incremental);
+    sample_float3: sample("float3", "float3.ini").expect(Expect::Incremental);
+    sample_float4: sample("float4", "float4.ini").expect(Expect::Incremental);
+    sample_reflection:
+        sample("reflection", "reflection.ini")
+            .args(&["+Ireflection.pov"])
+            .expect(Expect::Incremental);
+    sample_speclr: sample("speclr", "speclr.ini").expect(Expect::Incremental);
+    sample_vect1: sample("vect1", "vect1.ini").expect(Expect::Incremental);
+    sample_vect2: sample("vect2", "vect2.ini").expect(Expect::Incremental);
+    sample_quilted: sample("quilted", "plotqlt.ini").expect(Expect::Incremental);
+    sample_camera2_falls_back: sample("camera2", "camera2.ini").expect(Expect::Complete("camera"));
+    sample_splinefollow_falls_back:
+        sample("splinefollow", "splinefollow.ini").expect(Expect::Complete("camera"));
+    sample_raddem_falls_back:
+        sample("raddem", "raddem.ini").stock_one_thread().expect(Expect::Complete("radiosity"));
+    // The paper's scenes, small, against single-threaded stock: with several threads stock is
+    // not repeatable on these (measured on balls: ±1 in one pixel of some frames).
+    papers_balls:
+        Case::scene("scenes/balls").ini("balls-small.ini").mode(Mode::Incremental)
+            .stock_one_thread().expect(Expect::Incremental);
+    papers_magglass:
+        Case::scene("scenes/magglass").ini("magglass-small.ini").mode(Mode::Incremental)
+            .stock_one_thread().expect(Expect::Incremental);
+    papers_swing:
+        Case::scene("scenes/swing").ini("swing-small.ini").mode(Mode::Incremental)
+            .stock_one_thread().expect(Expect::Incremental);
+}
+
+/// Three halvings of 8 frames: probes of 4, 2 and 1 frames, each in its parent's windows.
+fn probes_in_their_parents_windows(dir: &str, ini: &str) {
+    let done = Case::scene(dir)
+        .ini(ini)
+        .mode(Mode::Incremental)
+        .ours(&["--probe-levels", "3"])
+        .stock_one_thread()
+        .expect(Expect::Incremental)
+        .same_as_stock();
+    let windowed = done.report()["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["phase"] == "probes" && !t["window"].is_null())
+        .count();
+    assert!(windowed > 0, "{dir}: no probe was restricted to a window");
 }
 
 #[test]
-fn probes_restricted_to_their_parents_windows_stay_exact() {
-    // Three halvings of 8 frames: probes of 4, 2 and 1 frames, each in its parent's windows.
-    for (dir, ini) in [
-        ("scenes/balls", "balls-small.ini"),
-        ("scenes/matrix/glass-only", "glass-only.ini"),
-        ("scenes/matrix/far-shadow-area", "far-shadow-area.ini"),
-    ] {
-        let rep = case_with(
-            dir,
-            ini,
-            &[],
-            &["--probe-levels", "3"],
-            Expect::Incremental,
-            true,
-        );
-        let windowed = rep["tasks"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|t| t["phase"] == "probes" && !t["window"].is_null())
-            .count();
-        assert!(windowed > 0, "{dir}: no probe was restricted to a window");
-    }
+fn probes_restricted_to_their_parents_windows_stay_exact_balls() {
+    probes_in_their_parents_windows("scenes/balls", "balls-small.ini");
+}
+
+#[test]
+fn probes_restricted_to_their_parents_windows_stay_exact_glass_only() {
+    probes_in_their_parents_windows("scenes/matrix/glass-only", "glass-only.ini");
+}
+
+#[test]
+fn probes_restricted_to_their_parents_windows_stay_exact_far_shadow_area() {
+    probes_in_their_parents_windows("scenes/matrix/far-shadow-area", "far-shadow-area.ini");
 }
 
 #[test]
@@ -515,39 +342,38 @@ fn command_line_overrides_of_the_analysis() {
 
 /// `--mode auto` on an animation long enough to estimate: it renders the first frames
 /// completely while it estimates, says what it chose and why, and every frame equals stock's.
+fn auto_estimates_then_chooses(name: &str) {
+    let done = Case::matrix(name)
+        .args(&["+KFF12", "-A", "+W192", "+H144"])
+        .same_as_stock();
+    let rep = done.report();
+    let phases = phases(rep);
+    assert!(phases.contains(&"estimate"), "{name}: {phases:?}");
+    let why: Vec<String> = rep["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| {
+            n.get("Auto")
+                .or_else(|| n.get("NotIncremental"))
+                .map(|w| w["why"].as_str().unwrap().to_string())
+        })
+        .collect();
+    assert!(
+        why.iter().any(|w| w.contains("estimated at")),
+        "{name}: {why:?}"
+    );
+    assert_eq!(rep["totals"]["frames_written"], 12, "{name}");
+}
+
 #[test]
-fn auto_estimates_then_chooses_and_stays_exact() {
-    for (dir, ini, extra) in [
-        (
-            "scenes/matrix/mirror-only",
-            "mirror-only.ini",
-            ["+KFF12", "-A", "+W192", "+H144"],
-        ),
-        (
-            "scenes/matrix/far-shadow-point",
-            "far-shadow-point.ini",
-            ["+KFF12", "-A", "+W192", "+H144"],
-        ),
-    ] {
-        let rep = render_and_compare(dir, ini, &extra, &[], false);
-        let phases = phases(&rep);
-        assert!(phases.contains(&"estimate"), "{dir}: {phases:?}");
-        let why: Vec<String> = rep["notes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter_map(|n| {
-                n.get("Auto")
-                    .or_else(|| n.get("NotIncremental"))
-                    .map(|w| w["why"].as_str().unwrap().to_string())
-            })
-            .collect();
-        assert!(
-            why.iter().any(|w| w.contains("estimated at")),
-            "{dir}: {why:?}"
-        );
-        assert_eq!(rep["totals"]["frames_written"], 12, "{dir}");
-    }
+fn auto_estimates_then_chooses_and_stays_exact_mirror_only() {
+    auto_estimates_then_chooses("mirror-only");
+}
+
+#[test]
+fn auto_estimates_then_chooses_and_stays_exact_far_shadow_point() {
+    auto_estimates_then_chooses("far-shadow-point");
 }
 
 /// Where the moving part is small and cheap and the static part costly (bounce: a ball beside
@@ -555,7 +381,11 @@ fn auto_estimates_then_chooses_and_stays_exact() {
 /// to it, and every frame is stock's.
 #[test]
 fn auto_renders_incrementally_where_it_pays() {
-    let rep = render_and_compare("scenes/bounce", "bounce-small.ini", &[], &[], true);
+    let done = Case::scene("scenes/bounce")
+        .ini("bounce-small.ini")
+        .stock_one_thread()
+        .same_as_stock();
+    let rep = done.report();
     let auto: Vec<&str> = rep["notes"]
         .as_array()
         .unwrap()
@@ -564,7 +394,7 @@ fn auto_renders_incrementally_where_it_pays() {
         .collect();
     assert_eq!(auto.len(), 1, "{:?}", rep["notes"]);
     assert!(auto[0].contains("estimated at"), "{auto:?}");
-    let phases = phases(&rep);
+    let phases = phases(rep);
     assert!(phases.contains(&"estimate"), "{phases:?}");
     assert!(phases.contains(&"windows"), "{phases:?}");
     assert_eq!(rep["mode"], "Incremental");

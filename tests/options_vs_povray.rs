@@ -319,7 +319,9 @@ fn run_povray(c: &Case, dir: &Path) -> Seen {
     if let Some(p) = c.povini {
         cmd.env("POVINI", p);
     }
-    let out = cmd.output().expect("run povray");
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("run {POVRAY}: {e} (apt-get install povray, or ci/install)"));
     parse(&String::from_utf8_lossy(&out.stderr))
 }
 
@@ -537,7 +539,8 @@ fn compare(c: &Case, o: &Options, seen: &Seen) -> Vec<String> {
 fn options_match_povray() {
     assert!(
         Path::new(POVRAY).exists(),
-        "{POVRAY} is needed for this test (apt-get install povray)"
+        "{POVRAY} is needed for this test: apt-get install povray povray-includes \
+         povray-examples (or run ci/install)"
     );
     assert!(CASES.len() >= 30);
     let failures = Mutex::new(Vec::<String>::new());

@@ -180,6 +180,8 @@ impl Drop for Mount {
 
 #[test]
 fn a_real_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
+    // Not about POV-Ray: mounting the small disk needs root (CI runs as root), and a container
+    // may refuse it even to root; either way the simulated full disk above still runs.
     // SAFETY: geteuid cannot fail.
     if unsafe { libc::geteuid() } != 0 {
         eprintln!("skipped: mounting a small tmpfs needs root (CI runs as root)");

@@ -1,5 +1,5 @@
 //! Single-image mode against stock POV-Ray: stills with and without antialiasing (methods 1 and
-//! 2) at several job counts, 0 differing pixels and the same chunks.
+//! 2) at several job counts, 0 differing pixels and the same chunks. One test per still.
 
 mod common;
 
@@ -7,59 +7,64 @@ use std::path::Path;
 
 use common::*;
 
-#[test]
-fn stills_equal_stock_with_and_without_antialiasing() {
-    let dir = copy_scene("scenes/test/still");
-    let d = dir.path();
-    let cases: [&[&str]; 4] = [
-        &["-A"],
-        &["+A0.1"],
-        &["+A0.05", "+AM2", "+R3"],
-        &["+A0.1", "+J"],
-    ];
-    for (i, aa) in cases.iter().enumerate() {
-        let mut args = vec!["still.pov", "+W200", "+H150"];
-        args.extend_from_slice(aa);
-        let stock_dir = d.join(format!("stock{i}"));
-        let s = stock(d, &args, &stock_dir, false);
-        assert!(s.status.success(), "{}", stderr(&s));
-        for jobs in ["1", "2", "5"] {
-            let out = d.join(format!("ours{i}-{jobs}"));
-            std::fs::create_dir_all(&out).unwrap();
-            let o = format!("+O{}/", out.display());
-            let report = out.join("report.json");
-            let report_arg = format!("--report={}", report.display());
-            let mut ours = args.clone();
-            ours.extend(["--jobs", jobs, o.as_str(), report_arg.as_str()]);
-            let r = pipov(d, &ours);
-            assert!(r.status.success(), "{aa:?} jobs {jobs}: {}", stderr(&r));
-            assert_same_frames(&out, &stock_dir);
-            // A still goes to single-image mode, split into several windows.
-            let rep: serde_json::Value =
-                serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
-            assert_eq!(rep["mode"], "Single");
-            let tasks = rep["tasks"].as_array().unwrap();
-            // At least a row window per worker (150 rows are 5 blocks of 32), covering every
-            // row once.
-            let expected: usize = jobs.parse::<usize>().unwrap().min(5);
-            assert!(tasks.len() >= expected, "{} windows", tasks.len());
-            assert!(tasks.iter().all(|t| t["kind"] == "window"));
-            let mut rows: Vec<(u64, u64)> = tasks
-                .iter()
-                .map(|t| {
-                    let w = &t["window"];
-                    (
-                        w["start_row"].as_u64().unwrap(),
-                        w["end_row"].as_u64().unwrap(),
-                    )
-                })
-                .collect();
-            rows.sort();
-            assert_eq!(rows.first().unwrap().0, 1);
-            assert_eq!(rows.last().unwrap().1, 150);
-            assert!(rows.windows(2).all(|p| p[1].0 == p[0].1 + 1), "{rows:?}");
-        }
+/// A still of `scenes/test/still` at 200x150 with antialiasing `aa`, at 1, 2 and 5 jobs against
+/// one stock render: it goes to single-image mode, split into several windows.
+fn still(aa: &[&str]) {
+    let done = Case::scene("scenes/test/still")
+        .ini("still.pov")
+        .args(&["+W200", "+H150"])
+        .args(aa)
+        .jobs(&["1", "2", "5"])
+        .same_as_stock();
+    for run in &done.runs {
+        let rep = &run.report;
+        let jobs = run.jobs.as_deref().unwrap();
+        assert_eq!(rep["mode"], "Single", "{aa:?} jobs {jobs}");
+        let tasks = rep["tasks"].as_array().unwrap();
+        // At least a row window per worker (150 rows are 5 blocks of 32), covering every row
+        // once.
+        let expected: usize = jobs.parse::<usize>().unwrap().min(5);
+        assert!(
+            tasks.len() >= expected,
+            "{aa:?} jobs {jobs}: {} windows",
+            tasks.len()
+        );
+        assert!(tasks.iter().all(|t| t["kind"] == "window"));
+        let mut rows: Vec<(u64, u64)> = tasks
+            .iter()
+            .map(|t| {
+                let w = &t["window"];
+                (
+                    w["start_row"].as_u64().unwrap(),
+                    w["end_row"].as_u64().unwrap(),
+                )
+            })
+            .collect();
+        rows.sort();
+        assert_eq!(rows.first().unwrap().0, 1);
+        assert_eq!(rows.last().unwrap().1, 150);
+        assert!(rows.windows(2).all(|p| p[1].0 == p[0].1 + 1), "{rows:?}");
     }
+}
+
+#[test]
+fn a_still_without_antialiasing_equals_stock() {
+    still(&["-A"]);
+}
+
+#[test]
+fn a_still_with_antialiasing_equals_stock() {
+    still(&["+A0.1"]);
+}
+
+#[test]
+fn a_still_with_adaptive_antialiasing_equals_stock() {
+    still(&["+A0.05", "+AM2", "+R3"]);
+}
+
+#[test]
+fn a_still_with_jittered_antialiasing_equals_stock() {
+    still(&["+A0.1", "+J"]);
 }
 
 #[test]
@@ -97,7 +102,7 @@ fn still_against_stock(d: &Path, args: &[&str], ours: &[&str]) -> serde_json::Va
 /// window differs from the whole render), so the still renders whole and equals stock `+WT1`.
 #[test]
 fn povrays_subsurface_sample_renders_whole_and_equals_stock() {
-    let dir = copy_scene("/usr/share/povray-3.7/scenes/subsurface");
+    let dir = copy_scene(&format!("{SAMPLES}/subsurface"));
     let rep = still_against_stock(
         dir.path(),
         &["subsurface.pov", "+W48", "+H36", "+A0.3"],
@@ -120,7 +125,7 @@ fn a_still_that_includes_the_standard_textures_gets_windows_and_equals_stock() {
         .tempdir()
         .unwrap();
     let d = copy.path();
-    let sample = Path::new("/usr/share/povray-3.7/scenes/advanced/woodbox.pov");
+    let sample = installed(Path::new(SAMPLES).join("advanced/woodbox.pov"));
     std::fs::copy(sample, d.join("woodbox.pov")).unwrap();
     let rep = still_against_stock(
         d,

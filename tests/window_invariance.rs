@@ -14,21 +14,21 @@ const SIZE: u32 = 64;
 
 /// Render `scene` at 64x64 (AA 0.3, one thread) with `window`, into `out`.
 fn render(d: &Path, scene: &str, window: &[&str], out: &str) -> pipov::image::FrameImage {
-    let o = Command::new("povray")
-        .args([
-            &format!("+I{scene}"),
-            "+W64",
-            "+H64",
-            "+A0.3",
-            "+WT1",
-            "-D",
-            "+FN",
-            &format!("+O{out}"),
-        ])
-        .args(window)
-        .current_dir(d)
-        .output()
-        .unwrap();
+    let o = run_povray(
+        Command::new("povray")
+            .args([
+                &format!("+I{scene}"),
+                "+W64",
+                "+H64",
+                "+A0.3",
+                "+WT1",
+                "-D",
+                "+FN",
+                &format!("+O{out}"),
+            ])
+            .args(window)
+            .current_dir(d),
+    );
     assert!(o.status.success(), "{scene}: {}", stderr(&o));
     pipov::image::read_frame(&d.join(out)).unwrap()
 }
