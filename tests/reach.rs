@@ -89,23 +89,31 @@ fn in_order(r: &serde_json::Value) -> bool {
     r["notes"].to_string().contains("InOrder")
 }
 
-#[test]
-fn a_guarded_fopen_never_reached_gets_windows() {
-    for mode in ["complete", "incremental"] {
-        let (rep, copy) = render_case("guarded-fopen-off", &["--mode", mode]);
-        let note = reach_note(&rep);
-        assert_eq!(note["none_ran"], true, "{mode}: {note}");
-        assert_eq!(note["asked"][0]["ran_in"], serde_json::json!([]), "{note}");
-        assert!(!in_order(&rep), "{mode}: {}", rep["notes"]);
-        let phases = phases(&rep);
-        assert!(phases.contains(&"reach".to_string()), "{phases:?}");
-        let main = phases.iter().filter(|p| *p != "reach").count();
-        assert!(main > 1, "{mode}: one task: {phases:?}");
-        if mode == "incremental" {
-            assert!(phases.contains(&"extents".to_string()), "{phases:?}");
-        }
-        assert!(!copy.path().join("frames.log").exists());
+/// A guarded `#fopen` never reached: windows in `mode`, and no file written.
+fn guarded_fopen_never_reached(mode: &str) {
+    let (rep, copy) = render_case("guarded-fopen-off", &["--mode", mode]);
+    let note = reach_note(&rep);
+    assert_eq!(note["none_ran"], true, "{mode}: {note}");
+    assert_eq!(note["asked"][0]["ran_in"], serde_json::json!([]), "{note}");
+    assert!(!in_order(&rep), "{mode}: {}", rep["notes"]);
+    let phases = phases(&rep);
+    assert!(phases.contains(&"reach".to_string()), "{phases:?}");
+    let main = phases.iter().filter(|p| *p != "reach").count();
+    assert!(main > 1, "{mode}: one task: {phases:?}");
+    if mode == "incremental" {
+        assert!(phases.contains(&"extents".to_string()), "{phases:?}");
     }
+    assert!(!copy.path().join("frames.log").exists());
+}
+
+#[test]
+fn a_guarded_fopen_never_reached_gets_windows_complete() {
+    guarded_fopen_never_reached("complete");
+}
+
+#[test]
+fn a_guarded_fopen_never_reached_gets_windows_incremental() {
+    guarded_fopen_never_reached("incremental");
 }
 
 #[test]
@@ -125,27 +133,34 @@ fn a_guarded_fopen_reached_from_frame_3_renders_in_order_and_writes_as_stock() {
 
 /// Complete mode gets windows; incremental rendering is not refused for the include either
 /// (the analysis cannot follow it, but POV-Ray reached it in no frame).
-#[test]
-fn an_unfollowable_include_in_a_branch_that_never_runs_gets_windows() {
-    for mode in ["complete", "incremental"] {
-        let (rep, _copy) = render_case("guarded-include-off", &["--mode", mode]);
-        let note = reach_note(&rep);
-        assert_eq!(note["none_ran"], true, "{mode}: {note}");
-        let asked = note["asked"].to_string();
-        assert!(asked.contains("parse_string.tmp"), "{asked}");
-        assert!(!in_order(&rep), "{mode}: {}", rep["notes"]);
-        let notes = rep["notes"].to_string();
-        assert!(!notes.contains("WholeFrames"), "{mode}: {notes}");
-        let phases = phases(&rep);
-        if mode == "incremental" {
-            assert!(!notes.contains("NotIncremental"), "{notes}");
-            for phase in ["extents", "windows"] {
-                assert!(phases.contains(&phase.to_string()), "{phases:?}");
-            }
-        } else {
-            assert!(phases.iter().filter(|p| *p == "complete").count() > 1);
+fn unfollowable_include_never_run(mode: &str) {
+    let (rep, _copy) = render_case("guarded-include-off", &["--mode", mode]);
+    let note = reach_note(&rep);
+    assert_eq!(note["none_ran"], true, "{mode}: {note}");
+    let asked = note["asked"].to_string();
+    assert!(asked.contains("parse_string.tmp"), "{asked}");
+    assert!(!in_order(&rep), "{mode}: {}", rep["notes"]);
+    let notes = rep["notes"].to_string();
+    assert!(!notes.contains("WholeFrames"), "{mode}: {notes}");
+    let phases = phases(&rep);
+    if mode == "incremental" {
+        assert!(!notes.contains("NotIncremental"), "{notes}");
+        for phase in ["extents", "windows"] {
+            assert!(phases.contains(&phase.to_string()), "{phases:?}");
         }
+    } else {
+        assert!(phases.iter().filter(|p| *p == "complete").count() > 1);
     }
+}
+
+#[test]
+fn an_unfollowable_include_in_a_branch_that_never_runs_gets_windows_complete() {
+    unfollowable_include_never_run("complete");
+}
+
+#[test]
+fn an_unfollowable_include_in_a_branch_that_never_runs_gets_windows_incremental() {
+    unfollowable_include_never_run("incremental");
 }
 
 /// `analyze` says the same: POV-Ray asked, the frames render incrementally.

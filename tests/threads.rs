@@ -4,14 +4,11 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
 
-/// The last thread option of every attempt in the report at `path`, with the attempt's phase;
-/// panics if the report has no attempts.
-fn thread_options(path: &Path) -> Vec<(String, String)> {
-    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+/// The last thread option of every attempt in `report`, with the attempt's phase; panics if
+/// the report has no attempts.
+fn thread_options(report: &serde_json::Value) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for t in report["tasks"].as_array().unwrap() {
         for a in t["attempts"].as_array().unwrap() {
@@ -29,39 +26,25 @@ fn thread_options(path: &Path) -> Vec<(String, String)> {
             out.push((t["phase"].as_str().unwrap().to_string(), last));
         }
     }
-    assert!(!out.is_empty(), "no attempts in {}", path.display());
+    assert!(!out.is_empty(), "no attempts in {report}");
     out
 }
 
-/// Render `args` with pipov `--jobs 1 --mode MODE` (the user asking for two threads, which
-/// pipov overrides) and with stock `+WT1`; the frames are the same and every POV-Ray run had
-/// one thread. Returns the phases seen.
-fn one_job(scene: &str, args: &[&str], mode: &str) -> Vec<String> {
-    let dir = copy_scene(scene);
-    let d = dir.path();
-    let s = stock(d, args, &d.join("stock"), true);
-    assert!(s.status.success(), "{}", stderr(&s));
-    let out = d.join("ours");
-    std::fs::create_dir_all(&out).unwrap();
-    let o = format!("+O{}/", out.display());
-    let mut ours = args.to_vec();
-    ours.extend([
-        "+WT2",
-        o.as_str(),
-        "--jobs",
-        "1",
-        "--mode",
-        mode,
-        "--quiet",
-        "--report",
-        "run.json",
-    ]);
-    let r = pipov(d, &ours);
-    assert!(r.status.success(), "{mode}: {}", stderr(&r));
-    assert_same_frames(&out, &d.join("stock"));
-    let threads = thread_options(&d.join("run.json"));
+/// Render `input` with `args` with pipov `--jobs 1 --mode MODE` (the user asking for two
+/// threads, which pipov overrides) and with stock `+WT1`; the frames are the same and every
+/// POV-Ray run had one thread. Returns the phases seen.
+fn one_job(scene: &str, input: &str, args: &[&str], mode: Mode) -> Vec<String> {
+    let done = Case::scene(scene)
+        .ini(input)
+        .args(args)
+        .ours(&["+WT2"])
+        .jobs(&["1"])
+        .mode(mode)
+        .stock_one_thread()
+        .same_as_stock();
+    let threads = thread_options(done.report());
     for (phase, last) in &threads {
-        assert_eq!(last, "+WT1", "{mode}: a {phase} attempt");
+        assert_eq!(last, "+WT1", "{mode:?}: a {phase} attempt");
     }
     threads.into_iter().map(|(p, _)| p).collect()
 }
@@ -70,21 +53,27 @@ fn one_job(scene: &str, args: &[&str], mode: &str) -> Vec<String> {
 fn one_job_single_image_runs_one_thread() {
     let phases = one_job(
         "scenes/test/still",
-        &["still.pov", "+W96", "+H72"],
-        "single",
+        "still.pov",
+        &["+W96", "+H72"],
+        Mode::Single,
     );
     assert!(phases.iter().all(|p| p == "single"), "{phases:?}");
 }
 
 #[test]
 fn one_job_complete_runs_one_thread() {
-    let phases = one_job("scenes/test/orbit", &["orbit.ini", "+KFF4"], "complete");
+    let phases = one_job("scenes/test/orbit", "orbit.ini", &["+KFF4"], Mode::Complete);
     assert!(phases.iter().all(|p| p == "complete"), "{phases:?}");
 }
 
 /// The windows of an incremental run once got `+WT(cores / jobs)`.
 #[test]
 fn one_job_incremental_windows_run_one_thread() {
-    let phases = one_job("scenes/test/orbit", &["orbit.ini", "+KFF4"], "incremental");
+    let phases = one_job(
+        "scenes/test/orbit",
+        "orbit.ini",
+        &["+KFF4"],
+        Mode::Incremental,
+    );
     assert!(phases.iter().any(|p| p == "windows"), "{phases:?}");
 }
