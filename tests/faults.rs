@@ -175,68 +175,75 @@ fn interrupt_with(signal: i32) {
 /// SIGINT in incremental mode (and under auto, whose estimate renders the first frames): the
 /// frames finished before the interrupt stay, whole and equal to stock's, and the report lists
 /// exactly the frames on disk.
-#[test]
-fn an_interrupt_keeps_the_frames_finished_in_incremental_mode_and_auto() {
-    for mode in ["incremental", "auto"] {
-        let dir = copy_scene("scenes/demo");
-        let d = dir.path().canonicalize().unwrap();
-        let out = d.join("ours");
-        std::fs::create_dir_all(&out).unwrap();
-        let o = format!("+O{}/", out.display());
-        let args = ["demo.ini", "+W160", "+H120", "+KFF40"];
-        let mut child = Command::new(pipov_bin())
-            .args(args)
-            .args([
-                o.as_str(),
-                "--mode",
-                mode,
-                "--report",
-                "run.json",
-                "--quiet",
-            ])
-            .current_dir(&d)
-            .spawn()
-            .unwrap();
-        let t0 = Instant::now();
-        while images(&out).len() < 3 && t0.elapsed() < Duration::from_secs(120) {
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        unsafe {
-            libc::kill(child.id() as i32, libc::SIGINT);
-        }
-        let status = child.wait().unwrap();
-        let kept = images(&out);
-        assert_eq!(
-            status.code(),
-            Some(2),
-            "{mode}: finished before the interrupt"
-        );
-        assert!(kept.len() >= 3, "{mode}: {kept:?}");
-        assert!(kept.len() < 40, "{mode}: every frame was written");
-        let report: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
-        let mut listed: Vec<String> = report["frames"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|f| {
-                let p = f["path"].as_str().unwrap();
-                Path::new(p)
-                    .file_name()
-                    .unwrap()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect();
-        listed.sort();
-        assert_eq!(listed, kept, "{mode}: the report lists what is on disk");
-        let s = stock(&d, &args, &d.join("stock"), true);
-        assert!(s.status.success(), "{}", stderr(&s));
-        for name in &kept {
-            let c = pipov::image::compare(&out.join(name), &d.join("stock").join(name)).unwrap();
-            assert_eq!(c.differing_pixels, 0, "{mode} {name}: {c:?}");
-        }
+fn interrupt_keeps_the_frames_finished(mode: &str) {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let out = d.join("ours");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = format!("+O{}/", out.display());
+    let args = ["demo.ini", "+W160", "+H120", "+KFF40"];
+    let mut child = Command::new(pipov_bin())
+        .args(args)
+        .args([
+            o.as_str(),
+            "--mode",
+            mode,
+            "--report",
+            "run.json",
+            "--quiet",
+        ])
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while images(&out).len() < 3 && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
     }
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    let status = child.wait().unwrap();
+    let kept = images(&out);
+    assert_eq!(
+        status.code(),
+        Some(2),
+        "{mode}: finished before the interrupt"
+    );
+    assert!(kept.len() >= 3, "{mode}: {kept:?}");
+    assert!(kept.len() < 40, "{mode}: every frame was written");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
+    let mut listed: Vec<String> = report["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let p = f["path"].as_str().unwrap();
+            Path::new(p)
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    listed.sort();
+    assert_eq!(listed, kept, "{mode}: the report lists what is on disk");
+    let s = stock(&d, &args, &d.join("stock"), true);
+    assert!(s.status.success(), "{}", stderr(&s));
+    for name in &kept {
+        let c = pipov::image::compare(&out.join(name), &d.join("stock").join(name)).unwrap();
+        assert_eq!(c.differing_pixels, 0, "{mode} {name}: {c:?}");
+    }
+}
+
+#[test]
+fn an_interrupt_keeps_the_frames_finished_in_incremental_mode() {
+    interrupt_keeps_the_frames_finished("incremental");
+}
+
+#[test]
+fn an_interrupt_keeps_the_frames_finished_under_auto() {
+    interrupt_keeps_the_frames_finished("auto");
 }
 
 /// An image too large for the machine (POV-Ray's whole-image buffer in /tmp per process, and

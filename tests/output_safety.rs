@@ -118,10 +118,13 @@ fn orbit_with_enospc_from_in(d: &Path, from: i64, mode: &str) -> Output {
 }
 
 #[test]
-fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written() {
-    for mode in ["complete", "incremental"] {
-        full_disk_in(mode);
-    }
+fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written_complete() {
+    full_disk_in("complete");
+}
+
+#[test]
+fn a_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written_incremental() {
+    full_disk_in("incremental");
 }
 
 fn full_disk_in(mode: &str) {
