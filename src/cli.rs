@@ -11,9 +11,14 @@ use clap::error::ErrorKind;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
 use crate::error::Error;
-use crate::render::{self, Mode, RenderConfig};
-use crate::report::Reporter;
-use crate::report::json::{self, ReportBuilder};
+use crate::event::RenderSummary;
+use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, default_jobs};
+use crate::plan::TaskIds;
+use crate::render;
+use crate::report::json::{self, Outcome, ReportBuilder};
+use crate::report::{Reporter, analysis};
+use crate::run;
+use crate::scene::analysis::Overrides;
 use crate::verify;
 
 #[derive(Debug, Parser)]
@@ -76,13 +81,13 @@ struct OverrideArgs {
 
 impl OverrideArgs {
     /// The overrides; one name cannot be both constant and changing.
-    fn overrides(&self) -> Result<crate::scene::analysis::Overrides, Error> {
+    fn overrides(&self) -> Result<Overrides, Error> {
         if let Some(name) = self.dynamic.iter().find(|n| self.constant.contains(n)) {
             return Err(Error::Usage(format!(
                 "'{name}' is named by both --static and --dynamic: choose one"
             )));
         }
-        Ok(crate::scene::analysis::Overrides {
+        Ok(Overrides {
             dynamic: self.dynamic.clone(),
             constant: self.constant.clone(),
         })
@@ -167,7 +172,7 @@ struct RenderArgs {
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
     /// Attempts per task when POV-Ray crashes, hangs or writes garbage (at least 1)
-    #[arg(long, default_value_t = 3, allow_negative_numbers = true,
+    #[arg(long, default_value_t = DEFAULT_ATTEMPTS, allow_negative_numbers = true,
           value_parser = at_least_one::<u32>)]
     attempts: u32,
     /// Kill and retry a POV-Ray run that takes longer than this many seconds
@@ -369,15 +374,17 @@ impl RenderArgs {
         self.overrides.overrides()?;
         let task_timeout = self.task_timeout.map(Duration::from_secs_f64);
         Ok(RenderConfig {
-            povray_args: self.povray_args.clone(),
             jobs: self.jobs,
-            mode: mode_of(self.mode),
-            povray: self.povray.clone(),
             max_attempts: self.attempts,
             task_timeout,
             probe_levels: self.probe_levels,
-            worker_cap: None,
+            ..RenderConfig::new(mode_of(self.mode), self.povray.clone())
         })
+    }
+
+    /// The job these arguments name, with the user's overrides.
+    fn job(&self) -> Result<Job, Error> {
+        Ok(Job::read(&self.povray_args, self.overrides.overrides()?)?)
     }
 }
 
@@ -418,152 +425,139 @@ fn json_out<T: serde::Serialize>(value: &T) -> Result<(), Error> {
     out(&text)
 }
 
+/// One subcommand, as the data flow: options -> scene (the [`Job`]) -> plan -> run -> assemble
+/// (`render::render`) -> verify -> report.
 fn run(command: Command) -> Result<(), Error> {
     match command {
-        Command::Render(a) => {
-            let cfg = a.config()?;
-            render_reported(&cfg, &a).map(|_| ())
-        }
-        Command::Verify(v) => {
-            let cfg = v.render.config()?;
-            let mut prepared = render::prepare(&cfg.povray_args)?;
-            prepared.overrides = v.render.overrides.overrides()?;
-            verify::check_outputs(&prepared)?;
-            let pipov_seconds = if v.no_render {
-                None
-            } else {
-                let quiet = v.render.quiet || v.json;
-                Some(
-                    render_reported(
-                        &cfg,
-                        &RenderArgs {
-                            quiet,
-                            ..v.render.clone()
-                        },
-                    )?
-                    .seconds,
-                )
-            };
-            let mut reporter = Reporter::new(v.render.quiet || v.json);
-            let temp;
-            let stock_dir = match &v.stock_dir {
-                Some(d) => prepared.env.cwd.join(d),
-                None => {
-                    temp = verify::stock_temp_dir()?;
-                    temp.path().to_path_buf()
-                }
-            };
-            let stock_seconds =
-                verify::render_stock(&prepared, &cfg.povray, &stock_dir, &mut |e| {
-                    reporter.event(&e)
-                })?;
-            let frames = verify::compare_frames(&prepared, &stock_dir, v.tolerance);
-            let report = verify::VerifyReport {
-                reference: verify::reference_name(&prepared),
-                stock_dir: stock_dir.clone(),
-                tolerance: v.tolerance,
-                pipov_seconds,
-                stock_seconds,
-                pass: frames.iter().all(|f| f.pass),
-                frames,
-            };
-            if v.json {
-                json_out(&report)?;
-            } else {
-                out(&verify::format_table(&report))?;
-            }
-            let bad = report.frames.iter().filter(|f| !f.pass).count();
-            if bad > 0 {
-                return Err(Error::Mismatch {
-                    bad,
-                    total: report.frames.len(),
-                });
-            }
-            Ok(())
-        }
-        Command::Compare(c) => {
-            let frames = verify::compare_paths(&c.a, &c.b, c.tolerance)?;
-            if frames.is_empty() {
-                return Err(Error::Usage(format!("no images in {}", c.a.display())));
-            }
-            if c.json {
-                json_out(&frames)?;
-            } else {
-                out(&verify::format_verdicts(&frames))?;
-            }
-            let bad = frames.iter().filter(|f| !f.pass).count();
-            if bad > 0 {
-                return Err(Error::Mismatch {
-                    bad,
-                    total: frames.len(),
-                });
-            }
-            Ok(())
-        }
-        Command::Analyze(a) => {
-            let mut prepared = render::prepare(&a.povray_args)?;
-            prepared.overrides = a.overrides.overrides()?;
-            let mode = mode_of(a.mode);
-            let cfg = RenderConfig {
-                povray_args: a.povray_args.clone(),
-                jobs: None,
-                mode,
-                povray: a.povray.clone(),
-                max_attempts: 3,
-                task_timeout: None,
-                probe_levels: 0,
-                worker_cap: None,
-            };
-            // As `render` would, before deciding anything per frame.
-            let frames = prepared.frames.clone();
-            let reach = render::ask_reach(
-                &cfg,
-                &prepared,
-                &frames,
-                render::default_jobs(mode),
-                &mut crate::plan::TaskIds::default(),
-                &mut |_| {},
-            )?;
-            let prepared = reach.cleared.unwrap_or(prepared);
-            let mut report = crate::report::analysis::build(&prepared, mode, &mut |analysis| {
-                render::frame_views(&cfg, &prepared, analysis, &mut |_| {})
-            })?;
-            report.reach = reach.note;
-            if a.json {
-                json_out(&report)
-            } else {
-                out(&crate::report::analysis::format_table(&report))
-            }
-        }
-        Command::Bound(b) => {
-            if b.povray_args.is_empty() {
-                return Err(Error::Usage(
-                    "no POV-Ray arguments: give the animation's .ini or .pov file".into(),
-                ));
-            }
-            let mut prepared = render::prepare(&b.povray_args)?;
-            prepared.overrides = b.overrides.overrides()?;
-            let cfg = verify::bound::BoundConfig {
-                povray: b.povray.clone(),
-                step: b.step,
-                jobs: b.jobs.unwrap_or(4 * render::cores()),
-            };
-            let mut reporter = Reporter::new(b.quiet || b.json);
-            let bound = verify::bound::measure(&prepared, &cfg, &mut |e| reporter.event(&e))?;
-            if b.json {
-                json_out(&bound)
-            } else if b.quiet {
-                out(&format!("{:.3}\n", bound.bound))
-            } else {
-                out(&verify::bound::format_bound(&bound))
-            }
-        }
-        Command::Options(o) => {
-            let env = crate::options::Environment::from_process().map_err(Error::CurrentDir)?;
-            let options = crate::options::resolve(&o.povray_args, &env)
-                .map_err(|e| Error::Render(e.into()))?;
-            json_out(&options)
-        }
+        Command::Render(a) => render(&a),
+        Command::Verify(v) => verify(&v),
+        Command::Analyze(a) => analyze(&a),
+        Command::Bound(b) => bound(&b),
+        Command::Options(o) => options(&o),
+        Command::Compare(c) => compare(&c),
+    }
+}
+
+/// `pipov render`: the job, rendered and reported. The report's file comes first, so that a job
+/// that cannot be read is in the report too.
+fn render(a: &RenderArgs) -> Result<(), Error> {
+    let cfg = a.config()?;
+    let mut report = RunReport::create(a)?;
+    let result = a
+        .job()
+        .and_then(|job| render_reported(&cfg, &job, a.quiet, &mut report.builder));
+    report.close(&result)?;
+    result.map(drop)
+}
+
+/// `pipov verify`: the job, rendered by pipov (unless `--no-render`) and by stock POV-Ray, and
+/// every frame compared.
+fn verify(v: &VerifyArgs) -> Result<(), Error> {
+    let cfg = v.render.config()?;
+    let job = v.render.job()?;
+    verify::check_outputs(&job)?;
+    let quiet = v.render.quiet || v.json;
+    let pipov_seconds = if v.no_render {
+        None
+    } else {
+        let mut report = RunReport::create(&v.render)?;
+        let result = render_reported(&cfg, &job, quiet, &mut report.builder);
+        report.close(&result)?;
+        Some(result?.seconds)
+    };
+    let stock = verify::VerifyConfig {
+        povray: cfg.povray.clone(),
+        stock_dir: v.stock_dir.clone(),
+        tolerance: v.tolerance,
+    };
+    let mut reporter = Reporter::new(quiet);
+    let report = verify::against_stock(&job, &stock, pipov_seconds, &mut |e| reporter.event(&e))?;
+    if v.json {
+        json_out(&report)?;
+    } else {
+        out(&verify::format_table(&report))?;
+    }
+    all_pass(&report.frames)
+}
+
+/// `pipov analyze`: the job, the reach probe asked as `render` would ask it, and how `render`
+/// would render each frame.
+fn analyze(a: &AnalyzeArgs) -> Result<(), Error> {
+    let job = Job::read(&a.povray_args, a.overrides.overrides()?)?;
+    let cfg = RenderConfig::new(mode_of(a.mode), a.povray.clone());
+    // As `render` would, before deciding anything per frame.
+    let reach = render::ask_reach(
+        &cfg,
+        &job,
+        &job.frames,
+        default_jobs(cfg.mode),
+        &mut TaskIds::default(),
+        &mut |_| {},
+    )?;
+    let job = reach.cleared.unwrap_or(job);
+    let mut report = analysis::build(&job, cfg.mode, &mut |analysis| {
+        render::frame_views(&cfg, &job, analysis, &mut |_| {})
+    })?;
+    report.reach = reach.note;
+    if a.json {
+        json_out(&report)
+    } else {
+        out(&analysis::format_table(&report))
+    }
+}
+
+/// `pipov bound`: the job, and the best incremental rendering could do for it.
+fn bound(b: &BoundArgs) -> Result<(), Error> {
+    if b.povray_args.is_empty() {
+        return Err(Error::Usage(
+            "no POV-Ray arguments: give the animation's .ini or .pov file".into(),
+        ));
+    }
+    let job = Job::read(&b.povray_args, b.overrides.overrides()?)?;
+    let cfg = verify::bound::BoundConfig {
+        povray: b.povray.clone(),
+        step: b.step,
+        jobs: b.jobs.unwrap_or(4 * run::cores()),
+    };
+    let mut reporter = Reporter::new(b.quiet || b.json);
+    let bound = verify::bound::measure(&job, &cfg, &mut |e| reporter.event(&e))?;
+    if b.json {
+        json_out(&bound)
+    } else if b.quiet {
+        out(&format!("{:.3}\n", bound.bound))
+    } else {
+        out(&verify::bound::format_bound(&bound))
+    }
+}
+
+/// `pipov options`: the options of the job, as JSON.
+fn options(o: &OptionsArgs) -> Result<(), Error> {
+    let job = Job::read(&o.povray_args, Overrides::default())?;
+    json_out(&job.options)
+}
+
+/// `pipov compare`: two images, or two directories of images.
+fn compare(c: &CompareArgs) -> Result<(), Error> {
+    let frames = verify::compare_paths(&c.a, &c.b, c.tolerance)?;
+    if frames.is_empty() {
+        return Err(Error::Usage(format!("no images in {}", c.a.display())));
+    }
+    if c.json {
+        json_out(&frames)?;
+    } else {
+        out(&verify::format_verdicts(&frames))?;
+    }
+    all_pass(&frames)
+}
+
+/// A mismatch error unless every frame passed.
+fn all_pass(frames: &[verify::FrameVerdict]) -> Result<(), Error> {
+    match frames.iter().filter(|f| !f.pass).count() {
+        0 => Ok(()),
+        bad => Err(Error::Mismatch {
+            bad,
+            total: frames.len(),
+        }),
     }
 }
 
@@ -576,28 +570,55 @@ fn mode_of(m: ModeArg) -> Mode {
     }
 }
 
-/// Render with progress output and, when asked, the JSON report (written whatever the outcome).
-/// Where the report and the frames go is checked before anything is rendered: a long run must
-/// not end in "cannot write".
-fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderSummary, Error> {
-    let report_file = a
-        .report
-        .as_deref()
-        .map(json::ReportFile::create)
-        .transpose()?;
-    let mut reporter = Reporter::new(a.quiet);
-    let mut report = ReportBuilder::new(&cfg.povray_args, None);
-    let result = (|| -> Result<render::RenderSummary, Error> {
-        let mut prepared = render::prepare(&cfg.povray_args)?;
-        prepared.overrides = a.overrides.overrides()?;
-        report.set_options(&prepared.options);
-        render::check_destination(&prepared)?;
-        let w = &prepared.options.window;
-        reporter.start(
-            prepared.frame_keys().len(),
-            u64::from(w.end_row + 1 - w.start_row) * u64::from(w.end_col + 1 - w.start_col),
-        );
-        Ok(render::render(cfg, &prepared, &mut |e| {
+/// The JSON report of a run (`--report`): its file is created before anything is read or
+/// rendered (a long run must not end in "cannot write"), and written whatever the outcome.
+struct RunReport {
+    file: Option<json::ReportFile>,
+    builder: ReportBuilder,
+}
+
+impl RunReport {
+    fn create(a: &RenderArgs) -> Result<RunReport, Error> {
+        let file = a
+            .report
+            .as_deref()
+            .map(json::ReportFile::create)
+            .transpose()?;
+        Ok(RunReport {
+            file,
+            builder: ReportBuilder::new(&a.povray_args, None),
+        })
+    }
+
+    /// Write the report (if one was asked for), closed with the run's outcome.
+    fn close<T>(mut self, result: &Result<T, Error>) -> Result<(), Error> {
+        let Some(file) = self.file else {
+            return Ok(());
+        };
+        let (outcome, error) = match result {
+            Ok(_) => (Outcome::Ok, None),
+            Err(e) if e.exit_code() == 2 => (Outcome::Interrupted, None),
+            Err(e) => (Outcome::Failed, Some(e.to_string())),
+        };
+        file.write(self.builder.finish(outcome, error))?;
+        Ok(())
+    }
+}
+
+/// Render `job` with progress output, feeding `report`. Where the frames go is checked before
+/// anything is rendered.
+fn render_reported(
+    cfg: &RenderConfig,
+    job: &Job,
+    quiet: bool,
+    report: &mut ReportBuilder,
+) -> Result<RenderSummary, Error> {
+    let mut reporter = Reporter::new(quiet);
+    report.set_options(&job.options);
+    let result = (|| -> Result<RenderSummary, Error> {
+        render::check_destination(job)?;
+        reporter.start(job.frame_keys().len(), job.window_pixels());
+        Ok(render::render(cfg, job, &mut |e| {
             reporter.event(&e);
             report.event(&e);
         })?)
@@ -605,14 +626,6 @@ fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderS
     match &result {
         Ok(summary) => reporter.summary(summary),
         Err(_) => reporter.abandon(),
-    }
-    if let Some(file) = report_file {
-        let (outcome, error) = match &result {
-            Ok(_) => ("ok", None),
-            Err(e) if e.exit_code() == 2 => ("interrupted", None),
-            Err(e) => ("failed", Some(e.to_string())),
-        };
-        file.write(report.finish(outcome, error))?;
     }
     result
 }

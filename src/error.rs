@@ -1,9 +1,16 @@
-//! The one top-level error and its exit code (POV-Ray's: 0 done, 1 failure, 2 interrupted; 3 for a
-//! `verify` mismatch; 141 when standard output is a closed pipe). Every error that comes from the
-//! file system names the path it is about.
+//! The errors, one enum per stage, and the one top-level error with its exit code (POV-Ray's: 0
+//! done, 1 failure, 2 interrupted; 3 for a `verify` mismatch; 141 when standard output is a
+//! closed pipe). Every error that comes from the file system names the path it is about. Only the
+//! definitions live here; the code that raises them stays in its stage.
+//!
+//! Must not: import `render` (tests/module_rules.rs).
 
-use crate::render::{DestinationError, RenderError};
+use std::path::PathBuf;
+
+use crate::options;
 use crate::report::json::ReportError;
+use crate::run::Failure;
+use crate::scene;
 use crate::verify::VerifyError;
 use crate::verify::bound::BoundError;
 
@@ -68,6 +75,103 @@ impl Error {
             _ => 1,
         }
     }
+}
+
+/// The debian package that provides `povray`.
+pub const POVRAY_PACKAGE: &str = "povray";
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Options(#[from] options::OptionsError),
+    #[error(transparent)]
+    Scene(#[from] scene::SceneError),
+    #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
+    PovrayMissing { program: PathBuf },
+    #[error("cannot find the current directory: {0}")]
+    CurrentDir(std::io::Error),
+    #[error("cannot create a private temporary directory in {}: {_0}", std::env::temp_dir().display())]
+    Scratch(std::io::Error),
+    #[error("{}: {failure}", frame_label(*.frame))]
+    Frame {
+        frame: Option<i64>,
+        failure: Failure,
+    },
+    #[error(transparent)]
+    Commit(#[from] CommitError),
+    #[error(transparent)]
+    State(#[from] StateError),
+    #[error("{0}")]
+    Assemble(String),
+    #[error("{0}")]
+    TooLarge(String),
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    #[error("interrupted")]
+    Interrupted,
+}
+
+fn frame_label(frame: Option<i64>) -> String {
+    match frame {
+        Some(n) => format!("frame {n}"),
+        None => "image".into(),
+    }
+}
+
+/// A frame that cannot be put under its name.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write frame {path}: {source}")]
+pub struct CommitError {
+    /// The frame's key (`i64::MIN` for a still).
+    pub frame: i64,
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// The state directory `.pipov/` beside the frames, and its lock.
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    #[error("cannot write frames into {dir}: {source}")]
+    FramesDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot use the state directory {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "the state directory {path} is not a directory of this user's (a link, a file or another user's); pipov will not use it: remove it"
+    )]
+    NotOurs { path: PathBuf },
+    #[error(
+        "another pipov run (process {pid} on host {host}) is writing frames into {dir}; wait for it to end, or remove {lock} if that run is gone"
+    )]
+    Locked {
+        dir: PathBuf,
+        pid: u32,
+        host: String,
+        lock: PathBuf,
+    },
+    #[error(
+        "the lock {lock} does not say which run holds it; remove it if no pipov run writes there"
+    )]
+    BadLock { lock: PathBuf },
+}
+
+/// Where the frames go, checked before anything is rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum DestinationError {
+    #[error("cannot write frames in {dir}: no such directory (povray does not create it either)")]
+    Missing { dir: PathBuf },
+    #[error("cannot write frames in {dir}: not a directory")]
+    NotADirectory { dir: PathBuf },
+    #[error("cannot write frames in {dir}: {source}")]
+    Unwritable {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 #[cfg(test)]

@@ -7,7 +7,9 @@
 
 pub mod cli;
 pub mod error;
+pub mod event;
 pub mod image;
+pub mod job;
 pub mod options;
 pub mod passes;
 pub mod plan;

@@ -2,12 +2,14 @@
 //! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
 
 mod complete;
+pub mod eligibility;
 mod incremental;
 mod single;
 
 use serde::{Deserialize, Serialize};
 
 pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
+pub use eligibility::{auto_declines, eligibility};
 pub use incremental::cover;
 pub use single::{plan_rows, plan_single};
 

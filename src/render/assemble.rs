@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::commit::Committer;
-use super::{Prepared, RenderError, RenderEvent};
+use super::{Job, RenderError, RenderEvent};
 use crate::image::{self, ImageError, Rect};
 use crate::plan::{Task, Window};
 
@@ -23,7 +23,7 @@ struct FrameState {
 }
 
 pub struct Assembler<'a> {
-    prepared: &'a Prepared,
+    prepared: &'a Job,
     order: Vec<Option<i64>>,
     index: HashMap<Option<i64>, usize>,
     states: Vec<FrameState>,
@@ -60,7 +60,7 @@ fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
 }
 
 /// Where POV-Ray put a frame's image in an attempt directory.
-fn locate(p: &Prepared, dir: &Path, frame: Option<i64>) -> PathBuf {
+fn locate(p: &Job, dir: &Path, frame: Option<i64>) -> PathBuf {
     p.options.output_path_in(dir, frame)
 }
 
@@ -75,7 +75,7 @@ pub(super) fn rect(w: Window) -> Rect {
 
 /// Is every image an attempt was to write there and whole? Runs in the pool, so a garbled result
 /// is retried like a crash.
-pub fn validate(p: &Prepared, task: &Task, dir: &Path) -> Result<(), String> {
+pub fn validate(p: &Job, task: &Task, dir: &Path) -> Result<(), String> {
     let order = if p.frames.is_empty() {
         vec![None]
     } else {
@@ -87,7 +87,7 @@ pub fn validate(p: &Prepared, task: &Task, dir: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn check_image(p: &Prepared, file: &Path) -> Result<(), String> {
+fn check_image(p: &Job, file: &Path) -> Result<(), String> {
     let meta =
         std::fs::metadata(file).map_err(|_| format!("{} was not written", file.display()))?;
     if meta.len() == 0 {
@@ -113,7 +113,7 @@ fn check_image(p: &Prepared, file: &Path) -> Result<(), String> {
 }
 
 impl<'a> Assembler<'a> {
-    pub fn new(prepared: &'a Prepared, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
+    pub fn new(prepared: &'a Job, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
         let order: Vec<Option<i64>> = if prepared.frames.is_empty() {
             vec![None]
         } else {

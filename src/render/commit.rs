@@ -16,15 +16,7 @@ use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
 use super::state::{self, NEW_PREFIX, OLD_PREFIX};
-
-#[derive(Debug, thiserror::Error)]
-#[error("cannot write frame {path}: {source}")]
-pub struct CommitError {
-    /// The frame's key (`i64::MIN` for a still).
-    pub frame: i64,
-    pub path: PathBuf,
-    pub source: std::io::Error,
-}
+use crate::error::CommitError;
 
 /// Test hook: with `PIPOV_TEST_ENOSPC_FROM=<n>` in the environment, writing frame `n` or any
 /// later frame fails with "No space left on device", as on a disk that filled up at frame `n`

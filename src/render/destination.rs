@@ -3,26 +3,14 @@
 //! file.`, exit 1, for `+Onodir/x.png` with `nodir` missing: it creates no directory), so pipov
 //! refuses too, before rendering, instead of failing at the first frame it writes.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use super::Prepared;
-
-#[derive(Debug, thiserror::Error)]
-pub enum DestinationError {
-    #[error("cannot write frames in {dir}: no such directory (povray does not create it either)")]
-    Missing { dir: PathBuf },
-    #[error("cannot write frames in {dir}: not a directory")]
-    NotADirectory { dir: PathBuf },
-    #[error("cannot write frames in {dir}: {source}")]
-    Unwritable {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
-}
+use super::Job;
+use crate::error::DestinationError;
 
 /// The directory of the first frame's file exists and takes a new file (a real file is created
 /// and removed: permissions, a read-only mount and ACLs all show).
-pub fn check_destination(p: &Prepared) -> Result<(), DestinationError> {
+pub fn check_destination(p: &Job) -> Result<(), DestinationError> {
     let out = &p.options.output;
     if !out.to_file || out.to_stdout {
         return Ok(());

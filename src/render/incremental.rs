@@ -22,102 +22,19 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use super::assemble::{self, Assembler};
 use super::{
-    POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
+    Job, POVRAY_STARTUP, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
     povray_program, scratch_dir,
 };
+use crate::event::IncrementalStats;
 use crate::image::{self, Mask};
-use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
+use crate::plan::eligibility::auto_declines;
 use crate::plan::{self, FrameRange, Task, TaskIds, Window};
+use crate::run::pass_image;
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
-use crate::scene::analysis::{Analysis, Kind};
-
-/// What the incremental run measured (marked against truly changed).
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct IncrementalStats {
-    pub frames: usize,
-    pub pixels_per_frame: u64,
-    /// Pixels marked for re-rendering, over all frames.
-    pub marked_pixels: u64,
-    /// Pixels that truly differ from the reference frame, over all frames.
-    pub changed_pixels: u64,
-    /// 32x32 blocks that truly differ from the reference, over all frames.
-    pub changed_blocks: u64,
-    /// Pixels re-rendered (the windows' area), over all frames.
-    pub rendered_pixels: u64,
-    pub blocks_per_frame: u64,
-    /// Seconds per phase.
-    pub phase_seconds: BTreeMap<String, f64>,
-}
-
-/// Whether the whole animation can be rendered incrementally; the analysis if so.
-pub fn eligibility(p: &Prepared) -> Result<Arc<Analysis>, String> {
-    if p.frames.is_empty() {
-        return Err("a still has nothing to reuse".into());
-    }
-    if !p.window_invariant() {
-        return Err(format!(
-            "not window-invariant: {}",
-            p.not_window_invariant.join(", ")
-        ));
-    }
-    if !p.facts.writes_files.is_empty() {
-        return Err("the scene writes files".into());
-    }
-    match p.options.output.file_type {
-        FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
-        }
-        other => {
-            return Err(format!(
-                "{} output cannot be composited exactly",
-                other.extension()
-            ));
-        }
-    }
-    if p.options.animation.field_render {
-        return Err("field rendering".into());
-    }
-    if p.options.include_header.is_some() {
-        return Err("an Include_Header is not analysed yet".into());
-    }
-    let a = p.scene.analysis(&p.overrides);
-    // An include the reach probe proved never runs in any frame adds nothing.
-    if let Some(what) = a.unfollowed.iter().find(|u| !p.never_runs(u)) {
-        return Err(format!(
-            "the analysis cannot follow the whole scene: {what}"
-        ));
-    }
-    for s in &a.statements {
-        let Some(why) = &s.dynamic else { continue };
-        let at = format!("{} line {}", s.file.display(), s.line);
-        // A camera or light that is only chosen by a time-dependent condition (a camera cut)
-        // is checked frame by frame from the extents pass; one whose own values depend on time
-        // changes every frame.
-        let chosen_only = why.text.starts_with("inside");
-        match &s.kind {
-            Kind::Camera if chosen_only => {}
-            Kind::Light { .. } if chosen_only => {}
-            Kind::Camera => return Err(format!("the camera moves ({at}: {})", why.text)),
-            Kind::Light { .. } => return Err(format!("a light changes ({at}: {})", why.text)),
-            Kind::Global { keyword } => {
-                return Err(format!("{keyword} changes ({at}: {})", why.text));
-            }
-            Kind::Object { keyword } => {
-                if s.unbounded {
-                    return Err(format!("an unbounded {keyword} changes ({at})"));
-                }
-                if s.contains_light {
-                    return Err(format!("a light inside a {keyword} changes ({at})"));
-                }
-            }
-        }
-    }
-    Ok(a)
-}
+use crate::scene::analysis::Analysis;
 
 /// One phase: its tasks, how to start each, how to check its output.
 pub(super) struct Phase {
@@ -299,23 +216,10 @@ fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usi
     out
 }
 
-/// The one image file a pass (or any attempt) wrote into its attempt directory.
-pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
-    let mut found = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
-    match (found.next(), found.next()) {
-        (Some(p), None) => Ok(p),
-        _ => Err(format!("{}: expected exactly one image", dir.display())),
-    }
-}
-
 /// Render incrementally; `analysis` from [`eligibility`].
 pub fn render_incremental(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
@@ -724,7 +628,7 @@ pub fn render_incremental(
 /// Write into `dir` a probe of the static scene with a box from `template` (dark or bright)
 /// for each of `boxes`; returns its main file.
 fn write_probe(
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     boxes: &[Aabb],
     template: &str,
@@ -871,7 +775,7 @@ fn parse_frame_extents<'a>(
 /// `pipov analyze`, which decides per frame as rendering would).
 pub fn frame_views(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
@@ -1029,12 +933,6 @@ pub struct AutoChoice {
     pub announced: bool,
 }
 
-/// Animations shorter than this are rendered completely by `auto` without estimating: with
-/// antialiasing, the reference and the two whole-image probes (each ~4 final frames: every
-/// pixel supersampled) cannot be paid back by fewer frames.
-pub const AUTO_MIN_FRAMES_AA: usize = 40;
-/// The same without antialiasing (a probe costs about a final frame).
-pub const AUTO_MIN_FRAMES: usize = 10;
 /// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
 /// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
 /// marked blocks; measured, incremental rendering took 1.2-1.3 times its estimate (balls:
@@ -1045,28 +943,6 @@ const AUTO_MARGIN: f64 = 0.7;
 const MARKED_COST: f64 = 1.25;
 /// Row bands of the first frames, timed separately.
 const ESTIMATE_BANDS: u32 = 8;
-
-/// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
-/// (`analyze` says the same).
-pub fn auto_declines(p: &Prepared, frames: usize) -> Option<String> {
-    let o = &p.options;
-    let min = if o.antialias.enabled {
-        AUTO_MIN_FRAMES_AA
-    } else {
-        AUTO_MIN_FRAMES
-    };
-    if frames < min {
-        return Some(format!(
-            "{frames} frames are too few to pay for the reference and the probes (at least {min})"
-        ));
-    }
-    let w = &o.window;
-    let pixels = u64::from(w.end_row + 1 - w.start_row) * u64::from(w.end_col + 1 - w.start_col);
-    if pixels != u64::from(o.width) * u64::from(o.height) {
-        return Some("a partial image is not estimated".into());
-    }
-    None
-}
 
 /// `window` cut into about `n` bands of whole block rows.
 fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
@@ -1094,7 +970,7 @@ fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
 /// cost against a final frame's, measured by POV-Ray itself.
 pub fn auto_choice(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],

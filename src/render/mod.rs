@@ -1,341 +1,43 @@
-//! The manager: resolve the options, scan the scene, plan, run the pool, and assemble and commit
-//! each frame as soon as its parts are in. Image work happens here, on the calling thread; the
+//! The manager: take a [`Job`], plan, run the pool, and assemble and commit each frame as soon
+//! as its parts are in. Image work happens here, on the calling thread; the
 //! pool runs on a thread of its own with its own tokio runtime and talks in events.
 
 mod assemble;
 mod commit;
 mod destination;
 mod incremental;
-mod owner;
 mod reach;
 pub mod resources;
-mod scratch;
 mod state;
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
-use crate::options::{self, Environment, FileType, Options};
+use crate::job::unfollowed;
+use crate::options::{FileType, Options};
 use crate::plan::{self, PlanNote, Task, TaskIds, Window};
 use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
-use crate::scene::analysis::Unfollowed;
-use crate::scene::{self, Finding, SceneFacts, SceneModel};
 
 pub use assemble::Assembler;
-pub use commit::{CommitError, Committer};
-pub use destination::{DestinationError, check_destination};
-pub use incremental::{
-    IncrementalStats, auto_declines, eligibility, frame_views, pass_image, render_incremental,
-};
+pub use commit::Committer;
+pub use destination::check_destination;
+pub use incremental::{frame_views, render_incremental};
 pub use reach::{Reach, ask as ask_reach};
-pub use state::{STATE_DIR, StateError};
+pub use state::STATE_DIR;
 
-/// The debian package that provides `povray`.
-pub const POVRAY_PACKAGE: &str = "povray";
-
-#[derive(Debug, thiserror::Error)]
-pub enum RenderError {
-    #[error(transparent)]
-    Options(#[from] options::OptionsError),
-    #[error(transparent)]
-    Scene(#[from] scene::SceneError),
-    #[error("povray not found ({program}): install it with `apt-get install {POVRAY_PACKAGE}`")]
-    PovrayMissing { program: PathBuf },
-    #[error("cannot find the current directory: {0}")]
-    CurrentDir(std::io::Error),
-    #[error("cannot create a private temporary directory in {}: {_0}", std::env::temp_dir().display())]
-    Scratch(std::io::Error),
-    #[error("{}: {failure}", frame_label(*.frame))]
-    Frame {
-        frame: Option<i64>,
-        failure: Failure,
-    },
-    #[error(transparent)]
-    Commit(#[from] CommitError),
-    #[error(transparent)]
-    State(#[from] StateError),
-    #[error("{0}")]
-    Assemble(String),
-    #[error("{0}")]
-    TooLarge(String),
-    #[error("cannot write to standard output: {0}")]
-    Stdout(std::io::Error),
-    #[error("interrupted")]
-    Interrupted,
-}
-
-fn frame_label(frame: Option<i64>) -> String {
-    match frame {
-        Some(n) => format!("frame {n}"),
-        None => "image".into(),
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Mode {
-    /// The best mode for the scene: single-image mode for a still, incremental rendering for
-    /// animations (complete where the scene does not allow it).
-    Auto,
-    /// The paper's complete-animation mode.
-    Complete,
-    /// The paper's single-image mode (adaptive recursive subdivision), frame after frame.
-    Single,
-    /// Incremental rendering where the scene allows it (the rest completely, with the reason).
-    Incremental,
-}
-
-/// A validated render request (the CLI builds it; nothing here knows clap).
-#[derive(Debug, Clone)]
-pub struct RenderConfig {
-    /// The POV-Ray arguments, verbatim.
-    pub povray_args: Vec<String>,
-    /// Worker processes; None: [`default_jobs`].
-    pub jobs: Option<usize>,
-    pub mode: Mode,
-    /// The POV-Ray binary (a name is looked up on PATH).
-    pub povray: PathBuf,
-    pub max_attempts: u32,
-    pub task_timeout: Option<Duration>,
-    /// Incremental: halve probed frame ranges at least this many times (tests).
-    pub probe_levels: usize,
-    /// At most this many POV-Ray processes at once in any phase (set by [`render`] from what
-    /// the machine has free; None: no limit).
-    pub worker_cap: Option<usize>,
-}
-
-/// Three POV-Ray processes per core, one thread each: each process spends ~0.7 s of its life
-/// idle in start-up, so one per core leaves cores idle between tasks. (Single-image mode once
-/// ran one process per core with a thread per core; several threads are not repeatable.)
-pub fn default_jobs(_mode: Mode) -> usize {
-    3 * cores()
-}
-
-/// The idle start-up time of one POV-Ray process (measured: ../shared/povray-notes.md).
-pub const POVRAY_STARTUP: Duration = Duration::from_millis(700);
-
-pub fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-/// What pipov learnt about an invocation before rendering; `verify` uses it too.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Prepared {
-    pub env: Environment,
-    pub options: Options,
-    /// The scene's files, read and lexed once, what the scan found in them, and the
-    /// time-dependence analysis once it is asked for: everything after `prepare` takes the
-    /// scene from here. Shared by every copy of this value (a clone is cheap).
-    #[serde(skip)]
-    pub scene: Arc<SceneModel>,
-    /// What the scan found (`scene.facts`), less the statements the reach probe proved never
-    /// run (`render::reach`): what rendering goes by.
-    pub facts: SceneFacts,
-    /// Why a window of this scene can differ from the same window of a full render (empty: it
-    /// cannot, and plain stock `povray` is the reference; otherwise stock with `+WT1` is).
-    pub not_window_invariant: Vec<String>,
-    /// Frame numbers to render in order (empty for a still).
-    pub frames: Vec<i64>,
-    /// The user's overrides of the time-dependence analysis.
-    pub overrides: crate::scene::analysis::Overrides,
-}
-
-impl Prepared {
-    pub fn window_invariant(&self) -> bool {
-        self.not_window_invariant.is_empty()
-    }
-
-    /// The final file of a frame, absolute.
-    pub fn final_path(&self, frame: Option<i64>) -> Option<PathBuf> {
-        self.options
-            .output_path(frame)
-            .map(|p| self.env.cwd.join(p))
-    }
-
-    /// Whether the reach probe proved that this include, which the analysis did not follow,
-    /// never runs in any frame: the scan could not follow it either, and it is no longer among
-    /// what the scene's facts cannot follow (the probe asked about every such include on its
-    /// line, and none ran).
-    pub fn never_runs(&self, include: &Unfollowed) -> bool {
-        let at = |f: &&Finding| f.place == include.place;
-        include.why.scan_cannot_follow()
-            && self.scene.facts.unresolved_includes.iter().any(|f| at(&f))
-            && !self.facts.unresolved_includes.iter().any(|f| at(&f))
-    }
-
-    /// The frame keys in order: the frames of an animation, or the one image of a still.
-    pub fn frame_keys(&self) -> Vec<Option<i64>> {
-        if self.frames.is_empty() {
-            vec![None]
-        } else {
-            self.frames.iter().map(|&f| Some(f)).collect()
-        }
-    }
-}
-
-pub fn prepare(povray_args: &[String]) -> Result<Prepared, RenderError> {
-    let env = Environment::from_process().map_err(RenderError::CurrentDir)?;
-    prepare_in(povray_args, env)
-}
-
-pub fn prepare_in(povray_args: &[String], env: Environment) -> Result<Prepared, RenderError> {
-    let options = options::resolve(povray_args, &env)?;
-    let declared: Vec<String> = options.declares.iter().map(|(n, _)| n.clone()).collect();
-    let scene = SceneModel::read(
-        &options.input_file,
-        options.include_header.as_deref(),
-        &env.cwd,
-        &options.library_paths,
-        &declared,
-    )?;
-    let facts = scene.facts.clone();
-    Ok(judge(env, options, Arc::new(scene), facts))
-}
-
-/// What the options and the scene's facts mean for rendering.
-fn judge(
-    env: Environment,
-    options: Options,
-    scene: Arc<SceneModel>,
-    facts: SceneFacts,
-) -> Prepared {
-    let mut not_window_invariant: Vec<String> = facts
-        .not_window_invariant
-        .iter()
-        .map(|f| f.to_string())
-        .collect();
-    if options.dither {
-        not_window_invariant.push("dithering (Dither=on)".into());
-    }
-    // What the scan cannot follow may hold anything (motion, radiosity, file writes): such a
-    // scene takes the safe path in every mode, as if it held all of them.
-    not_window_invariant.extend(unfollowed(&facts));
-    let frames = if options.is_animation() {
-        options.frames().iter().map(|f| f.number).collect()
-    } else {
-        Vec::new()
-    };
-    Prepared {
-        env,
-        options,
-        scene,
-        facts,
-        not_window_invariant,
-        frames,
-        overrides: Default::default(),
-    }
-}
-
-/// What happened, for the reporters.
-#[derive(Debug)]
-pub enum RenderEvent<'a> {
-    Planned {
-        /// "complete", "single", or an incremental phase ("extents", "probes", "windows").
-        phase: &'a str,
-        mode: Mode,
-        frames: usize,
-        tasks: &'a [Task],
-        jobs: usize,
-        notes: &'a [PlanNote],
-    },
-    Skipped {
-        frame: i64,
-        path: &'a Path,
-    },
-    Pool(&'a Event),
-    FrameWritten {
-        frame: Option<i64>,
-        path: Option<&'a Path>,
-    },
-    /// `#debug` text of one or more frames, once each, in frame order.
-    Debug {
-        text: &'a str,
-    },
-    /// A warning POV-Ray gave, the first time it gave it.
-    Warning {
-        text: &'a str,
-    },
-    /// Something pipov did that the user should know of (clean-up after a killed run).
-    Note {
-        text: &'a str,
-    },
-    /// What an incremental run measured.
-    Incremental {
-        stats: &'a IncrementalStats,
-    },
-    /// A frame written earlier in the run was put back as it was before the run (the run
-    /// failed at or before it).
-    RolledBack {
-        frame: Option<i64>,
-    },
-    /// A plan note on the whole run (not one phase's plan), reported with the plans' notes.
-    RunNote {
-        note: &'a PlanNote,
-    },
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RenderSummary {
-    pub frames_written: usize,
-    pub tasks: usize,
-    pub jobs: usize,
-    pub seconds: f64,
-}
-
-/// A private temporary directory (mode 0700) for one run's worker files.
-pub(crate) fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
-    tempfile::Builder::new()
-        .prefix("pipov-")
-        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o700))
-        .tempdir()
-        .and_then(|mut t| {
-            let keep = std::env::var_os("PIPOV_KEEP").is_some();
-            if keep {
-                t.disable_cleanup(true);
-                // Never a panic on a closed stderr.
-                let _ = writeln!(std::io::stderr(), "scratch {}", t.path().display());
-            }
-            // So that a later run cleans up after this one if it is killed.
-            scratch::mark_scratch(t.path(), keep)?;
-            Ok(t)
-        })
-        .map_err(RenderError::Scratch)
-}
-
-/// The POV-Ray binary `cfg` names, looked up; a clear error naming the package if missing.
-pub(crate) fn povray_program(cfg: &RenderConfig) -> Result<PathBuf, RenderError> {
-    find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })
-}
-
-/// Look `program` up as a shell would (without running one).
-pub fn find_program(program: &Path) -> Option<PathBuf> {
-    if program.components().count() > 1 {
-        return program.is_file().then(|| program.to_path_buf());
-    }
-    std::env::var_os("PATH").and_then(|paths| {
-        std::env::split_paths(&paths)
-            .map(|d| d.join(program))
-            .find(|p| p.is_file())
-    })
-}
-
-/// The includes the scan could not follow, as reasons for the safe path.
-fn unfollowed(facts: &SceneFacts) -> Vec<String> {
-    facts
-        .unresolved_includes
-        .iter()
-        .map(|f| format!("{f}: not followed, so what it adds is unknown"))
-        .collect()
-}
+// What moved out of `render` (issue 12), under the old paths, so that `super::RenderError`,
+// `super::cores()` and the like in this module's files keep working.
+pub use crate::error::{CommitError, DestinationError, POVRAY_PACKAGE, RenderError, StateError};
+pub use crate::event::{IncrementalStats, RenderEvent, RenderSummary};
+pub use crate::job::{Job, Mode, RenderConfig, default_jobs};
+pub use crate::plan::eligibility::{auto_declines, eligibility};
+pub use crate::run::{
+    POVRAY_STARTUP, cores, find_program, pass_image, povray_program, run_one, scratch_dir,
+};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.
-fn fit_workers(p: &Prepared, most: usize) -> Result<(usize, Option<String>), RenderError> {
+fn fit_workers(p: &Job, most: usize) -> Result<(usize, Option<String>), RenderError> {
     let o = &p.options;
     let need = resources::Need::new(o.width, o.height, if o.output.alpha { 4 } else { 3 });
     let Some(machine) = resources::machine() else {
@@ -358,7 +60,7 @@ fn fit_workers(p: &Prepared, most: usize) -> Result<(usize, Option<String>), Ren
 }
 
 /// Why the frames must be rendered in order in one POV-Ray run, if they must.
-fn in_order_reason(p: &Prepared) -> Option<String> {
+fn in_order_reason(p: &Job) -> Option<String> {
     let unknown = unfollowed(&p.facts);
     if !unknown.is_empty() {
         return Some(format!("the scene may write files: {}", unknown.join(", ")));
@@ -401,7 +103,7 @@ fn compositable(o: &Options) -> Result<(), String> {
 
 pub fn render(
     cfg: &RenderConfig,
-    prepared: &Prepared,
+    prepared: &Job,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
@@ -695,7 +397,7 @@ enum Fallback {
 
 fn incremental_path(
     cfg: &RenderConfig,
-    prepared: &Prepared,
+    prepared: &Job,
     jobs: usize,
     frames: &[i64],
     ids: &mut TaskIds,
@@ -725,46 +427,4 @@ fn incremental_path(
 
 fn key(frame: Option<i64>) -> i64 {
     frame.unwrap_or(i64::MIN)
-}
-
-/// Run one POV-Ray process to the end under the pool (so that SIGINT and SIGTERM stop it too).
-pub fn run_one(
-    invocation: run::Invocation,
-    on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<(), RenderError> {
-    let scratch = scratch_dir()?;
-    let task = Task {
-        id: 0,
-        frames: None,
-        window: None,
-        weight: 1,
-    };
-    let build: run::pool::Builder =
-        std::sync::Arc::new(move |_: &Task, _: &Path| invocation.clone());
-    let validate: run::Validator = std::sync::Arc::new(|_: &Task, _: &Path| Ok(()));
-    let config = PoolConfig {
-        jobs: 1,
-        max_attempts: 1,
-        task_timeout: None,
-        scratch: scratch.path().to_path_buf(),
-        stagger: Duration::ZERO,
-    };
-    let pool = run::pool::Pool::start(vec![task], config, build, validate);
-    let mut failure = None;
-    for event in pool.events.iter() {
-        on_event(RenderEvent::Pool(&event));
-        if let Event::Failed { failure: f, .. } = &event {
-            failure = Some(f.clone());
-        }
-    }
-    if let PoolOutcome::Interrupted(_) = pool.join() {
-        return Err(RenderError::Interrupted);
-    }
-    match failure {
-        Some(failure) => Err(RenderError::Frame {
-            frame: None,
-            failure,
-        }),
-        None => Ok(()),
-    }
 }

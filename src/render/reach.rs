@@ -13,7 +13,7 @@ use super::incremental::{
     Phase, debug_stream_validator, list, pass_builder, run_phase, split_evenly,
 };
 use super::{
-    Prepared, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason, judge,
+    Job, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason,
     povray_program, scratch_dir,
 };
 use crate::passes::{self, ReachAnswer};
@@ -25,7 +25,7 @@ use crate::scene::reach::{Question, questions};
 /// What the probe found.
 pub struct Reach {
     /// The scene as if the statements asked about were absent: none of them runs in any frame.
-    pub cleared: Option<Prepared>,
+    pub cleared: Option<Job>,
     /// What was asked and answered (None: nothing was asked).
     pub note: Option<PlanNote>,
 }
@@ -46,7 +46,7 @@ impl Reach {
 /// any other way keeps the in-order answer.
 pub fn ask(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     frames: &[i64],
     jobs: usize,
     ids: &mut TaskIds,
@@ -151,14 +151,14 @@ pub fn ask(
 
 /// Whether rendering `frames` of `p` out of order can be more than one task: several frames,
 /// or one split into windows. Otherwise the in-order answer costs nothing and is not asked.
-fn splits(p: &Prepared, frames: &[i64]) -> bool {
+fn splits(p: &Job, frames: &[i64]) -> bool {
     let o = &p.options;
     frames.len() > 1
         || (p.window_invariant() && !o.animation.field_render && compositable(o).is_ok())
 }
 
 /// `p` without the findings of `asked`, which are listed as unreached instead.
-fn without(p: &Prepared, asked: &[Question]) -> Prepared {
+fn without(p: &Job, asked: &[Question]) -> Job {
     let findings: Vec<&Finding> = asked.iter().map(|q| &q.finding).collect();
     let mut facts = p.facts.clone();
     facts.writes_files.retain(|f| !findings.contains(&f));
@@ -172,10 +172,7 @@ fn without(p: &Prepared, asked: &[Question]) -> Prepared {
             facts.unreached.push(f);
         }
     }
-    Prepared {
-        overrides: p.overrides.clone(),
-        ..judge(p.env.clone(), p.options.clone(), p.scene.clone(), facts)
-    }
+    p.with_facts(facts)
 }
 
 /// Every frame must have been parsed to its end: a frame that stopped early may have stopped
@@ -205,7 +202,7 @@ fn check(a: &ReachAnswer, frames: &[i64]) -> Result<(), String> {
 /// tracing one pixel of each.
 fn probe(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     asked: &[Question],
     frames: &[i64],
     jobs: usize,
@@ -373,7 +370,7 @@ mod eligibility_tests {
     use crate::options::Environment;
 
     /// An animation of `scene` prepared in a directory of its own, as `prepare` would.
-    fn prepared(scene: &str) -> (tempfile::TempDir, Prepared) {
+    fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
         let d = tempfile::tempdir().unwrap();
         std::fs::write(d.path().join("s.pov"), scene).unwrap();
         let env = Environment {
@@ -385,7 +382,7 @@ mod eligibility_tests {
         let args: Vec<String> = ["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"]
             .map(String::from)
             .to_vec();
-        let p = super::super::prepare_in(&args, env).unwrap();
+        let p = Job::read_in(&args, Default::default(), env).unwrap();
         (d, p)
     }
 
@@ -422,7 +419,7 @@ mod eligibility_tests {
             "#if (clock > 5) #include \"r.inc\" #end\n",
         )
         .unwrap();
-        let p = super::super::prepare_in(&p.options.args, p.env.clone()).unwrap();
+        let p = Job::read_in(&p.options.args, Default::default(), p.env.clone()).unwrap();
         let asked = questions(&p.scene, &p.facts).unwrap();
         assert_eq!(asked.len(), 1, "only the computed include is asked about");
         let cleared = without(&p, &asked);

@@ -12,10 +12,10 @@ use std::os::unix::ffi::{OsStrExt, OsStringExt};
 use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
-use super::commit::CommitError;
-use super::owner::{Owner, start_time};
-use super::scratch::clean_dead_scratch;
-use super::{Prepared, RenderEvent};
+use super::{Job, RenderEvent};
+use crate::error::{CommitError, StateError};
+use crate::run::owner::{Owner, start_time};
+use crate::run::scratch::clean_dead_scratch;
 
 /// The state directory's name, in the frames' directory.
 pub const STATE_DIR: &str = ".pipov";
@@ -24,37 +24,6 @@ const LOCK: &str = "lock";
 pub(super) const NEW_PREFIX: &str = "new.";
 /// Files that frames replaced: `old.<random>.<the frame's file name>`.
 pub(super) const OLD_PREFIX: &str = "old.";
-
-#[derive(Debug, thiserror::Error)]
-pub enum StateError {
-    #[error("cannot write frames into {dir}: {source}")]
-    FramesDir {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("cannot use the state directory {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error(
-        "the state directory {path} is not a directory of this user's (a link, a file or another user's); pipov will not use it: remove it"
-    )]
-    NotOurs { path: PathBuf },
-    #[error(
-        "another pipov run (process {pid} on host {host}) is writing frames into {dir}; wait for it to end, or remove {lock} if that run is gone"
-    )]
-    Locked {
-        dir: PathBuf,
-        pid: u32,
-        host: String,
-        lock: PathBuf,
-    },
-    #[error(
-        "the lock {lock} does not say which run holds it; remove it if no pipov run writes there"
-    )]
-    BadLock { lock: PathBuf },
-}
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
     move |source| StateError::Io {
@@ -295,7 +264,7 @@ fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
 /// At the start of a render: clean up after killed runs, and lock the directories the frames go
 /// to. Notes for the user go out as [`RenderEvent::Note`].
 pub(super) fn begin_run(
-    prepared: &Prepared,
+    prepared: &Job,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Vec<RunLock>, StateError> {
     let buffers = clean_dead_scratch(&std::env::temp_dir());
@@ -353,7 +322,7 @@ pub(super) fn begin_run(
 }
 
 /// Before rendering: can every frame of `frames` (of a still: the image) be put at its name?
-pub(super) fn check_destinations(prepared: &Prepared, frames: &[i64]) -> Result<(), CommitError> {
+pub(super) fn check_destinations(prepared: &Job, frames: &[i64]) -> Result<(), CommitError> {
     let keys: Vec<Option<i64>> = if prepared.frames.is_empty() {
         vec![None]
     } else {
@@ -370,7 +339,7 @@ pub(super) fn check_destinations(prepared: &Prepared, frames: &[i64]) -> Result<
 mod tests {
     use super::*;
 
-    use crate::render::owner::dead_pid;
+    use crate::run::owner::dead_pid;
 
     #[test]
     fn backup_names_give_their_frame() {
@@ -389,7 +358,7 @@ mod tests {
         match lock(d.path()) {
             Err(StateError::Locked { pid, host, .. }) => {
                 assert_eq!(pid, std::process::id());
-                assert_eq!(host, crate::render::owner::host_name());
+                assert_eq!(host, crate::run::owner::host_name());
             }
             other => panic!("{other:?}"),
         }

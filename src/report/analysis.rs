@@ -6,8 +6,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::RenderError;
+use crate::job::{Job, Mode};
 use crate::plan::PlanNote;
-use crate::render::{self, Mode, Prepared, RenderError};
 use crate::scene::analysis::{Analysis, Kind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -43,11 +44,7 @@ pub struct AnalysisReport {
 /// a camera or light is chosen by a time-dependent condition.
 pub type ViewsOf<'a> = dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
 
-pub fn build(
-    p: &Prepared,
-    mode: Mode,
-    views_of: &mut ViewsOf,
-) -> Result<AnalysisReport, RenderError> {
+pub fn build(p: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
     let o = &p.options;
     // Computed once: the eligibility below takes the same analysis.
     let a = p.scene.analysis(&p.overrides);
@@ -55,10 +52,10 @@ pub fn build(
     let eligible = match mode {
         Mode::Complete => Err("--mode complete".to_string()),
         Mode::Single => Err("--mode single: single-image mode, frame after frame".to_string()),
-        Mode::Auto | Mode::Incremental => render::eligibility(p),
+        Mode::Auto | Mode::Incremental => crate::plan::eligibility(p),
     };
     let eligible = match (mode, eligible) {
-        (Mode::Auto, Ok(a)) => match render::auto_declines(p, p.frames.len()) {
+        (Mode::Auto, Ok(a)) => match crate::plan::auto_declines(p, p.frames.len()) {
             Some(why) => Err(format!("auto: {why}")),
             None => Ok(a),
         },

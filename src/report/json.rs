@@ -7,13 +7,45 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::event::{IncrementalStats, RenderEvent};
+use crate::job::Mode;
 use crate::options::Options;
 use crate::plan::{FrameRange, PlanNote, Window};
-use crate::render::{Mode, RenderEvent};
 use crate::run::Event;
 
 /// Bumped whenever a field changes meaning or goes away (adding fields keeps the version).
 pub const REPORT_VERSION: u32 = 1;
+
+/// Where a task stands: `"pending"` until it ends, then how it ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskStatus {
+    Pending,
+    Ok,
+    Failed,
+    /// Stopped by pipov (the run failed elsewhere, or was interrupted).
+    Cancelled,
+}
+
+/// Where one attempt at a task stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AttemptStatus {
+    Running,
+    Ok,
+    Failed,
+    Cancelled,
+}
+
+/// How the run ended (`"running"` while it goes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    Running,
+    Ok,
+    Failed,
+    Interrupted,
+}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AttemptRecord {
@@ -22,8 +54,7 @@ pub struct AttemptRecord {
     /// Seconds from the start of the pool.
     pub start: f64,
     pub seconds: Option<f64>,
-    /// "running", "ok" or "failed".
-    pub status: String,
+    pub status: AttemptStatus,
     pub failure: Option<String>,
     /// POV-Ray's arguments for this attempt (the user's, then pipov's overrides).
     #[serde(default)]
@@ -44,8 +75,7 @@ pub struct TaskRecord {
     pub worker: Option<usize>,
     pub start: Option<f64>,
     pub seconds: Option<f64>,
-    /// "pending", "ok", "failed" or "cancelled".
-    pub exit_status: String,
+    pub exit_status: TaskStatus,
     pub retries: u32,
     pub attempts: Vec<AttemptRecord>,
 }
@@ -86,9 +116,8 @@ pub struct RunReport {
     pub warnings: Vec<String>,
     pub totals: Totals,
     /// What an incremental run measured: marked against truly changed pixels, per phase times.
-    pub incremental: Option<serde_json::Value>,
-    /// "ok", "failed" or "interrupted".
-    pub outcome: String,
+    pub incremental: Option<IncrementalStats>,
+    pub outcome: Outcome,
     pub error: Option<String>,
 }
 
@@ -129,7 +158,7 @@ impl ReportBuilder {
                 warnings: Vec::new(),
                 totals: Totals::default(),
                 incremental: None,
-                outcome: "running".into(),
+                outcome: Outcome::Running,
                 error: None,
             },
         }
@@ -169,7 +198,7 @@ impl ReportBuilder {
                         worker: None,
                         start: None,
                         seconds: None,
-                        exit_status: "pending".into(),
+                        exit_status: TaskStatus::Pending,
                         retries: 0,
                         attempts: Vec::new(),
                     }
@@ -191,7 +220,7 @@ impl ReportBuilder {
                         worker: *worker,
                         start: *at,
                         seconds: None,
-                        status: "running".into(),
+                        status: AttemptStatus::Running,
                         failure: None,
                         args: args.clone(),
                     });
@@ -200,10 +229,10 @@ impl ReportBuilder {
             RenderEvent::Pool(Event::Succeeded { task, seconds, .. }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.seconds = Some(*seconds);
-                    t.exit_status = "ok".into();
+                    t.exit_status = TaskStatus::Ok;
                     if let Some(a) = t.attempts.last_mut() {
                         a.seconds = Some(*seconds);
-                        a.status = "ok".into();
+                        a.status = AttemptStatus::Ok;
                     }
                 }
             }
@@ -218,11 +247,17 @@ impl ReportBuilder {
                     t.seconds = Some(*seconds);
                     let cancelled = *failure == crate::run::Failure::Cancelled;
                     if !will_retry {
-                        t.exit_status = if cancelled { "cancelled" } else { "failed" }.into();
+                        t.exit_status = match cancelled {
+                            true => TaskStatus::Cancelled,
+                            false => TaskStatus::Failed,
+                        };
                     }
                     if let Some(a) = t.attempts.last_mut() {
                         a.seconds = Some(*seconds);
-                        a.status = if cancelled { "cancelled" } else { "failed" }.into();
+                        a.status = match cancelled {
+                            true => AttemptStatus::Cancelled,
+                            false => AttemptStatus::Failed,
+                        };
                         a.failure = Some(failure.to_string());
                     }
                 }
@@ -236,16 +271,16 @@ impl ReportBuilder {
             RenderEvent::RunNote { note } => r.notes.push((*note).clone()),
             RenderEvent::RolledBack { frame } => r.frames.retain(|f| f.frame != *frame),
             RenderEvent::Incremental { stats } => {
-                r.incremental = serde_json::to_value(stats).ok();
+                r.incremental = Some((*stats).clone());
             }
             _ => {}
         }
     }
 
     /// The report as it stands, closed with `outcome`.
-    pub fn finish(&mut self, outcome: &str, error: Option<String>) -> &RunReport {
+    pub fn finish(&mut self, outcome: Outcome, error: Option<String>) -> &RunReport {
         let r = &mut self.report;
-        r.outcome = outcome.into();
+        r.outcome = outcome;
         r.error = error;
         r.totals = Totals {
             wall_seconds: self.started.elapsed().as_secs_f64(),
@@ -259,7 +294,7 @@ impl ReportBuilder {
         r.totals.pixels_traced = r
             .tasks
             .iter()
-            .filter(|t| t.exit_status == "ok")
+            .filter(|t| t.exit_status == TaskStatus::Ok)
             // A task's weight is the pixels it renders, times its frames.
             .map(|t| t.weight)
             .sum();
@@ -350,7 +385,7 @@ mod tests {
         let path = t.path().join("r.json");
         let file = ReportFile::create(&path).unwrap();
         let mut b = ReportBuilder::new(&["x.ini".to_string()], None);
-        file.write(b.finish("ok", None)).unwrap();
+        file.write(b.finish(Outcome::Ok, None)).unwrap();
         let names: Vec<_> = std::fs::read_dir(t.path())
             .unwrap()
             .map(|e| e.unwrap().file_name())

@@ -15,11 +15,15 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::RenderError;
+use crate::event::RenderEvent;
 use crate::image::{self, FrameImage, ImageError, Mask};
+use crate::job::Job;
 use crate::passes::{self, Variant};
 use crate::plan::{FrameRange, Task, TaskIds, Window};
-use crate::render::{self, POVRAY_STARTUP, Prepared, RenderError, RenderEvent};
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::run::{
+    self, Control, Event, Failure, POVRAY_STARTUP, PoolConfig, PoolOutcome, WorkerArgs,
+};
 
 /// The side of the blocks counted as changed and rendered alone (POV-Ray's default render
 /// block, and the measure).
@@ -186,7 +190,7 @@ pub fn changed_windows(mask: &Mask, width: u32, height: u32) -> Vec<Window> {
 
 /// Measure the bound for `p` (an animation whose static part pipov can write).
 pub fn measure(
-    p: &Prepared,
+    p: &Job,
     cfg: &BoundConfig,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Bound, BoundError> {
@@ -194,11 +198,11 @@ pub fn measure(
     if p.frames.is_empty() {
         return Err(BoundError::Still(o.input_file.clone()));
     }
-    let analysis = render::eligibility(p).map_err(BoundError::NoReference)?;
-    let povray = render::find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+    let analysis = crate::plan::eligibility(p).map_err(BoundError::NoReference)?;
+    let povray = run::find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
         program: cfg.povray.clone(),
     })?;
-    let scratch = render::scratch_dir()?;
+    let scratch = run::scratch_dir()?;
     let s = scratch.path();
     let static_dir = s.join("static");
     let static_main = passes::write_variant(&p.scene, &analysis, &Variant::Static, &static_dir)
@@ -256,7 +260,7 @@ pub fn measure(
         on_event,
         &mut |t, dir| {
             cpu.insert(t.id, trace_cpu(dir, &describe(t))?);
-            images.insert(t.id, render::pass_image(dir).map_err(|why| output(t, why))?);
+            images.insert(t.id, run::pass_image(dir).map_err(|why| output(t, why))?);
             Ok(())
         },
     )?;
@@ -358,9 +362,7 @@ fn run_tasks(
     let jobs = jobs.max(1);
     let by_id: BTreeMap<usize, &Task> = tasks.iter().map(|t| (t.id, t)).collect();
     let validate: run::Validator = Arc::new(|_: &Task, dir: &Path| {
-        render::pass_image(dir)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+        run::pass_image(dir).map(|_| ()).map_err(|e| e.to_string())
     });
     let config = PoolConfig {
         jobs,

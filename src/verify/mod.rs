@@ -10,8 +10,10 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::RenderError;
+use crate::event::RenderEvent;
 use crate::image::{self, Comparison};
-use crate::render::{self, Prepared, RenderError, RenderEvent};
+use crate::job::Job;
 use crate::run;
 
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +65,47 @@ pub struct VerifyReport {
     pub pass: bool,
 }
 
+/// What `verify` compares against: stock POV-Ray, and how closely.
+#[derive(Debug, Clone)]
+pub struct VerifyConfig {
+    /// The POV-Ray binary (a name is looked up on PATH).
+    pub povray: PathBuf,
+    /// Where stock writes its frames (relative to the job's directory); None: a private
+    /// temporary directory, removed at the end.
+    pub stock_dir: Option<PathBuf>,
+    /// Largest channel difference that still counts as equal.
+    pub tolerance: u32,
+}
+
+/// Render `job` with stock POV-Ray and compare every frame with pipov's (already on disk;
+/// `pipov_seconds`: how long pipov took to render them, if it did in this run).
+pub fn against_stock(
+    job: &Job,
+    cfg: &VerifyConfig,
+    pipov_seconds: Option<f64>,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<VerifyReport, VerifyError> {
+    let temp;
+    let stock_dir = match &cfg.stock_dir {
+        Some(d) => job.env.cwd.join(d),
+        None => {
+            temp = stock_temp_dir()?;
+            temp.path().to_path_buf()
+        }
+    };
+    let stock_seconds = render_stock(job, &cfg.povray, &stock_dir, on_event)?;
+    let frames = compare_frames(job, &stock_dir, cfg.tolerance);
+    Ok(VerifyReport {
+        reference: reference_name(job),
+        stock_dir,
+        tolerance: cfg.tolerance,
+        pipov_seconds,
+        stock_seconds,
+        pass: frames.iter().all(|f| f.pass),
+        frames,
+    })
+}
+
 /// A private (0700) temporary directory for stock's frames, removed when dropped.
 pub fn stock_temp_dir() -> Result<tempfile::TempDir, VerifyError> {
     use std::os::unix::fs::PermissionsExt;
@@ -78,12 +121,12 @@ pub fn stock_temp_dir() -> Result<tempfile::TempDir, VerifyError> {
 
 /// Run stock POV-Ray into `stock_dir`; returns the wall time.
 pub fn render_stock(
-    prepared: &Prepared,
+    prepared: &Job,
     povray: &Path,
     stock_dir: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<f64, VerifyError> {
-    let program = render::find_program(povray).ok_or_else(|| {
+    let program = run::find_program(povray).ok_or_else(|| {
         VerifyError::Render(RenderError::PovrayMissing {
             program: povray.to_path_buf(),
         })
@@ -100,7 +143,7 @@ pub fn render_stock(
         true,
     );
     let started = Instant::now();
-    render::run_one(inv, on_event).map_err(|e| match e {
+    run::run_one(inv, on_event).map_err(|e| match e {
         RenderError::Interrupted => VerifyError::Render(e),
         other => VerifyError::Stock(other),
     })?;
@@ -108,7 +151,7 @@ pub fn render_stock(
 }
 
 /// Compare pipov's frames with the stock frames in `stock_dir`.
-pub fn compare_frames(prepared: &Prepared, stock_dir: &Path, tolerance: u32) -> Vec<FrameVerdict> {
+pub fn compare_frames(prepared: &Job, stock_dir: &Path, tolerance: u32) -> Vec<FrameVerdict> {
     prepared
         .frame_keys()
         .into_iter()
@@ -181,7 +224,7 @@ fn verdict(frame: Option<i64>, pipov: PathBuf, stock: PathBuf, tolerance: u32) -
 /// stock POV-Ray 3.7 with several threads is not repeatable on some scenes that use none of
 /// the random features (measured: balls, a ±1 difference in one pixel of some frames, other
 /// frames in another run), while with one thread it is.
-pub fn reference_name(prepared: &Prepared) -> String {
+pub fn reference_name(prepared: &Job) -> String {
     if prepared.window_invariant() {
         "stock povray +WT1".into()
     } else {
@@ -192,7 +235,7 @@ pub fn reference_name(prepared: &Prepared) -> String {
     }
 }
 
-pub fn check_outputs(prepared: &Prepared) -> Result<(), VerifyError> {
+pub fn check_outputs(prepared: &Job) -> Result<(), VerifyError> {
     let out = &prepared.options.output;
     if out.to_stdout {
         return Err(VerifyError::NoFiles("to standard output (+O-)"));

@@ -1,12 +1,48 @@
 //! The scratch directories of runs (`pipov-XXXXXX` under `$TMPDIR`): each is marked with the
 //! run that made it, so that a later run can remove the scratch of a killed run and the
 //! `/tmp/pov<PID>` image buffers its POV-Ray children left (their PIDs are in `children`).
+//! Each attempt of a task works in a directory of its own in the run's scratch.
 
+use std::io::Write;
 use std::os::unix::ffi::OsStrExt;
 use std::os::unix::fs::MetadataExt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::owner::{Owner, start_time};
+use crate::error::RenderError;
+
+/// A private temporary directory (mode 0700) for one run's worker files.
+pub fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
+    tempfile::Builder::new()
+        .prefix("pipov-")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o700))
+        .tempdir()
+        .and_then(|mut t| {
+            let keep = std::env::var_os("PIPOV_KEEP").is_some();
+            if keep {
+                t.disable_cleanup(true);
+                // Never a panic on a closed stderr.
+                let _ = writeln!(std::io::stderr(), "scratch {}", t.path().display());
+            }
+            // So that a later run cleans up after this one if it is killed.
+            mark_scratch(t.path(), keep)?;
+            Ok(t)
+        })
+        .map_err(RenderError::Scratch)
+}
+
+/// The one image file a pass (or any attempt) wrote into its attempt directory.
+pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
+    let mut found = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
+    match (found.next(), found.next()) {
+        (Some(p), None) => Ok(p),
+        _ => Err(format!("{}: expected exactly one image", dir.display())),
+    }
+}
 
 /// In a scratch directory: who made it (an [`Owner`] line).
 const SCRATCH_OWNER: &str = "owner";
@@ -70,7 +106,7 @@ mod tests {
     use super::*;
     use std::path::PathBuf;
 
-    use crate::render::owner::dead_pid;
+    use super::super::owner::dead_pid;
 
     #[test]
     fn a_killed_runs_scratch_and_buffers_are_removed() {

@@ -21,11 +21,11 @@ impl Owner {
         }
     }
 
-    pub(super) fn line(&self) -> String {
+    pub(crate) fn line(&self) -> String {
         format!("{} {} {}\n", self.pid, self.host, self.start)
     }
 
-    pub(super) fn parse(text: &str) -> Option<Owner> {
+    pub(crate) fn parse(text: &str) -> Option<Owner> {
         let mut it = text.split_whitespace();
         Some(Owner {
             pid: it.next()?.parse().ok()?,
@@ -36,7 +36,7 @@ impl Owner {
 
     /// Whether this process is certainly gone: on this host, and no process with its PID and
     /// start time runs. (On another host nobody can tell.)
-    pub(super) fn is_gone(&self) -> bool {
+    pub(crate) fn is_gone(&self) -> bool {
         self.host == host_name()
             && match start_time(self.pid) {
                 None => true,
@@ -45,7 +45,7 @@ impl Owner {
     }
 }
 
-pub(super) fn host_name() -> String {
+pub(crate) fn host_name() -> String {
     let mut buf = [0u8; 256];
     // SAFETY: gethostname writes at most `buf.len()` bytes into `buf`.
     let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
@@ -57,7 +57,7 @@ pub(super) fn host_name() -> String {
 }
 
 /// A running process's start time, None if there is no such process (or only its zombie).
-pub(super) fn start_time(pid: u32) -> Option<u64> {
+pub(crate) fn start_time(pid: u32) -> Option<u64> {
     let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
     // The command name (field 2) may hold spaces and parentheses: count from its end.
     let mut rest = stat[stat.rfind(')')? + 1..].split_whitespace();
@@ -69,7 +69,7 @@ pub(super) fn start_time(pid: u32) -> Option<u64> {
 
 /// A PID that no process has now (a child that ran and was reaped), for tests.
 #[cfg(test)]
-pub(super) fn dead_pid() -> u32 {
+pub(crate) fn dead_pid() -> u32 {
     let mut c = std::process::Command::new("true").spawn().unwrap();
     let pid = c.id();
     c.wait().unwrap();

@@ -1,0 +1,102 @@
+//! Whether a scene can be rendered incrementally (and exactly), and whether `auto` would try:
+//! pure questions of the job's options, its scene facts and the time-dependence analysis, asked
+//! by `render`, `analyze` and `bound` alike.
+
+use std::sync::Arc;
+
+use crate::job::Job;
+use crate::options::FileType;
+use crate::scene::analysis::{Analysis, Kind};
+
+/// Whether the whole animation can be rendered incrementally; the analysis if so.
+pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
+    if p.frames.is_empty() {
+        return Err("a still has nothing to reuse".into());
+    }
+    if !p.window_invariant() {
+        return Err(format!(
+            "not window-invariant: {}",
+            p.not_window_invariant.join(", ")
+        ));
+    }
+    if !p.facts.writes_files.is_empty() {
+        return Err("the scene writes files".into());
+    }
+    match p.options.output.file_type {
+        FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
+        }
+        other => {
+            return Err(format!(
+                "{} output cannot be composited exactly",
+                other.extension()
+            ));
+        }
+    }
+    if p.options.animation.field_render {
+        return Err("field rendering".into());
+    }
+    if p.options.include_header.is_some() {
+        return Err("an Include_Header is not analysed yet".into());
+    }
+    let a = p.scene.analysis(&p.overrides);
+    // An include the reach probe proved never runs in any frame adds nothing.
+    if let Some(what) = a.unfollowed.iter().find(|u| !p.never_runs(u)) {
+        return Err(format!(
+            "the analysis cannot follow the whole scene: {what}"
+        ));
+    }
+    for s in &a.statements {
+        let Some(why) = &s.dynamic else { continue };
+        let at = format!("{} line {}", s.file.display(), s.line);
+        // A camera or light that is only chosen by a time-dependent condition (a camera cut)
+        // is checked frame by frame from the extents pass; one whose own values depend on time
+        // changes every frame.
+        let chosen_only = why.text.starts_with("inside");
+        match &s.kind {
+            Kind::Camera if chosen_only => {}
+            Kind::Light { .. } if chosen_only => {}
+            Kind::Camera => return Err(format!("the camera moves ({at}: {})", why.text)),
+            Kind::Light { .. } => return Err(format!("a light changes ({at}: {})", why.text)),
+            Kind::Global { keyword } => {
+                return Err(format!("{keyword} changes ({at}: {})", why.text));
+            }
+            Kind::Object { keyword } => {
+                if s.unbounded {
+                    return Err(format!("an unbounded {keyword} changes ({at})"));
+                }
+                if s.contains_light {
+                    return Err(format!("a light inside a {keyword} changes ({at})"));
+                }
+            }
+        }
+    }
+    Ok(a)
+}
+
+/// Animations shorter than this are rendered completely by `auto` without estimating: with
+/// antialiasing, the reference and the two whole-image probes (each ~4 final frames: every
+/// pixel supersampled) cannot be paid back by fewer frames.
+pub const AUTO_MIN_FRAMES_AA: usize = 40;
+/// The same without antialiasing (a probe costs about a final frame).
+pub const AUTO_MIN_FRAMES: usize = 10;
+/// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
+/// (`analyze` says the same).
+pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
+    let o = &p.options;
+    let min = if o.antialias.enabled {
+        AUTO_MIN_FRAMES_AA
+    } else {
+        AUTO_MIN_FRAMES
+    };
+    if frames < min {
+        return Some(format!(
+            "{frames} frames are too few to pay for the reference and the probes (at least {min})"
+        ));
+    }
+    let w = &o.window;
+    let pixels = u64::from(w.end_row + 1 - w.start_row) * u64::from(w.end_col + 1 - w.start_col);
+    if pixels != u64::from(o.width) * u64::from(o.height) {
+        return Some("a partial image is not estimated".into());
+    }
+    None
+}
