@@ -100,3 +100,62 @@ pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::options::Environment;
+
+    /// The job of `scene` (s.pov) with `args`, in a directory of its own.
+    fn job(scene: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("s.pov"), scene).unwrap();
+        let env = Environment {
+            cwd: d.path().to_path_buf(),
+            povini: None,
+            home: None,
+            system_ini: d.path().join("no-povray.ini"),
+        };
+        let mut all = vec!["+Is.pov".to_string(), "+W16".into(), "+H16".into()];
+        all.extend(args.iter().map(|a| a.to_string()));
+        let job = Job::read_in(&all, Default::default(), env).unwrap();
+        (d, job)
+    }
+
+    const MOVING: &str = "camera { location <0, 0, -5> look_at 0 }\nsphere { <clock, 0, 0>, 1 }\n";
+
+    #[test]
+    fn an_animation_with_a_moving_object_is_eligible() {
+        let (_d, j) = job(MOVING, &["+KFI1", "+KFF12", "-A"]);
+        assert!(eligibility(&j).is_ok());
+        assert_eq!(auto_declines(&j, 12), None);
+        // With antialiasing, 12 frames cannot pay for the reference and the probes.
+        let (_d, j) = job(MOVING, &["+KFI1", "+KFF12", "+A"]);
+        let why = auto_declines(&j, 12).unwrap();
+        assert!(why.contains("at least 40"), "{why}");
+    }
+
+    #[test]
+    fn what_refuses_incremental_rendering_is_named() {
+        let (_d, still) = job(MOVING, &[]);
+        assert_eq!(
+            eligibility(&still).unwrap_err(),
+            "a still has nothing to reuse"
+        );
+        let camera = "camera { location <clock, 0, -5> look_at 0 }\nsphere { 0, 1 }\n";
+        let (_d, j) = job(camera, &["+KFI1", "+KFF3"]);
+        let why = eligibility(&j).unwrap_err();
+        assert!(why.starts_with("the camera moves"), "{why}");
+        let (_d, j) = job(MOVING, &["+KFI1", "+KFF3", "+FJ"]);
+        assert!(
+            eligibility(&j)
+                .unwrap_err()
+                .contains("cannot be composited")
+        );
+        let (_d, j) = job(MOVING, &["+KFI1", "+KFF3", "-A", "+SR2"]);
+        assert_eq!(
+            auto_declines(&j, 20).as_deref(),
+            Some("a partial image is not estimated")
+        );
+    }
+}

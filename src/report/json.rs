@@ -395,4 +395,116 @@ mod tests {
         assert_eq!(v["outcome"], "ok");
         assert!(ReportFile::create(t.path()).is_err(), "a directory");
     }
+
+    /// Statuses and the incremental figures are typed, serialise to the strings and object of
+    /// docs/report-schema.json, and a report of a run with each of them validates against it.
+    #[test]
+    fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
+        use crate::job::Mode;
+        use crate::plan::Task;
+        use crate::run::Failure;
+        let tasks: Vec<Task> = (0..3)
+            .map(|id| Task {
+                id,
+                frames: Some(FrameRange {
+                    first: id as i64 + 1,
+                    last: id as i64 + 1,
+                }),
+                window: None,
+                weight: 12,
+            })
+            .collect();
+        let mut b = ReportBuilder::new(&["x.ini".to_string()], None);
+        b.event(&RenderEvent::Planned {
+            phase: "complete",
+            mode: Mode::Complete,
+            frames: 3,
+            tasks: &tasks,
+            jobs: 2,
+            notes: &[],
+        });
+        let started = |task| Event::Started {
+            task,
+            worker: 0,
+            attempt: 1,
+            at: 0.0,
+            args: vec!["x.ini".into()],
+        };
+        let failed = |task, failure| Event::Failed {
+            task,
+            worker: 0,
+            attempt: 1,
+            at: 1.0,
+            seconds: 1.0,
+            failure,
+            will_retry: false,
+            dir: PathBuf::from("d"),
+        };
+        for t in 0..3 {
+            b.event(&RenderEvent::Pool(&started(t)));
+        }
+        b.event(&RenderEvent::Pool(&Event::Succeeded {
+            task: 0,
+            worker: 0,
+            attempt: 1,
+            at: 1.0,
+            seconds: 1.0,
+            dir: PathBuf::from("d"),
+        }));
+        let why = "garbled".to_string();
+        b.event(&RenderEvent::Pool(&failed(1, Failure::BadOutput { why })));
+        b.event(&RenderEvent::Pool(&failed(2, Failure::Cancelled)));
+        let stats = IncrementalStats {
+            frames: 3,
+            pixels_per_frame: 12,
+            phase_seconds: [("windows".to_string(), 0.5)].into(),
+            ..Default::default()
+        };
+        b.event(&RenderEvent::Incremental { stats: &stats });
+        let report = b
+            .finish(Outcome::Failed, Some("frame 2: garbled".into()))
+            .clone();
+        assert_eq!(
+            report
+                .tasks
+                .iter()
+                .map(|t| t.exit_status)
+                .collect::<Vec<_>>(),
+            [TaskStatus::Ok, TaskStatus::Failed, TaskStatus::Cancelled]
+        );
+        assert_eq!(report.incremental.as_ref(), Some(&stats));
+        assert_eq!(report.totals.pixels_traced, 12);
+
+        let v = serde_json::to_value(&report).unwrap();
+        assert_eq!(v["outcome"], "failed");
+        let statuses: Vec<_> = v["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| (t["exit_status"].clone(), t["attempts"][0]["status"].clone()))
+            .collect();
+        assert_eq!(
+            statuses,
+            [
+                ("ok", "ok"),
+                ("failed", "failed"),
+                ("cancelled", "cancelled")
+            ]
+            .map(|(a, b)| (serde_json::Value::from(a), serde_json::Value::from(b)))
+        );
+        assert_eq!(v["incremental"]["phase_seconds"]["windows"], 0.5);
+        let schema = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/report-schema.json"),
+        )
+        .unwrap();
+        let schema = jsonschema::validator_for(&serde_json::from_str(&schema).unwrap()).unwrap();
+        let errors: Vec<String> = schema.iter_errors(&v).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{errors:#?}");
+        // A report read back is the same report.
+        let back: RunReport = serde_json::from_value(v).unwrap();
+        assert_eq!(back.tasks[2].attempts[0].status, AttemptStatus::Cancelled);
+        let mut wrong = serde_json::to_value(&report).unwrap();
+        wrong["incremental"]["marked"] = 1.into();
+        assert!(!schema.is_valid(&wrong), "the incremental object is closed");
+    }
 }
