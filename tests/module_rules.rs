@@ -186,9 +186,9 @@ fn render_paths(text: &str) -> Vec<String> {
         }
         if code[j..].starts_with("::") {
             j += 2;
-            if word_at(&code, j, "render") {
-                found.push(snippet(i));
-            } else if code[j..].starts_with('{') && group_names_render(&code[j..]) {
+            if word_at(&code, j, "render")
+                || (code[j..].starts_with('{') && group_names_render(&code[j..]))
+            {
                 found.push(snippet(i));
             }
         }
