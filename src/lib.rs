@@ -1,9 +1,12 @@
 //! pipov: parallel, incremental rendering of POV-Ray animations with stock `povray` workers.
 //!
-//! Data flows one way: `options` (what POV-Ray would do with these arguments) -> `scene` (what the
-//! scene files contain) -> `plan` (tasks, pure) -> `run` (POV-Ray children, events) -> `image`
-//! (composite and commit frames) -> `verify` (compare with stock) -> `report` (text and JSON).
-//! `cli` sits on top and is the only module that knows clap.
+//! Data flows one way: `options` (what POV-Ray would do with these arguments) -> `job` (the
+//! options resolved and the scene read once, `scene`) -> `plan` (tasks, pure) -> `run` (the
+//! executor: POV-Ray children, events) -> `render` (the phase loop; `image` composites and
+//! commits frames) -> `verify` (compare with stock) -> `report` (text and JSON). `event` and
+//! `error` hold the plain values every stage may use; `report`, `verify`, `error`, `plan`, `job`
+//! and `event` never import `render` (tests/module_rules.rs). `cli` sits on top and is the only
+//! module that knows clap.
 
 pub mod cli;
 pub mod error;

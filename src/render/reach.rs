@@ -369,7 +369,7 @@ mod eligibility_tests {
     use super::*;
     use crate::options::Environment;
 
-    /// An animation of `scene` prepared in a directory of its own, as `prepare` would.
+    /// An animation of `scene` prepared in a directory of its own, as `Job::read` would.
     fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
         let d = tempfile::tempdir().unwrap();
         std::fs::write(d.path().join("s.pov"), scene).unwrap();
@@ -388,7 +388,7 @@ mod eligibility_tests {
 
     /// An include the analysis cannot follow refuses incremental rendering, unless the reach
     /// probe proved it never runs; the analysis is computed once for both questions, and from
-    /// the files as `prepare` read them.
+    /// the files as `Job::read` read them.
     #[test]
     fn an_include_the_probe_cleared_does_not_refuse_incremental_rendering() {
         let (d, p) = prepared(
