@@ -1,8 +1,17 @@
-//! Incremental planning, pure: the rectangles that cover a frame's marked render blocks (one
-//! POV-Ray run each), on the block grid, clipped to the render window.
+//! Incremental planning, pure: the tasks of each phase of incremental rendering (the extents
+//! pass, the reference frame's row windows, the probe hierarchy level by level, the window runs),
+//! the split decisions of the probe hierarchy, and the rectangles that cover a frame's marked
+//! render blocks (one POV-Ray run each), on the block grid, clipped to the render window. Takes
+//! measurements (marks, times) as plain values; never runs POV-Ray nor reads an image
+//! (docs/INCREMENTAL.md).
 
-use super::Window;
-use crate::image::BlockMask;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::cost::CostModel;
+use super::{FrameRange, PlanNote, Task, Window, list, split_evenly};
+use crate::image::{BlockMask, Mask};
 
 /// Cover the marked blocks with rectangles: runs of marked blocks per block row, merged with the
 /// run above when they span the same columns.
@@ -50,6 +59,392 @@ pub fn cover(blocks: &BlockMask, window: Window) -> Vec<Window> {
             (w.start_row <= w.end_row && w.start_col <= w.end_col).then_some(w)
         })
         .collect()
+}
+
+/// A pass task: the task, and the pass's own POV-Ray arguments (its scene file, its image
+/// settings), appended to the worker's command line.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PassTask {
+    pub task: Task,
+    pub args: Vec<String>,
+}
+
+/// The extents pass over `frames`: a 1x1 render per frame of the scene `extents_main`, in one
+/// run per worker (`jobs` runs at most).
+pub fn extents_tasks(
+    frames: &[i64],
+    jobs: usize,
+    extents_main: &Path,
+    id: &mut dyn FnMut() -> usize,
+) -> Vec<PassTask> {
+    let chunk = frames.len().div_ceil(jobs.max(1)).max(1);
+    frames
+        .chunks(chunk)
+        .map(|c| {
+            let task = Task {
+                id: id(),
+                frames: Some(FrameRange {
+                    first: c[0],
+                    last: *c.last().expect("chunks are not empty"),
+                }),
+                window: None,
+                weight: c.len() as u64,
+            };
+            let args = [
+                &format!("+I{}", extents_main.display()),
+                "+W1",
+                "+H1",
+                "-A",
+                "+SR1",
+                "+ER1",
+                "+SC1",
+                "+EC1",
+            ];
+            PassTask {
+                task,
+                args: args.iter().map(|s| s.to_string()).collect(),
+            }
+        })
+        .collect()
+}
+
+/// The reference frame (`frame`, the static scene) in single-image mode: a row window per
+/// core, on the block grid.
+pub fn reference_tasks(
+    window: Window,
+    block: u32,
+    cores: usize,
+    frame: i64,
+    id: &mut dyn FnMut() -> usize,
+) -> Vec<Task> {
+    let rows = window.end_row + 1 - window.start_row;
+    super::plan_rows(window, block, cores, rows / cores as u32)
+        .into_iter()
+        .map(|w| Task {
+            id: id(),
+            frames: Some(FrameRange {
+                first: frame,
+                last: frame,
+            }),
+            window: Some(w),
+            weight: w.pixels(),
+        })
+        .collect()
+}
+
+/// The first phase's hand-out order: the extents runs and the reference windows, together,
+/// in reverse (the reference windows first).
+pub fn first_phase_order(extents: &[PassTask], reference: &[Task]) -> Vec<Task> {
+    let tasks: Vec<&Task> = extents.iter().map(|p| &p.task).chain(reference).collect();
+    tasks.into_iter().rev().cloned().collect()
+}
+
+/// A probe's POV-Ray arguments besides its scene: every sample position the final render may
+/// trace (threshold 0 where the user antialiases), 16 bits per channel; at `low` resolution
+/// (`auto`'s estimate) or the user's.
+pub fn probe_args(antialias: bool, low: Option<(u32, u32)>) -> Vec<String> {
+    let mut args = vec!["+FN16".to_string()];
+    if let Some((w, h)) = low {
+        args.push(format!("+W{w}"));
+        args.push(format!("+H{h}"));
+    }
+    if antialias {
+        args.push("Antialias_Threshold=0".into());
+    }
+    args
+}
+
+/// The frames rendered incrementally (those whose cameras and lights, `view`, are the first
+/// frame's), those rendered completely, and the note that names the latter.
+pub fn split_by_view<V: PartialEq>(
+    frames: &[i64],
+    view: impl Fn(i64) -> V,
+) -> (Vec<i64>, Vec<i64>, Option<PlanNote>) {
+    let Some(&first) = frames.first() else {
+        return (Vec::new(), Vec::new(), None);
+    };
+    let reference = view(first);
+    let (incremental, whole): (Vec<i64>, Vec<i64>) =
+        frames.iter().partition(|&&f| view(f) == reference);
+    let note = (!whole.is_empty()).then(|| PlanNote::NotIncremental {
+        why: format!(
+            "frames {} rendered completely: their camera or lights differ from frame {first}'s",
+            list(&whole)
+        ),
+    });
+    (incremental, whole, note)
+}
+
+/// Which of a node's two probes a task renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Probe {
+    /// Opaque black boxes, casting shadows (`dob-dark.inc`).
+    Dark,
+    /// Boxes far brighter than anything, casting no shadow (`dob-bright.inc`).
+    Bright,
+}
+
+impl Probe {
+    pub const BOTH: [Probe; 2] = [Probe::Dark, Probe::Bright];
+}
+
+/// A run of frames probed together, in the windows its parent marked.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProbeNode {
+    pub frames: Vec<i64>,
+    pub windows: Vec<Window>,
+    /// The area of the parent's windows (None for the root).
+    pub parent_area: Option<u64>,
+}
+
+/// One probe render: a window of one of a node's probes.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProbeTask {
+    pub task: Task,
+    /// The node's index in its level.
+    pub node: usize,
+    pub probe: Probe,
+}
+
+/// A leaf of the probe hierarchy: frames that share their marks, and the windows covering the
+/// marked blocks.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Leaf {
+    pub frames: Vec<i64>,
+    pub marks: Mask,
+    pub windows: Vec<Window>,
+}
+
+/// The probes, level by level. A node is a run of frames with the windows its parent marked
+/// (the whole image for the root); its dark and bright probes render the boxes of all its
+/// frames in those windows only: a child's boxes are some of its parent's, so what they can
+/// influence lies inside what the parent's could. The cost model decides whether halving a
+/// node pays; the first `forced` levels are halved whatever it says (`--probe-levels`).
+#[derive(Debug, Clone)]
+pub struct ProbeHierarchy {
+    level: Vec<ProbeNode>,
+    leaves: Vec<Leaf>,
+    depth: usize,
+    forced: usize,
+    window: Window,
+    block: u32,
+}
+
+impl ProbeHierarchy {
+    /// The root: every frame of `frames` (none: nothing to probe), over the whole `window`.
+    pub fn new(frames: Vec<i64>, window: Window, block: u32, forced: usize) -> ProbeHierarchy {
+        let level = if frames.is_empty() {
+            Vec::new()
+        } else {
+            vec![ProbeNode {
+                frames,
+                windows: vec![window],
+                parent_area: None,
+            }]
+        };
+        ProbeHierarchy {
+            level,
+            leaves: Vec::new(),
+            depth: 0,
+            forced,
+            window,
+            block,
+        }
+    }
+
+    /// The nodes to probe next; empty when the hierarchy is complete.
+    pub fn level(&self) -> &[ProbeNode] {
+        &self.level
+    }
+
+    /// The current level's depth (0: the root).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.level.is_empty()
+    }
+
+    /// The current level's probe tasks, largest first: for each node that has boxes to probe
+    /// (`probed[node]`), its dark then its bright probe in each of its windows, at `frame`
+    /// (the static scene's; the boxes are in the probe's scene).
+    pub fn tasks(
+        &self,
+        probed: &[bool],
+        frame: i64,
+        id: &mut dyn FnMut() -> usize,
+    ) -> Vec<ProbeTask> {
+        let mut tasks = Vec::new();
+        for (node, n) in self.level.iter().enumerate() {
+            if !probed.get(node).copied().unwrap_or(false) {
+                continue;
+            }
+            for probe in Probe::BOTH {
+                for w in &n.windows {
+                    tasks.push(ProbeTask {
+                        task: Task {
+                            id: id(),
+                            frames: Some(FrameRange {
+                                first: frame,
+                                last: frame,
+                            }),
+                            window: (*w != self.window).then_some(*w),
+                            weight: w.pixels(),
+                        },
+                        node,
+                        probe,
+                    });
+                }
+            }
+        }
+        // Stable: equal weights keep their order.
+        tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
+        tasks
+    }
+
+    /// Take the current level's probe differences (per node, in order: the pixels where its
+    /// dark and bright probes differ; empty for a node without boxes) and decide each node:
+    /// its marks are the difference dilated by one pixel, covered by windows; it is halved
+    /// (both halves probed in those windows) when forced or when the cost model says halving
+    /// pays, and is a leaf otherwise. Each split's area ratio is fed back to `cost`.
+    pub fn marked(&mut self, differences: Vec<Mask>, cost: &mut CostModel) {
+        assert_eq!(differences.len(), self.level.len(), "one mask per node");
+        let mut next = Vec::new();
+        for (node, difference) in std::mem::take(&mut self.level).into_iter().zip(differences) {
+            let marks = difference.dilate(1);
+            let windows = cover(&marks.blocks(self.block), self.window);
+            let area: u64 = windows.iter().map(Window::pixels).sum();
+            if let Some(parent) = node.parent_area {
+                cost.ratios.push(area as f64 / parent.max(1) as f64);
+            }
+            let forced = self.depth < self.forced && node.frames.len() >= 2 && area > 0;
+            if forced || cost.split_pays(node.frames.len(), area) {
+                let (a, b) = node.frames.split_at(node.frames.len() / 2);
+                for half in [a, b] {
+                    next.push(ProbeNode {
+                        frames: half.to_vec(),
+                        windows: windows.clone(),
+                        parent_area: Some(area),
+                    });
+                }
+            } else {
+                self.leaves.push(Leaf {
+                    frames: node.frames,
+                    marks,
+                    windows,
+                });
+            }
+        }
+        self.level = next;
+        self.depth += 1;
+    }
+
+    /// The leaves, once [`is_done`](Self::is_done).
+    pub fn into_leaves(self) -> Vec<Leaf> {
+        self.leaves
+    }
+}
+
+/// The last phase's tasks, and what they render.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WindowPlan {
+    /// In hand-out order: the longest estimated first.
+    pub tasks: Vec<Task>,
+    /// Pixels marked, over all frames.
+    pub marked_pixels: u64,
+    /// Pixels of the windows, over all frames.
+    pub rendered_pixels: u64,
+}
+
+/// The window runs of every leaf, and the frames rendered `whole` (one task each). The frames
+/// of a leaf share their marks: one POV-Ray run renders a window in a run of them (`+SFn
+/// +EFm`), paying start-up once; a run never spans a frame of `frames` it does not hold (a
+/// run renders every frame from its first to its last). Runs are cut so that none holds more
+/// than a share of the estimated work that keeps every one of `jobs` workers busy to the end.
+pub fn window_tasks(
+    leaves: &[Leaf],
+    frames: &[i64],
+    whole: &[i64],
+    window: Window,
+    cost: &CostModel,
+    jobs: usize,
+    id: &mut dyn FnMut() -> usize,
+) -> WindowPlan {
+    let estimate = |frames: usize, px: u64| cost.window_seconds(frames, px);
+    let total: f64 = leaves
+        .iter()
+        .map(|leaf| {
+            leaf.windows
+                .iter()
+                .map(|r| estimate(leaf.frames.len(), r.pixels()))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        + estimate(whole.len(), window.pixels());
+    let share = total / (2 * jobs) as f64;
+    let mut tasks = Vec::new();
+    // The estimated time of each task, to start the longest first.
+    let mut order_by: Vec<f64> = Vec::new();
+    let (mut marked_pixels, mut rendered_pixels) = (0, 0);
+    for leaf in leaves {
+        let n = leaf.frames.len() as u64;
+        marked_pixels += leaf.marks.count() * n;
+        for r in &leaf.windows {
+            rendered_pixels += r.pixels() * n;
+            for run in contiguous(&leaf.frames, frames).into_iter().flat_map(|c| {
+                let parts = if share > 0.0 {
+                    (estimate(c.len(), r.pixels()) / share).ceil() as usize
+                } else {
+                    1
+                };
+                split_evenly(c, parts)
+            }) {
+                tasks.push(Task {
+                    id: id(),
+                    frames: Some(FrameRange {
+                        first: run[0],
+                        last: run[run.len() - 1],
+                    }),
+                    window: Some(*r),
+                    weight: r.pixels() * run.len() as u64,
+                });
+                order_by.push(estimate(run.len(), r.pixels()));
+            }
+        }
+    }
+    for &f in whole {
+        tasks.push(Task {
+            id: id(),
+            frames: Some(FrameRange { first: f, last: f }),
+            window: None,
+            weight: window.pixels(),
+        });
+        order_by.push(estimate(1, window.pixels()));
+    }
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| order_by[b].total_cmp(&order_by[a]));
+    WindowPlan {
+        tasks: order.iter().map(|&i| tasks[i].clone()).collect(),
+        marked_pixels,
+        rendered_pixels,
+    }
+}
+
+/// `seg` cut where it skips a frame of `frames` (a run of a POV-Ray process renders every frame
+/// from its first to its last).
+pub fn contiguous<'a>(seg: &'a [i64], frames: &[i64]) -> Vec<&'a [i64]> {
+    let pos = |f: &i64| frames.iter().position(|g| g == f);
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=seg.len() {
+        let breaks = i == seg.len() || pos(&seg[i]) != pos(&seg[i - 1]).map(|p| p + 1);
+        if breaks {
+            out.push(&seg[start..i]);
+            start = i;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -109,5 +504,344 @@ mod tests {
         };
         let rects = cover(&mask(2, 2, &[(0, 0), (1, 0), (0, 1), (1, 1)]), w);
         assert_eq!(rects, vec![w]);
+    }
+
+    fn counter() -> impl FnMut() -> usize {
+        let mut next = 0;
+        move || {
+            next += 1;
+            next - 1
+        }
+    }
+
+    fn image(rows: u32, cols: u32) -> Window {
+        Window {
+            start_row: 1,
+            end_row: rows,
+            start_col: 1,
+            end_col: cols,
+        }
+    }
+
+    #[test]
+    fn the_extents_pass_covers_every_frame_once() {
+        let frames: Vec<i64> = (3..=12).collect();
+        for jobs in [1, 3, 4, 10, 16] {
+            let mut id = counter();
+            let tasks = extents_tasks(&frames, jobs, Path::new("s/extents.pov"), &mut id);
+            assert!(tasks.len() <= jobs);
+            let covered: Vec<i64> = tasks
+                .iter()
+                .flat_map(|t| {
+                    let r = t.task.frames.unwrap();
+                    r.first..=r.last
+                })
+                .collect();
+            assert_eq!(covered, frames, "{jobs} jobs");
+            for (i, t) in tasks.iter().enumerate() {
+                assert_eq!(t.task.id, i);
+                let r = t.task.frames.unwrap();
+                assert_eq!(t.task.weight, (r.last - r.first + 1) as u64);
+                assert_eq!(t.args[0], "+Is/extents.pov");
+                assert_eq!(
+                    t.args[1..],
+                    ["+W1", "+H1", "-A", "+SR1", "+ER1", "+SC1", "+EC1"]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_reference_is_row_windows_of_its_frame_handed_out_after_the_extents() {
+        let w = image(100, 64);
+        let mut id = counter();
+        let extents = extents_tasks(&[1, 2, 3], 2, Path::new("e.pov"), &mut id);
+        let reference = reference_tasks(w, 32, 2, 1, &mut id);
+        let mut rows: Vec<(u32, u32)> = reference
+            .iter()
+            .map(|t| {
+                assert_eq!(t.frames, Some(FrameRange { first: 1, last: 1 }));
+                let r = t.window.unwrap();
+                assert_eq!((r.start_col, r.end_col), (1, 64));
+                assert_eq!(t.weight, r.pixels());
+                assert!(
+                    r.start_row == 1 || (r.start_row - 1) % 32 == 0,
+                    "on the grid"
+                );
+                (r.start_row, r.end_row)
+            })
+            .collect();
+        rows.sort();
+        assert_eq!(rows.first().unwrap().0, 1);
+        assert_eq!(rows.last().unwrap().1, 100);
+        assert!(rows.windows(2).all(|p| p[1].0 == p[0].1 + 1), "{rows:?}");
+        let order: Vec<usize> = first_phase_order(&extents, &reference)
+            .iter()
+            .map(|t| t.id)
+            .collect();
+        let n = extents.len() + reference.len();
+        assert_eq!(order, (0..n).rev().collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn probes_trace_every_sample_position_in_sixteen_bits() {
+        assert_eq!(probe_args(false, None), ["+FN16"]);
+        assert_eq!(
+            probe_args(true, Some((16, 12))),
+            ["+FN16", "+W16", "+H12", "Antialias_Threshold=0"]
+        );
+    }
+
+    #[test]
+    fn frames_whose_view_differs_from_the_first_are_rendered_whole() {
+        let view = |f: i64| if (3..=5).contains(&f) { 'b' } else { 'a' };
+        let (inc, whole, note) = split_by_view(&[1, 2, 3, 4, 5, 6], view);
+        assert_eq!(inc, [1, 2, 6]);
+        assert_eq!(whole, [3, 4, 5]);
+        assert_eq!(
+            note,
+            Some(PlanNote::NotIncremental {
+                why: "frames 3-5 rendered completely: their camera or lights differ from \
+                      frame 1's"
+                    .into()
+            })
+        );
+        let (inc, whole, note) = split_by_view(&[1, 2], |_| 0);
+        assert_eq!((inc, whole, note), (vec![1, 2], vec![], None));
+    }
+
+    /// A 64x64 difference marking the `x` x `y` pixels.
+    fn difference(x: std::ops::Range<u32>, y: std::ops::Range<u32>) -> Mask {
+        let mut m = Mask::new(64, 64);
+        for yy in y {
+            for xx in x.clone() {
+                m.set(xx, yy);
+            }
+        }
+        m
+    }
+
+    /// A cost model where a probe costs `probe` final renders (per pixel).
+    fn measured(probe: f64) -> CostModel {
+        let mut cost = CostModel::default();
+        cost.final_px.add(1.0, 1000);
+        cost.probe_px.add(probe, 1000);
+        cost
+    }
+
+    #[test]
+    fn the_root_probes_every_frame_over_the_whole_image() {
+        let w = image(64, 64);
+        let h = ProbeHierarchy::new((1..=4).collect(), w, 16, 0);
+        assert_eq!(h.depth(), 0);
+        assert_eq!(
+            h.level(),
+            [ProbeNode {
+                frames: vec![1, 2, 3, 4],
+                windows: vec![w],
+                parent_area: None
+            }]
+        );
+        let tasks = h.tasks(&[true], 1, &mut counter());
+        let probes: Vec<(Probe, Option<Window>)> =
+            tasks.iter().map(|t| (t.probe, t.task.window)).collect();
+        assert_eq!(probes, [(Probe::Dark, None), (Probe::Bright, None)]);
+        assert!(h.tasks(&[false], 1, &mut counter()).is_empty(), "no boxes");
+        assert!(ProbeHierarchy::new(Vec::new(), w, 16, 0).is_done());
+    }
+
+    #[test]
+    fn a_node_is_halved_only_when_forced_or_when_halving_pays() {
+        let w = image(64, 64);
+        // A 3x3 mark (a 5x5 one dilated) in the first 16x16 block: a 16x16 window.
+        let small = || difference(4..7, 4..7);
+        // Nothing measured, nothing forced: a leaf.
+        let mut h = ProbeHierarchy::new((1..=8).collect(), w, 16, 0);
+        h.marked(vec![small()], &mut CostModel::default());
+        assert!(h.is_done());
+        let leaves = h.into_leaves();
+        assert_eq!(leaves.len(), 1);
+        assert_eq!(leaves[0].frames, (1..=8).collect::<Vec<_>>());
+        assert_eq!(leaves[0].marks.count(), 25, "dilated by one pixel");
+        assert_eq!(
+            leaves[0].windows,
+            [Window {
+                end_row: 16,
+                end_col: 16,
+                ..w
+            }]
+        );
+
+        // Forced: halved whatever the cost, down to the forced depth.
+        let mut h = ProbeHierarchy::new((1..=8).collect(), w, 16, 1);
+        h.marked(vec![small()], &mut CostModel::default());
+        let window = Window {
+            end_row: 16,
+            end_col: 16,
+            ..w
+        };
+        assert_eq!(
+            h.level(),
+            [
+                ProbeNode {
+                    frames: vec![1, 2, 3, 4],
+                    windows: vec![window],
+                    parent_area: Some(256)
+                },
+                ProbeNode {
+                    frames: vec![5, 6, 7, 8],
+                    windows: vec![window],
+                    parent_area: Some(256)
+                }
+            ]
+        );
+        // The children are probed only in the parent's window.
+        let tasks = h.tasks(&[true, true], 1, &mut counter());
+        assert_eq!(tasks.len(), 4);
+        assert!(tasks.iter().all(|t| t.task.window == Some(window)));
+        let mut cost = CostModel::default();
+        h.marked(vec![small(), Mask::new(64, 64)], &mut cost);
+        assert_eq!(
+            cost.ratios,
+            [1.0, 0.0],
+            "each child's area over its parent's"
+        );
+        assert!(h.is_done(), "past the forced depth, nothing measured");
+        let leaves = h.into_leaves();
+        assert_eq!(leaves.len(), 2);
+        assert!(leaves[1].windows.is_empty() && leaves[1].marks.count() == 0);
+
+        // Measured: 8 frames x (1 - 0.75) = 2 frame-areas saved; halving pays against a probe
+        // of 0.25 (4 x 0.25 = 1), not of 1 (4).
+        let mut h = ProbeHierarchy::new((1..=8).collect(), w, 16, 0);
+        h.marked(vec![small()], &mut measured(1.0));
+        assert!(h.is_done());
+        let mut h = ProbeHierarchy::new((1..=8).collect(), w, 16, 0);
+        h.marked(vec![small()], &mut measured(0.25));
+        assert_eq!(h.level().len(), 2);
+        assert_eq!(h.depth(), 1);
+        // Nothing marked, or one frame: never halved, even when forced.
+        let mut h = ProbeHierarchy::new(vec![1, 2], w, 16, 5);
+        h.marked(vec![Mask::new(64, 64)], &mut measured(0.25));
+        assert!(h.is_done());
+        let mut h = ProbeHierarchy::new(vec![1], w, 16, 5);
+        h.marked(vec![small()], &mut measured(0.25));
+        assert!(h.is_done());
+    }
+
+    #[test]
+    fn probe_tasks_are_handed_out_largest_first() {
+        let w = image(64, 64);
+        let mut h = ProbeHierarchy::new((1..=4).collect(), w, 16, 1);
+        // Two marked areas: a 32x32 window and a 16x16 one.
+        let mut marks = difference(1..30, 1..30);
+        marks.union_with(&difference(49..62, 49..62));
+        h.marked(vec![marks], &mut CostModel::default());
+        let tasks = h.tasks(&[true, true], 7, &mut counter());
+        let weights: Vec<u64> = tasks.iter().map(|t| t.task.weight).collect();
+        assert_eq!(weights, [1024, 1024, 1024, 1024, 256, 256, 256, 256]);
+        // Equal weights keep their order: node 0 dark, node 0 bright, node 1 dark, ...
+        let order: Vec<(usize, Probe)> = tasks[..4].iter().map(|t| (t.node, t.probe)).collect();
+        assert_eq!(
+            order,
+            [
+                (0, Probe::Dark),
+                (0, Probe::Bright),
+                (1, Probe::Dark),
+                (1, Probe::Bright)
+            ]
+        );
+        assert!(
+            tasks
+                .iter()
+                .all(|t| t.task.frames == Some(FrameRange { first: 7, last: 7 }))
+        );
+    }
+
+    #[test]
+    fn window_runs_never_span_a_frame_rendered_elsewhere_and_go_longest_first() {
+        let w = image(64, 64);
+        let frames: Vec<i64> = (1..=10).collect();
+        // Frames 4 and 5 rendered whole; the leaves hold 1-3, 6-10 and nothing marked in 9-10.
+        let whole = [4, 5];
+        let leaf = |frames: Vec<i64>, windows: Vec<Window>| Leaf {
+            frames,
+            marks: Mask::new(64, 64),
+            windows,
+        };
+        let big = Window { end_row: 32, ..w };
+        let small = Window {
+            start_row: 49,
+            start_col: 49,
+            ..w
+        };
+        let leaves = [
+            leaf(vec![1, 2, 3, 6, 7, 8], vec![big, small]),
+            leaf(vec![9, 10], vec![]),
+        ];
+        let mut cost = measured(1.0);
+        cost.frame_wall.add(1.0, 10);
+        let mut id = counter();
+        let plan = window_tasks(&leaves, &frames, &whole, w, &cost, 1, &mut id);
+        assert_eq!(plan.rendered_pixels, 6 * (2048 + 256));
+        let mut ids: Vec<usize> = plan.tasks.iter().map(|t| t.id).collect();
+        ids.sort();
+        assert_eq!(ids, (0..plan.tasks.len()).collect::<Vec<_>>());
+        let estimate = |t: &Task| {
+            let r = t.frames.unwrap();
+            let px = t.window.map_or(w.pixels(), |w| w.pixels());
+            cost.window_seconds((r.last - r.first + 1) as usize, px)
+        };
+        assert!(
+            plan.tasks
+                .windows(2)
+                .all(|p| estimate(&p[0]) >= estimate(&p[1])),
+            "longest first"
+        );
+        for t in &plan.tasks {
+            let r = t.frames.unwrap();
+            match t.window {
+                None => assert!(r.first == r.last && whole.contains(&r.first)),
+                Some(_) => assert!(
+                    (r.first..=r.last).all(|f| !whole.contains(&f)),
+                    "{r:?} spans a frame rendered whole"
+                ),
+            }
+            assert_eq!(
+                t.weight,
+                t.window.map_or(w.pixels(), |w| w.pixels()) * (r.last - r.first + 1) as u64
+            );
+        }
+        // Every frame of a leaf is rendered once in each of its windows.
+        for win in [big, small] {
+            let mut covered: Vec<i64> = plan
+                .tasks
+                .iter()
+                .filter(|t| t.window == Some(win))
+                .flat_map(|t| {
+                    let r = t.frames.unwrap();
+                    r.first..=r.last
+                })
+                .collect();
+            covered.sort();
+            assert_eq!(covered, [1, 2, 3, 6, 7, 8]);
+        }
+        // One worker, so a share is half the work: the big window's runs (3 frames of 2048
+        // pixels of 7.9 s in all) are cut into halves of the share or less.
+        let share = {
+            let all: f64 = plan.tasks.iter().map(&estimate).sum();
+            all / 2.0
+        };
+        assert!(plan.tasks.iter().all(|t| estimate(t) <= share + 1e-9));
+    }
+
+    #[test]
+    fn runs_split_at_gaps() {
+        let frames = [1, 2, 3, 4, 5, 6, 7];
+        // Frames 3 and 4 are rendered completely elsewhere: a run may not span them.
+        let seg = [1, 2, 5, 6];
+        assert_eq!(contiguous(&seg, &frames), [&[1, 2][..], &[5, 6]]);
+        assert_eq!(contiguous(&frames, &frames), [&frames[..]]);
+        assert!(contiguous(&[], &frames).is_empty());
     }
 }

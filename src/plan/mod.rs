@@ -1,13 +1,16 @@
 //! Pure planning: the tasks for each mode, as plain serde values (a render farm or an MPI transport
 //! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
 
+pub mod auto;
 mod complete;
-mod incremental;
+pub mod cost;
+pub mod incremental;
 mod single;
 
 use serde::{Deserialize, Serialize};
 
 pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
+pub use cost::{CostModel, Rate, Took, core_seconds};
 pub use incremental::cover;
 pub use single::{plan_rows, plan_single};
 
@@ -112,6 +115,40 @@ pub struct ReachAsked {
     pub ran_in: Vec<i64>,
 }
 
+/// `items` cut into `parts` consecutive runs of nearly equal length.
+pub fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
+    let parts = parts.clamp(1, items.len().max(1));
+    let mut out = Vec::with_capacity(parts);
+    let mut start = 0;
+    for k in 0..parts {
+        let end = (items.len() * (k + 1)) / parts;
+        if end > start {
+            out.push(&items[start..end]);
+        }
+        start = end;
+    }
+    out
+}
+
+/// Frame numbers as runs: "1-3, 7".
+pub fn list(frames: &[i64]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < frames.len() {
+        let mut j = i;
+        while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
+            j += 1;
+        }
+        out.push(if i == j {
+            frames[i].to_string()
+        } else {
+            format!("{}-{}", frames[i], frames[j])
+        });
+        i = j + 1;
+    }
+    out.join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,5 +169,21 @@ mod tests {
         assert_eq!(plan.iter().map(|t| t.id).collect::<Vec<_>>(), [3, 4, 5, 6]);
         assert_eq!(ids.used(), 7);
         assert_eq!(ids.next_id(), 7);
+    }
+
+    #[test]
+    fn runs_split_evenly() {
+        let frames = [1, 2, 3, 4, 5, 6, 7];
+        assert_eq!(split_evenly(&frames, 3), [&[1, 2][..], &[3, 4], &[5, 6, 7]]);
+        assert_eq!(split_evenly(&frames, 10).len(), 7);
+        assert_eq!(split_evenly(&frames, 0), [&frames[..]]);
+        assert!(split_evenly::<i64>(&[], 3).is_empty());
+    }
+
+    #[test]
+    fn frames_are_listed_as_runs() {
+        assert_eq!(list(&[1, 2, 3, 7]), "1-3, 7");
+        assert_eq!(list(&[-1, 0, 2, 4, 5]), "-1-0, 2, 4-5");
+        assert_eq!(list(&[]), "");
     }
 }

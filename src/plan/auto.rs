@@ -1,0 +1,444 @@
+//! `--mode auto`'s estimate, pure: the tasks of its two phases (the extents pass beside the
+//! first frames in row bands; low-resolution probes beside the other frames as complete
+//! rendering renders them), and the choice from what they measured: the probes' difference
+//! and POV-Ray's CPU times of the bands and the probes (docs/INCREMENTAL.md, "`--mode auto`").
+//! Takes measurements as plain values; never runs POV-Ray nor reads an image.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::cost::Rate;
+use super::incremental::{PassTask, extents_tasks};
+use super::{FrameRange, PlanInput, Task, Window, cover, plan_complete};
+use crate::image::Mask;
+
+/// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
+/// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
+/// marked blocks; measured, incremental rendering took 1.2-1.3 times its estimate (balls:
+/// estimated 86%, took 100-103% of complete; bounce: 52%, took about 70%).
+pub const AUTO_MARGIN: f64 = 0.7;
+/// Within a band, marked blocks still cost more than the band's average (they hold the moving
+/// objects, their shadows and reflections).
+pub const MARKED_COST: f64 = 1.25;
+/// Row bands of the first frames, timed separately.
+pub const ESTIMATE_BANDS: u32 = 8;
+/// The estimate's probes render at this fraction of the resolution, each way.
+pub const LOW_SCALE: u32 = 4;
+
+/// `window` cut into about `n` bands of whole block rows.
+pub fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
+    let block = block.max(1);
+    let first = (window.start_row - 1) / block;
+    let last = (window.end_row - 1) / block;
+    let per = (last - first + 1).div_ceil(n.max(1)).max(1);
+    let mut out = Vec::new();
+    let mut b = first;
+    while b <= last {
+        let e = (b + per - 1).min(last);
+        out.push(Window {
+            start_row: (b * block + 1).max(window.start_row),
+            end_row: ((e + 1) * block).min(window.end_row),
+            ..window
+        });
+        b = e + 1;
+    }
+    out
+}
+
+/// The resolution of the estimate's probes for an image of `width` x `height`.
+pub fn low_resolution(width: u32, height: u32) -> (u32, u32) {
+    (
+        width.div_ceil(LOW_SCALE).max(1),
+        height.div_ceil(LOW_SCALE).max(1),
+    )
+}
+
+/// What the estimate's plan needs to know, already decided by the caller.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AutoInput {
+    /// The frames to render, in order.
+    pub frames: Vec<i64>,
+    /// The render window (the whole image: `auto` does not estimate a partial one).
+    pub window: Window,
+    pub block_size: u32,
+    pub cores: usize,
+    /// Complete rendering's workers.
+    pub jobs: usize,
+    /// The latency-bound passes' workers ([`super::cost::pass_jobs`]).
+    pub pass_jobs: usize,
+    /// Whether complete rendering must render the frames in order, and why.
+    pub in_order: Option<String>,
+}
+
+/// The estimate's first phase and the frames after it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EstimatePlan {
+    /// How many of the first frames are rendered in bands (one per core).
+    pub early: usize,
+    /// The row bands of those frames.
+    pub bands: Vec<Window>,
+    /// The extents pass over the other frames.
+    pub extents: Vec<PassTask>,
+    /// The first frames, band by band: real output, written as usual.
+    pub band_tasks: Vec<Task>,
+    /// The other frames as complete rendering would render them: they keep the cores busy
+    /// while the probes run and, when complete rendering wins, they are all that is left.
+    pub rest: Vec<Task>,
+}
+
+impl EstimatePlan {
+    /// Number the tasks in this order: the extents runs, the bands, the other frames.
+    pub fn new(
+        input: &AutoInput,
+        extents_main: &Path,
+        id: &mut dyn FnMut() -> usize,
+    ) -> EstimatePlan {
+        let early = input.cores.min(input.frames.len());
+        let extents = extents_tasks(&input.frames[early..], input.pass_jobs, extents_main, id);
+        // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
+        // expensive (marked areas are mostly the expensive ones).
+        let bands = row_bands(input.window, input.block_size, ESTIMATE_BANDS);
+        let band_tasks: Vec<Task> = input.frames[..early]
+            .iter()
+            .flat_map(|&f| bands.iter().map(move |b| (f, *b)))
+            .map(|(f, b)| Task {
+                id: id(),
+                frames: Some(FrameRange { first: f, last: f }),
+                window: Some(b),
+                weight: b.pixels(),
+            })
+            .collect();
+        let rest_plan = plan_complete(&PlanInput {
+            frames: input.frames[early..].to_vec(),
+            window: input.window,
+            block_size: input.block_size,
+            workers: input.jobs.min(input.cores),
+            split: Ok(()),
+            in_order: input.in_order.clone(),
+        });
+        let rest = rest_plan
+            .tasks
+            .iter()
+            .map(|t| Task { id: id(), ..*t })
+            .collect();
+        EstimatePlan {
+            early,
+            bands,
+            extents,
+            band_tasks,
+            rest,
+        }
+    }
+
+    /// The first phase in hand-out order: the extents runs first, then the bands.
+    pub fn first_phase(&self) -> Vec<Task> {
+        let extents = self.extents.iter().map(|p| p.task.clone());
+        extents.chain(self.band_tasks.iter().cloned()).collect()
+    }
+
+    /// The first phase's workers: each extents run on a worker of its own (they mostly idle:
+    /// POV-Ray waits ~0.27 s between frames), and the bands fill the cores meanwhile on two
+    /// workers per core. (Sharing the workers, the extents runs would hold them all at the
+    /// start or leave the cores idle at the end of the phase.) `user`: the user's `--jobs`.
+    pub fn first_jobs(&self, user: Option<usize>, cores: usize) -> usize {
+        user.unwrap_or(self.extents.len() + 2 * cores)
+    }
+
+    /// The tasks whose frames are written: the bands and the other frames.
+    pub fn frame_tasks(&self) -> Vec<Task> {
+        let mut tasks = self.band_tasks.clone();
+        tasks.extend(self.rest.iter().cloned());
+        tasks
+    }
+}
+
+/// The estimate's dark and bright probes (in that order), of every remaining frame's boxes at
+/// `low` resolution, numbered at `frame`.
+pub fn estimate_probe_tasks(
+    frame: i64,
+    low: (u32, u32),
+    id: &mut dyn FnMut() -> usize,
+) -> Vec<Task> {
+    (0..2)
+        .map(|_| Task {
+            id: id(),
+            frames: Some(FrameRange {
+                first: frame,
+                last: frame,
+            }),
+            window: None,
+            weight: u64::from(low.0) * u64::from(low.1),
+        })
+        .collect()
+}
+
+/// POV-Ray's CPU times of the frames rendered while estimating.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FrameTimes {
+    /// Per pixel.
+    pub frame: Rate,
+    /// Per row band (by first row), over the banded frames.
+    pub band: BTreeMap<u32, f64>,
+}
+
+impl FrameTimes {
+    /// A frame task done, with the CPU seconds POV-Ray reported for it (None: none).
+    pub fn frame_done(&mut self, task: &Task, cpu: Option<f64>) {
+        if let Some(cpu) = cpu {
+            self.frame.add(cpu, task.weight);
+            if let Some(w) = task.window {
+                *self.band.entry(w.start_row).or_default() += cpu;
+            }
+        }
+    }
+}
+
+/// What `auto` chose, and why.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Choice {
+    pub incremental: bool,
+    /// The estimate behind the choice.
+    pub why: String,
+}
+
+/// What `auto`'s estimate needs besides the measurements.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Estimate {
+    pub window: Window,
+    pub block: u32,
+    /// The bands timed in the first phase.
+    pub bands: Vec<Window>,
+}
+
+impl Estimate {
+    /// From the low-resolution probes' difference (`low`: the pixels where the dark and the
+    /// bright probe differ) and the times so far: whether incremental rendering of the `left`
+    /// frames pays, and why (Err: no estimate can be made, and why).
+    pub fn choose(
+        &self,
+        low: &Mask,
+        times: &FrameTimes,
+        probe_cpu: Rate,
+        left: usize,
+    ) -> Result<Choice, String> {
+        let low = low.dilate(1);
+        let (lw, lh) = (low.width, low.height);
+        let (width, height) = (
+            self.window.end_col - self.window.start_col + 1,
+            self.window.end_row - self.window.start_row + 1,
+        );
+        // The low-resolution marks, scaled up to whole render blocks.
+        let mut marks = Mask::new(width, height);
+        for y in 0..height {
+            for x in 0..width {
+                if low.get((x / LOW_SCALE).min(lw - 1), (y / LOW_SCALE).min(lh - 1)) {
+                    marks.set(x, y);
+                }
+            }
+        }
+        let rects = cover(&marks.blocks(self.block), self.window);
+        let covered: u64 = rects.iter().map(Window::pixels).sum();
+        let m = covered as f64 / self.window.pixels() as f64;
+        // The marked share of the cost: per band, its marked area times its CPU time.
+        let band_total: f64 = times.band.values().sum();
+        let m_cost = if band_total > 0.0 {
+            self.bands
+                .iter()
+                .map(|b| {
+                    let inside: u64 = rects
+                        .iter()
+                        .map(|r| {
+                            let rows = (r.end_row.min(b.end_row) + 1)
+                                .saturating_sub(r.start_row.max(b.start_row));
+                            u64::from(rows) * u64::from(r.end_col + 1 - r.start_col)
+                        })
+                        .sum();
+                    times.band.get(&b.start_row).copied().unwrap_or(0.0) * inside as f64
+                        / b.pixels() as f64
+                })
+                .sum::<f64>()
+                / band_total
+        } else {
+            m
+        };
+        let (Some(fin), Some(probe)) = (
+            times.frame.per_unit().filter(|&f| f > 0.0),
+            (probe_cpu.units > 0).then(|| probe_cpu.seconds / probe_cpu.units as f64),
+        ) else {
+            return Err(
+                "POV-Ray reported no CPU times (statistics off, or frames too cheap to time)"
+                    .into(),
+            );
+        };
+        let q = probe / fin;
+        let left = left.max(1) as f64;
+        let incremental_cost = 1.0 + 2.0 * q + left * (m_cost * MARKED_COST).min(1.0);
+        let incremental = incremental_cost < AUTO_MARGIN * left;
+        Ok(Choice {
+            incremental,
+            why: format!(
+                "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
+                 image, {:.0}% of its cost; a probe costs {q:.1} frames; incremental below {:.0}%)",
+                100.0 * incremental_cost / left,
+                100.0 * m,
+                100.0 * m_cost,
+                100.0 * AUTO_MARGIN
+            ),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window(rows: u32, cols: u32) -> Window {
+        Window {
+            start_row: 1,
+            end_row: rows,
+            start_col: 1,
+            end_col: cols,
+        }
+    }
+
+    #[test]
+    fn bands_are_whole_block_rows_covering_the_window_once() {
+        let bands = row_bands(window(150, 40), 32, 8);
+        // 5 block rows, one per band.
+        let rows: Vec<(u32, u32)> = bands.iter().map(|b| (b.start_row, b.end_row)).collect();
+        assert_eq!(rows, [(1, 32), (33, 64), (65, 96), (97, 128), (129, 150)]);
+        let bands = row_bands(window(576, 768), 32, 8);
+        assert_eq!(bands.len(), 6, "18 block rows in bands of 3");
+        assert!(bands.windows(2).all(|p| p[1].start_row == p[0].end_row + 1));
+        assert_eq!(bands.last().unwrap().end_row, 576);
+    }
+
+    /// A 256x256 image in 8 bands of 32 rows, each band timed at 1 s but the first at
+    /// `first_band` s; frames at 1 s of CPU per 65536 pixels (a frame), probes at `probe` s
+    /// for the same pixels.
+    fn measured(first_band: f64, probe: f64) -> (Estimate, FrameTimes, Rate) {
+        let w = window(256, 256);
+        let bands = row_bands(w, 32, ESTIMATE_BANDS);
+        let mut times = FrameTimes::default();
+        for b in &bands {
+            let task = Task {
+                id: 0,
+                frames: Some(FrameRange { first: 1, last: 1 }),
+                window: Some(*b),
+                weight: b.pixels(),
+            };
+            let cpu = if b.start_row == 1 { first_band } else { 1.0 };
+            times.frame_done(&task, Some(cpu));
+        }
+        let frame = times.frame.seconds;
+        let mut probe_cpu = Rate::default();
+        probe_cpu.add(probe * frame, 65536);
+        let estimate = Estimate {
+            window: w,
+            block: 32,
+            bands,
+        };
+        (estimate, times, probe_cpu)
+    }
+
+    /// Low-resolution (64x64) differences marking the pixels `x0..x1` of rows `y0..y1`.
+    fn low(x: std::ops::Range<u32>, y: std::ops::Range<u32>) -> Mask {
+        let mut m = Mask::new(64, 64);
+        for yy in y {
+            for xx in x.clone() {
+                m.set(xx, yy);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_small_cheap_mark_chooses_incremental_rendering() {
+        let (estimate, times, probe_cpu) = measured(1.0, 4.0);
+        // One low pixel, dilated to 3x3, scaled up: 12x12 pixels in one block of the second
+        // band (1/8 of the time).
+        let choice = estimate
+            .choose(&low(9..10, 9..10), &times, probe_cpu, 100)
+            .unwrap();
+        assert!(choice.incremental, "{}", choice.why);
+        // 1 + 2 x 4 + 100 x 1.25 x (1/8 of the band's time, 1/8 of the frame's).
+        assert!(choice.why.starts_with("estimated at 11%"), "{}", choice.why);
+        assert!(choice.why.contains("blocks marked: 2% of the image"));
+    }
+
+    #[test]
+    fn the_margin_decides_between_both_sides() {
+        // The whole first band marked: 1/8 of the image.
+        let marked = low(0..64, 2..5);
+        // Its cost at the band average: 1 + 2q + n x 0.125 x 1.25 with n = 100, q = 4:
+        // 24.6% of complete, incremental.
+        let (estimate, times, probe_cpu) = measured(1.0, 4.0);
+        let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+        assert!(c.incremental, "{}", c.why);
+        // The first band holds nearly all the cost: the marked share of the cost is 0.9 of
+        // the frame's (x 1.25 caps at 1): above the margin, complete.
+        let (estimate, times, probe_cpu) = measured(63.0, 4.0);
+        let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+        assert!(!c.incremental, "{}", c.why);
+        // Just below and just above 70%: 1 + 2q + 100 x 0.15625 = 70 -/+ 0.5.
+        for (q, incremental) in [(26.6875 - 0.25, true), (26.6875 + 0.25, false)] {
+            let (estimate, times, probe_cpu) = measured(1.0, q);
+            let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+            assert_eq!(c.incremental, incremental, "q = {q}: {}", c.why);
+        }
+    }
+
+    #[test]
+    fn no_estimate_without_cpu_times() {
+        let (estimate, _, probe_cpu) = measured(1.0, 4.0);
+        let why = estimate
+            .choose(&low(0..1, 0..1), &FrameTimes::default(), probe_cpu, 10)
+            .unwrap_err();
+        assert!(why.contains("no CPU times"), "{why}");
+    }
+
+    #[test]
+    fn the_estimate_numbers_extents_then_bands_then_the_rest() {
+        let input = AutoInput {
+            frames: (1..=12).collect(),
+            window: window(96, 64),
+            block_size: 32,
+            cores: 2,
+            jobs: 6,
+            pass_jobs: 8,
+            in_order: None,
+        };
+        let mut next = 0;
+        let mut id = || {
+            next += 1;
+            next - 1
+        };
+        let plan = EstimatePlan::new(&input, Path::new("x/extents.pov"), &mut id);
+        assert_eq!(plan.early, 2);
+        // 10 frames over 8 runs: chunks of 2.
+        assert_eq!(plan.extents.len(), 5);
+        assert_eq!(plan.bands.len(), 3, "3 block rows, one band each");
+        assert_eq!(plan.band_tasks.len(), 6);
+        let ids: Vec<usize> = plan
+            .first_phase()
+            .iter()
+            .chain(&plan.rest)
+            .map(|t| t.id)
+            .collect();
+        assert_eq!(ids, (0..ids.len()).collect::<Vec<_>>());
+        // The rest covers frames 3-12 once each (the last two in halves).
+        let mut rest: Vec<i64> = plan.rest.iter().map(|t| t.frames.unwrap().first).collect();
+        rest.dedup();
+        rest.sort();
+        rest.dedup();
+        assert_eq!(rest, (3..=12).collect::<Vec<_>>());
+        assert_eq!(plan.first_jobs(None, 2), 9);
+        assert_eq!(plan.first_jobs(Some(3), 2), 3);
+        let probes = estimate_probe_tasks(1, low_resolution(64, 96), &mut id);
+        assert_eq!(probes.len(), 2);
+        assert_eq!(probes[0].weight, 16 * 24);
+        assert_eq!(probes[1].id, probes[0].id + 1);
+    }
+}
