@@ -70,6 +70,8 @@ pub struct AutoInput {
     pub pass_jobs: usize,
     /// Whether complete rendering must render the frames in order, and why.
     pub in_order: Option<String>,
+    /// The image's width and height (the probes render at a quarter of them).
+    pub size: (u32, u32),
 }
 
 /// The estimate's first phase and the frames after it.
@@ -172,6 +174,92 @@ pub fn estimate_probe_tasks(
             weight: u64::from(low.0) * u64::from(low.1),
         })
         .collect()
+}
+
+/// `auto`'s decisions over its two phases, from what each measured: render runs the phase the
+/// planner names (first [`EstimatePlan::first_phase`], then what [`first_phase_done`]
+/// returns), hands back each task's CPU time and the probes' difference, and gets the choice.
+///
+/// [`first_phase_done`]: AutoPlanner::first_phase_done
+#[derive(Debug, Clone)]
+pub struct AutoPlanner {
+    plan: EstimatePlan,
+    estimate: Estimate,
+    /// The frame the probes are numbered at (the first).
+    first: i64,
+    low: (u32, u32),
+    times: FrameTimes,
+    probe_cpu: Rate,
+}
+
+/// What `auto` does after its first phase.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum AutoStep {
+    /// Run the estimate's dark and bright probes (in that order) at `low` resolution, ahead of
+    /// the other frames ([`EstimatePlan::rest`]); when both are in, [`AutoPlanner::choose`].
+    Probes { probes: Vec<Task>, low: (u32, u32) },
+    /// Render every frame completely, without an estimate, and why.
+    Complete(String),
+}
+
+impl AutoPlanner {
+    /// The plan of the first phase, numbered by `id` ([`EstimatePlan::new`]).
+    pub fn new(
+        input: &AutoInput,
+        extents_main: &Path,
+        id: &mut dyn FnMut() -> usize,
+    ) -> AutoPlanner {
+        let plan = EstimatePlan::new(input, extents_main, id);
+        let estimate = Estimate {
+            window: input.window,
+            block: input.block_size,
+            bands: plan.bands.clone(),
+        };
+        AutoPlanner {
+            plan,
+            estimate,
+            first: input.frames.first().copied().unwrap_or_default(),
+            low: low_resolution(input.size.0, input.size.1),
+            times: FrameTimes::default(),
+            probe_cpu: Rate::default(),
+        }
+    }
+
+    pub fn plan(&self) -> &EstimatePlan {
+        &self.plan
+    }
+
+    /// A frame task (a band, or one of the other frames) done, with the CPU seconds POV-Ray
+    /// reported for it.
+    pub fn frame_done(&mut self, task: &Task, cpu: Option<f64>) {
+        self.times.frame_done(task, cpu);
+    }
+
+    /// A probe done, with the CPU seconds POV-Ray reported for it.
+    pub fn probe_done(&mut self, task: &Task, cpu: Option<f64>) {
+        if let Some(cpu) = cpu {
+            self.probe_cpu.add(cpu, task.weight);
+        }
+    }
+
+    /// The first phase is done; `unbounded`: a dynamic object of the frames after it is
+    /// unbounded (the probes would mark everything). The probes are numbered by `id`.
+    pub fn first_phase_done(&self, unbounded: bool, id: &mut dyn FnMut() -> usize) -> AutoStep {
+        if unbounded {
+            return AutoStep::Complete("a dynamic object is unbounded".into());
+        }
+        AutoStep::Probes {
+            probes: estimate_probe_tasks(self.first, self.low, id),
+            low: self.low,
+        }
+    }
+
+    /// Both probes are in (`difference`: where they differ), `left` frames not yet written:
+    /// the choice ([`Estimate::choose`], from the times handed back so far).
+    pub fn choose(&self, difference: &Mask, left: usize) -> Result<Choice, String> {
+        self.estimate
+            .choose(difference, &self.times, self.probe_cpu, left)
+    }
 }
 
 /// POV-Ray's CPU times of the frames rendered while estimating.
@@ -344,7 +432,7 @@ mod tests {
     }
 
     /// Low-resolution (64x64) differences marking the pixels `x0..x1` of rows `y0..y1`.
-    fn low(x: std::ops::Range<u32>, y: std::ops::Range<u32>) -> Mask {
+    fn low_marks(x: std::ops::Range<u32>, y: std::ops::Range<u32>) -> Mask {
         let mut m = Mask::new(64, 64);
         for yy in y {
             for xx in x.clone() {
@@ -360,7 +448,7 @@ mod tests {
         // One low pixel, dilated to 3x3, scaled up: 12x12 pixels in one block of the second
         // band (1/8 of the time).
         let choice = estimate
-            .choose(&low(9..10, 9..10), &times, probe_cpu, 100)
+            .choose(&low_marks(9..10, 9..10), &times, probe_cpu, 100)
             .unwrap();
         assert!(choice.incremental, "{}", choice.why);
         // 1 + 2 x 4 + 100 x 1.25 x (1/8 of the band's time, 1/8 of the frame's).
@@ -371,7 +459,7 @@ mod tests {
     #[test]
     fn the_margin_decides_between_both_sides() {
         // The whole first band marked: 1/8 of the image.
-        let marked = low(0..64, 2..5);
+        let marked = low_marks(0..64, 2..5);
         // Its cost at the band average: 1 + 2q + n x 0.125 x 1.25 with n = 100, q = 4:
         // 24.6% of complete, incremental.
         let (estimate, times, probe_cpu) = measured(1.0, 4.0);
@@ -394,7 +482,12 @@ mod tests {
     fn no_estimate_without_cpu_times() {
         let (estimate, _, probe_cpu) = measured(1.0, 4.0);
         let why = estimate
-            .choose(&low(0..1, 0..1), &FrameTimes::default(), probe_cpu, 10)
+            .choose(
+                &low_marks(0..1, 0..1),
+                &FrameTimes::default(),
+                probe_cpu,
+                10,
+            )
             .unwrap_err();
         assert!(why.contains("no CPU times"), "{why}");
     }
@@ -409,6 +502,7 @@ mod tests {
             jobs: 6,
             pass_jobs: 8,
             in_order: None,
+            size: (64, 96),
         };
         let mut next = 0;
         let mut id = || {
@@ -440,5 +534,65 @@ mod tests {
         assert_eq!(probes.len(), 2);
         assert_eq!(probes[0].weight, 16 * 24);
         assert_eq!(probes[1].id, probes[0].id + 1);
+    }
+
+    #[test]
+    fn the_planner_probes_after_the_first_phase_then_chooses() {
+        let input = AutoInput {
+            frames: (1..=50).collect(),
+            window: window(256, 256),
+            block_size: 32,
+            cores: 2,
+            jobs: 6,
+            pass_jobs: 8,
+            in_order: None,
+            size: (256, 256),
+        };
+        let mut next = 0;
+        let mut id = || {
+            next += 1;
+            next - 1
+        };
+        let mut planner = AutoPlanner::new(&input, Path::new("e.pov"), &mut id);
+        let used = planner.plan().first_phase().len() + planner.plan().rest.len();
+        assert_eq!(
+            planner.first_phase_done(true, &mut id),
+            AutoStep::Complete("a dynamic object is unbounded".into())
+        );
+        let AutoStep::Probes { probes, low } = planner.first_phase_done(false, &mut id) else {
+            panic!("bounded objects are probed");
+        };
+        assert_eq!(low, (64, 64));
+        let ids: Vec<usize> = probes.iter().map(|t| t.id).collect();
+        assert_eq!(
+            ids,
+            [used, used + 1],
+            "numbered after the first phase's tasks"
+        );
+        assert!(
+            planner.choose(&Mask::new(64, 64), 48).is_err(),
+            "no CPU times yet"
+        );
+        // The times handed back make the estimate.
+        let mut times = FrameTimes::default();
+        let mut probe_cpu = Rate::default();
+        for b in &planner.plan().band_tasks.clone() {
+            planner.frame_done(b, Some(1.0));
+            times.frame_done(b, Some(1.0));
+        }
+        for p in &probes {
+            planner.probe_done(p, Some(8.0));
+            probe_cpu.add(8.0, p.weight);
+        }
+        planner.probe_done(&probes[0], None);
+        let estimate = Estimate {
+            window: input.window,
+            block: 32,
+            bands: planner.plan().bands.clone(),
+        };
+        let marked = low_marks(0..64, 2..5);
+        let want = estimate.choose(&marked, &times, probe_cpu, 48);
+        assert!(want.is_ok(), "{want:?}");
+        assert_eq!(planner.choose(&marked, 48), want);
     }
 }

@@ -32,10 +32,8 @@ use super::{
 use crate::image::{self, FrameImage, Mask};
 use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
-use crate::plan::auto::{
-    self as estimating, AutoInput, Choice, Estimate, EstimatePlan, FrameTimes,
-};
-use crate::plan::cost::{self, CostModel, Rate, Took, core_seconds};
+use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice};
+use crate::plan::cost::{self, CostModel, Took, core_seconds};
 use crate::plan::incremental::{self as planned, Probe, ProbeHierarchy};
 use crate::plan::{self, Task, TaskIds, Window};
 // `render::reach` takes these from here.
@@ -818,8 +816,9 @@ pub fn auto_choice(
     let pass_jobs = cost::pass_jobs(cfg.jobs, jobs, cores());
     let mut id = || ids.next_id();
     // Phase 1: the extents pass (POV-Ray mostly idles in it), and the first frames in bands,
-    // the extents runs first, each on a worker of its own (`plan::auto::EstimatePlan`).
-    let estimate_plan = EstimatePlan::new(
+    // the extents runs first, each on a worker of its own (`plan::auto::EstimatePlan`). The
+    // planner takes the times and the probes' difference and makes the choice.
+    let mut planner = AutoPlanner::new(
         &AutoInput {
             frames: frames.to_vec(),
             window,
@@ -828,10 +827,12 @@ pub fn auto_choice(
             jobs,
             pass_jobs,
             in_order: super::in_order_reason(p),
+            size: (o.width, o.height),
         },
         &extents_main,
         &mut id,
     );
+    let estimate_plan = planner.plan();
     let early = estimate_plan.early;
     let specs: BTreeMap<usize, Vec<String>> = estimate_plan
         .extents
@@ -840,7 +841,7 @@ pub fn auto_choice(
         .collect();
     let order = estimate_plan.first_phase();
     let first_jobs = estimate_plan.first_jobs(cfg.jobs, cores());
-    let rest_tasks = &estimate_plan.rest;
+    let rest_tasks = estimate_plan.rest.clone();
     let assembler_tasks = estimate_plan.frame_tasks();
     let mut assembler = Assembler::new(p, frames, &assembler_tasks);
     // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
@@ -868,7 +869,6 @@ pub fn auto_choice(
             drop_queued: None,
         }
     };
-    let mut times = FrameTimes::default();
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
     let result = run_phase(
@@ -880,7 +880,7 @@ pub fn auto_choice(
         on_event,
         &mut |task, dir, ev| {
             if frame_ids.contains(&task.id) {
-                times.frame_done(task, stderr_cpu(dir));
+                planner.frame_done(task, stderr_cpu(dir));
                 assembler.task_done(task, dir, ev)
             } else {
                 let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
@@ -915,22 +915,24 @@ pub fn auto_choice(
         .filter(|f| extents[f].views == extents[&rest[0]].views)
         .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
         .collect();
-    if boxes.iter().any(Aabb::is_unbounded) {
-        assembler.roll_back_from(i64::MIN, on_event);
-        return Ok(complete("a dynamic object is unbounded".into()));
-    }
+    let (probe_tasks, low) =
+        match planner.first_phase_done(boxes.iter().any(Aabb::is_unbounded), &mut id) {
+            AutoStep::Probes { probes, low } => (probes, low),
+            AutoStep::Complete(why) => {
+                assembler.roll_back_from(i64::MIN, on_event);
+                return Ok(complete(why));
+            }
+        };
 
     // Phase 2: dark and bright probes of every remaining frame's boxes at a quarter of the
     // resolution, then the other frames. When the probes are in, the estimate is made; if
     // incremental rendering wins, the frames not yet started are dropped and left to it.
-    let low = estimating::low_resolution(o.width, o.height);
     let probe_args = planned::probe_args(o.antialias.enabled, Some(low));
     let mut mains = Vec::new();
     for (k, probe) in Probe::BOTH.into_iter().enumerate() {
         let dir = s.join(format!("estimate-{k}"));
         mains.push(write_probe(p, analysis, &boxes, probe, &dir).map_err(io)?);
     }
-    let probe_tasks = estimating::estimate_probe_tasks(frames[0], low, &mut id);
     let mut specs = BTreeMap::new();
     for (t, main) in probe_tasks.iter().zip(&mains) {
         let mut spec = vec![format!("+I{}", main.display())];
@@ -941,7 +943,6 @@ pub fn auto_choice(
     let mut order: Vec<Task> = probe_tasks;
     order.extend(rest_tasks.iter().cloned());
     let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
-    let mut probe_cpu = Rate::default();
     let mut choice: Option<Result<Choice, String>> = None;
     let stop = Rc::new(Cell::new(false));
     let rest_ids: Vec<usize> = rest_tasks.iter().map(|t| t.id).collect();
@@ -950,11 +951,6 @@ pub fn auto_choice(
         when: stop.clone(),
         which: Box::new(move |t| rest_ids.contains(&t.id)),
     });
-    let estimate = Estimate {
-        window,
-        block: o.render_block_size,
-        bands: estimate_plan.bands.clone(),
-    };
     let result = run_phase(
         cfg,
         pass_jobs,
@@ -964,15 +960,12 @@ pub fn auto_choice(
         on_event,
         &mut |task, dir, ev| {
             if probe_ids.contains(&task.id) {
-                if let Some(cpu) = stderr_cpu(dir) {
-                    probe_cpu.add(cpu, task.weight);
-                }
+                planner.probe_done(task, stderr_cpu(dir));
                 probes.insert(task.id, pass_image(dir).map_err(PassError::Output)?);
                 if probes.len() == probe_ids.len() {
                     let left = assembler.frames_left(&frames[early..]);
                     let (dark, bright) = (&probes[&probe_ids[0]], &probes[&probe_ids[1]]);
-                    let low = low_difference(dark, bright)?;
-                    let c = estimate.choose(&low, &times, probe_cpu, left);
+                    let c = planner.choose(&low_difference(dark, bright)?, left);
                     let (mode, note) = match &c {
                         Ok(Choice {
                             incremental: true,
@@ -1003,7 +996,7 @@ pub fn auto_choice(
                 }
                 Ok(())
             } else {
-                times.frame_done(task, stderr_cpu(dir));
+                planner.frame_done(task, stderr_cpu(dir));
                 assembler.task_done(task, dir, ev)
             }
         },
