@@ -5,6 +5,7 @@ pub mod auto;
 mod complete;
 pub mod cost;
 pub mod incremental;
+pub mod probes;
 mod single;
 
 use serde::{Deserialize, Serialize};
@@ -147,6 +148,38 @@ pub fn list(frames: &[i64]) -> String {
         i = j + 1;
     }
     out.join(", ")
+}
+
+/// Helpers for the planners' unit tests.
+#[cfg(test)]
+mod testing {
+    use super::Window;
+    use super::cost::CostModel;
+
+    pub fn counter() -> impl FnMut() -> usize {
+        let mut next = 0;
+        move || {
+            next += 1;
+            next - 1
+        }
+    }
+
+    pub fn image(rows: u32, cols: u32) -> Window {
+        Window {
+            start_row: 1,
+            end_row: rows,
+            start_col: 1,
+            end_col: cols,
+        }
+    }
+
+    /// A cost model where a probe costs `probe` final renders (per pixel).
+    pub fn measured(probe: f64) -> CostModel {
+        let mut cost = CostModel::default();
+        cost.final_px.add(1.0, 1000);
+        cost.probe_px.add(probe, 1000);
+        cost
+    }
 }
 
 #[cfg(test)]

@@ -34,7 +34,8 @@ use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice};
 use crate::plan::cost::{self, CostModel, Took, core_seconds};
-use crate::plan::incremental::{self as planned, Probe, ProbeHierarchy};
+use crate::plan::incremental as planned;
+use crate::plan::probes::{Probe, ProbeHierarchy};
 use crate::plan::{self, Task, TaskIds, Window};
 // `render::reach` takes these from here.
 pub(super) use crate::plan::{list, split_evenly};
