@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 
 use super::assemble::{self, Assembler};
 use super::{
-    POVRAY_STARTUP, PassError, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary,
-    cores, povray_program, scratch_dir,
+    Job, POVRAY_STARTUP, PassError, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
+    povray_program, scratch_dir,
 };
 use crate::image::{self, FrameImage, Mask};
 use crate::options::FileType;
@@ -61,7 +61,7 @@ pub struct IncrementalStats {
 }
 
 /// Whether the whole animation can be rendered incrementally; the analysis if so.
-pub fn eligibility(p: &Prepared) -> Result<Arc<Analysis>, String> {
+pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
     if p.frames.is_empty() {
         return Err("a still has nothing to reuse".into());
     }
@@ -283,7 +283,7 @@ pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
 /// Render incrementally; `analysis` from [`eligibility`].
 pub fn render_incremental(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
@@ -538,7 +538,7 @@ pub fn render_incremental(
 /// Write into `dir` a probe of the static scene with a box of `probe`'s template (dark or
 /// bright) for each of `boxes`; returns its main file.
 fn write_probe(
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     boxes: &[Aabb],
     probe: Probe,
@@ -628,7 +628,7 @@ fn parse_frame_extents<'a>(
 /// `pipov analyze`, which decides per frame as rendering would).
 pub fn frame_views(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
@@ -752,7 +752,7 @@ pub const AUTO_MIN_FRAMES: usize = 10;
 
 /// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
 /// (`analyze` says the same).
-pub fn auto_declines(p: &Prepared, frames: usize) -> Option<String> {
+pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
     let o = &p.options;
     let min = if o.antialias.enabled {
         AUTO_MIN_FRAMES_AA
@@ -778,7 +778,7 @@ pub fn auto_declines(p: &Prepared, frames: usize) -> Option<String> {
 /// cost against a final frame's, measured by POV-Ray itself.
 pub fn auto_choice(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
