@@ -27,7 +27,9 @@ pub use state::STATE_DIR;
 
 // What moved out of `render` (issue 12), under the old paths, so that `super::RenderError`,
 // `super::cores()` and the like in this module's files keep working.
-pub use crate::error::{CommitError, DestinationError, POVRAY_PACKAGE, RenderError, StateError};
+pub use crate::error::{
+    CommitError, DestinationError, POVRAY_PACKAGE, PassError, RenderError, StateError,
+};
 pub use crate::event::{IncrementalStats, RenderEvent, RenderSummary};
 pub use crate::job::{Job, Mode, RenderConfig, default_jobs};
 pub use crate::plan::eligibility::{auto_declines, eligibility};
