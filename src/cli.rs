@@ -377,6 +377,7 @@ impl RenderArgs {
             task_timeout,
             probe_levels: self.probe_levels,
             worker_cap: None,
+            executor: crate::run::local(),
         })
     }
 }
@@ -513,6 +514,7 @@ fn run(command: Command) -> Result<(), Error> {
                 task_timeout: None,
                 probe_levels: 0,
                 worker_cap: None,
+                executor: crate::run::local(),
             };
             // As `render` would, before deciding anything per frame.
             let frames = prepared.frames.clone();

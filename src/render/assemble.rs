@@ -4,16 +4,17 @@
 
 use std::collections::HashMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::commit::Committer;
 use super::{Prepared, RenderError, RenderEvent};
-use crate::image::{self, ImageError, Rect};
+use crate::image::{self, Rect};
 use crate::plan::{Task, Window};
+use crate::run::{Expect, FrameFile, ImageFile, WorkOutput};
 
 struct FrameState {
     expected: usize,
-    parts: Vec<(PathBuf, Option<Window>)>,
+    parts: Vec<(ImageFile, Option<Window>)>,
     /// The task whose `#debug` text stands for this frame (the first part of it).
     debug_task: Option<usize>,
     debug: String,
@@ -59,9 +60,11 @@ fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
     }
 }
 
-/// Where POV-Ray put a frame's image in an attempt directory.
-fn locate(p: &Prepared, dir: &Path, frame: Option<i64>) -> PathBuf {
-    p.options.output_path_in(dir, frame)
+/// The name POV-Ray gives a frame's image in a worker's output directory.
+fn image_name(p: &Prepared, frame: Option<i64>) -> String {
+    let path = p.options.output_path_in(Path::new("."), frame);
+    path.file_name()
+        .map_or(String::new(), |n| n.to_string_lossy().into_owned())
 }
 
 pub(super) fn rect(w: Window) -> Rect {
@@ -73,43 +76,27 @@ pub(super) fn rect(w: Window) -> Rect {
     }
 }
 
-/// Is every image an attempt was to write there and whole? Runs in the pool, so a garbled result
-/// is retried like a crash.
-pub fn validate(p: &Prepared, task: &Task, dir: &Path) -> Result<(), String> {
-    let order = if p.frames.is_empty() {
-        vec![None]
-    } else {
-        p.frames.iter().map(|&f| Some(f)).collect()
-    };
-    for frame in task_frames(task, &order) {
-        check_image(p, &locate(p, dir, frame))?;
+/// What a frame task must hand back: every frame's image, whole and of the image's size.
+/// Checked by the worker, so that a garbled result is retried like a crash.
+pub fn expect(p: &Prepared, task: &Task) -> Expect {
+    let files = task_frames(task, &p.frame_keys())
+        .into_iter()
+        .map(|frame| FrameFile {
+            frame,
+            name: image_name(p, frame),
+        })
+        .collect();
+    Expect::Frames {
+        files,
+        width: p.options.width,
+        height: p.options.height,
     }
-    Ok(())
 }
 
-fn check_image(p: &Prepared, file: &Path) -> Result<(), String> {
-    let meta =
-        std::fs::metadata(file).map_err(|_| format!("{} was not written", file.display()))?;
-    if meta.len() == 0 {
-        return Err(format!("{} is empty", file.display()));
-    }
-    match image::read_frame(file) {
-        Ok(img) => {
-            if (img.width(), img.height()) != (p.options.width, p.options.height) {
-                return Err(format!(
-                    "{} is {}x{}, not {}x{}",
-                    file.display(),
-                    img.width(),
-                    img.height(),
-                    p.options.width,
-                    p.options.height
-                ));
-            }
-            Ok(())
-        }
-        Err(ImageError::Unsupported { .. }) => Ok(()),
-        Err(e) => Err(e.to_string()),
-    }
+/// Decode a part a worker handed back.
+fn decode(part: &ImageFile) -> Result<image::FrameImage, RenderError> {
+    image::FrameImage::from_bytes(&part.bytes, Path::new(&part.name))
+        .map_err(RenderError::Composite)
 }
 
 impl<'a> Assembler<'a> {
@@ -166,11 +153,11 @@ impl<'a> Assembler<'a> {
     pub fn task_done(
         &mut self,
         task: &Task,
-        dir: &Path,
+        mut output: WorkOutput,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<(), RenderError> {
         for frame in task_frames(task, &self.order) {
-            self.part_done(task, dir, frame, on_event)?;
+            self.part_done(task, &mut output, frame, on_event)?;
         }
         self.flush(on_event)
     }
@@ -178,21 +165,24 @@ impl<'a> Assembler<'a> {
     fn part_done(
         &mut self,
         task: &Task,
-        dir: &Path,
+        output: &mut WorkOutput,
         frame: Option<i64>,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<(), RenderError> {
         let Some(&i) = self.index.get(&frame) else {
             return Ok(());
         };
-        let file = locate(self.prepared, dir, frame);
+        let name = image_name(self.prepared, frame);
+        let part = output
+            .take_image(&name)
+            .ok_or(RenderError::ImageMissing { name, frame })?;
         let s = &mut self.states[i];
         if s.debug_task == Some(task.id) {
-            s.debug = read_debug(dir);
-            self.warnings(dir, on_event);
+            s.debug = output.debug.clone();
+            self.warnings(&output.warnings, on_event);
         }
         let s = &mut self.states[i];
-        s.parts.push((file, task.window));
+        s.parts.push((part, task.window));
         if s.parts.len() == s.expected {
             self.finish_frame(i, on_event)?;
         }
@@ -229,39 +219,31 @@ impl<'a> Assembler<'a> {
     ) -> Result<(), RenderError> {
         let frame = self.order[i];
         let s = &mut self.states[i];
-        let whole = s
-            .parts
-            .iter()
-            .find(|(_, w)| w.is_none())
-            .map(|(f, _)| f.clone());
-        let bytes = if let (Some(_), Some(file)) = (&self.base, whole) {
+        let whole = s.parts.iter().position(|(_, w)| w.is_none());
+        let parts = std::mem::take(&mut s.parts);
+        let err = RenderError::Composite;
+        let bytes = if let (Some(_), Some(i)) = (&self.base, whole) {
             // A frame rendered completely among incremental ones.
-            std::fs::read(&file)
-                .map_err(|e| RenderError::Assemble(format!("{}: {e}", file.display())))?
+            parts.into_iter().nth(i).expect("the whole part").0.bytes
         } else if let Some(base) = &self.base {
-            let err = |e: ImageError| RenderError::Assemble(e.to_string());
             let mut img = base.clone();
-            for (file, window) in &s.parts {
-                let part = image::read_frame(file).map_err(err)?;
+            for (part, window) in &parts {
                 let w = window.expect("incremental parts have windows");
-                img.copy_rect_from(&part, rect(w)).map_err(err)?;
+                img.copy_rect_from(&decode(part)?, rect(w)).map_err(err)?;
             }
             let diff = image::Mask::from_difference(&img, base).map_err(err)?;
             self.changed.pixels += diff.count();
             self.changed.blocks += diff.blocks(CHANGE_BLOCK).count() as u64;
             img.encode().map_err(err)?
-        } else if let [(file, None)] = s.parts.as_slice() {
-            std::fs::read(file)
-                .map_err(|e| RenderError::Assemble(format!("{}: {e}", file.display())))?
+        } else if let [(_, None)] = parts.as_slice() {
+            parts.into_iter().next().expect("one part").0.bytes
         } else {
-            s.parts
-                .sort_by_key(|(_, w)| w.map(|w| (w.start_row, w.start_col)));
-            let err = |e: ImageError| RenderError::Assemble(e.to_string());
-            let mut base = image::read_frame(&s.parts[0].0).map_err(err)?;
-            for (file, window) in &s.parts[1..] {
-                let part = image::read_frame(file).map_err(err)?;
+            let mut parts = parts;
+            parts.sort_by_key(|(_, w)| w.map(|w| (w.start_row, w.start_col)));
+            let mut base = decode(&parts[0].0)?;
+            for (part, window) in &parts[1..] {
                 let w = window.expect("split frames have windows");
-                base.copy_rect_from(&part, rect(w)).map_err(err)?;
+                base.copy_rect_from(&decode(part)?, rect(w)).map_err(err)?;
             }
             base.encode().map_err(err)?
         };
@@ -314,16 +296,16 @@ impl<'a> Assembler<'a> {
     pub fn salvage(
         &mut self,
         task: &Task,
-        dir: &Path,
+        mut output: WorkOutput,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<Option<i64>, RenderError> {
         let frames = task_frames(task, &self.order);
-        self.warnings(dir, on_event);
+        self.warnings(&output.warnings, on_event);
         if frames.len() > 1 {
-            let debug = read_debug(dir);
+            let debug = output.debug.clone();
             for &frame in &frames {
-                let file = locate(self.prepared, dir, frame);
-                if check_image(self.prepared, &file).is_err() {
+                // The worker handed back the frames the run finished, in order.
+                if output.image(&image_name(self.prepared, frame)).is_none() {
                     self.flush(on_event)?;
                     if self.prepared.options.debug_console && !debug.is_empty() {
                         on_event(RenderEvent::Debug { text: &debug });
@@ -333,7 +315,7 @@ impl<'a> Assembler<'a> {
                 if let Some(&i) = self.index.get(&frame) {
                     self.states[i].debug_task = None;
                 }
-                self.part_done(task, dir, frame, on_event)?;
+                self.part_done(task, &mut output, frame, on_event)?;
             }
         }
         let first = frames.first().copied().flatten();
@@ -341,9 +323,8 @@ impl<'a> Assembler<'a> {
     }
 
     /// Each warning POV-Ray gave, once per run (stock repeats them every frame).
-    fn warnings(&mut self, dir: &Path, on_event: &mut dyn FnMut(RenderEvent)) {
-        let text = std::fs::read(dir.join(crate::run::WARNING_FILE)).unwrap_or_default();
-        for w in crate::run::parse_warnings(&String::from_utf8_lossy(&text)) {
+    fn warnings(&mut self, text: &str, on_event: &mut dyn FnMut(RenderEvent)) {
+        for w in crate::run::parse_warnings(text) {
             if self.warnings_seen.insert(w.clone()) {
                 on_event(RenderEvent::Warning { text: &w });
             }
@@ -405,18 +386,11 @@ impl<'a> Assembler<'a> {
     /// All tasks are in: check every frame was written; returns how many were.
     pub fn finish(&mut self) -> Result<usize, RenderError> {
         if let Some(i) = self.states.iter().position(|s| !s.done) {
-            return Err(RenderError::Assemble(format!(
-                "frame {:?} was never completed",
-                self.order[i]
-            )));
+            return Err(RenderError::NeverCompleted {
+                frame: self.order[i],
+            });
         }
         self.committer.finish();
         Ok(self.written)
     }
-}
-
-fn read_debug(dir: &Path) -> String {
-    std::fs::read(dir.join(crate::run::DEBUG_FILE))
-        .map(|b| String::from_utf8_lossy(&b).into_owned())
-        .unwrap_or_default()
 }

@@ -25,6 +25,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::assemble::{self, Assembler};
+use super::phase::{DropQueued, Phase, Took, run_phase};
 use super::{
     POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
     povray_program, scratch_dir,
@@ -33,7 +34,7 @@ use crate::image::{self, Mask};
 use crate::options::FileType;
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::{self, FrameRange, Task, TaskIds, Window};
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::scene::analysis::{Analysis, Kind};
 
 /// What the incremental run measured (marked against truly changed).
@@ -119,158 +120,12 @@ pub fn eligibility(p: &Prepared) -> Result<Arc<Analysis>, String> {
     Ok(a)
 }
 
-/// One phase: its tasks, how to start each, how to check its output.
-pub(super) struct Phase {
-    pub(super) name: &'static str,
-    pub(super) tasks: Vec<Task>,
-    pub(super) notes: Vec<plan::PlanNote>,
-    pub(super) build: run::pool::Builder,
-    pub(super) validate: run::Validator,
-    /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
-    pub(super) drop_queued: Option<DropQueued>,
-}
-
-/// A request to drop queued tasks, raised from inside a phase.
-pub(super) struct DropQueued {
-    when: Rc<Cell<bool>>,
-    which: Box<dyn Fn(&Task) -> bool + Send>,
-}
-
-/// What a phase does with each finished task (its directory holds the images).
-pub(super) type TaskDone<'a> =
-    dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
-
-/// Run a phase over the pool; `done` gets each finished task and its directory.
-fn phase_task(tasks: &[Task], id: usize) -> &Task {
-    tasks
-        .iter()
-        .find(|t| t.id == id)
-        .expect("a task of this phase")
-}
-
-pub(super) fn run_phase(
-    cfg: &RenderConfig,
-    jobs: usize,
-    frames: usize,
-    phase: Phase,
-    scratch: &Path,
-    on_event: &mut dyn FnMut(RenderEvent),
-    done: &mut TaskDone,
-) -> Result<BTreeMap<usize, Took>, RenderError> {
-    if phase.tasks.is_empty() {
-        return Ok(BTreeMap::new());
-    }
-    let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
-    on_event(RenderEvent::Planned {
-        phase: phase.name,
-        // `auto`'s estimate has not chosen yet.
-        mode: match phase.name {
-            "estimate" => super::Mode::Auto,
-            // Before the mode is chosen.
-            "reach" => cfg.mode,
-            _ => super::Mode::Incremental,
-        },
-        frames,
-        tasks: &phase.tasks,
-        jobs,
-        notes: &phase.notes,
-    });
-    let config = PoolConfig {
-        jobs,
-        max_attempts: cfg.max_attempts.max(1),
-        task_timeout: cfg.task_timeout,
-        scratch: scratch.join(phase.name),
-        stagger: POVRAY_STARTUP / jobs as u32,
-    };
-    let pool = run::pool::Pool::start(phase.tasks.clone(), config, phase.build, phase.validate);
-    let control_tx = pool.control.clone();
-    let mut drop_queued = phase.drop_queued;
-    let mut error: Option<RenderError> = None;
-    // Frames from this one on are not assembled any more (a failure there, or everything
-    // after an assembly error).
-    let mut stop_from = i64::MAX;
-    // (task, start, end, succeeded) of every attempt, for the cost model.
-    let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
-    let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
-    for event in pool.events.iter() {
-        on_event(RenderEvent::Pool(&event));
-        match &event {
-            Event::Started {
-                task, worker, at, ..
-            } => {
-                starts.insert((*task, *worker), *at);
-            }
-            Event::Succeeded {
-                task, worker, at, ..
-            }
-            | Event::Failed {
-                task, worker, at, ..
-            } => {
-                let ok = matches!(event, Event::Succeeded { .. });
-                if let Some(start) = starts.remove(&(*task, *worker)) {
-                    spans.push((*task, start, *at, ok));
-                }
-            }
-            _ => {}
-        }
-        match &event {
-            // After a failure at frame k, tasks of frames before k still count.
-            Event::Succeeded { task, dir, .. }
-                if phase_task(&phase.tasks, *task)
-                    .frames
-                    .map_or(i64::MIN, |r| r.last)
-                    < stop_from =>
-            {
-                let task = phase_task(&phase.tasks, *task);
-                if let Err(e) = done(task, dir, on_event) {
-                    error = Some(e);
-                    stop_from = i64::MIN;
-                    let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
-                    let _ = control_tx.send(Control::Drop(d.which));
-                }
-            }
-            Event::Failed {
-                task,
-                failure,
-                will_retry: false,
-                ..
-            } if *failure != Failure::Cancelled => {
-                let frame = phase_task(&phase.tasks, *task).frames.map(|r| r.first);
-                let from = frame.unwrap_or(i64::MIN);
-                if from < stop_from {
-                    error = Some(RenderError::Frame {
-                        frame,
-                        failure: failure.clone(),
-                    });
-                    stop_from = from;
-                    // Tasks of earlier frames go on, so that the frames before the failure
-                    // are written, as stock writes them.
-                    let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
-                        t.frames.is_none_or(|r| r.last >= from)
-                    })));
-                }
-            }
-            _ => {}
-        }
-    }
-    drop(control_tx);
-    if let PoolOutcome::Interrupted(_) = pool.join() {
-        return Err(RenderError::Interrupted);
-    }
-    error.map_or(Ok(core_seconds(&spans, cores())), Err)
-}
-
-/// How long a task took: wall seconds, and its share of the cores while it ran.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Took {
-    wall: f64,
-    core: f64,
-}
-
 /// Each succeeded task's [`Took`]: its share of the cores is its wall time, counted at
 /// `cores / running` for the stretches when more tasks than cores ran at once.
-fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usize, Took> {
+pub(super) fn core_seconds(
+    spans: &[(usize, f64, f64, bool)],
+    cores: usize,
+) -> BTreeMap<usize, Took> {
     let mut times: Vec<f64> = spans.iter().flat_map(|s| [s.1, s.2]).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
@@ -297,19 +152,6 @@ fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap<usi
         );
     }
     out
-}
-
-/// The one image file a pass (or any attempt) wrote into its attempt directory.
-pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
-    let mut found = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
-    match (found.next(), found.next()) {
-        (Some(p), None) => Ok(p),
-        _ => Err(format!("{}: expected exactly one image", dir.display())),
-    }
 }
 
 /// Render incrementally; `analysis` from [`eligibility`].
@@ -392,38 +234,41 @@ pub fn render_incremental(
     // Largest first.
     let order: Vec<usize> = (0..tasks.len()).rev().collect();
     let by_id: BTreeMap<usize, Vec<String>> = tasks.iter().map(|t| t.id).zip(specs).collect();
-    let build = pass_builder(&worker, by_id);
-    let validate = debug_stream_validator();
-    let mut reference_parts: Vec<(PathBuf, Window)> = Vec::new();
+    let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
     let extents_ids: Vec<usize> = tasks[..n_extents].iter().map(|t| t.id).collect();
     let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
     let mut cost = CostModel::default();
     let t0 = Instant::now();
-    let took = run_phase(
-        cfg,
-        window_jobs,
-        frames.len(),
-        Phase {
-            name: "extents",
-            tasks: order.iter().map(|&i| tasks[i].clone()).collect(),
-            notes: Vec::new(),
-            build,
-            validate,
-            drop_queued: None,
-        },
-        s,
-        on_event,
-        &mut |task, dir, _| {
-            if extents_ids.contains(&task.id) {
-                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-                extents_by_task.insert(task.id, String::from_utf8_lossy(&text).into_owned());
-            } else if reference_ids.contains(&task.id) {
-                let img = pass_image(dir).map_err(RenderError::Assemble)?;
-                reference_parts.push((img, task.window.expect("reference windows")));
-            }
-            Ok(())
-        },
-    )?;
+    let took =
+        run_phase(
+            cfg,
+            window_jobs,
+            frames.len(),
+            Phase {
+                name: "extents",
+                tasks: pass_work(order.iter().map(|&i| tasks[i].clone()), &by_id, |t| {
+                    match extents_ids.contains(&t.id) {
+                        true => Expect::DebugStream,
+                        false => Expect::OneImage,
+                    }
+                }),
+                notes: Vec::new(),
+                worker: worker.clone(),
+                drop_queued: None,
+            },
+            s,
+            on_event,
+            &mut |task, mut output, _| {
+                if extents_ids.contains(&task.id) {
+                    extents_by_task.insert(task.id, output.debug);
+                } else if reference_ids.contains(&task.id) {
+                    let img = only_image(&mut output)?;
+                    reference_parts.push((img, task.window.expect("reference windows")));
+                }
+                Ok(())
+            },
+            None,
+        )?;
     for t in &tasks {
         let Some(took) = took.get(&t.id) else {
             continue;
@@ -459,9 +304,9 @@ pub fn render_incremental(
     let (first_part, rest) = reference_parts
         .split_first()
         .ok_or_else(|| RenderError::Assemble("no reference frame".into()))?;
-    let mut reference = image::read_frame(&first_part.0).map_err(err)?;
+    let mut reference = decode(&first_part.0).map_err(err)?;
     for (file, w) in rest {
-        let part = image::read_frame(file).map_err(err)?;
+        let part = decode(file).map_err(err)?;
         reference
             .copy_rect_from(&part, assemble::rect(*w))
             .map_err(err)?;
@@ -529,29 +374,29 @@ pub fn render_incremental(
         let probe_tasks_weights: Vec<(usize, u64)> =
             probe_tasks.iter().map(|t| (t.id, t.weight)).collect();
         // Per node, its dark and bright images, window by window (same order for both).
-        let mut images: BTreeMap<(usize, usize), Vec<(Window, PathBuf)>> = BTreeMap::new();
+        let mut images: BTreeMap<(usize, usize), Vec<(Window, ImageFile)>> = BTreeMap::new();
         let took = run_phase(
             cfg,
             jobs,
             frames.len(),
             Phase {
                 name: "probes",
-                tasks: probe_tasks,
+                tasks: pass_work(probe_tasks, &probe_specs, |_| Expect::OneImage),
                 notes: Vec::new(),
-                build: pass_builder(&worker, probe_specs),
-                validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
+                worker: worker.clone(),
                 drop_queued: None,
             },
             s,
             on_event,
-            &mut |task, dir, _| {
-                let img = pass_image(dir).map_err(RenderError::Assemble)?;
+            &mut |task, mut output, _| {
+                let img = only_image(&mut output)?;
                 images
                     .entry(probe_of_task[&task.id])
                     .or_default()
                     .push((task.window.unwrap_or(window), img));
                 Ok(())
             },
+            None,
         )?;
         for t in &probe_tasks_weights {
             if let Some(took) = took.get(&t.0) {
@@ -563,7 +408,7 @@ pub fn render_incremental(
             // Marks: where the dark and the bright probe differ, dilated by one pixel.
             let mut marks = Mask::new(o.width, o.height);
             if let (Some(dark), Some(bright)) = (images.get(&(ni, 0)), images.get(&(ni, 1))) {
-                let by_window = |v: &Vec<(Window, PathBuf)>| -> BTreeMap<(u32, u32), PathBuf> {
+                let by_window = |v: &Vec<(Window, ImageFile)>| -> BTreeMap<(u32, u32), ImageFile> {
                     v.iter()
                         .map(|(w, f)| ((w.start_row, w.start_col), f.clone()))
                         .collect()
@@ -573,8 +418,8 @@ pub fn render_incremental(
                     let b = bright.get(key).ok_or_else(|| {
                         RenderError::Assemble("a bright probe window is missing".into())
                     })?;
-                    let d = image::read_frame(d).map_err(err)?;
-                    let b = image::read_frame(b).map_err(err)?;
+                    let d = decode(d).map_err(err)?;
+                    let b = decode(b).map_err(err)?;
                     marks.union_with(&Mask::from_difference(&d, &b).map_err(err)?);
                 }
             }
@@ -673,14 +518,6 @@ pub fn render_incremental(
     let mut assembler = Assembler::new(p, frames, &window_tasks);
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
     assembler.set_base(reference, &debug, on_event)?;
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
-    };
-    let validate: run::Validator = {
-        let p = p.clone();
-        Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
-    };
     let t0 = Instant::now();
     let result = run_phase(
         cfg,
@@ -688,15 +525,15 @@ pub fn render_incremental(
         frames.len(),
         Phase {
             name: "windows",
-            tasks: window_tasks,
+            tasks: frame_work(p, window_tasks),
             notes,
-            build,
-            validate,
+            worker,
             drop_queued: None,
         },
         s,
         on_event,
-        &mut |task, dir, ev| assembler.task_done(task, dir, ev),
+        &mut |task, output, ev| assembler.task_done(task, output, ev),
+        None,
     );
     stats
         .phase_seconds
@@ -905,33 +742,21 @@ pub fn frame_views(
         p.frames.len(),
         Phase {
             name: "extents",
-            tasks,
+            tasks: pass_work(tasks, &by_id, |_| Expect::DebugStream),
             notes: Vec::new(),
-            build: pass_builder(&worker, by_id),
-            validate: debug_stream_validator(),
+            worker,
             drop_queued: None,
         },
         s,
         on_event,
-        &mut |task, dir, _| {
-            let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-            texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+        &mut |task, output, _| {
+            texts.insert(task.id, output.debug);
             Ok(())
         },
+        None,
     )?;
     let extents = parse_frame_extents(texts.values(), &p.frames)?;
     Ok(extents.into_iter().map(|(f, e)| (f, e.views)).collect())
-}
-
-/// A pass run is good when POV-Ray wrote its debug stream.
-pub(super) fn debug_stream_validator() -> run::Validator {
-    Arc::new(|_: &Task, dir: &Path| {
-        if dir.join(run::DEBUG_FILE).exists() {
-            Ok(())
-        } else {
-            Err("no debug stream".into())
-        }
-    })
 }
 
 /// `seg` cut where it skips a frame of `frames` (a run of a POV-Ray process renders every frame
@@ -984,38 +809,47 @@ pub(super) fn list(frames: &[i64]) -> String {
     out.join(", ")
 }
 
-/// Builds pass invocations: the worker's command line for the task, then the pass's arguments.
-pub(super) fn pass_builder(
-    worker: &WorkerArgs,
-    specs: BTreeMap<usize, Vec<String>>,
-) -> run::pool::Builder {
-    let worker = worker.clone();
-    Arc::new(move |task: &Task, dir: &Path| {
-        let mut inv = run::worker_invocation(&worker, task, dir);
-        inv.args
-            .extend(specs.get(&task.id).cloned().unwrap_or_default());
-        inv
-    })
+/// Pass tasks: each with its pass's arguments (`specs`, by task id) and what it must write.
+pub(super) fn pass_work(
+    tasks: impl IntoIterator<Item = Task>,
+    specs: &BTreeMap<usize, Vec<String>>,
+    expect: impl Fn(&Task) -> Expect,
+) -> Vec<WorkTask> {
+    tasks
+        .into_iter()
+        .map(|task| WorkTask {
+            pass_args: specs.get(&task.id).cloned().unwrap_or_default(),
+            expect: expect(&task),
+            task,
+        })
+        .collect()
 }
 
-/// The CPU seconds POV-Ray reports for a run (its statistics on stderr: "using N thread(s) with
-/// X CPU-seconds total", once per stage and frame); None if it printed none (`-GS`).
-fn reported_cpu(dir: &Path) -> Option<f64> {
-    let text = std::fs::read(dir.join("stderr.txt")).ok()?;
-    let text = String::from_utf8_lossy(&text);
-    let mut total = None;
-    for line in text.lines() {
-        let Some(rest) = line.split(" with ").nth(1) else {
-            continue;
-        };
-        if let Some(v) = rest
-            .strip_suffix("CPU-seconds total")
-            .and_then(|v| v.trim().parse::<f64>().ok())
-        {
-            *total.get_or_insert(0.0) += v;
-        }
+/// Frame tasks: each must hand back its frames' images.
+fn frame_work(p: &Prepared, tasks: Vec<Task>) -> Vec<WorkTask> {
+    tasks
+        .into_iter()
+        .map(|t| {
+            let expect = assemble::expect(p, &t);
+            WorkTask::frames(t, expect)
+        })
+        .collect()
+}
+
+/// The one image a pass handed back.
+fn only_image(output: &mut WorkOutput) -> Result<ImageFile, RenderError> {
+    match output.images.len() {
+        1 => Ok(output.images.remove(0)),
+        n => Err(RenderError::PassOutput {
+            what: "a pass",
+            why: format!("expected exactly one image, found {n}"),
+        }),
     }
-    total
+}
+
+/// Decode an image a worker handed back.
+fn decode(file: &ImageFile) -> Result<image::FrameImage, image::ImageError> {
+    image::FrameImage::from_bytes(&file.bytes, Path::new(&file.name))
 }
 
 /// What `--mode auto` chose for an animation the method applies to.
@@ -1183,26 +1017,15 @@ pub fn auto_choice(
     let mut assembler = Assembler::new(p, frames, &assembler_tasks);
     // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
     let phase = |specs: &BTreeMap<usize, Vec<String>>, tasks: Vec<Task>| -> Phase {
-        let build = pass_builder(&worker, specs.clone());
-        let ids: Vec<usize> = specs.keys().copied().collect();
-        let pp = p.clone();
-        let validate: run::Validator = Arc::new(move |task: &Task, dir: &Path| {
-            if ids.contains(&task.id) {
-                if dir.join(run::DEBUG_FILE).exists() || pass_image(dir).is_ok() {
-                    Ok(())
-                } else {
-                    Err("no pass output".into())
-                }
-            } else {
-                assemble::validate(&pp, task, dir)
-            }
+        let tasks = pass_work(tasks, specs, |t| match specs.contains_key(&t.id) {
+            true => Expect::DebugStreamOrOneImage,
+            false => assemble::expect(p, t),
         });
         Phase {
             name: "estimate",
             tasks,
             notes: Vec::new(),
-            build,
-            validate,
+            worker: worker.clone(),
             drop_queued: None,
         }
     };
@@ -1216,16 +1039,16 @@ pub fn auto_choice(
         phase(&specs, order),
         s,
         on_event,
-        &mut |task, dir, ev| {
+        &mut |task, output, ev| {
             if frame_ids.contains(&task.id) {
-                times.frame_done(task, dir);
-                assembler.task_done(task, dir, ev)
+                times.frame_done(task, &output);
+                assembler.task_done(task, output, ev)
             } else {
-                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-                texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+                texts.insert(task.id, output.debug);
                 Ok(())
             }
         },
+        None,
     );
     let fail =
         |assembler: &mut Assembler, e: RenderError, on_event: &mut dyn FnMut(RenderEvent)| {
@@ -1292,7 +1115,7 @@ pub fn auto_choice(
     }
     let mut order: Vec<Task> = probe_tasks;
     order.extend(rest_tasks.iter().cloned());
-    let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut probes: BTreeMap<usize, ImageFile> = BTreeMap::new();
     let mut probe_cpu = Rate::default();
     let mut choice: Option<Result<(bool, String), String>> = None;
     let stop = Rc::new(Cell::new(false));
@@ -1315,16 +1138,18 @@ pub fn auto_choice(
         phase2,
         s,
         on_event,
-        &mut |task, dir, ev| {
+        &mut |task, mut output, ev| {
             if probe_ids.contains(&task.id) {
-                if let Some(cpu) = reported_cpu(dir) {
+                if let Some(cpu) = output.cpu_seconds() {
                     probe_cpu.add(cpu, task.weight);
                 }
-                probes.insert(task.id, pass_image(dir).map_err(RenderError::Assemble)?);
+                probes.insert(task.id, only_image(&mut output)?);
                 if probes.len() == probe_ids.len() {
                     let left = assembler.frames_left(&frames[early..]);
-                    let (dark, bright) = (&probes[&probe_ids[0]], &probes[&probe_ids[1]]);
-                    let c = cost.estimate(dark, bright, &times, probe_cpu, left)?;
+                    let err = |e: image::ImageError| RenderError::Assemble(e.to_string());
+                    let dark = decode(&probes[&probe_ids[0]]).map_err(err)?;
+                    let bright = decode(&probes[&probe_ids[1]]).map_err(err)?;
+                    let c = cost.estimate(&dark, &bright, &times, probe_cpu, left)?;
                     let (mode, note) = match &c {
                         Ok((true, why)) => {
                             stop.set(true);
@@ -1352,10 +1177,11 @@ pub fn auto_choice(
                 }
                 Ok(())
             } else {
-                times.frame_done(task, dir);
-                assembler.task_done(task, dir, ev)
+                times.frame_done(task, &output);
+                assembler.task_done(task, output, ev)
             }
         },
+        None,
     );
     if let Err(e) = result {
         return fail(&mut assembler, e, on_event);
@@ -1393,8 +1219,8 @@ struct FrameTimes {
 }
 
 impl FrameTimes {
-    fn frame_done(&mut self, task: &Task, dir: &Path) {
-        if let Some(cpu) = reported_cpu(dir) {
+    fn frame_done(&mut self, task: &Task, output: &WorkOutput) {
+        if let Some(cpu) = output.cpu_seconds() {
             self.frame.add(cpu, task.weight);
             if let Some(w) = task.window {
                 *self.band.entry(w.start_row).or_default() += cpu;
@@ -1417,8 +1243,8 @@ impl EstimateInput<'_> {
     /// the `left` frames pays, and why (Err: no estimate can be made).
     fn estimate(
         &self,
-        dark: &Path,
-        bright: &Path,
+        dark: &image::FrameImage,
+        bright: &image::FrameImage,
         times: &FrameTimes,
         probe_cpu: Rate,
         left: usize,
@@ -1429,12 +1255,7 @@ impl EstimateInput<'_> {
             self.window.end_col - self.window.start_col + 1,
             self.window.end_row - self.window.start_row + 1,
         );
-        let low = Mask::from_difference(
-            &image::read_frame(dark).map_err(err)?,
-            &image::read_frame(bright).map_err(err)?,
-        )
-        .map_err(err)?
-        .dilate(1);
+        let low = Mask::from_difference(dark, bright).map_err(err)?.dilate(1);
         // The low-resolution marks, scaled up to whole render blocks.
         let mut marks = Mask::new(width, height);
         for y in 0..height {
@@ -1562,22 +1383,5 @@ mod tests {
         assert!(cost.split_pays(50, 1000));
         assert!(!cost.split_pays(1, 1000), "one frame cannot be halved");
         assert!(!cost.split_pays(50, 0), "nothing marked");
-    }
-
-    #[test]
-    fn cpu_seconds_are_read_from_povray_statistics() {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(
-            dir.path().join("stderr.txt"),
-            "  Parse Time:       0 hours  0 minutes  0 seconds (0.010 seconds)\n\
-             \x20             using 1 thread(s) with 0.009 CPU-seconds total\n\
-             \x20 Trace Time:       0 hours  0 minutes  5 seconds (5.017 seconds)\n\
-             \x20             using 1 thread(s) with 3.309 CPU-seconds total\n",
-        )
-        .unwrap();
-        let cpu = reported_cpu(dir.path()).unwrap();
-        assert!((cpu - 3.318).abs() < 1e-9, "{cpu}");
-        std::fs::write(dir.path().join("stderr.txt"), "no statistics\n").unwrap();
-        assert_eq!(reported_cpu(dir.path()), None);
     }
 }

@@ -7,11 +7,13 @@ mod commit;
 mod destination;
 mod incremental;
 mod owner;
+mod phase;
 mod reach;
 pub mod resources;
 mod scratch;
 mod state;
 
+use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -21,15 +23,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::options::{self, Environment, FileType, Options};
 use crate::plan::{self, PlanNote, Task, TaskIds, Window};
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::run::{self, Event, Failure, PoolConfig, PoolOutcome, WorkTask, WorkerArgs};
 use crate::scene::analysis::Unfollowed;
 use crate::scene::{self, Finding, SceneFacts, SceneModel};
+use phase::{Phase, run_phase};
 
 pub use assemble::Assembler;
 pub use commit::{CommitError, Committer};
 pub use destination::{DestinationError, check_destination};
 pub use incremental::{
-    IncrementalStats, auto_declines, eligibility, frame_views, pass_image, render_incremental,
+    IncrementalStats, auto_declines, eligibility, frame_views, render_incremental,
 };
 pub use reach::{Reach, ask as ask_reach};
 pub use state::{STATE_DIR, StateError};
@@ -60,6 +63,19 @@ pub enum RenderError {
     State(#[from] StateError),
     #[error("{0}")]
     Assemble(String),
+    #[error("cannot composite a frame: {0}")]
+    Composite(crate::image::ImageError),
+    #[error("{}: the worker handed back no image {name}", frame_label(*.frame))]
+    ImageMissing { name: String, frame: Option<i64> },
+    #[error("{} was never completed", frame_label(*.frame))]
+    NeverCompleted { frame: Option<i64> },
+    #[error("cannot write {what}: {source}")]
+    WritePass {
+        what: &'static str,
+        source: std::io::Error,
+    },
+    #[error("{what}: {why}")]
+    PassOutput { what: &'static str, why: String },
     #[error("{0}")]
     TooLarge(String),
     #[error("cannot write to standard output: {0}")]
@@ -105,6 +121,8 @@ pub struct RenderConfig {
     /// At most this many POV-Ray processes at once in any phase (set by [`render`] from what
     /// the machine has free; None: no limit).
     pub worker_cap: Option<usize>,
+    /// What carries the tasks out ([`run::local`]: POV-Ray processes on this machine).
+    pub executor: Arc<dyn run::Executor>,
 }
 
 /// Three POV-Ray processes per core, one thread each: each process spends ~0.7 s of its life
@@ -567,21 +585,7 @@ pub fn render(
         plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
     // After the ids of the phases before this one.
-    let first_id = ids.used();
     ids.renumber(&mut plan.tasks);
-    let task_of = |id: usize| &plan.tasks[id - first_id];
-    on_event(RenderEvent::Planned {
-        phase: if mode == Mode::Single {
-            "single"
-        } else {
-            "complete"
-        },
-        mode,
-        frames: frames.len().max(1),
-        tasks: &plan.tasks,
-        jobs,
-        notes: &plan.notes,
-    });
 
     let scratch = scratch_dir()?;
     // One thread per process (`run::worker_invocation`): more processes than cores fill the
@@ -592,89 +596,43 @@ pub fn render(
         user_args: o.args.clone(),
         animation: !prepared.frames.is_empty(),
     };
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        std::sync::Arc::new(move |task: &Task, dir: &Path| {
-            run::worker_invocation(&worker, task, dir)
-        })
+    let tasks = plan
+        .tasks
+        .iter()
+        .map(|t| WorkTask::frames(t.clone(), assemble::expect(prepared, t)))
+        .collect();
+    let phase = Phase {
+        name: if mode == Mode::Single {
+            "single"
+        } else {
+            "complete"
+        },
+        tasks,
+        notes: plan.notes,
+        worker,
+        drop_queued: None,
     };
-    let validate: run::Validator = {
-        let p = prepared.clone();
-        std::sync::Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
-    };
-    let config = PoolConfig {
+    let assembler = RefCell::new(Assembler::new(prepared, &frames, &plan.tasks));
+    let result = run_phase(
+        cfg,
         jobs,
-        max_attempts: cfg.max_attempts.max(1),
-        task_timeout: cfg.task_timeout,
-        scratch: scratch.path().to_path_buf(),
-        stagger: POVRAY_STARTUP / jobs as u32,
-    };
-    let mut assembler = Assembler::new(prepared, &frames, &plan.tasks);
-    let pool = run::pool::Pool::start(plan.tasks.clone(), config, build, validate);
-    let control_tx = pool.control.clone();
-
-    // The earliest frame that failed for good (POV-Ray failed, or it could not be written),
-    // and why: frames from it on are cancelled, those before it are completed and kept.
-    let mut failed: Option<(i64, RenderError)> = None;
-    let mut fail_at = |from: i64, e: RenderError| {
-        if failed.as_ref().is_none_or(|(f, _)| *f > from) {
-            failed = Some((from, e));
-            let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
-                t.frames.is_none_or(|r| r.last >= from)
-            })));
+        frames.len().max(1),
+        phase,
+        scratch.path(),
+        on_event,
+        &mut |task, output, ev| assembler.borrow_mut().task_done(task, output, ev),
+        // A run of frames in one process: keep the frames it finished, as stock would.
+        Some(&mut |task, _, output, ev| assembler.borrow_mut().salvage(task, output, ev)),
+    );
+    let mut assembler = assembler.into_inner();
+    match result {
+        Ok(_) => {}
+        // The frames written before the interrupt stay.
+        Err(RenderError::Interrupted) => return Err(RenderError::Interrupted),
+        Err(e) => {
+            assembler.roll_back_from(phase::error_from(&e), on_event);
+            return Err(e);
         }
-    };
-    let mut assembly_error: Option<RenderError> = None;
-    for event in pool.events.iter() {
-        on_event(RenderEvent::Pool(&event));
-        match &event {
-            Event::Succeeded { task, dir, .. } => {
-                let task = task_of(*task);
-                match assembler.task_done(task, dir, on_event) {
-                    Ok(()) => {}
-                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
-                    Err(e) => {
-                        assembly_error.get_or_insert(e);
-                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                    }
-                }
-            }
-            Event::Failed {
-                task,
-                failure,
-                will_retry: false,
-                dir,
-                ..
-            } if *failure != Failure::Cancelled => {
-                let task = task_of(*task);
-                // A run of frames in one process: keep the frames it finished, as stock would.
-                match assembler.salvage(task, dir, on_event) {
-                    Ok(frame) => {
-                        let failure = failure.clone();
-                        fail_at(key(frame), RenderError::Frame { frame, failure });
-                    }
-                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
-                    Err(e) => {
-                        assembly_error.get_or_insert(e);
-                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-    drop(control_tx);
-    let outcome = pool.join();
-    if let Some((from, e)) = failed {
-        assembler.roll_back_from(from, on_event);
-        return Err(e);
-    }
-    if let Some(e) = assembly_error {
-        assembler.roll_back_from(i64::MIN, on_event);
-        return Err(e);
-    }
-    if let PoolOutcome::Interrupted(_) = outcome {
-        return Err(RenderError::Interrupted);
     }
     let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
@@ -723,33 +681,26 @@ fn incremental_path(
     }
 }
 
-fn key(frame: Option<i64>) -> i64 {
-    frame.unwrap_or(i64::MIN)
-}
-
 /// Run one POV-Ray process to the end under the pool (so that SIGINT and SIGTERM stop it too).
 pub fn run_one(
     invocation: run::Invocation,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<(), RenderError> {
     let scratch = scratch_dir()?;
-    let task = Task {
-        id: 0,
-        frames: None,
-        window: None,
-        weight: 1,
-    };
-    let build: run::pool::Builder =
-        std::sync::Arc::new(move |_: &Task, _: &Path| invocation.clone());
-    let validate: run::Validator = std::sync::Arc::new(|_: &Task, _: &Path| Ok(()));
     let config = PoolConfig {
         jobs: 1,
         max_attempts: 1,
         task_timeout: None,
         scratch: scratch.path().to_path_buf(),
         stagger: Duration::ZERO,
+        worker: WorkerArgs {
+            povray: invocation.program.clone(),
+            cwd: invocation.cwd.clone(),
+            user_args: Vec::new(),
+            animation: false,
+        },
     };
-    let pool = run::pool::Pool::start(vec![task], config, build, validate);
+    let pool = run::run_invocation(invocation, config);
     let mut failure = None;
     for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));

@@ -9,16 +9,15 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use super::incremental::{
-    Phase, debug_stream_validator, list, pass_builder, run_phase, split_evenly,
-};
+use super::incremental::{list, pass_work, split_evenly};
+use super::phase::{Phase, run_phase};
 use super::{
     Prepared, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason, judge,
     povray_program, scratch_dir,
 };
 use crate::passes::{self, ReachAnswer};
 use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
-use crate::run::{self, Event, WorkerArgs};
+use crate::run::{Event, Expect, WorkerArgs};
 use crate::scene::Finding;
 use crate::scene::reach::{Question, questions};
 
@@ -227,9 +226,10 @@ fn probe(
     let main = match passes::write_reach(&p.scene, asked, &nonce, &s.join("reach")) {
         Ok(m) => m,
         Err(e) => {
-            return fail(RenderError::Assemble(format!(
-                "cannot write the reach probe: {e}"
-            )));
+            return fail(RenderError::WritePass {
+                what: "the reach probe",
+                source: e,
+            });
         }
     };
     let worker = WorkerArgs {
@@ -274,33 +274,29 @@ fn probe(
         .map(|t| (t.id, t.frames.map_or(0, |r| r.first)))
         .collect();
     let first_of = |task: usize| firsts.get(&task).copied().unwrap_or(0);
-    let read = |dir: &std::path::Path| {
-        let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-        String::from_utf8_lossy(&text).into_owned()
-    };
     let ran = run_phase(
         cfg,
         jobs,
         frames.len().max(1),
         Phase {
             name: "reach",
-            tasks,
+            tasks: pass_work(tasks, &specs, |_| Expect::DebugStream),
             notes: Vec::new(),
-            build: pass_builder(&worker, specs),
-            validate: debug_stream_validator(),
+            worker,
             drop_queued: None,
         },
         s,
         &mut |e| {
-            if let RenderEvent::Pool(Event::Failed { dir, task, .. }) = &e {
-                failed_texts.push((first_of(*task), read(dir)));
+            if let RenderEvent::Pool(Event::Failed { output, task, .. }) = &e {
+                failed_texts.push((first_of(*task), output.debug.clone()));
             }
             on_event(e)
         },
-        &mut |task, dir, _| {
-            passes::read_reach(&read(dir), &nonce, first_of(task.id), &mut answer);
+        &mut |task, output, _| {
+            passes::read_reach(&output.debug, &nonce, first_of(task.id), &mut answer);
             Ok(())
         },
+        None,
     );
     for (first, text) in &failed_texts {
         passes::read_reach(text, &nonce, *first, &mut answer);

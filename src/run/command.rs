@@ -46,8 +46,14 @@ fn push_output_overrides(args: &mut Vec<String>, out_dir: &Path) {
     args.push(format!("+O{out}"));
 }
 
-/// The command line for one attempt at `task`, writing its images into `out_dir`.
-pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocation {
+/// The command line for one attempt at `task`, writing its images into `out_dir`; a pass's own
+/// arguments (`pass_args`: its input file, probe settings) come last.
+pub fn worker_invocation(
+    w: &WorkerArgs,
+    task: &Task,
+    pass_args: &[String],
+    out_dir: &Path,
+) -> Invocation {
     let mut args = w.user_args.clone();
     push_output_overrides(&mut args, out_dir);
     // POV-Ray accepts stream files only as plain names inside the output directory.
@@ -71,6 +77,7 @@ pub fn worker_invocation(w: &WorkerArgs, task: &Task, out_dir: &Path) -> Invocat
         args.push(format!("+SC{}", win.start_col));
         args.push(format!("+EC{}", win.end_col));
     }
+    args.extend(pass_args.iter().cloned());
     Invocation {
         program: w.povray.clone(),
         args,
@@ -126,7 +133,7 @@ mod tests {
             }),
             weight: 1,
         };
-        let inv = worker_invocation(&setup(), &task, Path::new("/tmp/p/t3"));
+        let inv = worker_invocation(&setup(), &task, &["+Ip.pov".into()], Path::new("/tmp/p/t3"));
         assert_eq!(inv.program, PathBuf::from("/usr/bin/povray"));
         assert_eq!(inv.cwd, PathBuf::from("/home/u/anim"));
         assert_eq!(
@@ -148,7 +155,8 @@ mod tests {
                 "+SR33",
                 "+ER48",
                 "+SC1",
-                "+EC64"
+                "+EC64",
+                "+Ip.pov"
             ]
         );
     }
@@ -195,7 +203,7 @@ mod tests {
             window: None,
             weight: 1,
         };
-        let inv = worker_invocation(&w, &task, Path::new("/tmp/p/t0/"));
+        let inv = worker_invocation(&w, &task, &[], Path::new("/tmp/p/t0/"));
         assert!(inv.args.contains(&"+O/tmp/p/t0/".to_string()));
         assert!(inv.args.contains(&"+WT1".to_string()));
         assert!(
@@ -236,7 +244,7 @@ mod tests {
             },
         ];
         for task in &tasks {
-            let inv = worker_invocation(&w, task, Path::new("/tmp/p/t"));
+            let inv = worker_invocation(&w, task, &[], Path::new("/tmp/p/t"));
             let threads: Vec<&String> = inv
                 .args
                 .iter()

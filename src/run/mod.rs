@@ -1,17 +1,24 @@
-//! Running POV-Ray: the one pure function that builds every worker command line, and the
-//! manager/worker pool that keeps `jobs` POV-Ray processes busy, hands out tasks in plan order
-//! (largest first), retries crashed, hung or garbled attempts, and stops every child on SIGINT or
-//! SIGTERM. It emits events and prints nothing; tokio lives here and nowhere else.
+//! Running POV-Ray: the one pure function that builds every worker command line, the executor
+//! seam (a trait for "carry out these tasks", with serde task and output values), and the
+//! manager/worker pool that keeps `jobs` workers busy, hands out tasks in plan order (largest
+//! first), retries crashed, hung or garbled attempts, and stops every child on SIGINT or
+//! SIGTERM. The local executor runs POV-Ray processes; a fake one makes up outputs for unit
+//! tests. It emits events and prints nothing; tokio lives here and nowhere else.
 
 mod buffer;
 mod command;
 mod console;
+mod executor;
 mod failure;
+pub mod fake;
 pub mod pool;
+mod work;
 
 pub use buffer::{CHILDREN_FILE, remove_image_buffer};
 pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };
+pub use executor::{Executor, Local, local, run_invocation};
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
-pub use pool::{Control, Event, PoolConfig, PoolOutcome, Validator, run_pool};
+pub use pool::{Control, Event, Pool, PoolConfig, PoolOutcome};
+pub use work::{Expect, FrameFile, ImageFile, WorkOutput, WorkTask, collect};

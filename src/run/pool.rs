@@ -3,7 +3,9 @@
 //! console text to files in their attempt directory, so no pipe can fill up and stall them.
 
 use std::collections::{HashMap, VecDeque};
+use std::future::Future;
 use std::path::PathBuf;
+use std::pin::Pin;
 use std::process::Stdio;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,16 +15,48 @@ use tokio::signal::unix::{SignalKind, signal};
 use tokio::sync::{mpsc, oneshot};
 use tokio::task::JoinSet;
 
-use super::command::Invocation;
+use super::command::{Invocation, WorkerArgs};
 use super::console;
 use super::failure::{Failure, classify, note_full_disk};
+use super::work::{self, WorkOutput, WorkTask};
 use crate::plan::Task;
 
-/// Checks an attempt's images after POV-Ray exited 0 (runs off the async loop).
-pub type Validator = Arc<dyn Fn(&Task, &std::path::Path) -> Result<(), String> + Send + Sync>;
-
 /// Builds the command line for an attempt at a task that writes into the given directory.
-pub type Builder = Arc<dyn Fn(&Task, &std::path::Path) -> Invocation + Send + Sync>;
+pub(super) type Builder = Arc<dyn Fn(&WorkTask, &std::path::Path) -> Invocation + Send + Sync>;
+
+/// How one attempt at a task is carried out once the pool handed it to a worker: the local
+/// executor starts POV-Ray, the fake one makes up its output.
+pub(super) trait Attempter: Send + Sync + 'static {
+    fn attempt(&self, attempt: Attempt) -> Pin<Box<dyn Future<Output = Attempted> + Send>>;
+}
+
+/// One attempt, as handed to an [`Attempter`].
+pub(super) struct Attempt {
+    pub(super) work: WorkTask,
+    /// Counted from 1.
+    pub(super) number: u32,
+    /// The attempt's own directory (created by the attempter).
+    pub(super) dir: PathBuf,
+    pub(super) invocation: Invocation,
+    pub(super) timeout: Option<Duration>,
+    /// Fires when the pool stops the attempt (a cancel or an interrupt).
+    pub(super) kill: oneshot::Receiver<()>,
+}
+
+/// What an attempt produced, and whether it succeeded.
+pub(super) struct Attempted {
+    pub(super) output: WorkOutput,
+    pub(super) result: Result<(), Failure>,
+}
+
+impl Attempted {
+    pub(super) fn failed(failure: Failure) -> Attempted {
+        Attempted {
+            output: WorkOutput::default(),
+            result: Err(failure),
+        }
+    }
+}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PoolConfig {
@@ -38,6 +72,8 @@ pub struct PoolConfig {
     /// workers started together idle together and stay in step, leaving cores unused, while
     /// staggered ones overlap one's start-up with another's tracing.
     pub stagger: Duration,
+    /// What every worker's command line starts with.
+    pub worker: WorkerArgs,
 }
 
 /// What happens in the pool, in order; the only output of this module.
@@ -51,7 +87,7 @@ pub enum Event {
         at: f64,
         args: Vec<String>,
     },
-    /// The attempt's images are in `dir` (validated).
+    /// The attempt's output, checked against what the task expected.
     Succeeded {
         task: usize,
         worker: usize,
@@ -59,7 +95,7 @@ pub enum Event {
         /// Seconds since the pool started, at the end of the attempt.
         at: f64,
         seconds: f64,
-        dir: PathBuf,
+        output: WorkOutput,
     },
     Failed {
         task: usize,
@@ -71,8 +107,9 @@ pub enum Event {
         failure: Failure,
         /// Whether the task goes back on the agenda for another attempt.
         will_retry: bool,
-        /// The attempt's directory (frames it finished before failing are there).
-        dir: PathBuf,
+        /// What the attempt finished before failing (the frames of a run of several, in
+        /// order) and its streams.
+        output: WorkOutput,
     },
     /// SIGINT or SIGTERM arrived: every child has been stopped.
     Interrupted { signal: i32 },
@@ -96,24 +133,23 @@ pub enum PoolOutcome {
 }
 
 struct AttemptResult {
-    task: Task,
+    work: WorkTask,
     worker: usize,
     attempt: u32,
     seconds: f64,
-    dir: PathBuf,
-    result: Result<(), Failure>,
+    done: Attempted,
 }
 
 /// Run `tasks` in order over `config.jobs` workers until all are done.
-pub async fn run_pool(
-    tasks: Vec<Task>,
+async fn run_pool(
+    tasks: Vec<WorkTask>,
     config: PoolConfig,
     build: Builder,
-    validate: Validator,
+    attempter: Arc<dyn Attempter>,
     events: std::sync::mpsc::Sender<Event>,
     mut control: mpsc::UnboundedReceiver<Control>,
 ) -> PoolOutcome {
-    let mut agenda: VecDeque<(Task, u32)> = tasks.into_iter().map(|t| (t, 1)).collect();
+    let mut agenda: VecDeque<(WorkTask, u32)> = tasks.into_iter().map(|t| (t, 1)).collect();
     let jobs = config.jobs.max(1);
     let t0 = Instant::now();
     // Workers join one after another (see `PoolConfig::stagger`).
@@ -132,33 +168,38 @@ pub async fn run_pool(
     };
     loop {
         while !agenda.is_empty() && !free.is_empty() {
-            let (task, attempt) = agenda.pop_front().expect("agenda is not empty");
+            let (work, attempt) = agenda.pop_front().expect("agenda is not empty");
             let worker = free.pop().expect("a worker is free");
-            let dir = config.scratch.join(format!("t{}-a{}", task.id, attempt));
-            let invocation = build(&task, &dir);
+            let id = work.task.id;
+            let dir = config.scratch.join(format!("t{id}-a{attempt}"));
+            let invocation = build(&work, &dir);
             send(Event::Started {
-                task: task.id,
+                task: id,
                 worker,
                 attempt,
                 at: t0.elapsed().as_secs_f64(),
                 args: invocation.args.clone(),
             });
             let (kill_tx, kill_rx) = oneshot::channel();
-            kills.insert((task.id, worker), kill_tx);
-            running_tasks.insert((task.id, worker), task.clone());
-            let validate = validate.clone();
-            let timeout = config.task_timeout;
+            kills.insert((id, worker), kill_tx);
+            running_tasks.insert((id, worker), work.task.clone());
+            let attempt_at = attempter.attempt(Attempt {
+                work: work.clone(),
+                number: attempt,
+                dir,
+                invocation,
+                timeout: config.task_timeout,
+                kill: kill_rx,
+            });
             running.spawn(async move {
                 let started = Instant::now();
-                let result =
-                    attempt_task(&task, &dir, invocation, timeout, kill_rx, validate).await;
+                let done = attempt_at.await;
                 AttemptResult {
-                    task,
+                    work,
                     worker,
                     attempt,
                     seconds: started.elapsed().as_secs_f64(),
-                    dir,
-                    result,
+                    done,
                 }
             });
         }
@@ -174,24 +215,25 @@ pub async fn run_pool(
             }
             Some(joined) = running.join_next() => {
                 let Ok(done) = joined else { continue };
-                kills.remove(&(done.task.id, done.worker));
-                running_tasks.remove(&(done.task.id, done.worker));
+                let id = done.work.task.id;
+                kills.remove(&(id, done.worker));
+                running_tasks.remove(&(id, done.worker));
                 free.push(done.worker);
-                match done.result {
+                let output = done.done.output;
+                match done.done.result {
                     Ok(()) => send(Event::Succeeded {
-                        task: done.task.id,
+                        task: id,
                         worker: done.worker,
                         attempt: done.attempt,
                         at: t0.elapsed().as_secs_f64(),
                         seconds: done.seconds,
-                        dir: done.dir,
+                        output,
                     }),
                     Err(failure) => {
                         let will_retry = failure.retryable() && done.attempt < config.max_attempts;
-                        let id = done.task.id;
                         if will_retry {
                             // Retry next: it was among the largest when it started.
-                            agenda.push_front((done.task, done.attempt + 1));
+                            agenda.push_front((done.work, done.attempt + 1));
                         }
                         send(Event::Failed {
                             task: id,
@@ -201,7 +243,7 @@ pub async fn run_pool(
                             seconds: done.seconds,
                             failure,
                             will_retry,
-                            dir: done.dir,
+                            output,
                         });
                     }
                 }
@@ -209,7 +251,7 @@ pub async fn run_pool(
             msg = control.recv(), if control_open => {
                 match msg {
                     Some(Control::Cancel(pred)) => {
-                        agenda.retain(|(t, _)| !pred(t));
+                        agenda.retain(|(t, _)| !pred(&t.task));
                         let doomed: Vec<(usize, usize)> = running_tasks
                             .iter()
                             .filter(|(_, t)| pred(t))
@@ -222,7 +264,7 @@ pub async fn run_pool(
                         }
                     }
                     Some(Control::Drop(pred)) => {
-                        agenda.retain(|(t, attempt)| *attempt > 1 || !pred(t));
+                        agenda.retain(|(t, attempt)| *attempt > 1 || !pred(&t.task));
                     }
                     None => control_open = false,
                 }
@@ -268,13 +310,61 @@ async fn stop_all(
     while running.join_next().await.is_some() {}
 }
 
-async fn attempt_task(
-    task: &Task,
+/// Runs each attempt as a POV-Ray child process, writing into the attempt's directory, then
+/// reads its output back and checks it against what the task expected.
+pub(super) struct Processes;
+
+impl Attempter for Processes {
+    fn attempt(&self, a: Attempt) -> Pin<Box<dyn Future<Output = Attempted> + Send>> {
+        Box::pin(async move {
+            let Attempt {
+                work,
+                dir,
+                invocation,
+                timeout,
+                kill,
+                ..
+            } = a;
+            let exited = run_child(&dir, invocation, timeout, kill).await;
+            let succeeded = exited.is_ok();
+            // Nothing finished is wanted from a cancelled attempt but its streams.
+            let expect = match exited {
+                Err(Failure::Cancelled) => super::Expect::Exit,
+                _ => work.expect.clone(),
+            };
+            let read = tokio::task::spawn_blocking(move || {
+                let got = work::collect(&dir, &expect, succeeded);
+                discard_images(&dir, &got.0);
+                got
+            })
+            .await;
+            match read {
+                Ok((output, checked)) => Attempted {
+                    output,
+                    result: exited.and(checked.map_err(|why| Failure::BadOutput { why })),
+                },
+                Err(e) => Attempted::failed(Failure::BadOutput { why: e.to_string() }),
+            }
+        })
+    }
+}
+
+/// The images handed back are in memory now: their files go, unless the scratch directory is
+/// kept for debugging (`PIPOV_KEEP`).
+fn discard_images(dir: &std::path::Path, output: &WorkOutput) {
+    if std::env::var_os("PIPOV_KEEP").is_none() {
+        for image in &output.images {
+            let _ = std::fs::remove_file(dir.join(&image.name));
+        }
+    }
+}
+
+/// Run one POV-Ray child to its end, its time-out or a kill request; Ok if it exited 0.
+async fn run_child(
     dir: &std::path::Path,
     inv: Invocation,
     timeout: Option<Duration>,
     kill: oneshot::Receiver<()>,
-    validate: Validator,
 ) -> Result<(), Failure> {
     // Every I/O error here is about the attempt's directory.
     let spawn_error = |e: std::io::Error| Failure::Spawn {
@@ -354,12 +444,7 @@ async fn attempt_task(
     };
     use std::os::unix::process::ExitStatusExt;
     if status.success() {
-        let (task, dir) = (task.clone(), dir.to_path_buf());
-        return match tokio::task::spawn_blocking(move || validate(&task, &dir)).await {
-            Ok(Ok(())) => Ok(()),
-            Ok(Err(why)) => Err(Failure::BadOutput { why }),
-            Err(e) => Err(Failure::BadOutput { why: e.to_string() }),
-        };
+        return Ok(());
     }
     let text = std::fs::read(dir.join("stderr.txt")).unwrap_or_default();
     let text = String::from_utf8_lossy(&text);
@@ -396,11 +481,11 @@ pub struct Pool {
 }
 
 impl Pool {
-    pub fn start(
-        tasks: Vec<Task>,
+    pub(super) fn start(
+        tasks: Vec<WorkTask>,
         config: PoolConfig,
         build: Builder,
-        validate: Validator,
+        attempter: Arc<dyn Attempter>,
     ) -> Pool {
         let (events_tx, events) = std::sync::mpsc::channel();
         let (control, control_rx) = mpsc::unbounded_channel();
@@ -410,7 +495,7 @@ impl Pool {
                 .build()
                 .expect("a tokio runtime");
             rt.block_on(run_pool(
-                tasks, config, build, validate, events_tx, control_rx,
+                tasks, config, build, attempter, events_tx, control_rx,
             ))
         });
         Pool {
@@ -443,7 +528,7 @@ mod tests {
     /// once (`false`).
     fn start(tasks: Vec<Task>) -> Pool {
         let scratch = tempfile::tempdir().expect("a temp dir").keep();
-        let build: Builder = Arc::new(move |_: &Task, dir: &std::path::Path| Invocation {
+        let build: Builder = Arc::new(move |_: &WorkTask, dir: &std::path::Path| Invocation {
             program: if dir.ends_with("t0-a1") {
                 "false".into()
             } else {
@@ -452,15 +537,24 @@ mod tests {
             args: vec!["0.3".into()],
             cwd: std::env::temp_dir(),
         });
-        let validate: Validator = Arc::new(|_: &Task, _: &std::path::Path| Ok(()));
         let config = PoolConfig {
             jobs: 1,
             max_attempts: 2,
             task_timeout: None,
             scratch,
             stagger: Duration::ZERO,
+            worker: WorkerArgs {
+                povray: "sleep".into(),
+                cwd: std::env::temp_dir(),
+                user_args: Vec::new(),
+                animation: false,
+            },
         };
-        Pool::start(tasks, config, build, validate)
+        let tasks = tasks
+            .into_iter()
+            .map(|t| WorkTask::frames(t, super::super::Expect::Exit))
+            .collect();
+        Pool::start(tasks, config, build, Arc::new(Processes))
     }
 
     #[test]

@@ -11,15 +11,17 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::image::{self, FrameImage, ImageError, Mask};
+use crate::image::{FrameImage, ImageError, Mask};
 use crate::passes::{self, Variant};
 use crate::plan::{FrameRange, Task, TaskIds, Window};
 use crate::render::{self, POVRAY_STARTUP, Prepared, RenderError, RenderEvent};
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::run::{
+    self, Control, Event, Executor, Expect, Failure, ImageFile, PoolConfig, PoolOutcome,
+    WorkOutput, WorkTask, WorkerArgs,
+};
 
 /// The side of the blocks counted as changed and rendered alone (POV-Ray's default render
 /// block, and the measure).
@@ -235,38 +237,42 @@ pub fn measure(
         ),
     });
     let static_arg = format!("+I{}", static_main.display());
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        let reference_id = reference.id;
-        Arc::new(move |task: &Task, dir: &Path| {
-            let mut inv = run::worker_invocation(&worker, task, dir);
-            if task.id == reference_id {
-                inv.args.push(static_arg.clone());
-            }
-            inv
+    let work: Vec<WorkTask> = tasks
+        .iter()
+        .map(|t| WorkTask {
+            task: t.clone(),
+            pass_args: match t.id == reference.id {
+                true => vec![static_arg.clone()],
+                false => Vec::new(),
+            },
+            expect: Expect::OneImage,
         })
-    };
+        .collect();
     let mut cpu: BTreeMap<usize, f64> = BTreeMap::new();
-    let mut images: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut images: BTreeMap<usize, ImageFile> = BTreeMap::new();
     run_tasks(
-        &tasks,
+        work,
         cfg.jobs,
-        build,
+        &worker,
         &s.join("frames"),
         on_event,
-        &mut |t, dir| {
-            cpu.insert(t.id, trace_cpu(dir, &describe(t))?);
-            images.insert(t.id, render::pass_image(dir).map_err(|why| output(t, why))?);
+        &mut |t, mut out| {
+            cpu.insert(t.id, trace_cpu(&out, &describe(t))?);
+            match out.images.len() {
+                1 => images.insert(t.id, out.images.remove(0)),
+                n => return Err(output(t, format!("expected exactly one image, found {n}"))),
+            };
             Ok(())
         },
     )?;
-    let reference_image = image::read_frame(&images[&reference.id])?;
+    let decode = |f: &ImageFile| FrameImage::from_bytes(&f.bytes, Path::new(&f.name));
+    let reference_image = decode(&images[&reference.id])?;
     let (width, height) = (reference_image.width(), reference_image.height());
 
     // Each changed block of each measured frame, alone.
     let mut block_tasks = Vec::new();
     for t in &tasks[1..] {
-        let frame: FrameImage = image::read_frame(&images[&t.id])?;
+        let frame: FrameImage = decode(&images[&t.id])?;
         let mask = Mask::from_difference(&frame, &reference_image)?;
         for w in changed_windows(&mask, width, height) {
             block_tasks.push(Task {
@@ -284,20 +290,19 @@ pub fn measure(
             block_tasks.len()
         ),
     });
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
-    };
+    let work = block_tasks
+        .iter()
+        .map(|t| WorkTask::frames(t.clone(), Expect::OneImage))
+        .collect();
     run_tasks(
-        &block_tasks,
+        work,
         cfg.jobs,
-        build,
+        &worker,
         &s.join("blocks"),
         on_event,
-        &mut |t, dir| {
-            cpu.insert(t.id, trace_cpu(dir, &describe(t))?);
-            // The blocks' images are not needed: each is a whole-size file.
-            let _ = std::fs::remove_dir_all(dir);
+        // The blocks' images are not needed.
+        &mut |t, out| {
+            cpu.insert(t.id, trace_cpu(&out, &describe(t))?);
             Ok(())
         },
     )?;
@@ -335,55 +340,50 @@ fn output(t: &Task, why: String) -> BoundError {
     }
 }
 
-fn trace_cpu(dir: &Path, what: &str) -> Result<f64, BoundError> {
-    let text = std::fs::read(dir.join("stderr.txt")).unwrap_or_default();
-    trace_cpu_seconds(&String::from_utf8_lossy(&text)).ok_or_else(|| BoundError::NoTraceTime {
+fn trace_cpu(out: &WorkOutput, what: &str) -> Result<f64, BoundError> {
+    trace_cpu_seconds(&out.stderr).ok_or_else(|| BoundError::NoTraceTime {
         what: what.to_string(),
     })
 }
 
-/// Run `tasks` over the pool, `done` getting each finished one and its attempt directory; the
+/// Run `tasks` on the local executor, `done` getting each finished one and its output; the
 /// first task that fails for good stops the rest.
 fn run_tasks(
-    tasks: &[Task],
+    tasks: Vec<WorkTask>,
     jobs: usize,
-    build: run::pool::Builder,
+    worker: &WorkerArgs,
     scratch: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
-    done: &mut dyn FnMut(&Task, &Path) -> Result<(), BoundError>,
+    done: &mut dyn FnMut(&Task, WorkOutput) -> Result<(), BoundError>,
 ) -> Result<(), BoundError> {
     if tasks.is_empty() {
         return Ok(());
     }
     let jobs = jobs.max(1);
-    let by_id: BTreeMap<usize, &Task> = tasks.iter().map(|t| (t.id, t)).collect();
-    let validate: run::Validator = Arc::new(|_: &Task, dir: &Path| {
-        render::pass_image(dir)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
-    });
+    let by_id: BTreeMap<usize, Task> = tasks.iter().map(|t| (t.task.id, t.task.clone())).collect();
     let config = PoolConfig {
         jobs,
         max_attempts: 3,
         task_timeout: None,
         scratch: scratch.to_path_buf(),
         stagger: POVRAY_STARTUP / jobs as u32,
+        worker: worker.clone(),
     };
-    let pool = run::pool::Pool::start(tasks.to_vec(), config, build, validate);
+    let pool = run::Local.start(tasks, config);
     let control = pool.control.clone();
     let mut error = None;
     for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
-        let result = match &event {
-            Event::Succeeded { task, dir, .. } if error.is_none() => done(by_id[task], dir),
+        let result = match event {
+            Event::Succeeded { task, output, .. } if error.is_none() => done(&by_id[&task], output),
             Event::Failed {
                 task,
                 failure,
                 will_retry: false,
                 ..
-            } if *failure != Failure::Cancelled => Err(BoundError::Povray {
-                what: describe(by_id[task]),
-                failure: failure.clone(),
+            } if failure != Failure::Cancelled => Err(BoundError::Povray {
+                what: describe(&by_id[&task]),
+                failure,
             }),
             _ => Ok(()),
         };

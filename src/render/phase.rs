@@ -1,0 +1,203 @@
+//! The one phase loop: hand a planned phase's tasks to the executor, pass each finished task's
+//! output to the phase's consumer (the assembler, a pass's reader), measure each attempt for
+//! the cost model, and stop what a failure makes useless: after a failure at frame k, tasks of
+//! frames before k go on (stock writes the frames before its failure), the rest are cancelled.
+//! Every mode's phases run here (complete, single, the reach probe, `auto`'s estimate, the
+//! incremental passes).
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::rc::Rc;
+
+use super::incremental::core_seconds;
+use super::{Mode, POVRAY_STARTUP, RenderConfig, RenderError, RenderEvent, cores};
+use crate::plan::{self, Task};
+use crate::run::{
+    Control, Event, Failure, PoolConfig, PoolOutcome, WorkOutput, WorkTask, WorkerArgs,
+};
+
+/// One phase: its tasks (each with its pass's arguments and the output to expect), and the
+/// command line every worker starts from.
+pub(super) struct Phase {
+    pub(super) name: &'static str,
+    pub(super) tasks: Vec<WorkTask>,
+    pub(super) notes: Vec<plan::PlanNote>,
+    pub(super) worker: WorkerArgs,
+    /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
+    pub(super) drop_queued: Option<DropQueued>,
+}
+
+/// A request to drop queued tasks, raised from inside a phase.
+pub(super) struct DropQueued {
+    pub(super) when: Rc<Cell<bool>>,
+    pub(super) which: Box<dyn Fn(&Task) -> bool + Send>,
+}
+
+/// What a phase does with each finished task's output.
+pub(super) type TaskDone<'a> =
+    dyn FnMut(&Task, WorkOutput, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
+
+/// What a phase does with a task that failed for good (not cancelled), and what it finished:
+/// returns the frame the failure counts from (None: the task's whole still), after keeping the
+/// frames a run of several finished, as stock would. Without one, a failure counts from the
+/// task's first frame.
+pub(super) type TaskFailed<'a> = dyn FnMut(
+        &Task,
+        &Failure,
+        WorkOutput,
+        &mut dyn FnMut(RenderEvent),
+    ) -> Result<Option<i64>, RenderError>
+    + 'a;
+
+/// How long a task took: wall seconds, and its share of the cores while it ran.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Took {
+    pub(super) wall: f64,
+    pub(super) core: f64,
+}
+
+fn phase_task(tasks: &[Task], id: usize) -> &Task {
+    tasks
+        .iter()
+        .find(|t| t.id == id)
+        .expect("a task of this phase")
+}
+
+/// The first frame an error ends the run at: frames from it on are cancelled (and put back),
+/// those before it are completed and kept.
+pub(super) fn error_from(e: &RenderError) -> i64 {
+    match e {
+        RenderError::Commit(c) => c.frame,
+        RenderError::Frame { frame, .. } => frame.unwrap_or(i64::MIN),
+        _ => i64::MIN,
+    }
+}
+
+/// Run a phase with the configured executor; `done` gets each finished task and its output,
+/// `failed` (if given) each task that failed for good. Returns each succeeded task's
+/// [`Took`], or the error at the earliest frame.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_phase(
+    cfg: &RenderConfig,
+    jobs: usize,
+    frames: usize,
+    phase: Phase,
+    scratch: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+    done: &mut TaskDone,
+    mut failed: Option<&mut TaskFailed>,
+) -> Result<BTreeMap<usize, Took>, RenderError> {
+    if phase.tasks.is_empty() {
+        return Ok(BTreeMap::new());
+    }
+    let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
+    let tasks: Vec<Task> = phase.tasks.iter().map(|w| w.task.clone()).collect();
+    on_event(RenderEvent::Planned {
+        phase: phase.name,
+        mode: match phase.name {
+            // `auto`'s estimate has not chosen yet.
+            "estimate" => Mode::Auto,
+            // Before the mode is chosen.
+            "reach" => cfg.mode,
+            "complete" => Mode::Complete,
+            "single" => Mode::Single,
+            _ => Mode::Incremental,
+        },
+        frames,
+        tasks: &tasks,
+        jobs,
+        notes: &phase.notes,
+    });
+    let config = PoolConfig {
+        jobs,
+        max_attempts: cfg.max_attempts.max(1),
+        task_timeout: cfg.task_timeout,
+        scratch: scratch.join(phase.name),
+        stagger: POVRAY_STARTUP / jobs as u32,
+        worker: phase.worker,
+    };
+    let pool = cfg.executor.start(phase.tasks, config);
+    let control_tx = pool.control.clone();
+    let mut drop_queued = phase.drop_queued;
+    let mut error: Option<RenderError> = None;
+    // Frames from this one on are not assembled any more (a failure there, or everything
+    // after an assembly error).
+    let mut stop_from = i64::MAX;
+    let stop = |e: RenderError, error: &mut Option<RenderError>, stop_from: &mut i64| {
+        let from = error_from(&e);
+        if from < *stop_from || error.is_none() {
+            *error = Some(e);
+            *stop_from = (*stop_from).min(from);
+            // Tasks of earlier frames go on, so that the frames before the failure are
+            // written, as stock writes them.
+            let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
+                t.frames.is_none_or(|r| r.last >= from)
+            })));
+        }
+    };
+    // (task, start, end, succeeded) of every attempt, for the cost model.
+    let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+    let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
+    for event in pool.events.iter() {
+        on_event(RenderEvent::Pool(&event));
+        match &event {
+            Event::Started {
+                task, worker, at, ..
+            } => {
+                starts.insert((*task, *worker), *at);
+            }
+            Event::Succeeded {
+                task, worker, at, ..
+            }
+            | Event::Failed {
+                task, worker, at, ..
+            } => {
+                let ok = matches!(event, Event::Succeeded { .. });
+                if let Some(start) = starts.remove(&(*task, *worker)) {
+                    spans.push((*task, start, *at, ok));
+                }
+            }
+            _ => {}
+        }
+        match event {
+            // After a failure at frame k, tasks of frames before k still count.
+            Event::Succeeded { task, output, .. }
+                if phase_task(&tasks, task).frames.map_or(i64::MIN, |r| r.last) < stop_from =>
+            {
+                let task = phase_task(&tasks, task);
+                if let Err(e) = done(task, output, on_event) {
+                    stop(e, &mut error, &mut stop_from);
+                } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
+                    let _ = control_tx.send(Control::Drop(d.which));
+                }
+            }
+            Event::Failed {
+                task,
+                failure,
+                will_retry: false,
+                output,
+                ..
+            } if failure != Failure::Cancelled => {
+                let task = phase_task(&tasks, task);
+                let frame = match failed.as_mut() {
+                    Some(failed) => failed(task, &failure, output, on_event),
+                    None => Ok(task.frames.map(|r| r.first)),
+                };
+                let e = match frame {
+                    Ok(frame) => RenderError::Frame { frame, failure },
+                    Err(e) => e,
+                };
+                if error_from(&e) < stop_from {
+                    stop(e, &mut error, &mut stop_from);
+                }
+            }
+            _ => {}
+        }
+    }
+    drop(control_tx);
+    if let PoolOutcome::Interrupted(_) = pool.join() {
+        return Err(RenderError::Interrupted);
+    }
+    error.map_or(Ok(core_seconds(&spans, cores())), Err)
+}
