@@ -113,7 +113,9 @@ pub(super) fn run_phase(
         jobs,
         max_attempts: cfg.max_attempts.max(1),
         task_timeout: cfg.task_timeout,
-        scratch: scratch.join(phase.name),
+        // Task ids are unique over the run, so attempts of every phase share the scratch
+        // directory, whose `children` file a later run reads after a `kill -9`.
+        scratch: scratch.to_path_buf(),
         stagger: POVRAY_STARTUP / jobs as u32,
         worker: phase.worker,
     };
