@@ -719,3 +719,6 @@ pub fn run_one(
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests;

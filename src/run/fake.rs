@@ -13,8 +13,29 @@ use super::failure::Failure;
 use super::pool::{Attempt, Attempted, Attempter, Pool, PoolConfig};
 use super::work::{Expect, ImageFile, WorkOutput, WorkTask};
 
-/// What an attempt hands back: its output, or its failure with what it finished.
-pub type FakeResult = Result<WorkOutput, (Failure, WorkOutput)>;
+/// What an attempt hands back: its output, and its failure if it failed (the output is then
+/// what it finished).
+#[derive(Debug, Clone)]
+pub struct FakeResult {
+    pub output: WorkOutput,
+    pub failure: Option<Failure>,
+}
+
+impl FakeResult {
+    pub fn ok(output: WorkOutput) -> FakeResult {
+        FakeResult {
+            output,
+            failure: None,
+        }
+    }
+
+    pub fn failed(failure: Failure, output: WorkOutput) -> FakeResult {
+        FakeResult {
+            output,
+            failure: Some(failure),
+        }
+    }
+}
 
 type Answer = dyn Fn(&WorkTask, u32) -> FakeResult + Send + Sync;
 
@@ -52,15 +73,10 @@ impl Attempter for Fake {
         Box::pin(async move {
             // Let the pool hand out other tasks and read control requests in between.
             tokio::task::yield_now().await;
-            match answer(&a.work, a.number) {
-                Ok(output) => Attempted {
-                    output,
-                    result: Ok(()),
-                },
-                Err((failure, output)) => Attempted {
-                    output,
-                    result: Err(failure),
-                },
+            let r = answer(&a.work, a.number);
+            Attempted {
+                output: r.output,
+                result: r.failure.map_or(Ok(()), Err),
             }
         })
     }

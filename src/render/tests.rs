@@ -1,0 +1,254 @@
+//! `render` driven by the fake executor (`run::fake`): no POV-Ray. The fake hands back made-up
+//! images of each task's frames and window; the frames pipov assembles from them must be the
+//! fake's whole frames, retries and failures must behave as with POV-Ray.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+use super::*;
+use crate::options::Environment;
+use crate::run::fake::{Fake, FakeResult, FakeScene};
+use crate::run::{Expect, PovrayMessage, WorkOutput, WorkTask};
+
+fn scene() -> FakeScene {
+    FakeScene {
+        width: 64,
+        height: 64,
+        pixel: |f, x, y| [(x * 4) as u8, (y * 4) as u8, (f.unwrap_or(0) * 40) as u8],
+    }
+}
+
+/// `scene` prepared in a directory of its own with these POV-Ray arguments, as `prepare` would.
+fn prepared(text: &str, args: &[&str]) -> (tempfile::TempDir, Prepared) {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("s.pov"), text).unwrap();
+    let env = Environment {
+        cwd: d.path().to_path_buf(),
+        povini: None,
+        home: None,
+        system_ini: d.path().join("no-povray.ini"),
+    };
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let p = prepare_in(&args, env).unwrap();
+    (d, p)
+}
+
+const SPHERE: &str = "camera { location <0, 0, -5> look_at 0 }\nsphere { <clock, 0, 0>, 1 }\n";
+const ANIMATION: [&str; 5] = ["+Is.pov", "+W64", "+H64", "+KFI1", "+KFF4"];
+
+fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
+    RenderConfig {
+        povray_args: Vec::new(),
+        jobs: Some(jobs),
+        mode,
+        // Looked up on PATH, never started: the fake carries the tasks out.
+        povray: "true".into(),
+        max_attempts: 3,
+        task_timeout: Some(Duration::from_secs(60)),
+        probe_levels: 0,
+        worker_cap: None,
+        executor: Arc::new(fake),
+    }
+}
+
+/// The fake scene's answer to every task.
+fn faithful() -> Fake {
+    let s = scene();
+    Fake::new(move |w: &WorkTask, _| FakeResult::ok(s.render(w)))
+}
+
+/// The samples of an image file, to compare frames whatever their containers.
+fn samples(bytes: &[u8]) -> Vec<u16> {
+    crate::image::FrameImage::from_bytes(bytes, Path::new("x"))
+        .unwrap()
+        .samples()
+        .data()
+        .to_vec()
+}
+
+/// What the run did, in a few words per event.
+#[derive(Default)]
+struct Seen {
+    windows: usize,
+    retried: usize,
+    written: Vec<Option<i64>>,
+    rolled_back: Vec<Option<i64>>,
+}
+
+fn run(cfg: &RenderConfig, p: &Prepared) -> (Result<RenderSummary, RenderError>, Seen) {
+    let mut seen = Seen::default();
+    let result = render(cfg, p, &mut |e| match e {
+        RenderEvent::Planned { tasks, .. } => {
+            seen.windows += tasks.iter().filter(|t| t.window.is_some()).count();
+        }
+        RenderEvent::Pool(Event::Failed {
+            will_retry: true, ..
+        }) => seen.retried += 1,
+        RenderEvent::FrameWritten { frame, .. } => seen.written.push(frame),
+        RenderEvent::RolledBack { frame } => seen.rolled_back.push(frame),
+        _ => {}
+    });
+    (result, seen)
+}
+
+fn assert_frames_are_the_fakes(p: &Prepared, frames: &[Option<i64>]) {
+    for &f in frames {
+        let file = p.final_path(f).unwrap();
+        let got = std::fs::read(&file).unwrap();
+        assert_eq!(
+            samples(&got),
+            samples(&scene().frame(f)),
+            "{}",
+            file.display()
+        );
+    }
+}
+
+#[test]
+fn complete_mode_assembles_the_fakes_halves_into_its_frames() {
+    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let (result, seen) = run(&config(Mode::Complete, 4, faithful()), &p);
+    let summary = result.unwrap();
+    assert_eq!(summary.frames_written, 4);
+    assert!(seen.windows >= 2, "the last frames are split in halves");
+    assert_frames_are_the_fakes(&p, &p.frame_keys());
+}
+
+#[test]
+fn single_mode_assembles_a_still_from_windows() {
+    let (_d, p) = prepared(SPHERE, &["+Is.pov", "+W64", "+H64"]);
+    let (result, seen) = run(&config(Mode::Single, 2, faithful()), &p);
+    assert_eq!(result.unwrap().frames_written, 1);
+    assert!(seen.windows >= 2, "the still is cut into row windows");
+    assert_frames_are_the_fakes(&p, &[None]);
+}
+
+#[test]
+fn a_crashed_task_is_retried() {
+    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let s = scene();
+    let crashes = Arc::new(AtomicUsize::new(0));
+    let counted = crashes.clone();
+    let fake = Fake::new(move |w: &WorkTask, attempt| -> FakeResult {
+        // Frame 2's first attempt crashes; its second hands back garbage; the third is good.
+        let frame_2 = w.task.frames.is_some_and(|r| r.first == 2);
+        match (frame_2, attempt) {
+            (true, 1) => {
+                counted.fetch_add(1, Ordering::SeqCst);
+                FakeResult::failed(
+                    Failure::Crashed {
+                        code: None,
+                        signal: Some(11),
+                        stderr_tail: String::new(),
+                    },
+                    WorkOutput::default(),
+                )
+            }
+            (true, 2) => FakeResult::failed(
+                Failure::BadOutput {
+                    why: "s2.png is empty".into(),
+                },
+                WorkOutput::default(),
+            ),
+            _ => FakeResult::ok(s.render(w)),
+        }
+    });
+    let (result, seen) = run(&config(Mode::Complete, 2, fake), &p);
+    assert_eq!(result.unwrap().frames_written, 4);
+    assert_eq!(crashes.load(Ordering::SeqCst), 1);
+    assert_eq!(seen.retried, 2);
+    assert_frames_are_the_fakes(&p, &p.frame_keys());
+}
+
+fn parse_error() -> Failure {
+    Failure::Povray {
+        message: PovrayMessage {
+            file: Some("s.pov".into()),
+            line: Some(2),
+            message: "Parse Error: No matching } in 'sphere'".into(),
+        },
+    }
+}
+
+#[test]
+fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
+    let (d, p) = prepared(SPHERE, &ANIMATION);
+    for f in [1, 4] {
+        std::fs::write(p.final_path(Some(f)).unwrap(), b"an earlier frame").unwrap();
+    }
+    let s = scene();
+    let fake = Fake::new(move |w: &WorkTask, _| -> FakeResult {
+        match w.task.frames.is_some_and(|r| r.first == 2) {
+            true => FakeResult::failed(parse_error(), WorkOutput::default()),
+            false => FakeResult::ok(s.render(w)),
+        }
+    });
+    // One worker: frame 1, then frame 2 fails, and the halves of frames 3 and 4 are cancelled.
+    let (result, seen) = run(&config(Mode::Complete, 1, fake), &p);
+    match result {
+        Err(RenderError::Frame {
+            frame: Some(2),
+            failure,
+        }) => assert_eq!(failure, parse_error()),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(seen.written, [Some(1)]);
+    assert_frames_are_the_fakes(&p, &[Some(1)]);
+    assert_eq!(
+        std::fs::read(p.final_path(Some(4)).unwrap()).unwrap(),
+        b"an earlier frame"
+    );
+    assert!(!p.final_path(Some(2)).unwrap().exists());
+    assert!(
+        !d.path().join(state::STATE_DIR).exists(),
+        "nothing of pipov's is left"
+    );
+}
+
+#[test]
+fn a_failed_run_of_frames_keeps_the_frames_it_finished() {
+    // A scene that writes a file renders its frames in order in one run.
+    let text = format!("#fopen F \"log.txt\" append\n#write (F, clock)\n{SPHERE}");
+    let (_d, p) = prepared(&text, &ANIMATION);
+    let s = scene();
+    let fake = Fake::new(move |w: &WorkTask, _| -> FakeResult {
+        assert_eq!(w.task.frames.map(|r| (r.first, r.last)), Some((1, 4)));
+        // POV-Ray finished frames 1 and 2, then failed at frame 3.
+        let mut output = s.render(w);
+        output.images.retain(|i| i.frame.is_some_and(|f| f <= 2));
+        FakeResult::failed(parse_error(), output)
+    });
+    let (result, seen) = run(&config(Mode::Complete, 2, fake), &p);
+    assert!(
+        matches!(result, Err(RenderError::Frame { frame: Some(3), .. })),
+        "{result:?}"
+    );
+    assert_eq!(seen.written, [Some(1), Some(2)]);
+    assert_frames_are_the_fakes(&p, &[Some(1), Some(2)]);
+    assert!(!p.final_path(Some(3)).unwrap().exists());
+}
+
+#[test]
+fn frame_tasks_expect_every_frame_of_their_run_at_the_image_size() {
+    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let task = Task {
+        id: 0,
+        frames: Some(crate::plan::FrameRange { first: 2, last: 3 }),
+        window: None,
+        weight: 1,
+    };
+    match assemble::expect(&p, &task) {
+        Expect::Frames {
+            files,
+            width,
+            height,
+        } => {
+            assert_eq!((width, height), (64, 64));
+            let names: Vec<(Option<i64>, &str)> =
+                files.iter().map(|f| (f.frame, f.name.as_str())).collect();
+            assert_eq!(names, [(Some(2), "s2.png"), (Some(3), "s3.png")]);
+        }
+        other => panic!("{other:?}"),
+    }
+}
