@@ -252,3 +252,107 @@ fn frame_tasks_expect_every_frame_of_their_run_at_the_image_size() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Pixel (x, y) of the made-up animation: the static scene everywhere but the top 16 rows,
+/// where frame f's moving object is (the static scene itself for `None`).
+fn moving(f: Option<i64>, x: u32, y: u32) -> [u8; 3] {
+    match f {
+        Some(f) if y < 16 => [(x * 4) as u8, 255, (f * 40) as u8],
+        _ => [(x * 4) as u8, (y * 4) as u8, 0],
+    }
+}
+
+/// The fake's answers to every pass of incremental rendering: the extents pass prints a box per
+/// frame, the reference windows are the static scene, the dark and bright probes differ in the
+/// top 16 rows only, and the frames' windows are the animation's.
+fn incremental_fake() -> Fake {
+    let frames = FakeScene {
+        width: 64,
+        height: 64,
+        pixel: moving,
+    };
+    let probe = |dark: bool| FakeScene {
+        width: 64,
+        height: 64,
+        pixel: if dark {
+            |_, x, y| if y < 16 { [0; 3] } else { moving(None, x, y) }
+        } else {
+            |_, x, y| if y < 16 { [255; 3] } else { moving(None, x, y) }
+        },
+    };
+    let (dark, bright) = (probe(true), probe(false));
+    Fake::new(move |w: &WorkTask, _| {
+        let input = w
+            .pass_args
+            .iter()
+            .find(|a| a.starts_with("+I"))
+            .cloned()
+            .unwrap_or_default();
+        let image = |bytes: Vec<u8>| WorkOutput {
+            images: vec![crate::run::ImageFile {
+                name: "p.png".into(),
+                frame: None,
+                bytes,
+            }],
+            ..Default::default()
+        };
+        if input.contains("/extents/") {
+            let r = w.task.frames.unwrap();
+            let debug = (r.first..=r.last)
+                .map(|f| {
+                    format!(
+                        "\n{}0@@\n-1\n-1\n-1\n1\n1\n1\n\n{}{f}@@\n",
+                        crate::passes::EXTENT_MARKER,
+                        crate::passes::FRAME_MARKER
+                    )
+                })
+                .collect();
+            FakeResult::ok(WorkOutput {
+                debug,
+                ..Default::default()
+            })
+        } else if input.contains("/static/") {
+            FakeResult::ok(image(frames.window(None, w.task.window)))
+        } else if input.contains("/probe-") {
+            let fake = if input.contains("-0/") {
+                &dark
+            } else {
+                &bright
+            };
+            FakeResult::ok(image(fake.window(None, w.task.window)))
+        } else {
+            assert!(w.pass_args.is_empty(), "{w:?}");
+            FakeResult::ok(frames.render(w))
+        }
+    })
+}
+
+#[test]
+fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
+    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let mut written = 0;
+    let mut rendered = None;
+    let cfg = config(Mode::Incremental, 2, incremental_fake());
+    let summary = render(&cfg, &p, &mut |e| match e {
+        RenderEvent::FrameWritten { .. } => written += 1,
+        RenderEvent::Incremental { stats } => rendered = Some(stats.rendered_pixels),
+        RenderEvent::Planned { notes, .. } => {
+            assert!(notes.is_empty(), "{notes:?}");
+        }
+        _ => {}
+    })
+    .unwrap();
+    assert_eq!(summary.frames_written, 4);
+    assert_eq!(written, 4);
+    // Only the top block row (the marks dilated by a pixel, on the 32-row block grid).
+    assert_eq!(rendered, Some(4 * 64 * 32));
+    for f in p.frame_keys() {
+        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
+        let whole = FakeScene {
+            width: 64,
+            height: 64,
+            pixel: moving,
+        };
+        assert_eq!(samples(&got), samples(&whole.frame(f)), "frame {f:?}");
+    }
+}

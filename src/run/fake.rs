@@ -12,6 +12,14 @@ use super::executor::{Executor, worker_builder};
 use super::failure::Failure;
 use super::pool::{Attempt, Attempted, Attempter, Pool, PoolConfig};
 use super::work::{Expect, ImageFile, WorkOutput, WorkTask};
+use crate::plan::Window;
+
+/// A window as (x0, y0, x1, y1), 0-based, end exclusive.
+fn rect(window: Option<Window>, width: u32, height: u32) -> (u32, u32, u32, u32) {
+    window.map_or((0, 0, width, height), |w| {
+        (w.start_col - 1, w.start_row - 1, w.end_col, w.end_row)
+    })
+}
 
 /// What an attempt hands back: its output, and its failure if it failed (the output is then
 /// what it finished).
@@ -97,8 +105,14 @@ impl FakeScene {
         self.png(frame, (0, 0, self.width, self.height))
     }
 
+    /// A PNG of the image's size with `frame`'s pixels inside `window` (the whole image if
+    /// None) and black outside, as POV-Ray writes a window.
+    pub fn window(&self, frame: Option<i64>, window: Option<Window>) -> Vec<u8> {
+        self.png(frame, rect(window, self.width, self.height))
+    }
+
     /// A PNG of the image's size with `frame`'s pixels inside `rect` (x0, y0, x1, y1; 0-based,
-    /// end exclusive) and black outside, as POV-Ray writes a window.
+    /// end exclusive) and black outside.
     fn png(&self, frame: Option<i64>, rect: (u32, u32, u32, u32)) -> Vec<u8> {
         let (x0, y0, x1, y1) = rect;
         let img = ::image::RgbImage::from_fn(self.width, self.height, |x, y| {
