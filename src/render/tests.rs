@@ -253,47 +253,69 @@ fn frame_tasks_expect_every_frame_of_their_run_at_the_image_size() {
     }
 }
 
-/// Pixel (x, y) of the made-up animation: the static scene everywhere but the top 16 rows,
-/// where frame f's moving object is (the static scene itself for `None`).
+/// Pixel (x, y) of the made-up animation: the static scene everywhere but the top left 16x16
+/// pixels, where frame f's moving object is (the static scene itself for `None`).
 fn moving(f: Option<i64>, x: u32, y: u32) -> [u8; 3] {
     match f {
-        Some(f) if y < 16 => [(x * 4) as u8, 255, (f * 40) as u8],
-        _ => [(x * 4) as u8, (y * 4) as u8, 0],
+        Some(f) if x < 16 && y < 16 => [(x * 4) as u8, 255, (f * 40) as u8],
+        _ => [(x * 2) as u8, (y * 2) as u8, 0],
     }
 }
 
-/// The fake's answers to every pass of incremental rendering: the extents pass prints a box per
-/// frame, the reference windows are the static scene, the dark and bright probes differ in the
-/// top 16 rows only, and the frames' windows are the animation's.
-fn incremental_fake() -> Fake {
-    let frames = FakeScene {
-        width: 64,
-        height: 64,
+/// The made-up animation at `size` x `size`.
+fn animation(size: u32) -> FakeScene {
+    FakeScene {
+        width: size,
+        height: size,
         pixel: moving,
+    }
+}
+
+/// A probe of the made-up animation at `size` x `size` (of `full`): dark or bright where the
+/// moving object can be, the static scene elsewhere, rendered in `window`.
+fn probe_image(dark: bool, size: u32, full: u32, window: Option<crate::plan::Window>) -> Vec<u8> {
+    let reach = 16 * size / full;
+    let inside = |x: u32, y: u32| {
+        window.is_none_or(|w| {
+            x + 1 >= w.start_col && x < w.end_col && y + 1 >= w.start_row && y < w.end_row
+        })
     };
-    let probe = |dark: bool| FakeScene {
-        width: 64,
-        height: 64,
-        pixel: if dark {
-            |_, x, y| if y < 16 { [0; 3] } else { moving(None, x, y) }
-        } else {
-            |_, x, y| if y < 16 { [255; 3] } else { moving(None, x, y) }
-        },
-    };
-    let (dark, bright) = (probe(true), probe(false));
+    let img = ::image::RgbImage::from_fn(size, size, |x, y| {
+        ::image::Rgb(match (inside(x, y), x < reach && y < reach) {
+            (false, _) => [0; 3],
+            (true, true) if dark => [0; 3],
+            (true, true) => [255; 3],
+            (true, false) => moving(None, x, y),
+        })
+    });
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        ::image::ImageFormat::Png,
+    )
+    .unwrap();
+    bytes
+}
+
+/// The fake's answers to every pass of incremental rendering and `auto`'s estimate, for the
+/// made-up animation at `size` x `size`: the extents pass prints a box per frame, the reference
+/// windows are the static scene, the dark and bright probes differ where the object can be, the
+/// frames' windows are the animation's. Every image costs a microsecond of CPU a pixel.
+fn incremental_fake(size: u32) -> Fake {
+    let frames = animation(size);
     Fake::new(move |w: &WorkTask, _| {
-        let input = w
-            .pass_args
-            .iter()
-            .find(|a| a.starts_with("+I"))
-            .cloned()
-            .unwrap_or_default();
-        let image = |bytes: Vec<u8>| WorkOutput {
+        let arg = |p: &str| w.pass_args.iter().find_map(|a| a.strip_prefix(p));
+        let input = arg("+I").unwrap_or_default();
+        let image = |bytes: Vec<u8>, pixels: u64| WorkOutput {
             images: vec![crate::run::ImageFile {
                 name: "p.png".into(),
                 frame: None,
                 bytes,
             }],
+            stderr: format!(
+                "  Trace Time: ...\n   using 1 thread(s) with {:.6} CPU-seconds total\n",
+                pixels as f64 * 1e-6
+            ),
             ..Default::default()
         };
         if input.contains("/extents/") {
@@ -312,16 +334,20 @@ fn incremental_fake() -> Fake {
                 ..Default::default()
             })
         } else if input.contains("/static/") {
-            FakeResult::ok(image(frames.window(None, w.task.window)))
-        } else if input.contains("/probe-") {
-            let fake = if input.contains("-0/") {
-                &dark
-            } else {
-                &bright
-            };
-            FakeResult::ok(image(fake.window(None, w.task.window)))
+            let pixels = w.task.window.map_or(0, |w| w.pixels());
+            FakeResult::ok(image(frames.window(None, w.task.window), pixels))
+        } else if input.contains("/probe-") || input.contains("/estimate-") {
+            let at = arg("+W").map_or(size, |v| v.parse().unwrap());
+            let dark = input.contains("-0/");
+            let pixels = w.task.window.map_or(u64::from(at * at), |w| w.pixels());
+            FakeResult::ok(image(probe_image(dark, at, size, w.task.window), pixels))
         } else {
             assert!(w.pass_args.is_empty(), "{w:?}");
+            if w.task.window.is_none() {
+                // Whole frames take a while, as real ones do: `auto`'s choice, made when its
+                // probes are in, comes before the frames rendered meanwhile are all done.
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
             FakeResult::ok(frames.render(w))
         }
     })
@@ -332,7 +358,7 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
     let (_d, p) = prepared(SPHERE, &ANIMATION);
     let mut written = 0;
     let mut rendered = None;
-    let cfg = config(Mode::Incremental, 2, incremental_fake());
+    let cfg = config(Mode::Incremental, 2, incremental_fake(64));
     let summary = render(&cfg, &p, &mut |e| match e {
         RenderEvent::FrameWritten { .. } => written += 1,
         RenderEvent::Incremental { stats } => rendered = Some(stats.rendered_pixels),
@@ -344,15 +370,53 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
     .unwrap();
     assert_eq!(summary.frames_written, 4);
     assert_eq!(written, 4);
-    // Only the top block row (the marks dilated by a pixel, on the 32-row block grid).
-    assert_eq!(rendered, Some(4 * 64 * 32));
+    // Only the top left block (the marks dilated by a pixel, on the 32-pixel block grid).
+    assert_eq!(rendered, Some(4 * 32 * 32));
     for f in p.frame_keys() {
         let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
-        let whole = FakeScene {
-            width: 64,
-            height: 64,
-            pixel: moving,
-        };
-        assert_eq!(samples(&got), samples(&whole.frame(f)), "frame {f:?}");
+        assert_eq!(
+            samples(&got),
+            samples(&animation(64).frame(f)),
+            "frame {f:?}"
+        );
+    }
+}
+
+#[test]
+fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental() {
+    let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
+    let (_d, p) = prepared(SPHERE, &args);
+    let mut auto = Vec::new();
+    let mut phases = Vec::new();
+    let cfg = config(Mode::Auto, 2, incremental_fake(128));
+    let summary = render(&cfg, &p, &mut |e| {
+        if let RenderEvent::Planned { phase, .. } = &e {
+            phases.push(phase.to_string());
+        }
+        if let RenderEvent::Planned {
+            phase: "auto",
+            mode,
+            notes,
+            ..
+        } = e
+        {
+            auto.push((mode, notes.to_vec()));
+        }
+    })
+    .unwrap();
+    assert_eq!(summary.frames_written, 12);
+    // One 32x32 block of 128x128 marked, a probe costing a frame: incremental pays.
+    assert_eq!(auto.len(), 1, "{auto:?}");
+    assert_eq!(auto[0].0, Mode::Incremental, "{auto:?}");
+    // The frames the estimate did not render completely are rendered incrementally.
+    assert_eq!(phases.first().map(String::as_str), Some("estimate"));
+    assert!(phases.contains(&"windows".to_string()), "{phases:?}");
+    for f in p.frame_keys() {
+        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
+        assert_eq!(
+            samples(&got),
+            samples(&animation(128).frame(f)),
+            "frame {f:?}"
+        );
     }
 }
