@@ -262,6 +262,43 @@ mod tests {
     }
 
     #[test]
+    fn tasks_and_outputs_cross_a_wire() {
+        let work = WorkTask {
+            task: Task {
+                id: 7,
+                frames: Some(crate::plan::FrameRange { first: 2, last: 3 }),
+                window: None,
+                weight: 2,
+            },
+            pass_args: vec!["+Ip.pov".into()],
+            expect: Expect::Frames {
+                files: vec![FrameFile {
+                    frame: Some(2),
+                    name: "a2.png".into(),
+                }],
+                width: 4,
+                height: 3,
+            },
+        };
+        let text = serde_json::to_string(&work).unwrap();
+        assert_eq!(serde_json::from_str::<WorkTask>(&text).unwrap(), work);
+        let out = WorkOutput {
+            images: vec![ImageFile {
+                name: "a2.png".into(),
+                frame: Some(2),
+                bytes: vec![0x89, b'P', b'N', b'G'],
+            }],
+            debug: "frame 2\n".into(),
+            warnings: String::new(),
+            stderr: "using 1 thread(s) with 0.5 CPU-seconds total\n".into(),
+        };
+        let text = serde_json::to_string(&out).unwrap();
+        let back: WorkOutput = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, out);
+        assert_eq!(back.cpu_seconds(), Some(0.5));
+    }
+
+    #[test]
     fn a_run_of_frames_hands_back_the_frames_it_finished_in_order() {
         let d = tempfile::tempdir().unwrap();
         let png = |w: u32, h: u32| {
