@@ -549,6 +549,7 @@ fn run(command: Command) -> Result<(), Error> {
                 povray: b.povray.clone(),
                 step: b.step,
                 jobs: b.jobs.unwrap_or(4 * render::cores()),
+                executor: crate::run::local(),
             };
             let mut reporter = Reporter::new(b.quiet || b.json);
             let bound = verify::bound::measure(&prepared, &cfg, &mut |e| reporter.event(&e))?;

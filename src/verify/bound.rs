@@ -19,8 +19,8 @@ use crate::passes::{self, Variant};
 use crate::plan::{FrameRange, Task, TaskIds, Window};
 use crate::render::{self, POVRAY_STARTUP, Prepared, RenderError, RenderEvent};
 use crate::run::{
-    self, Control, Event, Executor, Expect, Failure, ImageFile, PoolConfig, PoolOutcome,
-    WorkOutput, WorkTask, WorkerArgs,
+    Control, Event, Executor, Expect, Failure, ImageFile, PoolConfig, PoolOutcome, WorkOutput,
+    WorkTask, WorkerArgs,
 };
 
 /// The side of the blocks counted as changed and rendered alone (POV-Ray's default render
@@ -35,6 +35,8 @@ pub struct BoundConfig {
     pub step: usize,
     /// POV-Ray processes at once.
     pub jobs: usize,
+    /// What carries the runs out (`run::local()`: POV-Ray processes here).
+    pub executor: std::sync::Arc<dyn Executor>,
 }
 
 /// What `bound` measured, and the bound. CPU times are POV-Ray's trace stage only, in seconds.
@@ -251,6 +253,7 @@ pub fn measure(
     let mut cpu: BTreeMap<usize, f64> = BTreeMap::new();
     let mut images: BTreeMap<usize, ImageFile> = BTreeMap::new();
     run_tasks(
+        cfg.executor.as_ref(),
         work,
         cfg.jobs,
         &worker,
@@ -295,6 +298,7 @@ pub fn measure(
         .map(|t| WorkTask::frames(t.clone(), Expect::OneImage))
         .collect();
     run_tasks(
+        cfg.executor.as_ref(),
         work,
         cfg.jobs,
         &worker,
@@ -346,9 +350,10 @@ fn trace_cpu(out: &WorkOutput, what: &str) -> Result<f64, BoundError> {
     })
 }
 
-/// Run `tasks` on the local executor, `done` getting each finished one and its output; the
+/// Run `tasks` on `executor`, `done` getting each finished one and its output; the
 /// first task that fails for good stops the rest.
 fn run_tasks(
+    executor: &dyn Executor,
     tasks: Vec<WorkTask>,
     jobs: usize,
     worker: &WorkerArgs,
@@ -369,7 +374,7 @@ fn run_tasks(
         stagger: POVRAY_STARTUP / jobs as u32,
         worker: worker.clone(),
     };
-    let pool = run::Local.start(tasks, config);
+    let pool = executor.start(tasks, config);
     let control = pool.control.clone();
     let mut error = None;
     for event in pool.events.iter() {
