@@ -427,7 +427,7 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Verify(v) => {
             let cfg = v.render.config()?;
-            let mut prepared = render::prepare(&cfg.povray_args)?;
+            let mut prepared = Job::read(&cfg.povray_args, Default::default())?;
             prepared.overrides = v.render.overrides.overrides()?;
             verify::check_outputs(&prepared)?;
             let pipov_seconds = if v.no_render {
@@ -502,7 +502,7 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
         Command::Analyze(a) => {
-            let mut prepared = render::prepare(&a.povray_args)?;
+            let mut prepared = Job::read(&a.povray_args, Default::default())?;
             prepared.overrides = a.overrides.overrides()?;
             let mode = mode_of(a.mode);
             let cfg = RenderConfig {
@@ -543,7 +543,7 @@ fn run(command: Command) -> Result<(), Error> {
                     "no POV-Ray arguments: give the animation's .ini or .pov file".into(),
                 ));
             }
-            let mut prepared = render::prepare(&b.povray_args)?;
+            let mut prepared = Job::read(&b.povray_args, Default::default())?;
             prepared.overrides = b.overrides.overrides()?;
             let cfg = verify::bound::BoundConfig {
                 povray: b.povray.clone(),
@@ -591,7 +591,7 @@ fn render_reported(cfg: &RenderConfig, a: &RenderArgs) -> Result<render::RenderS
     let mut reporter = Reporter::new(a.quiet);
     let mut report = ReportBuilder::new(&cfg.povray_args, None);
     let result = (|| -> Result<render::RenderSummary, Error> {
-        let mut prepared = render::prepare(&cfg.povray_args)?;
+        let mut prepared = Job::read(&cfg.povray_args, Default::default())?;
         prepared.overrides = a.overrides.overrides()?;
         report.set_options(&prepared.options);
         render::check_destination(&prepared)?;

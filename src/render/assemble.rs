@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::commit::Committer;
-use super::{Prepared, RenderError, RenderEvent};
+use super::{Job, RenderError, RenderEvent};
 use crate::image::{self, Rect};
 use crate::plan::{Task, Window};
 use crate::run::{Expect, FrameFile, ImageFile, WorkOutput};
@@ -24,7 +24,7 @@ struct FrameState {
 }
 
 pub struct Assembler<'a> {
-    prepared: &'a Prepared,
+    prepared: &'a Job,
     order: Vec<Option<i64>>,
     index: HashMap<Option<i64>, usize>,
     states: Vec<FrameState>,
@@ -61,7 +61,7 @@ fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
 }
 
 /// The name POV-Ray gives a frame's image in a worker's output directory.
-fn image_name(p: &Prepared, frame: Option<i64>) -> String {
+fn image_name(p: &Job, frame: Option<i64>) -> String {
     let path = p.options.output_path_in(Path::new("."), frame);
     path.file_name()
         .map_or(String::new(), |n| n.to_string_lossy().into_owned())
@@ -78,7 +78,7 @@ pub(super) fn rect(w: Window) -> Rect {
 
 /// What a frame task must hand back: every frame's image, whole and of the image's size.
 /// Checked by the worker, so that a garbled result is retried like a crash.
-pub fn expect(p: &Prepared, task: &Task) -> Expect {
+pub fn expect(p: &Job, task: &Task) -> Expect {
     let files = task_frames(task, &p.frame_keys())
         .into_iter()
         .map(|frame| FrameFile {
@@ -100,7 +100,7 @@ fn decode(part: &ImageFile) -> Result<image::FrameImage, RenderError> {
 }
 
 impl<'a> Assembler<'a> {
-    pub fn new(prepared: &'a Prepared, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
+    pub fn new(prepared: &'a Job, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
         let order: Vec<Option<i64>> = if prepared.frames.is_empty() {
             vec![None]
         } else {

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::assemble::{self, Assembler};
 use super::phase::{DropQueued, Phase, Took, run_phase};
 use super::{
-    POVRAY_STARTUP, Prepared, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
+    Job, POVRAY_STARTUP, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
     povray_program, scratch_dir,
 };
 use crate::image::{self, Mask};
@@ -56,7 +56,7 @@ pub struct IncrementalStats {
 }
 
 /// Whether the whole animation can be rendered incrementally; the analysis if so.
-pub fn eligibility(p: &Prepared) -> Result<Arc<Analysis>, String> {
+pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
     if p.frames.is_empty() {
         return Err("a still has nothing to reuse".into());
     }
@@ -157,7 +157,7 @@ pub(super) fn core_seconds(
 /// Render incrementally; `analysis` from [`eligibility`].
 pub fn render_incremental(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],
@@ -561,7 +561,7 @@ pub fn render_incremental(
 /// Write into `dir` a probe of the static scene with a box from `template` (dark or bright)
 /// for each of `boxes`; returns its main file.
 fn write_probe(
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     boxes: &[Aabb],
     template: &str,
@@ -708,7 +708,7 @@ fn parse_frame_extents<'a>(
 /// `pipov analyze`, which decides per frame as rendering would).
 pub fn frame_views(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
@@ -826,7 +826,7 @@ pub(super) fn pass_work(
 }
 
 /// Frame tasks: each must hand back its frames' images.
-fn frame_work(p: &Prepared, tasks: Vec<Task>) -> Vec<WorkTask> {
+fn frame_work(p: &Job, tasks: Vec<Task>) -> Vec<WorkTask> {
     tasks
         .into_iter()
         .map(|t| {
@@ -882,7 +882,7 @@ const ESTIMATE_BANDS: u32 = 8;
 
 /// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
 /// (`analyze` says the same).
-pub fn auto_declines(p: &Prepared, frames: usize) -> Option<String> {
+pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
     let o = &p.options;
     let min = if o.antialias.enabled {
         AUTO_MIN_FRAMES_AA
@@ -928,7 +928,7 @@ fn row_bands(window: Window, block: u32, n: u32) -> Vec<Window> {
 /// cost against a final frame's, measured by POV-Ray itself.
 pub fn auto_choice(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     analysis: &Analysis,
     jobs: usize,
     frames: &[i64],

@@ -353,7 +353,7 @@ fn unfollowed(facts: &SceneFacts) -> Vec<String> {
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.
-fn fit_workers(p: &Prepared, most: usize) -> Result<(usize, Option<String>), RenderError> {
+fn fit_workers(p: &Job, most: usize) -> Result<(usize, Option<String>), RenderError> {
     let o = &p.options;
     let need = resources::Need::new(o.width, o.height, if o.output.alpha { 4 } else { 3 });
     let Some(machine) = resources::machine() else {
@@ -376,7 +376,7 @@ fn fit_workers(p: &Prepared, most: usize) -> Result<(usize, Option<String>), Ren
 }
 
 /// Why the frames must be rendered in order in one POV-Ray run, if they must.
-fn in_order_reason(p: &Prepared) -> Option<String> {
+fn in_order_reason(p: &Job) -> Option<String> {
     let unknown = unfollowed(&p.facts);
     if !unknown.is_empty() {
         return Some(format!("the scene may write files: {}", unknown.join(", ")));
@@ -419,7 +419,7 @@ fn compositable(o: &Options) -> Result<(), String> {
 
 pub fn render(
     cfg: &RenderConfig,
-    prepared: &Prepared,
+    prepared: &Job,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
@@ -653,7 +653,7 @@ enum Fallback {
 
 fn incremental_path(
     cfg: &RenderConfig,
-    prepared: &Prepared,
+    prepared: &Job,
     jobs: usize,
     frames: &[i64],
     ids: &mut TaskIds,

@@ -12,7 +12,7 @@ use std::time::Instant;
 use super::incremental::{list, pass_work, split_evenly};
 use super::phase::{Phase, run_phase};
 use super::{
-    Prepared, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason, judge,
+    Job, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason, judge,
     povray_program, scratch_dir,
 };
 use crate::passes::{self, ReachAnswer};
@@ -24,7 +24,7 @@ use crate::scene::reach::{Question, questions};
 /// What the probe found.
 pub struct Reach {
     /// The scene as if the statements asked about were absent: none of them runs in any frame.
-    pub cleared: Option<Prepared>,
+    pub cleared: Option<Job>,
     /// What was asked and answered (None: nothing was asked).
     pub note: Option<PlanNote>,
 }
@@ -45,7 +45,7 @@ impl Reach {
 /// any other way keeps the in-order answer.
 pub fn ask(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     frames: &[i64],
     jobs: usize,
     ids: &mut TaskIds,
@@ -150,14 +150,14 @@ pub fn ask(
 
 /// Whether rendering `frames` of `p` out of order can be more than one task: several frames,
 /// or one split into windows. Otherwise the in-order answer costs nothing and is not asked.
-fn splits(p: &Prepared, frames: &[i64]) -> bool {
+fn splits(p: &Job, frames: &[i64]) -> bool {
     let o = &p.options;
     frames.len() > 1
         || (p.window_invariant() && !o.animation.field_render && compositable(o).is_ok())
 }
 
 /// `p` without the findings of `asked`, which are listed as unreached instead.
-fn without(p: &Prepared, asked: &[Question]) -> Prepared {
+fn without(p: &Job, asked: &[Question]) -> Job {
     let findings: Vec<&Finding> = asked.iter().map(|q| &q.finding).collect();
     let mut facts = p.facts.clone();
     facts.writes_files.retain(|f| !findings.contains(&f));
@@ -171,7 +171,7 @@ fn without(p: &Prepared, asked: &[Question]) -> Prepared {
             facts.unreached.push(f);
         }
     }
-    Prepared {
+    Job {
         overrides: p.overrides.clone(),
         ..judge(p.env.clone(), p.options.clone(), p.scene.clone(), facts)
     }
@@ -204,7 +204,7 @@ fn check(a: &ReachAnswer, frames: &[i64]) -> Result<(), String> {
 /// tracing one pixel of each.
 fn probe(
     cfg: &RenderConfig,
-    p: &Prepared,
+    p: &Job,
     asked: &[Question],
     frames: &[i64],
     jobs: usize,
@@ -368,8 +368,8 @@ mod eligibility_tests {
     use super::*;
     use crate::options::Environment;
 
-    /// An animation of `scene` prepared in a directory of its own, as `prepare` would.
-    fn prepared(scene: &str) -> (tempfile::TempDir, Prepared) {
+    /// An animation of `scene` prepared in a directory of its own, as `Job::read` would.
+    fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
         let d = tempfile::tempdir().unwrap();
         std::fs::write(d.path().join("s.pov"), scene).unwrap();
         let env = Environment {
@@ -381,13 +381,13 @@ mod eligibility_tests {
         let args: Vec<String> = ["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"]
             .map(String::from)
             .to_vec();
-        let p = super::super::prepare_in(&args, env).unwrap();
+        let p = Job::read_in(&args, Default::default(), env).unwrap();
         (d, p)
     }
 
     /// An include the analysis cannot follow refuses incremental rendering, unless the reach
     /// probe proved it never runs; the analysis is computed once for both questions, and from
-    /// the files as `prepare` read them.
+    /// the files as `Job::read` read them.
     #[test]
     fn an_include_the_probe_cleared_does_not_refuse_incremental_rendering() {
         let (d, p) = prepared(
@@ -418,7 +418,7 @@ mod eligibility_tests {
             "#if (clock > 5) #include \"r.inc\" #end\n",
         )
         .unwrap();
-        let p = super::super::prepare_in(&p.options.args, p.env.clone()).unwrap();
+        let p = Job::read_in(&p.options.args, Default::default(), p.env.clone()).unwrap();
         let asked = questions(&p.scene, &p.facts).unwrap();
         assert_eq!(asked.len(), 1, "only the computed include is asked about");
         let cleared = without(&p, &asked);

@@ -19,8 +19,8 @@ fn scene() -> FakeScene {
     }
 }
 
-/// `scene` prepared in a directory of its own with these POV-Ray arguments, as `prepare` would.
-fn prepared(text: &str, args: &[&str]) -> (tempfile::TempDir, Prepared) {
+/// `scene` prepared in a directory of its own with these POV-Ray arguments, as `Job::read` would.
+fn prepared(text: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("s.pov"), text).unwrap();
     let env = Environment {
@@ -30,7 +30,7 @@ fn prepared(text: &str, args: &[&str]) -> (tempfile::TempDir, Prepared) {
         system_ini: d.path().join("no-povray.ini"),
     };
     let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-    let p = prepare_in(&args, env).unwrap();
+    let p = Job::read_in(&args, Default::default(), env).unwrap();
     (d, p)
 }
 
@@ -76,7 +76,7 @@ struct Seen {
     rolled_back: Vec<Option<i64>>,
 }
 
-fn run(cfg: &RenderConfig, p: &Prepared) -> (Result<RenderSummary, RenderError>, Seen) {
+fn run(cfg: &RenderConfig, p: &Job) -> (Result<RenderSummary, RenderError>, Seen) {
     let mut seen = Seen::default();
     let result = render(cfg, p, &mut |e| match e {
         RenderEvent::Planned { tasks, .. } => {
@@ -92,7 +92,7 @@ fn run(cfg: &RenderConfig, p: &Prepared) -> (Result<RenderSummary, RenderError>,
     (result, seen)
 }
 
-fn assert_frames_are_the_fakes(p: &Prepared, frames: &[Option<i64>]) {
+fn assert_frames_are_the_fakes(p: &Job, frames: &[Option<i64>]) {
     for &f in frames {
         let file = p.final_path(f).unwrap();
         let got = std::fs::read(&file).unwrap();

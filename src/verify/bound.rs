@@ -14,13 +14,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::RenderError;
+use crate::event::RenderEvent;
 use crate::image::{FrameImage, ImageError, Mask};
+use crate::job::Job;
 use crate::passes::{self, Variant};
 use crate::plan::{FrameRange, Task, TaskIds, Window};
-use crate::render::{self, POVRAY_STARTUP, Prepared, RenderError, RenderEvent};
 use crate::run::{
-    Control, Event, Executor, Expect, Failure, ImageFile, PoolConfig, PoolOutcome, WorkOutput,
-    WorkTask, WorkerArgs,
+    Control, Event, Executor, Expect, Failure, ImageFile, POVRAY_STARTUP, PoolConfig, PoolOutcome,
+    WorkOutput, WorkTask, WorkerArgs,
 };
 
 /// The side of the blocks counted as changed and rendered alone (POV-Ray's default render
@@ -190,7 +192,7 @@ pub fn changed_windows(mask: &Mask, width: u32, height: u32) -> Vec<Window> {
 
 /// Measure the bound for `p` (an animation whose static part pipov can write).
 pub fn measure(
-    p: &Prepared,
+    p: &Job,
     cfg: &BoundConfig,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Bound, BoundError> {
@@ -198,11 +200,12 @@ pub fn measure(
     if p.frames.is_empty() {
         return Err(BoundError::Still(o.input_file.clone()));
     }
-    let analysis = render::eligibility(p).map_err(BoundError::NoReference)?;
-    let povray = render::find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
-    })?;
-    let scratch = render::scratch_dir()?;
+    let analysis = crate::plan::eligibility(p).map_err(BoundError::NoReference)?;
+    let povray =
+        crate::run::find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
+            program: cfg.povray.clone(),
+        })?;
+    let scratch = crate::run::scratch_dir()?;
     let s = scratch.path();
     let static_dir = s.join("static");
     let static_main = passes::write_variant(&p.scene, &analysis, &Variant::Static, &static_dir)
