@@ -518,6 +518,7 @@ fn bound(b: &BoundArgs) -> Result<(), Error> {
         povray: b.povray.clone(),
         step: b.step,
         jobs: b.jobs.unwrap_or(4 * run::cores()),
+        executor: run::local(),
     };
     let mut reporter = Reporter::new(b.quiet || b.json);
     let bound = verify::bound::measure(&job, &cfg, &mut |e| reporter.event(&e))?;

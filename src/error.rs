@@ -101,10 +101,21 @@ pub enum RenderError {
     Commit(#[from] CommitError),
     #[error(transparent)]
     State(#[from] StateError),
-    #[error("{0}")]
-    Assemble(String),
     #[error(transparent)]
     Pass(#[from] PassError),
+    #[error("cannot composite a frame: {0}")]
+    Composite(crate::image::ImageError),
+    #[error("{}: the worker handed back no image {name}", frame_label(*.frame))]
+    ImageMissing { name: String, frame: Option<i64> },
+    #[error("{} was never completed", frame_label(*.frame))]
+    NeverCompleted { frame: Option<i64> },
+    #[error("cannot write {what}: {source}")]
+    WritePass {
+        what: &'static str,
+        source: std::io::Error,
+    },
+    #[error("{what}: {why}")]
+    PassOutput { what: &'static str, why: String },
     #[error("{0}")]
     TooLarge(String),
     #[error("cannot write to standard output: {0}")]

@@ -195,6 +195,8 @@ pub struct RenderConfig {
     /// At most this many POV-Ray processes at once in any phase (set by `render` from what
     /// the machine has free; None: no limit).
     pub worker_cap: Option<usize>,
+    /// What carries the tasks out ([`crate::run::local`]: POV-Ray processes on this machine).
+    pub executor: std::sync::Arc<dyn crate::run::Executor>,
 }
 
 impl RenderConfig {
@@ -209,6 +211,7 @@ impl RenderConfig {
             task_timeout: None,
             probe_levels: 0,
             worker_cap: None,
+            executor: crate::run::local(),
         }
     }
 }

@@ -19,10 +19,10 @@ use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
-use std::sync::Arc;
 use std::time::Instant;
 
 use super::assemble::{self, Assembler};
+use super::phase::{DropQueued, Phase, run_phase};
 use super::{
     Job, POVRAY_STARTUP, PassError, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
     povray_program, scratch_dir,
@@ -31,158 +31,15 @@ use crate::event::IncrementalStats;
 use crate::image::{self, FrameImage, Mask};
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice};
-use crate::plan::cost::{self, CostModel, Took, core_seconds};
+use crate::plan::cost::{self, CostModel};
 use crate::plan::eligibility::auto_declines;
 use crate::plan::incremental as planned;
 use crate::plan::probes::{Probe, ProbeHierarchy};
 use crate::plan::{self, Task, TaskIds, Window};
 // `render::reach` takes these from here.
 pub(super) use crate::plan::{list, split_evenly};
-use crate::run::pass_image;
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::scene::analysis::Analysis;
-
-/// One phase: its tasks, how to start each, how to check its output.
-pub(super) struct Phase {
-    pub(super) name: &'static str,
-    pub(super) tasks: Vec<Task>,
-    pub(super) notes: Vec<plan::PlanNote>,
-    pub(super) build: run::pool::Builder,
-    pub(super) validate: run::Validator,
-    /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
-    pub(super) drop_queued: Option<DropQueued>,
-}
-
-/// A request to drop queued tasks, raised from inside a phase.
-pub(super) struct DropQueued {
-    when: Rc<Cell<bool>>,
-    which: Box<dyn Fn(&Task) -> bool + Send>,
-}
-
-/// What a phase does with each finished task (its directory holds the images).
-pub(super) type TaskDone<'a> =
-    dyn FnMut(&Task, &Path, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
-
-/// Run a phase over the pool; `done` gets each finished task and its directory.
-fn phase_task(tasks: &[Task], id: usize) -> &Task {
-    tasks
-        .iter()
-        .find(|t| t.id == id)
-        .expect("a task of this phase")
-}
-
-pub(super) fn run_phase(
-    cfg: &RenderConfig,
-    jobs: usize,
-    frames: usize,
-    phase: Phase,
-    scratch: &Path,
-    on_event: &mut dyn FnMut(RenderEvent),
-    done: &mut TaskDone,
-) -> Result<BTreeMap<usize, Took>, RenderError> {
-    if phase.tasks.is_empty() {
-        return Ok(BTreeMap::new());
-    }
-    let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
-    on_event(RenderEvent::Planned {
-        phase: phase.name,
-        // `auto`'s estimate has not chosen yet.
-        mode: match phase.name {
-            "estimate" => super::Mode::Auto,
-            // Before the mode is chosen.
-            "reach" => cfg.mode,
-            _ => super::Mode::Incremental,
-        },
-        frames,
-        tasks: &phase.tasks,
-        jobs,
-        notes: &phase.notes,
-    });
-    let config = PoolConfig {
-        jobs,
-        max_attempts: cfg.max_attempts.max(1),
-        task_timeout: cfg.task_timeout,
-        scratch: scratch.join(phase.name),
-        stagger: POVRAY_STARTUP / jobs as u32,
-    };
-    let pool = run::pool::Pool::start(phase.tasks.clone(), config, phase.build, phase.validate);
-    let control_tx = pool.control.clone();
-    let mut drop_queued = phase.drop_queued;
-    let mut error: Option<RenderError> = None;
-    // Frames from this one on are not assembled any more (a failure there, or everything
-    // after an assembly error).
-    let mut stop_from = i64::MAX;
-    // (task, start, end, succeeded) of every attempt, for the cost model.
-    let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
-    let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
-    for event in pool.events.iter() {
-        on_event(RenderEvent::Pool(&event));
-        match &event {
-            Event::Started {
-                task, worker, at, ..
-            } => {
-                starts.insert((*task, *worker), *at);
-            }
-            Event::Succeeded {
-                task, worker, at, ..
-            }
-            | Event::Failed {
-                task, worker, at, ..
-            } => {
-                let ok = matches!(event, Event::Succeeded { .. });
-                if let Some(start) = starts.remove(&(*task, *worker)) {
-                    spans.push((*task, start, *at, ok));
-                }
-            }
-            _ => {}
-        }
-        match &event {
-            // After a failure at frame k, tasks of frames before k still count.
-            Event::Succeeded { task, dir, .. }
-                if phase_task(&phase.tasks, *task)
-                    .frames
-                    .map_or(i64::MIN, |r| r.last)
-                    < stop_from =>
-            {
-                let task = phase_task(&phase.tasks, *task);
-                if let Err(e) = done(task, dir, on_event) {
-                    error = Some(e);
-                    stop_from = i64::MIN;
-                    let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
-                    let _ = control_tx.send(Control::Drop(d.which));
-                }
-            }
-            Event::Failed {
-                task,
-                failure,
-                will_retry: false,
-                ..
-            } if *failure != Failure::Cancelled => {
-                let frame = phase_task(&phase.tasks, *task).frames.map(|r| r.first);
-                let from = frame.unwrap_or(i64::MIN);
-                if from < stop_from {
-                    error = Some(RenderError::Frame {
-                        frame,
-                        failure: failure.clone(),
-                    });
-                    stop_from = from;
-                    // Tasks of earlier frames go on, so that the frames before the failure
-                    // are written, as stock writes them.
-                    let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
-                        t.frames.is_none_or(|r| r.last >= from)
-                    })));
-                }
-            }
-            _ => {}
-        }
-    }
-    drop(control_tx);
-    if let PoolOutcome::Interrupted(_) = pool.join() {
-        return Err(RenderError::Interrupted);
-    }
-    error.map_or(Ok(core_seconds(&spans, cores())), Err)
-}
 
 /// Render incrementally; `analysis` from [`eligibility`].
 pub fn render_incremental(
@@ -243,9 +100,7 @@ pub fn render_incremental(
     for t in &reference_tasks {
         specs.insert(t.id, vec![format!("+I{}", static_main.display())]);
     }
-    let build = pass_builder(&worker, specs);
-    let validate = debug_stream_validator();
-    let mut reference_parts: Vec<(PathBuf, Window)> = Vec::new();
+    let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
     let extents_only: Vec<Task> = extents_tasks.iter().map(|e| e.task.clone()).collect();
     let extents_ids: Vec<usize> = extents_only.iter().map(|t| t.id).collect();
     let reference_ids: Vec<usize> = reference_tasks.iter().map(|t| t.id).collect();
@@ -258,24 +113,30 @@ pub fn render_incremental(
         frames.len(),
         Phase {
             name: "extents",
-            tasks: planned::first_phase_order(&extents_tasks, &reference_tasks),
+            tasks: pass_work(
+                planned::first_phase_order(&extents_tasks, &reference_tasks),
+                &specs,
+                |t| match extents_ids.contains(&t.id) {
+                    true => Expect::DebugStream,
+                    false => Expect::OneImage,
+                },
+            ),
             notes: Vec::new(),
-            build,
-            validate,
+            worker: worker.clone(),
             drop_queued: None,
         },
         s,
         on_event,
-        &mut |task, dir, _| {
+        &mut |task, mut output, _| {
             if extents_ids.contains(&task.id) {
-                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-                extents_by_task.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+                extents_by_task.insert(task.id, output.debug);
             } else if reference_ids.contains(&task.id) {
-                let img = pass_image(dir).map_err(PassError::Output)?;
+                let img = only_image(&mut output)?;
                 reference_parts.push((img, task.window.expect("reference windows")));
             }
             Ok(())
         },
+        None,
     )?;
     cost.fit_extents(&extents_only, &took, POVRAY_STARTUP.as_secs_f64());
     cost.fit_final(&reference_tasks, &took);
@@ -337,29 +198,29 @@ pub fn render_incremental(
         }
         let probe_tasks: Vec<Task> = level_tasks.into_iter().map(|t| t.task).collect();
         // Per node, its dark and bright images, window by window (same order for both).
-        let mut images: BTreeMap<(usize, Probe), Vec<(Window, PathBuf)>> = BTreeMap::new();
+        let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
         let took = run_phase(
             cfg,
             jobs,
             frames.len(),
             Phase {
                 name: "probes",
-                tasks: probe_tasks.clone(),
+                tasks: pass_work(probe_tasks.clone(), &probe_specs, |_| Expect::OneImage),
                 notes: Vec::new(),
-                build: pass_builder(&worker, probe_specs),
-                validate: Arc::new(|_: &Task, dir: &Path| pass_image(dir).map(|_| ())),
+                worker: worker.clone(),
                 drop_queued: None,
             },
             s,
             on_event,
-            &mut |task, dir, _| {
-                let img = pass_image(dir).map_err(PassError::Output)?;
+            &mut |task, mut output, _| {
+                let img = only_image(&mut output)?;
                 images
                     .entry(probe_of_task[&task.id])
                     .or_default()
                     .push((task.window.unwrap_or(window), img));
                 Ok(())
             },
+            None,
         )?;
         cost.fit_probes(&probe_tasks, &took);
         let differences = (0..probing.level().len())
@@ -391,14 +252,6 @@ pub fn render_incremental(
     let mut assembler = Assembler::new(p, frames, &window_tasks);
     let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
     assembler.set_base(reference, &debug, on_event)?;
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        Arc::new(move |task: &Task, dir: &Path| run::worker_invocation(&worker, task, dir))
-    };
-    let validate: run::Validator = {
-        let p = p.clone();
-        Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
-    };
     let t0 = Instant::now();
     let result = run_phase(
         cfg,
@@ -406,15 +259,15 @@ pub fn render_incremental(
         frames.len(),
         Phase {
             name: "windows",
-            tasks: window_tasks,
+            tasks: frame_work(p, window_tasks),
             notes,
-            build,
-            validate,
+            worker,
             drop_queued: None,
         },
         s,
         on_event,
-        &mut |task, dir, ev| assembler.task_done(task, dir, ev),
+        &mut |task, output, ev| assembler.task_done(task, output, ev),
+        None,
     );
     stats
         .phase_seconds
@@ -470,12 +323,12 @@ fn write_probe(
 }
 
 /// The reference frame, from its row windows.
-fn read_reference(mut parts: Vec<(PathBuf, Window)>) -> Result<FrameImage, PassError> {
+fn read_reference(mut parts: Vec<(ImageFile, Window)>) -> Result<FrameImage, PassError> {
     parts.sort_by_key(|(_, w)| w.start_row);
     let (first_part, rest) = parts.split_first().ok_or(PassError::NoReference)?;
-    let mut reference = image::read_frame(&first_part.0)?;
+    let mut reference = decode(&first_part.0)?;
     for (file, w) in rest {
-        let part = image::read_frame(file)?;
+        let part = decode(file)?;
         reference.copy_rect_from(&part, assemble::rect(*w))?;
     }
     Ok(reference)
@@ -484,14 +337,14 @@ fn read_reference(mut parts: Vec<(PathBuf, Window)>) -> Result<FrameImage, PassE
 /// Where a node's dark and bright probes differ, window by window, in a `width` x `height`
 /// mask (none marked when the node had nothing to probe).
 fn probe_difference(
-    dark: Option<&Vec<(Window, PathBuf)>>,
-    bright: Option<&Vec<(Window, PathBuf)>>,
+    dark: Option<&Vec<(Window, ImageFile)>>,
+    bright: Option<&Vec<(Window, ImageFile)>>,
     width: u32,
     height: u32,
 ) -> Result<Mask, RenderError> {
     let mut marks = Mask::new(width, height);
     if let (Some(dark), Some(bright)) = (dark, bright) {
-        let by_window = |v: &Vec<(Window, PathBuf)>| -> BTreeMap<(u32, u32), PathBuf> {
+        let by_window = |v: &Vec<(Window, ImageFile)>| -> BTreeMap<(u32, u32), ImageFile> {
             v.iter()
                 .map(|(w, f)| ((w.start_row, w.start_col), f.clone()))
                 .collect()
@@ -499,8 +352,8 @@ fn probe_difference(
         let (dark, bright) = (by_window(dark), by_window(bright));
         for (key, d) in &dark {
             let b = bright.get(key).ok_or(PassError::NoBrightWindow)?;
-            let d = image::read_frame(d).map_err(PassError::Image)?;
-            let b = image::read_frame(b).map_err(PassError::Image)?;
+            let d = decode(d).map_err(PassError::Image)?;
+            let b = decode(b).map_err(PassError::Image)?;
             marks.union_with(&Mask::from_difference(&d, &b).map_err(PassError::Image)?);
         }
     }
@@ -508,11 +361,8 @@ fn probe_difference(
 }
 
 /// Where `auto`'s low-resolution dark and bright probes differ.
-fn low_difference(dark: &Path, bright: &Path) -> Result<Mask, PassError> {
-    Ok(Mask::from_difference(
-        &image::read_frame(dark)?,
-        &image::read_frame(bright)?,
-    )?)
+fn low_difference(dark: &ImageFile, bright: &ImageFile) -> Result<Mask, PassError> {
+    Ok(Mask::from_difference(&decode(dark)?, &decode(bright)?)?)
 }
 
 /// The boxes, views and debug text of every frame from the extents pass's debug streams.
@@ -567,73 +417,64 @@ pub fn frame_views(
         p.frames.len(),
         Phase {
             name: "extents",
-            tasks,
+            tasks: pass_work(tasks, &by_id, |_| Expect::DebugStream),
             notes: Vec::new(),
-            build: pass_builder(&worker, by_id),
-            validate: debug_stream_validator(),
+            worker,
             drop_queued: None,
         },
         s,
         on_event,
-        &mut |task, dir, _| {
-            let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-            texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+        &mut |task, output, _| {
+            texts.insert(task.id, output.debug);
             Ok(())
         },
+        None,
     )?;
     let extents = parse_frame_extents(texts.values(), &p.frames)?;
     Ok(extents.into_iter().map(|(f, e)| (f, e.views)).collect())
 }
 
-/// A pass run is good when POV-Ray wrote its debug stream.
-pub(super) fn debug_stream_validator() -> run::Validator {
-    Arc::new(|_: &Task, dir: &Path| {
-        if dir.join(run::DEBUG_FILE).exists() {
-            Ok(())
-        } else {
-            Err("no debug stream".into())
-        }
-    })
+/// Pass tasks: each with its pass's arguments (`specs`, by task id) and what it must write.
+pub(super) fn pass_work(
+    tasks: impl IntoIterator<Item = Task>,
+    specs: &BTreeMap<usize, Vec<String>>,
+    expect: impl Fn(&Task) -> Expect,
+) -> Vec<WorkTask> {
+    tasks
+        .into_iter()
+        .map(|task| WorkTask {
+            pass_args: specs.get(&task.id).cloned().unwrap_or_default(),
+            expect: expect(&task),
+            task,
+        })
+        .collect()
 }
 
-/// Builds pass invocations: the worker's command line for the task, then the pass's arguments.
-pub(super) fn pass_builder(
-    worker: &WorkerArgs,
-    specs: BTreeMap<usize, Vec<String>>,
-) -> run::pool::Builder {
-    let worker = worker.clone();
-    Arc::new(move |task: &Task, dir: &Path| {
-        let mut inv = run::worker_invocation(&worker, task, dir);
-        inv.args
-            .extend(specs.get(&task.id).cloned().unwrap_or_default());
-        inv
-    })
+/// Frame tasks: each must hand back its frames' images.
+fn frame_work(p: &Job, tasks: Vec<Task>) -> Vec<WorkTask> {
+    tasks
+        .into_iter()
+        .map(|t| {
+            let expect = assemble::expect(p, &t);
+            WorkTask::frames(t, expect)
+        })
+        .collect()
 }
 
-/// The CPU seconds POV-Ray reported for the run whose attempt directory is `dir` (None: no
-/// statistics, or no stderr).
-fn stderr_cpu(dir: &Path) -> Option<f64> {
-    let text = std::fs::read(dir.join("stderr.txt")).ok()?;
-    reported_cpu(&String::from_utf8_lossy(&text))
-}
-
-/// The CPU seconds POV-Ray reports for a run (its statistics on stderr, `text`: "using N
-/// thread(s) with X CPU-seconds total", once per stage and frame); None if it printed none
-/// (`-GS`).
-fn reported_cpu(text: &str) -> Option<f64> {
-    let mut total = None;
-    for line in text.lines() {
-        let Some(rest) = line.split(" with ").nth(1) else {
-            continue;
-        };
-        if let Some(v) = rest
-            .strip_suffix("CPU-seconds total")
-            .and_then(|v| v.trim().parse::<f64>().ok())
-        {
-            *total.get_or_insert(0.0) += v;
-        }
+/// The one image a pass handed back.
+fn only_image(output: &mut WorkOutput) -> Result<ImageFile, RenderError> {
+    match output.images.len() {
+        1 => Ok(output.images.remove(0)),
+        n => Err(RenderError::PassOutput {
+            what: "a pass",
+            why: format!("expected exactly one image, found {n}"),
+        }),
     }
-    total
+}
+
+/// Decode an image a worker handed back.
+fn decode(file: &ImageFile) -> Result<FrameImage, image::ImageError> {
+    FrameImage::from_bytes(&file.bytes, Path::new(&file.name))
 }
 
 /// What `--mode auto` chose for an animation the method applies to.
@@ -722,26 +563,15 @@ pub fn auto_choice(
     let mut assembler = Assembler::new(p, frames, &assembler_tasks);
     // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
     let phase = |specs: &BTreeMap<usize, Vec<String>>, tasks: Vec<Task>| -> Phase {
-        let build = pass_builder(&worker, specs.clone());
-        let ids: Vec<usize> = specs.keys().copied().collect();
-        let pp = p.clone();
-        let validate: run::Validator = Arc::new(move |task: &Task, dir: &Path| {
-            if ids.contains(&task.id) {
-                if dir.join(run::DEBUG_FILE).exists() || pass_image(dir).is_ok() {
-                    Ok(())
-                } else {
-                    Err("no pass output".into())
-                }
-            } else {
-                assemble::validate(&pp, task, dir)
-            }
+        let tasks = pass_work(tasks, specs, |t| match specs.contains_key(&t.id) {
+            true => Expect::DebugStreamOrOneImage,
+            false => assemble::expect(p, t),
         });
         Phase {
             name: "estimate",
             tasks,
             notes: Vec::new(),
-            build,
-            validate,
+            worker: worker.clone(),
             drop_queued: None,
         }
     };
@@ -754,16 +584,16 @@ pub fn auto_choice(
         phase(&specs, order),
         s,
         on_event,
-        &mut |task, dir, ev| {
+        &mut |task, output, ev| {
             if frame_ids.contains(&task.id) {
-                planner.frame_done(task, stderr_cpu(dir));
-                assembler.task_done(task, dir, ev)
+                planner.frame_done(task, output.cpu_seconds());
+                assembler.task_done(task, output, ev)
             } else {
-                let text = std::fs::read(dir.join(run::DEBUG_FILE)).unwrap_or_default();
-                texts.insert(task.id, String::from_utf8_lossy(&text).into_owned());
+                texts.insert(task.id, output.debug);
                 Ok(())
             }
         },
+        None,
     );
     let fail =
         |assembler: &mut Assembler, e: RenderError, on_event: &mut dyn FnMut(RenderEvent)| {
@@ -818,7 +648,7 @@ pub fn auto_choice(
     let probe_ids: Vec<usize> = probe_tasks.iter().map(|t| t.id).collect();
     let mut order: Vec<Task> = probe_tasks;
     order.extend(rest_tasks.iter().cloned());
-    let mut probes: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut probes: BTreeMap<usize, ImageFile> = BTreeMap::new();
     let mut choice: Option<Result<Choice, String>> = None;
     let stop = Rc::new(Cell::new(false));
     let rest_ids: Vec<usize> = rest_tasks.iter().map(|t| t.id).collect();
@@ -834,10 +664,10 @@ pub fn auto_choice(
         phase2,
         s,
         on_event,
-        &mut |task, dir, ev| {
+        &mut |task, mut output, ev| {
             if probe_ids.contains(&task.id) {
-                planner.probe_done(task, stderr_cpu(dir));
-                probes.insert(task.id, pass_image(dir).map_err(PassError::Output)?);
+                planner.probe_done(task, output.cpu_seconds());
+                probes.insert(task.id, only_image(&mut output)?);
                 if probes.len() == probe_ids.len() {
                     let left = assembler.frames_left(&frames[early..]);
                     let (dark, bright) = (&probes[&probe_ids[0]], &probes[&probe_ids[1]]);
@@ -872,10 +702,11 @@ pub fn auto_choice(
                 }
                 Ok(())
             } else {
-                planner.frame_done(task, stderr_cpu(dir));
-                assembler.task_done(task, dir, ev)
+                planner.frame_done(task, output.cpu_seconds());
+                assembler.task_done(task, output, ev)
             }
         },
+        None,
     );
     if let Err(e) = result {
         return fail(&mut assembler, e, on_event);
@@ -901,32 +732,4 @@ pub fn auto_choice(
             announced: false,
         },
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cpu_seconds_are_read_from_povray_statistics() {
-        let text = "  Parse Time:       0 hours  0 minutes  0 seconds (0.010 seconds)\n\
-             \x20             using 1 thread(s) with 0.009 CPU-seconds total\n\
-             \x20 Trace Time:       0 hours  0 minutes  5 seconds (5.017 seconds)\n\
-             \x20             using 1 thread(s) with 3.309 CPU-seconds total\n";
-        let cpu = reported_cpu(text).unwrap();
-        assert!((cpu - 3.318).abs() < 1e-9, "{cpu}");
-        assert_eq!(reported_cpu("no statistics\n"), None);
-    }
-
-    #[test]
-    fn cpu_seconds_of_a_run_without_stderr_are_unknown() {
-        let dir = tempfile::tempdir().unwrap();
-        assert_eq!(stderr_cpu(dir.path()), None);
-        std::fs::write(
-            dir.path().join("stderr.txt"),
-            "  using 1 thread(s) with 1.5 CPU-seconds total\n",
-        )
-        .unwrap();
-        assert_eq!(stderr_cpu(dir.path()), Some(1.5));
-    }
 }

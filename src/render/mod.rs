@@ -6,17 +6,19 @@ mod assemble;
 mod commit;
 mod destination;
 mod incremental;
+mod phase;
 mod reach;
 pub mod resources;
 mod state;
 
-use std::path::Path;
+use std::cell::RefCell;
 use std::time::Instant;
 
 use crate::job::unfollowed;
 use crate::options::{FileType, Options};
-use crate::plan::{self, PlanNote, Task, TaskIds, Window};
-use crate::run::{self, Control, Event, Failure, PoolConfig, PoolOutcome, WorkerArgs};
+use crate::plan::{self, PlanNote, TaskIds, Window};
+use crate::run::{WorkTask, WorkerArgs};
+use phase::{Phase, run_phase};
 
 pub use assemble::Assembler;
 pub use commit::Committer;
@@ -33,9 +35,7 @@ pub use crate::error::{
 pub use crate::event::{IncrementalStats, RenderEvent, RenderSummary};
 pub use crate::job::{Job, Mode, RenderConfig, default_jobs};
 pub use crate::plan::eligibility::{auto_declines, eligibility};
-pub use crate::run::{
-    POVRAY_STARTUP, cores, find_program, pass_image, povray_program, run_one, scratch_dir,
-};
+pub use crate::run::{POVRAY_STARTUP, cores, find_program, povray_program, run_one, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.
@@ -271,21 +271,7 @@ pub fn render(
         plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
     // After the ids of the phases before this one.
-    let first_id = ids.used();
     ids.renumber(&mut plan.tasks);
-    let task_of = |id: usize| &plan.tasks[id - first_id];
-    on_event(RenderEvent::Planned {
-        phase: if mode == Mode::Single {
-            "single"
-        } else {
-            "complete"
-        },
-        mode,
-        frames: frames.len().max(1),
-        tasks: &plan.tasks,
-        jobs,
-        notes: &plan.notes,
-    });
 
     let scratch = scratch_dir()?;
     // One thread per process (`run::worker_invocation`): more processes than cores fill the
@@ -296,89 +282,43 @@ pub fn render(
         user_args: o.args.clone(),
         animation: !prepared.frames.is_empty(),
     };
-    let build: run::pool::Builder = {
-        let worker = worker.clone();
-        std::sync::Arc::new(move |task: &Task, dir: &Path| {
-            run::worker_invocation(&worker, task, dir)
-        })
+    let tasks = plan
+        .tasks
+        .iter()
+        .map(|t| WorkTask::frames(t.clone(), assemble::expect(prepared, t)))
+        .collect();
+    let phase = Phase {
+        name: if mode == Mode::Single {
+            "single"
+        } else {
+            "complete"
+        },
+        tasks,
+        notes: plan.notes,
+        worker,
+        drop_queued: None,
     };
-    let validate: run::Validator = {
-        let p = prepared.clone();
-        std::sync::Arc::new(move |task: &Task, dir: &Path| assemble::validate(&p, task, dir))
-    };
-    let config = PoolConfig {
+    let assembler = RefCell::new(Assembler::new(prepared, &frames, &plan.tasks));
+    let result = run_phase(
+        cfg,
         jobs,
-        max_attempts: cfg.max_attempts.max(1),
-        task_timeout: cfg.task_timeout,
-        scratch: scratch.path().to_path_buf(),
-        stagger: POVRAY_STARTUP / jobs as u32,
-    };
-    let mut assembler = Assembler::new(prepared, &frames, &plan.tasks);
-    let pool = run::pool::Pool::start(plan.tasks.clone(), config, build, validate);
-    let control_tx = pool.control.clone();
-
-    // The earliest frame that failed for good (POV-Ray failed, or it could not be written),
-    // and why: frames from it on are cancelled, those before it are completed and kept.
-    let mut failed: Option<(i64, RenderError)> = None;
-    let mut fail_at = |from: i64, e: RenderError| {
-        if failed.as_ref().is_none_or(|(f, _)| *f > from) {
-            failed = Some((from, e));
-            let _ = control_tx.send(Control::Cancel(Box::new(move |t: &Task| {
-                t.frames.is_none_or(|r| r.last >= from)
-            })));
+        frames.len().max(1),
+        phase,
+        scratch.path(),
+        on_event,
+        &mut |task, output, ev| assembler.borrow_mut().task_done(task, output, ev),
+        // A run of frames in one process: keep the frames it finished, as stock would.
+        Some(&mut |task, _, output, ev| assembler.borrow_mut().salvage(task, output, ev)),
+    );
+    let mut assembler = assembler.into_inner();
+    match result {
+        Ok(_) => {}
+        // The frames written before the interrupt stay.
+        Err(RenderError::Interrupted) => return Err(RenderError::Interrupted),
+        Err(e) => {
+            assembler.roll_back_from(phase::error_from(&e), on_event);
+            return Err(e);
         }
-    };
-    let mut assembly_error: Option<RenderError> = None;
-    for event in pool.events.iter() {
-        on_event(RenderEvent::Pool(&event));
-        match &event {
-            Event::Succeeded { task, dir, .. } => {
-                let task = task_of(*task);
-                match assembler.task_done(task, dir, on_event) {
-                    Ok(()) => {}
-                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
-                    Err(e) => {
-                        assembly_error.get_or_insert(e);
-                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                    }
-                }
-            }
-            Event::Failed {
-                task,
-                failure,
-                will_retry: false,
-                dir,
-                ..
-            } if *failure != Failure::Cancelled => {
-                let task = task_of(*task);
-                // A run of frames in one process: keep the frames it finished, as stock would.
-                match assembler.salvage(task, dir, on_event) {
-                    Ok(frame) => {
-                        let failure = failure.clone();
-                        fail_at(key(frame), RenderError::Frame { frame, failure });
-                    }
-                    Err(RenderError::Commit(e)) => fail_at(e.frame, RenderError::Commit(e)),
-                    Err(e) => {
-                        assembly_error.get_or_insert(e);
-                        let _ = control_tx.send(Control::Cancel(Box::new(|_| true)));
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-    drop(control_tx);
-    let outcome = pool.join();
-    if let Some((from, e)) = failed {
-        assembler.roll_back_from(from, on_event);
-        return Err(e);
-    }
-    if let Some(e) = assembly_error {
-        assembler.roll_back_from(i64::MIN, on_event);
-        return Err(e);
-    }
-    if let PoolOutcome::Interrupted(_) = outcome {
-        return Err(RenderError::Interrupted);
     }
     let frames_written = assembler.finish()? + written_before;
     Ok(RenderSummary {
@@ -427,6 +367,5 @@ fn incremental_path(
     }
 }
 
-fn key(frame: Option<i64>) -> i64 {
-    frame.unwrap_or(i64::MIN)
-}
+#[cfg(test)]
+mod tests;

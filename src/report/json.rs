@@ -438,7 +438,7 @@ mod tests {
             seconds: 1.0,
             failure,
             will_retry: false,
-            dir: PathBuf::from("d"),
+            output: Default::default(),
         };
         for t in 0..3 {
             b.event(&RenderEvent::Pool(&started(t)));
@@ -449,7 +449,7 @@ mod tests {
             attempt: 1,
             at: 1.0,
             seconds: 1.0,
-            dir: PathBuf::from("d"),
+            output: Default::default(),
         }));
         let why = "garbled".to_string();
         b.event(&RenderEvent::Pool(&failed(1, Failure::BadOutput { why })));

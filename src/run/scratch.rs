@@ -6,7 +6,7 @@
 use std::io::Write;
 use std::os::unix::ffi::OsStrExt;
 use std::os::unix::fs::MetadataExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::owner::{Owner, start_time};
 use crate::error::RenderError;
@@ -29,19 +29,6 @@ pub fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
             Ok(t)
         })
         .map_err(RenderError::Scratch)
-}
-
-/// The one image file a pass (or any attempt) wrote into its attempt directory.
-pub fn pass_image(dir: &Path) -> Result<PathBuf, String> {
-    let mut found = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x != "txt"));
-    match (found.next(), found.next()) {
-        (Some(p), None) => Ok(p),
-        _ => Err(format!("{}: expected exactly one image", dir.display())),
-    }
 }
 
 /// In a scratch directory: who made it (an [`Owner`] line).
