@@ -53,29 +53,10 @@ pub fn render_incremental(
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
     let first_id = ids.used();
-    let povray = povray_program(cfg)?;
     let o = &p.options;
-    let scratch = scratch_dir()?;
-    let s = scratch.path();
-    let io = |e: std::io::Error| RenderError::from(PassError::Write(e));
-    let static_main =
-        passes::write_variant(&p.scene, analysis, &Variant::Static, &s.join("static"))
-            .map_err(io)?;
-    let extents_main =
-        passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
-            .map_err(io)?;
-    let worker = WorkerArgs {
-        povray,
-        cwd: p.env.cwd.clone(),
-        user_args: o.args.clone(),
-        animation: true,
-    };
-    let window = Window {
-        start_row: o.window.start_row,
-        end_row: o.window.end_row,
-        start_col: o.window.start_col,
-        end_col: o.window.end_col,
-    };
+    let passes = Passes::new(cfg, p, analysis)?;
+    let static_main = passes.write_static(p, analysis)?;
+    let (s, window) = (passes.dir(), passes.window);
     let first = frames[0];
     let mut id = || ids.next_id();
     let mut stats = IncrementalStats {
@@ -90,13 +71,10 @@ pub fn render_incremental(
     // Phase 1: extents of every dynamic object in every frame, and the reference frame, at
     // once.
     let window_jobs = cost::pass_jobs(cfg.jobs, jobs, cores());
-    let extents_tasks = planned::extents_tasks(frames, window_jobs, &extents_main, &mut id);
+    let extents_tasks = planned::extents_tasks(frames, window_jobs, &passes.extents, &mut id);
     let reference_tasks =
         planned::reference_tasks(window, o.render_block_size, cores(), first, &mut id);
-    let mut specs: BTreeMap<usize, Vec<String>> = extents_tasks
-        .iter()
-        .map(|e| (e.task.id, e.args.clone()))
-        .collect();
+    let mut specs = extents_specs(&extents_tasks);
     for t in &reference_tasks {
         specs.insert(t.id, vec![format!("+I{}", static_main.display())]);
     }
@@ -111,9 +89,9 @@ pub fn render_incremental(
         cfg,
         window_jobs,
         frames.len(),
-        Phase {
-            name: "extents",
-            tasks: pass_work(
+        passes.phase(
+            "extents",
+            pass_work(
                 planned::first_phase_order(&extents_tasks, &reference_tasks),
                 &specs,
                 |t| match extents_ids.contains(&t.id) {
@@ -121,10 +99,7 @@ pub fn render_incremental(
                     false => Expect::OneImage,
                 },
             ),
-            notes: Vec::new(),
-            worker: worker.clone(),
-            drop_queued: None,
-        },
+        ),
         s,
         on_event,
         &mut |task, mut output, _| {
@@ -181,8 +156,13 @@ pub fn render_incremental(
                 continue;
             }
             for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-                let dir = s.join(format!("probe-{depth}-{ni}-{k}"));
-                let main = write_probe(p, analysis, &boxes, probe, &dir).map_err(io)?;
+                let main = passes.write_probe(
+                    p,
+                    analysis,
+                    &boxes,
+                    probe,
+                    &format!("probe-{depth}-{ni}-{k}"),
+                )?;
                 mains.insert((ni, probe), main);
             }
         }
@@ -203,13 +183,10 @@ pub fn render_incremental(
             cfg,
             jobs,
             frames.len(),
-            Phase {
-                name: "probes",
-                tasks: pass_work(probe_tasks.clone(), &probe_specs, |_| Expect::OneImage),
-                notes: Vec::new(),
-                worker: worker.clone(),
-                drop_queued: None,
-            },
+            passes.phase(
+                "probes",
+                pass_work(probe_tasks.clone(), &probe_specs, |_| Expect::OneImage),
+            ),
             s,
             on_event,
             &mut |task, mut output, _| {
@@ -258,11 +235,8 @@ pub fn render_incremental(
         window_jobs,
         frames.len(),
         Phase {
-            name: "windows",
-            tasks: frame_work(p, window_tasks),
             notes,
-            worker,
-            drop_queued: None,
+            ..passes.phase("windows", frame_work(p, window_tasks))
         },
         s,
         on_event,
@@ -290,6 +264,91 @@ pub fn render_incremental(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// What every driver here starts from, built by [`Passes::new`]: the worker's command line, a
+/// scratch directory for the pass scenes and the workers' outputs (removed when dropped), the
+/// window the user renders, and the extents scene every driver's first phase runs.
+struct Passes {
+    scratch: tempfile::TempDir,
+    worker: WorkerArgs,
+    window: Window,
+    /// The extents scene's main file.
+    extents: PathBuf,
+}
+
+impl Passes {
+    fn new(cfg: &RenderConfig, p: &Job, analysis: &Analysis) -> Result<Passes, RenderError> {
+        let povray = povray_program(cfg)?;
+        let o = &p.options;
+        let scratch = scratch_dir()?;
+        let extents = passes::write_variant(
+            &p.scene,
+            analysis,
+            &Variant::Extents,
+            &scratch.path().join("extents"),
+        )
+        .map_err(PassError::Write)?;
+        Ok(Passes {
+            scratch,
+            worker: WorkerArgs {
+                povray,
+                cwd: p.env.cwd.clone(),
+                user_args: o.args.clone(),
+                animation: true,
+            },
+            window: Window {
+                start_row: o.window.start_row,
+                end_row: o.window.end_row,
+                start_col: o.window.start_col,
+                end_col: o.window.end_col,
+            },
+            extents,
+        })
+    }
+
+    fn dir(&self) -> &Path {
+        self.scratch.path()
+    }
+
+    /// Write the static scene (the reference frame's); returns its main file.
+    fn write_static(&self, p: &Job, analysis: &Analysis) -> Result<PathBuf, RenderError> {
+        let dir = self.dir().join("static");
+        let main = passes::write_variant(&p.scene, analysis, &Variant::Static, &dir);
+        Ok(main.map_err(PassError::Write)?)
+    }
+
+    /// Write, under `name` in the scratch directory, a probe scene (`write_probe`).
+    fn write_probe(
+        &self,
+        p: &Job,
+        analysis: &Analysis,
+        boxes: &[Aabb],
+        probe: Probe,
+        name: &str,
+    ) -> Result<PathBuf, RenderError> {
+        let main = write_probe(p, analysis, boxes, probe, &self.dir().join(name));
+        Ok(main.map_err(PassError::Write)?)
+    }
+
+    /// A phase of `tasks` over this worker, without notes.
+    fn phase(&self, name: &'static str, tasks: Vec<WorkTask>) -> Phase {
+        Phase {
+            name,
+            tasks,
+            notes: Vec::new(),
+            worker: self.worker.clone(),
+            drop_queued: None,
+        }
+    }
+}
+
+/// The extents pass's arguments, by task id.
+fn extents_specs(extents: &[planned::PassTask]) -> BTreeMap<usize, Vec<String>> {
+    extents
+        .iter()
+        .map(|e| (e.task.id, e.args.clone()))
+        .collect()
 }
 
 /// Write into `dir` a probe of the static scene with a box of `probe`'s template (dark or
@@ -386,43 +445,20 @@ pub fn frame_views(
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
-    let povray = povray_program(cfg)?;
-    let o = &p.options;
-    let scratch = scratch_dir()?;
-    let s = scratch.path();
-    let main = passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
-        .map_err(PassError::Write)?;
-    let worker = WorkerArgs {
-        povray,
-        cwd: p.env.cwd.clone(),
-        user_args: o.args.clone(),
-        animation: true,
-    };
+    let passes = Passes::new(cfg, p, analysis)?;
     let jobs = cfg.jobs.unwrap_or_else(cores).max(1);
-    let mut next = 0;
-    let mut id = || {
-        next += 1;
-        next - 1
-    };
-    let (tasks, specs): (Vec<Task>, Vec<Vec<String>>) =
-        planned::extents_tasks(&p.frames, jobs, &main, &mut id)
-            .into_iter()
-            .map(|e| (e.task, e.args))
-            .unzip();
-    let by_id = tasks.iter().map(|t| t.id).zip(specs).collect();
+    let mut ids = TaskIds::default();
+    let extents_tasks =
+        planned::extents_tasks(&p.frames, jobs, &passes.extents, &mut || ids.next_id());
+    let specs = extents_specs(&extents_tasks);
+    let tasks = extents_tasks.into_iter().map(|e| e.task);
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     run_phase(
         cfg,
         jobs,
         p.frames.len(),
-        Phase {
-            name: "extents",
-            tasks: pass_work(tasks, &by_id, |_| Expect::DebugStream),
-            notes: Vec::new(),
-            worker,
-            drop_queued: None,
-        },
-        s,
+        passes.phase("extents", pass_work(tasks, &specs, |_| Expect::DebugStream)),
+        passes.dir(),
         on_event,
         &mut |task, output, _| {
             texts.insert(task.id, output.debug);
@@ -511,25 +547,8 @@ pub fn auto_choice(
     if let Some(why) = auto_declines(p, frames.len()) {
         return Ok(complete(why));
     }
-    let window = Window {
-        start_row: o.window.start_row,
-        end_row: o.window.end_row,
-        start_col: o.window.start_col,
-        end_col: o.window.end_col,
-    };
-    let povray = povray_program(cfg)?;
-    let scratch = scratch_dir()?;
-    let s = scratch.path();
-    let io = |e: std::io::Error| RenderError::from(PassError::Write(e));
-    let extents_main =
-        passes::write_variant(&p.scene, analysis, &Variant::Extents, &s.join("extents"))
-            .map_err(io)?;
-    let worker = WorkerArgs {
-        povray,
-        cwd: p.env.cwd.clone(),
-        user_args: o.args.clone(),
-        animation: true,
-    };
+    let passes = Passes::new(cfg, p, analysis)?;
+    let (s, window) = (passes.dir(), passes.window);
     let pass_jobs = cost::pass_jobs(cfg.jobs, jobs, cores());
     let mut id = || ids.next_id();
     // Phase 1: the extents pass (POV-Ray mostly idles in it), and the first frames in bands,
@@ -546,16 +565,12 @@ pub fn auto_choice(
             in_order: super::in_order_reason(p),
             size: (o.width, o.height),
         },
-        &extents_main,
+        &passes.extents,
         &mut id,
     );
     let estimate_plan = planner.plan();
     let early = estimate_plan.early;
-    let specs: BTreeMap<usize, Vec<String>> = estimate_plan
-        .extents
-        .iter()
-        .map(|e| (e.task.id, e.args.clone()))
-        .collect();
+    let specs = extents_specs(&estimate_plan.extents);
     let order = estimate_plan.first_phase();
     let first_jobs = estimate_plan.first_jobs(cfg.jobs, cores());
     let rest_tasks = estimate_plan.rest.clone();
@@ -567,13 +582,7 @@ pub fn auto_choice(
             true => Expect::DebugStreamOrOneImage,
             false => assemble::expect(p, t),
         });
-        Phase {
-            name: "estimate",
-            tasks,
-            notes: Vec::new(),
-            worker: worker.clone(),
-            drop_queued: None,
-        }
+        passes.phase("estimate", tasks)
     };
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
@@ -636,8 +645,7 @@ pub fn auto_choice(
     let probe_args = planned::probe_args(o.antialias.enabled, Some(low));
     let mut mains = Vec::new();
     for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-        let dir = s.join(format!("estimate-{k}"));
-        mains.push(write_probe(p, analysis, &boxes, probe, &dir).map_err(io)?);
+        mains.push(passes.write_probe(p, analysis, &boxes, probe, &format!("estimate-{k}"))?);
     }
     let mut specs = BTreeMap::new();
     for (t, main) in probe_tasks.iter().zip(&mains) {
