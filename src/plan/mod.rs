@@ -6,6 +6,7 @@ mod complete;
 pub mod cost;
 pub mod eligibility;
 pub mod incremental;
+pub mod incremental_planner;
 pub mod probes;
 mod single;
 

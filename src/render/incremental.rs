@@ -31,17 +31,19 @@ use crate::event::IncrementalStats;
 use crate::image::{self, FrameImage, Mask};
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice};
-use crate::plan::cost::{self, CostModel};
+use crate::plan::cost;
 use crate::plan::eligibility::auto_declines;
 use crate::plan::incremental as planned;
-use crate::plan::probes::{Probe, ProbeHierarchy};
+use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner, Output, Step};
+use crate::plan::probes::Probe;
 use crate::plan::{self, Task, TaskIds, Window};
 // `render::reach` takes these from here.
 pub(super) use crate::plan::{list, split_evenly};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::scene::analysis::Analysis;
 
-/// Render incrementally; `analysis` from [`eligibility`].
+/// Render incrementally; `analysis` from [`eligibility`]: the phases the incremental planner
+/// names, each run over the phase loop, its measurements handed back, until it is done.
 pub fn render_incremental(
     cfg: &RenderConfig,
     p: &Job,
@@ -56,9 +58,7 @@ pub fn render_incremental(
     let o = &p.options;
     let passes = Passes::new(cfg, p, analysis)?;
     let static_main = passes.write_static(p, analysis)?;
-    let (s, window) = (passes.dir(), passes.window);
-    let first = frames[0];
-    let mut id = || ids.next_id();
+    let window = passes.window;
     let mut stats = IncrementalStats {
         frames: frames.len(),
         pixels_per_frame: window.pixels(),
@@ -66,195 +66,151 @@ pub fn render_incremental(
             * u64::from(o.height.div_ceil(assemble::CHANGE_BLOCK)),
         ..Default::default()
     };
-    let probe_args = planned::probe_args(o.antialias.enabled, None);
-
-    // Phase 1: extents of every dynamic object in every frame, and the reference frame, at
-    // once.
-    let window_jobs = cost::pass_jobs(cfg.jobs, jobs, cores());
-    let extents_tasks = planned::extents_tasks(frames, window_jobs, &passes.extents, &mut id);
-    let reference_tasks =
-        planned::reference_tasks(window, o.render_block_size, cores(), first, &mut id);
-    let mut specs = extents_specs(&extents_tasks);
-    for t in &reference_tasks {
-        specs.insert(t.id, vec![format!("+I{}", static_main.display())]);
-    }
-    let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
-    let extents_only: Vec<Task> = extents_tasks.iter().map(|e| e.task.clone()).collect();
-    let extents_ids: Vec<usize> = extents_only.iter().map(|t| t.id).collect();
-    let reference_ids: Vec<usize> = reference_tasks.iter().map(|t| t.id).collect();
-    let mut extents_by_task: BTreeMap<usize, String> = BTreeMap::new();
-    let mut cost = CostModel::default();
-    let t0 = Instant::now();
-    let took = run_phase(
-        cfg,
-        window_jobs,
-        frames.len(),
-        passes.phase(
-            "extents",
-            pass_work(
-                planned::first_phase_order(&extents_tasks, &reference_tasks),
-                &specs,
-                |t| match extents_ids.contains(&t.id) {
-                    true => Expect::DebugStream,
-                    false => Expect::OneImage,
-                },
-            ),
-        ),
-        s,
-        on_event,
-        &mut |task, mut output, _| {
-            if extents_ids.contains(&task.id) {
-                extents_by_task.insert(task.id, output.debug);
-            } else if reference_ids.contains(&task.id) {
-                let img = only_image(&mut output)?;
-                reference_parts.push((img, task.window.expect("reference windows")));
-            }
-            Ok(())
-        },
-        None,
-    )?;
-    cost.fit_extents(&extents_only, &took, POVRAY_STARTUP.as_secs_f64());
-    cost.fit_final(&reference_tasks, &took);
-    stats
-        .phase_seconds
-        .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
-    let extents = parse_frame_extents(extents_by_task.values(), frames)?;
-    // Frames whose cameras and lights are not the reference frame's are rendered completely.
-    let (frames_inc, frames_full, note) =
-        planned::split_by_view(frames, |f| extents[&f].views.clone());
-    let notes: Vec<plan::PlanNote> = note.into_iter().collect();
-    let reference = read_reference(reference_parts)?;
-
-    // Phase 2: probes, level by level (`plan::incremental::ProbeHierarchy`: the cost model
-    // decides whether halving a node pays, docs/INCREMENTAL.md).
-    let mut probing = ProbeHierarchy::new(
-        frames_inc.clone(),
+    let mut planner = IncrementalPlanner::new(IncrementalInput {
+        frames: frames.to_vec(),
         window,
-        o.render_block_size,
-        cfg.probe_levels,
-    );
-    let t0 = Instant::now();
-    while !probing.is_done() {
-        let depth = probing.depth();
-        // Each node's dark and bright probe scenes, for the nodes that have boxes.
-        let mut mains: BTreeMap<(usize, Probe), PathBuf> = BTreeMap::new();
-        let mut probed = Vec::new();
-        for (ni, node) in probing.level().iter().enumerate() {
-            let boxes: Vec<Aabb> = node
-                .frames
-                .iter()
-                .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
-                .collect();
-            if boxes.iter().any(Aabb::is_unbounded) {
-                return Err(PassError::Unbounded {
-                    frames: list(&node.frames),
+        block_size: o.render_block_size,
+        cores: cores(),
+        jobs,
+        pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cores()),
+        probe_levels: cfg.probe_levels,
+        antialias: o.antialias.enabled,
+        extents_main: passes.extents.clone(),
+        static_main,
+    });
+    // What the extents phase measured, for the assembler: every frame's `#debug` text, and
+    // the reference frame.
+    let mut debug: BTreeMap<i64, String> = BTreeMap::new();
+    let mut reference: Option<FrameImage> = None;
+    let mut assembler: Option<Assembler> = None;
+    while let Step::Run(spec) = planner.next(&mut || ids.next_id())? {
+        let t0 = Instant::now();
+        let mains = spec
+            .scenes
+            .iter()
+            .map(|sc| passes.write_probe(p, analysis, &sc.boxes, sc.probe, &sc.name))
+            .collect::<Result<Vec<PathBuf>, RenderError>>()?;
+        let outputs: BTreeMap<usize, Output> =
+            spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
+        let work: Vec<WorkTask> = spec
+            .tasks
+            .into_iter()
+            .map(|t| {
+                let expect = match t.output {
+                    Output::Extents => Expect::DebugStream,
+                    Output::Reference | Output::Probe { .. } => Expect::OneImage,
+                    Output::Frames => assemble::expect(p, &t.task),
+                };
+                let mut pass_args: Vec<String> = t
+                    .scene
+                    .map(|k| format!("+I{}", mains[k].display()))
+                    .into_iter()
+                    .collect();
+                pass_args.extend(t.args);
+                WorkTask {
+                    task: t.task,
+                    pass_args,
+                    expect,
                 }
-                .into());
-            }
-            probed.push(!boxes.is_empty());
-            if boxes.is_empty() {
-                continue;
-            }
-            for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-                let main = passes.write_probe(
-                    p,
-                    analysis,
-                    &boxes,
-                    probe,
-                    &format!("probe-{depth}-{ni}-{k}"),
-                )?;
-                mains.insert((ni, probe), main);
-            }
+            })
+            .collect();
+        if outputs.values().any(|o| *o == Output::Frames) {
+            let tasks: Vec<Task> = work.iter().map(|w| w.task.clone()).collect();
+            let mut a = Assembler::new(p, frames, &tasks);
+            a.set_base(
+                reference.take().ok_or(PassError::NoReference)?,
+                &debug,
+                on_event,
+            )?;
+            assembler = Some(a);
         }
-        let level_tasks = probing.tasks(&probed, first, &mut id);
-        let mut probe_specs = BTreeMap::new();
-        // task id -> (node, dark/bright)
-        let mut probe_of_task: BTreeMap<usize, (usize, Probe)> = BTreeMap::new();
-        for t in &level_tasks {
-            let mut spec = vec![format!("+I{}", mains[&(t.node, t.probe)].display())];
-            spec.extend(probe_args.iter().cloned());
-            probe_specs.insert(t.task.id, spec);
-            probe_of_task.insert(t.task.id, (t.node, t.probe));
-        }
-        let probe_tasks: Vec<Task> = level_tasks.into_iter().map(|t| t.task).collect();
+        let mut texts: BTreeMap<usize, String> = BTreeMap::new();
+        let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
         // Per node, its dark and bright images, window by window (same order for both).
         let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
-        let took = run_phase(
+        let result = run_phase(
             cfg,
-            jobs,
+            spec.jobs,
             frames.len(),
-            passes.phase(
-                "probes",
-                pass_work(probe_tasks.clone(), &probe_specs, |_| Expect::OneImage),
-            ),
-            s,
+            Phase {
+                notes: spec.notes,
+                ..passes.phase(spec.name, work)
+            },
+            passes.dir(),
             on_event,
-            &mut |task, mut output, _| {
-                let img = only_image(&mut output)?;
-                images
-                    .entry(probe_of_task[&task.id])
-                    .or_default()
-                    .push((task.window.unwrap_or(window), img));
-                Ok(())
+            &mut |task, mut output, ev| match outputs[&task.id] {
+                Output::Extents => {
+                    texts.insert(task.id, output.debug);
+                    Ok(())
+                }
+                Output::Reference => {
+                    let img = only_image(&mut output)?;
+                    reference_parts.push((img, task.window.expect("reference windows")));
+                    Ok(())
+                }
+                Output::Probe { node, probe } => {
+                    let img = only_image(&mut output)?;
+                    images
+                        .entry((node, probe))
+                        .or_default()
+                        .push((task.window.unwrap_or(window), img));
+                    Ok(())
+                }
+                Output::Frames => assembler
+                    .as_mut()
+                    .expect("the assembler of a phase of frames")
+                    .task_done(task, output, ev),
             },
             None,
-        )?;
-        cost.fit_probes(&probe_tasks, &took);
-        let differences = (0..probing.level().len())
-            .map(|ni| {
-                let dark = images.get(&(ni, Probe::Dark));
-                probe_difference(dark, images.get(&(ni, Probe::Bright)), o.width, o.height)
-            })
-            .collect::<Result<Vec<Mask>, RenderError>>()?;
-        probing.marked(differences, &mut cost);
-    }
-    stats
-        .phase_seconds
-        .insert("probes".into(), t0.elapsed().as_secs_f64());
-
-    // Phase 3: the marked windows of every frame, with the full scene, composited on the
-    // reference; the frames whose views differ, whole.
-    let window_plan = planned::window_tasks(
-        &probing.into_leaves(),
-        frames,
-        &frames_full,
-        window,
-        &cost,
-        window_jobs,
-        &mut id,
-    );
-    stats.marked_pixels = window_plan.marked_pixels;
-    stats.rendered_pixels = window_plan.rendered_pixels;
-    let window_tasks = window_plan.tasks;
-    let mut assembler = Assembler::new(p, frames, &window_tasks);
-    let debug: BTreeMap<i64, String> = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
-    assembler.set_base(reference, &debug, on_event)?;
-    let t0 = Instant::now();
-    let result = run_phase(
-        cfg,
-        window_jobs,
-        frames.len(),
-        Phase {
-            notes,
-            ..passes.phase("windows", frame_work(p, window_tasks))
-        },
-        s,
-        on_event,
-        &mut |task, output, ev| assembler.task_done(task, output, ev),
-        None,
-    );
-    stats
-        .phase_seconds
-        .insert("windows".into(), t0.elapsed().as_secs_f64());
-    if let Err(e) = result {
-        // Interrupted: every frame written stays, as in complete mode. A failure: the frames
-        // before the first one not written stay, as stock keeps those before its failure.
-        if !matches!(e, RenderError::Interrupted) {
-            assembler.roll_back_unfinished(on_event);
+        );
+        let took = match (result, assembler.as_mut()) {
+            (Ok(took), _) => took,
+            (Err(e), Some(assembler)) => {
+                // Interrupted: every frame written stays, as in complete mode. A failure: the
+                // frames before the first one not written stay, as stock keeps those before
+                // its failure.
+                if !matches!(e, RenderError::Interrupted) {
+                    assembler.roll_back_unfinished(on_event);
+                }
+                return Err(e);
+            }
+            (Err(e), None) => return Err(e),
+        };
+        planner.took(&took, POVRAY_STARTUP.as_secs_f64());
+        match spec.name {
+            "extents" => {
+                stats
+                    .phase_seconds
+                    .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
+                // The probe levels' times add up here (none: no frame to probe).
+                stats.phase_seconds.insert("probes".into(), 0.0);
+                let extents = parse_frame_extents(texts.values(), frames)?;
+                debug = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
+                planner.extents(extents);
+                reference = Some(read_reference(reference_parts)?);
+            }
+            "probes" => {
+                let differences = (0..spec.nodes)
+                    .map(|ni| {
+                        let dark = images.get(&(ni, Probe::Dark));
+                        let bright = images.get(&(ni, Probe::Bright));
+                        probe_difference(dark, bright, o.width, o.height)
+                    })
+                    .collect::<Result<Vec<Mask>, RenderError>>()?;
+                planner.marked(differences);
+                *stats.phase_seconds.entry("probes".into()).or_default() +=
+                    t0.elapsed().as_secs_f64();
+            }
+            name => {
+                stats
+                    .phase_seconds
+                    .insert(name.into(), t0.elapsed().as_secs_f64());
+            }
         }
-        return Err(e);
     }
+    let mut assembler = assembler.expect("the windows phase ran");
     let frames_written = assembler.finish()?;
+    (stats.marked_pixels, stats.rendered_pixels) = planner.pixels();
     stats.changed_pixels = assembler.changed.pixels;
     stats.changed_blocks = assembler.changed.blocks;
     on_event(RenderEvent::Incremental { stats: &stats });
@@ -482,17 +438,6 @@ pub(super) fn pass_work(
             pass_args: specs.get(&task.id).cloned().unwrap_or_default(),
             expect: expect(&task),
             task,
-        })
-        .collect()
-}
-
-/// Frame tasks: each must hand back its frames' images.
-fn frame_work(p: &Job, tasks: Vec<Task>) -> Vec<WorkTask> {
-    tasks
-        .into_iter()
-        .map(|t| {
-            let expect = assemble::expect(p, &t);
-            WorkTask::frames(t, expect)
         })
         .collect()
 }

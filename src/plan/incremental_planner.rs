@@ -1,0 +1,497 @@
+//! The incremental mode's planner, pure: its phases in order (the extents pass with the
+//! reference frame, the probe levels until the hierarchy is done, the windows), each planned
+//! from what the phases before it measured, which the driver hands back (the extents, the
+//! probes' differences, the tasks' times). Never runs POV-Ray, writes a file nor reads an
+//! image: the driver writes the scenes a phase names and runs its tasks.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use super::cost::{CostModel, Took};
+use super::incremental as planned;
+use super::probes::{Probe, ProbeHierarchy};
+use super::{PlanNote, Task, Window, list};
+use crate::error::PassError;
+use crate::image::Mask;
+use crate::passes::{Aabb, Extents};
+
+/// What the incremental planner plans from.
+#[derive(Debug, Clone)]
+pub struct IncrementalInput {
+    pub frames: Vec<i64>,
+    pub window: Window,
+    pub block_size: u32,
+    pub cores: usize,
+    /// Workers of the probe levels.
+    pub jobs: usize,
+    /// Workers of the latency-bound phases, extents and windows (`cost::pass_jobs`).
+    pub pass_jobs: usize,
+    /// Probe levels halved whatever the cost model says (`--probe-levels`).
+    pub probe_levels: usize,
+    /// The user antialiases (the probes trace at threshold 0).
+    pub antialias: bool,
+    /// The scenes written before the first phase: the extents pass's and the static scene's.
+    pub extents_main: PathBuf,
+    pub static_main: PathBuf,
+}
+
+/// What a task of a phase hands back, and what the driver does with it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// The extents pass's debug stream.
+    Extents,
+    /// One window of the reference frame.
+    Reference,
+    /// One window of a node's probe (`node`: its index in the level).
+    Probe { node: usize, probe: Probe },
+    /// Frames (or windows of frames) of the final render, for the assembler.
+    Frames,
+}
+
+/// A task of a phase: the task, what it hands back, and its pass's POV-Ray arguments after
+/// the main file of `scene` (an index into the phase's [`PhaseSpec::scenes`]), if any.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseTask {
+    pub task: Task,
+    pub output: Output,
+    pub scene: Option<usize>,
+    pub args: Vec<String>,
+}
+
+/// A probe scene the driver writes before the phase: the static scene with a box of
+/// `probe`'s template for each of `boxes`, under `name` in the scratch directory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeScene {
+    pub name: String,
+    pub probe: Probe,
+    pub boxes: Vec<Aabb>,
+}
+
+/// A planned phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseSpec {
+    /// The phase's name in events and the report.
+    pub name: &'static str,
+    pub jobs: usize,
+    /// In hand-out order.
+    pub tasks: Vec<PhaseTask>,
+    pub scenes: Vec<ProbeScene>,
+    pub notes: Vec<PlanNote>,
+    /// A probe level: how many nodes it has (one difference each is handed back).
+    pub nodes: usize,
+}
+
+/// What to do next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    Run(PhaseSpec),
+    Done,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    Extents,
+    Probes,
+    Done,
+}
+
+/// The incremental mode as a state machine: [`next`](Self::next) plans a phase; the driver runs
+/// it and hands back its times ([`took`](Self::took)) and, after the extents phase, the
+/// extents ([`extents`](Self::extents)), after a probe level, the differences
+/// ([`marked`](Self::marked)).
+#[derive(Debug, Clone)]
+pub struct IncrementalPlanner {
+    input: IncrementalInput,
+    stage: Stage,
+    cost: CostModel,
+    extents: Extents,
+    /// Frames whose views are not the reference frame's: rendered completely.
+    whole: Vec<i64>,
+    notes: Vec<PlanNote>,
+    probing: ProbeHierarchy,
+    /// The current phase's tasks, by what they hand back, in the order the cost model is fit.
+    running: BTreeMap<Kind, Vec<Task>>,
+    marked_pixels: u64,
+    rendered_pixels: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Kind {
+    Extents,
+    Reference,
+    Probe,
+}
+
+impl IncrementalPlanner {
+    pub fn new(input: IncrementalInput) -> IncrementalPlanner {
+        let probing = ProbeHierarchy::new(Vec::new(), input.window, input.block_size, 0);
+        IncrementalPlanner {
+            input,
+            stage: Stage::Extents,
+            cost: CostModel::default(),
+            extents: Extents::new(),
+            whole: Vec::new(),
+            notes: Vec::new(),
+            probing,
+            running: BTreeMap::new(),
+            marked_pixels: 0,
+            rendered_pixels: 0,
+        }
+    }
+
+    /// The next phase, its tasks numbered by `id`; an error when a dynamic object of a probed
+    /// node is unbounded.
+    pub fn next(&mut self, id: &mut dyn FnMut() -> usize) -> Result<Step, PassError> {
+        let i = &self.input;
+        match self.stage {
+            Stage::Extents => {
+                let first = i.frames[0];
+                let extents = planned::extents_tasks(&i.frames, i.pass_jobs, &i.extents_main, id);
+                let reference =
+                    planned::reference_tasks(i.window, i.block_size, i.cores, first, id);
+                let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
+                let args: BTreeMap<usize, Vec<String>> = extents
+                    .iter()
+                    .map(|e| (e.task.id, e.args.clone()))
+                    .collect();
+                let tasks = planned::first_phase_order(&extents, &reference)
+                    .into_iter()
+                    .map(|task| match extents_ids.contains(&task.id) {
+                        true => PhaseTask {
+                            args: args[&task.id].clone(),
+                            task,
+                            output: Output::Extents,
+                            scene: None,
+                        },
+                        false => PhaseTask {
+                            task,
+                            output: Output::Reference,
+                            scene: None,
+                            args: vec![format!("+I{}", i.static_main.display())],
+                        },
+                    })
+                    .collect();
+                self.running = BTreeMap::from([
+                    (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
+                    (Kind::Reference, reference),
+                ]);
+                Ok(Step::Run(PhaseSpec {
+                    name: "extents",
+                    jobs: i.pass_jobs,
+                    tasks,
+                    scenes: Vec::new(),
+                    notes: Vec::new(),
+                    nodes: 0,
+                }))
+            }
+            Stage::Probes if !self.probing.is_done() => self.probe_level(id).map(Step::Run),
+            Stage::Probes => {
+                let probing = std::mem::replace(
+                    &mut self.probing,
+                    ProbeHierarchy::new(Vec::new(), i.window, i.block_size, 0),
+                );
+                let plan = planned::window_tasks(
+                    &probing.into_leaves(),
+                    &i.frames,
+                    &self.whole,
+                    i.window,
+                    &self.cost,
+                    i.pass_jobs,
+                    id,
+                );
+                self.marked_pixels = plan.marked_pixels;
+                self.rendered_pixels = plan.rendered_pixels;
+                self.stage = Stage::Done;
+                let tasks = plan
+                    .tasks
+                    .into_iter()
+                    .map(|task| PhaseTask {
+                        task,
+                        output: Output::Frames,
+                        scene: None,
+                        args: Vec::new(),
+                    })
+                    .collect();
+                Ok(Step::Run(PhaseSpec {
+                    name: "windows",
+                    jobs: i.pass_jobs,
+                    tasks,
+                    scenes: Vec::new(),
+                    notes: std::mem::take(&mut self.notes),
+                    nodes: 0,
+                }))
+            }
+            Stage::Done => Ok(Step::Done),
+        }
+    }
+
+    /// The current probe level: each node's dark and bright probe scenes (for the nodes that
+    /// have boxes), and their windows.
+    fn probe_level(&mut self, id: &mut dyn FnMut() -> usize) -> Result<PhaseSpec, PassError> {
+        let depth = self.probing.depth();
+        let mut scenes = Vec::new();
+        // (node, probe) -> index in `scenes`
+        let mut scene_of: BTreeMap<(usize, Probe), usize> = BTreeMap::new();
+        let mut probed = Vec::new();
+        for (ni, node) in self.probing.level().iter().enumerate() {
+            let boxes: Vec<Aabb> = node
+                .frames
+                .iter()
+                .flat_map(|f| self.extents[f].boxes.iter().map(|(_, b)| b.padded()))
+                .collect();
+            if boxes.iter().any(Aabb::is_unbounded) {
+                return Err(PassError::Unbounded {
+                    frames: list(&node.frames),
+                });
+            }
+            probed.push(!boxes.is_empty());
+            if boxes.is_empty() {
+                continue;
+            }
+            for (k, probe) in Probe::BOTH.into_iter().enumerate() {
+                scene_of.insert((ni, probe), scenes.len());
+                scenes.push(ProbeScene {
+                    name: format!("probe-{depth}-{ni}-{k}"),
+                    probe,
+                    boxes: boxes.clone(),
+                });
+            }
+        }
+        let level = self.probing.tasks(&probed, self.input.frames[0], id);
+        let args = planned::probe_args(self.input.antialias, None);
+        let tasks = level
+            .iter()
+            .map(|t| PhaseTask {
+                task: t.task.clone(),
+                output: Output::Probe {
+                    node: t.node,
+                    probe: t.probe,
+                },
+                scene: Some(scene_of[&(t.node, t.probe)]),
+                args: args.clone(),
+            })
+            .collect();
+        self.running = BTreeMap::from([(Kind::Probe, level.into_iter().map(|t| t.task).collect())]);
+        Ok(PhaseSpec {
+            name: "probes",
+            jobs: self.input.jobs,
+            tasks,
+            scenes,
+            notes: Vec::new(),
+            nodes: self.probing.level().len(),
+        })
+    }
+
+    /// The current phase's times: fit to the cost model.
+    pub fn took(&mut self, took: &BTreeMap<usize, Took>, startup: f64) {
+        for (kind, tasks) in std::mem::take(&mut self.running) {
+            match kind {
+                Kind::Extents => self.cost.fit_extents(&tasks, took, startup),
+                Kind::Reference => self.cost.fit_final(&tasks, took),
+                Kind::Probe => self.cost.fit_probes(&tasks, took),
+            }
+        }
+    }
+
+    /// The extents phase's extents, every frame's: the frames whose cameras and lights are
+    /// not the reference frame's are rendered completely; the others are probed.
+    pub fn extents(&mut self, extents: Extents) {
+        let (inc, whole, note) =
+            planned::split_by_view(&self.input.frames, |f| extents[&f].views.clone());
+        self.extents = extents;
+        self.whole = whole;
+        self.notes = note.into_iter().collect();
+        let i = &self.input;
+        self.probing = ProbeHierarchy::new(inc, i.window, i.block_size, i.probe_levels);
+        self.stage = Stage::Probes;
+    }
+
+    /// A probe level's differences, one per node in order (none marked for a node without
+    /// boxes).
+    pub fn marked(&mut self, differences: Vec<Mask>) {
+        self.probing.marked(differences, &mut self.cost);
+    }
+
+    /// The windows phase's pixels: marked and rendered, over all frames.
+    pub fn pixels(&self) -> (u64, u64) {
+        (self.marked_pixels, self.rendered_pixels)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{counter, image};
+    use super::*;
+    use crate::passes::FrameExtents;
+
+    fn input(frames: &[i64], probe_levels: usize) -> IncrementalInput {
+        IncrementalInput {
+            frames: frames.to_vec(),
+            window: image(64, 64),
+            block_size: 32,
+            cores: 2,
+            jobs: 2,
+            pass_jobs: 4,
+            probe_levels,
+            antialias: true,
+            extents_main: PathBuf::from("/s/extents/main.pov"),
+            static_main: PathBuf::from("/s/static/main.pov"),
+        }
+    }
+
+    /// Every frame with one box, and the views of frame `f` from `view(f)`.
+    fn extents(frames: &[i64], view: impl Fn(i64) -> usize, min: f64) -> Extents {
+        frames
+            .iter()
+            .map(|&f| {
+                let b = Aabb {
+                    min: [min; 3],
+                    max: [1.0; 3],
+                };
+                let e = FrameExtents {
+                    boxes: vec![(0, b)],
+                    views: vec![view(f)],
+                    debug: format!("frame {f}\n"),
+                };
+                (f, e)
+            })
+            .collect()
+    }
+
+    fn run(step: Step) -> PhaseSpec {
+        match step {
+            Step::Run(spec) => spec,
+            Step::Done => panic!("a phase expected"),
+        }
+    }
+
+    /// A 64x64 difference marking the `n` x `n` pixels at the origin.
+    fn marked(n: u32) -> Mask {
+        let mut m = Mask::new(64, 64);
+        for y in 0..n {
+            for x in 0..n {
+                m.set(x, y);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn extents_and_reference_then_probe_levels_then_windows() {
+        let frames: Vec<i64> = (1..=4).collect();
+        let mut planner = IncrementalPlanner::new(input(&frames, 1));
+        let mut id = counter();
+
+        let first = run(planner.next(&mut id).unwrap());
+        assert_eq!(first.name, "extents");
+        assert_eq!(first.jobs, 4);
+        assert!(first.scenes.is_empty());
+        // The reference windows first (the first phase's order), then the extents runs.
+        let outputs: Vec<Output> = first.tasks.iter().map(|t| t.output).collect();
+        let n_ref = outputs.iter().filter(|o| **o == Output::Reference).count();
+        assert!(n_ref >= 1);
+        assert!(outputs[..n_ref].iter().all(|o| *o == Output::Reference));
+        assert!(outputs[n_ref..].iter().all(|o| *o == Output::Extents));
+        for t in &first.tasks {
+            match t.output {
+                Output::Reference => assert_eq!(t.args, ["+I/s/static/main.pov"]),
+                _ => assert_eq!(t.args[0], "+I/s/extents/main.pov"),
+            }
+        }
+        let mut ids: Vec<usize> = first.tasks.iter().map(|t| t.task.id).collect();
+        ids.sort();
+        assert_eq!(ids, (0..first.tasks.len()).collect::<Vec<_>>());
+        planner.took(&BTreeMap::new(), 0.1);
+        planner.extents(extents(&frames, |_| 0, 0.0));
+
+        // Level 0: the root, forced to split (`probe_levels` 1).
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!((level.name, level.jobs, level.nodes), ("probes", 2, 1));
+        let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["probe-0-0-0", "probe-0-0-1"]);
+        assert_eq!(level.scenes[0].probe, Probe::Dark);
+        assert_eq!(level.scenes[1].probe, Probe::Bright);
+        assert_eq!(level.tasks.len(), 2);
+        for t in &level.tasks {
+            let Output::Probe { node: 0, probe } = t.output else {
+                panic!("a probe of the root");
+            };
+            assert_eq!(level.scenes[t.scene.unwrap()].probe, probe);
+            assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]);
+        }
+        planner.took(&BTreeMap::new(), 0.1);
+        planner.marked(vec![marked(8)]);
+
+        // Level 1: the halves, in the root's marked windows; without times, no further split.
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!((level.name, level.nodes), ("probes", 2));
+        let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["probe-1-0-0", "probe-1-0-1", "probe-1-1-0", "probe-1-1-1"]
+        );
+        assert!(level.tasks.iter().all(|t| t.task.window.is_some()));
+        planner.took(&BTreeMap::new(), 0.1);
+        planner.marked(vec![marked(4), marked(4)]);
+
+        let windows = run(planner.next(&mut id).unwrap());
+        assert_eq!((windows.name, windows.jobs), ("windows", 4));
+        assert!(windows.tasks.iter().all(|t| t.output == Output::Frames));
+        assert!(windows.notes.is_empty());
+        let (marked_px, rendered) = planner.pixels();
+        assert!(marked_px > 0 && rendered >= marked_px);
+        assert_eq!(planner.next(&mut id).unwrap(), Step::Done);
+    }
+
+    #[test]
+    fn frames_of_other_views_are_rendered_whole() {
+        let frames: Vec<i64> = (1..=3).collect();
+        let mut planner = IncrementalPlanner::new(input(&frames, 0));
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        planner.took(&BTreeMap::new(), 0.1);
+        planner.extents(extents(&frames, |f| usize::from(f == 3), 0.0));
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!(level.nodes, 1);
+        planner.marked(vec![Mask::new(64, 64)]);
+        let windows = run(planner.next(&mut id).unwrap());
+        // Nothing marked: only frame 3, whole.
+        let whole: Vec<&Task> = windows.tasks.iter().map(|t| &t.task).collect();
+        assert_eq!(whole.len(), 1);
+        assert_eq!(whole[0].window, None);
+        assert_eq!(whole[0].frames.map(|r| (r.first, r.last)), Some((3, 3)));
+        assert_eq!(windows.notes.len(), 1);
+    }
+
+    #[test]
+    fn an_unbounded_object_is_an_error() {
+        let frames: Vec<i64> = (1..=2).collect();
+        let mut planner = IncrementalPlanner::new(input(&frames, 0));
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        planner.extents(extents(&frames, |_| 0, -1e10));
+        assert!(matches!(
+            planner.next(&mut id),
+            Err(PassError::Unbounded { frames }) if frames == "1-2"
+        ));
+    }
+
+    #[test]
+    fn frames_without_boxes_are_not_probed() {
+        let frames: Vec<i64> = (1..=2).collect();
+        let mut planner = IncrementalPlanner::new(input(&frames, 0));
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        let mut e = extents(&frames, |_| 0, 0.0);
+        for fe in e.values_mut() {
+            fe.boxes.clear();
+        }
+        planner.extents(e);
+        let level = run(planner.next(&mut id).unwrap());
+        assert!(level.tasks.is_empty() && level.scenes.is_empty());
+        assert_eq!(level.nodes, 1);
+        planner.marked(vec![Mask::new(64, 64)]);
+        let windows = run(planner.next(&mut id).unwrap());
+        assert!(windows.tasks.is_empty());
+    }
+}
