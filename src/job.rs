@@ -223,11 +223,14 @@ pub fn default_jobs(_mode: Mode) -> usize {
     3 * run::cores()
 }
 
+/// Jobs for unit tests: a scene written into a directory of its own, read as `Job::read` would,
+/// with no povray.ini, home or system ini.
 #[cfg(test)]
-mod tests {
+pub(crate) mod testing {
     use super::*;
 
-    fn env_in(dir: &std::path::Path) -> Environment {
+    /// An environment in `dir` that sees no POV-Ray ini file.
+    pub(crate) fn env_in(dir: &std::path::Path) -> Environment {
         Environment {
             cwd: dir.to_path_buf(),
             povini: None,
@@ -235,6 +238,21 @@ mod tests {
             system_ini: dir.join("no-povray.ini"),
         }
     }
+
+    /// The job of `scene` (written as s.pov) with `args`, in a temporary directory of its own.
+    pub(crate) fn job_in(scene: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("s.pov"), scene).unwrap();
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        let job = Job::read_in(&args, Overrides::default(), env_in(d.path())).unwrap();
+        (d, job)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::env_in;
+    use super::*;
 
     #[test]
     fn a_job_carries_its_overrides_from_the_start() {

@@ -104,22 +104,12 @@ pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::options::Environment;
 
-    /// The job of `scene` (s.pov) with `args`, in a directory of its own.
+    /// The job of `scene` with `args`, 16x16, in a directory of its own.
     fn job(scene: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
-        let d = tempfile::tempdir().unwrap();
-        std::fs::write(d.path().join("s.pov"), scene).unwrap();
-        let env = Environment {
-            cwd: d.path().to_path_buf(),
-            povini: None,
-            home: None,
-            system_ini: d.path().join("no-povray.ini"),
-        };
-        let mut all = vec!["+Is.pov".to_string(), "+W16".into(), "+H16".into()];
-        all.extend(args.iter().map(|a| a.to_string()));
-        let job = Job::read_in(&all, Default::default(), env).unwrap();
-        (d, job)
+        let mut all = vec!["+Is.pov", "+W16", "+H16"];
+        all.extend(args);
+        crate::job::testing::job_in(scene, &all)
     }
 
     const MOVING: &str = "camera { location <0, 0, -5> look_at 0 }\nsphere { <clock, 0, 0>, 1 }\n";

@@ -363,23 +363,10 @@ mod tests {
 #[cfg(test)]
 mod eligibility_tests {
     use super::*;
-    use crate::options::Environment;
 
-    /// An animation of `scene` prepared in a directory of its own, as `Job::read` would.
+    /// An animation of `scene` (3 frames of 16x16) in a directory of its own.
     fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
-        let d = tempfile::tempdir().unwrap();
-        std::fs::write(d.path().join("s.pov"), scene).unwrap();
-        let env = Environment {
-            cwd: d.path().to_path_buf(),
-            povini: None,
-            home: None,
-            system_ini: d.path().join("no-povray.ini"),
-        };
-        let args: Vec<String> = ["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"]
-            .map(String::from)
-            .to_vec();
-        let p = Job::read_in(&args, Default::default(), env).unwrap();
-        (d, p)
+        crate::job::testing::job_in(scene, &["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"])
     }
 
     /// An include the analysis cannot follow refuses incremental rendering, unless the reach

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
 use super::*;
-use crate::options::Environment;
+use crate::job::testing::job_in as prepared;
 use crate::plan::Task;
 use crate::run::fake::{Fake, FakeResult, FakeScene};
 use crate::run::{Event, Expect, Failure, PovrayMessage, WorkOutput, WorkTask};
@@ -19,21 +19,6 @@ fn scene() -> FakeScene {
         height: 64,
         pixel: |f, x, y| [(x * 4) as u8, (y * 4) as u8, (f.unwrap_or(0) * 40) as u8],
     }
-}
-
-/// `scene` prepared in a directory of its own with these POV-Ray arguments, as `Job::read` would.
-fn prepared(text: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
-    let d = tempfile::tempdir().unwrap();
-    std::fs::write(d.path().join("s.pov"), text).unwrap();
-    let env = Environment {
-        cwd: d.path().to_path_buf(),
-        povini: None,
-        home: None,
-        system_ini: d.path().join("no-povray.ini"),
-    };
-    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-    let p = Job::read_in(&args, Default::default(), env).unwrap();
-    (d, p)
 }
 
 const SPHERE: &str = "camera { location <0, 0, -5> look_at 0 }\nsphere { <clock, 0, 0>, 1 }\n";
