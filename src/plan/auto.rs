@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cost::Rate;
 use super::incremental::{PassTask, extents_tasks};
+use super::incremental_planner::OnFailure;
 use super::{FrameRange, PlanInput, Task, Window, cover, plan_complete};
 use crate::image::Mask;
 
@@ -91,6 +92,11 @@ pub struct EstimatePlan {
 }
 
 impl EstimatePlan {
+    /// A failure of either phase puts back every frame the estimate wrote and leaves them to
+    /// complete rendering, which reproduces stock's behaviour (parse errors...); an interrupt
+    /// keeps them.
+    pub const ON_FAILURE: OnFailure = OnFailure::FallBackToComplete;
+
     /// Number the tasks in this order: the extents runs, the bands, the other frames.
     pub fn new(
         input: &AutoInput,

@@ -67,6 +67,52 @@ pub struct ProbeScene {
     pub boxes: Vec<Aabb>,
 }
 
+/// What a failed phase leaves behind, and what follows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnFailure {
+    /// The error ends the run; nothing of the phase is written (the extents, the probes).
+    Propagate,
+    /// The frames before the first one not written stay, as stock keeps those before its
+    /// failure; the others are put back, and the error ends the run (the windows).
+    RollBackUnfinished,
+    /// Every frame the phase wrote is put back and the frames are rendered completely instead,
+    /// which reproduces stock's behaviour (parse errors...) (`auto`'s estimate).
+    FallBackToComplete,
+}
+
+/// What the driver does after a phase failed ([`OnFailure::after`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AfterFailure {
+    /// Return the error; every frame written stays.
+    Fail,
+    /// Put back the frames from the first one not written, then return the error.
+    RollBackUnfinished,
+    /// Put back every frame written, then render completely.
+    RollBackAllAndComplete,
+}
+
+impl OnFailure {
+    /// What a failure leads to; `interrupted`: the run was interrupted, and every frame
+    /// written before the interrupt stays, in every phase (as in complete mode).
+    pub fn after(self, interrupted: bool) -> AfterFailure {
+        match (self, interrupted) {
+            (_, true) | (OnFailure::Propagate, _) => AfterFailure::Fail,
+            (OnFailure::RollBackUnfinished, false) => AfterFailure::RollBackUnfinished,
+            (OnFailure::FallBackToComplete, false) => AfterFailure::RollBackAllAndComplete,
+        }
+    }
+}
+
+/// Which assembler takes a phase's frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Assembly {
+    /// The phase writes no frames.
+    None,
+    /// A new assembler over the phase's frame tasks, composited on the reference frame (and
+    /// with the `#debug` text) the extents phase measured (the windows).
+    OnReference,
+}
+
 /// A planned phase.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseSpec {
@@ -79,6 +125,8 @@ pub struct PhaseSpec {
     pub notes: Vec<PlanNote>,
     /// A probe level: how many nodes it has (one difference each is handed back).
     pub nodes: usize,
+    pub assembly: Assembly,
+    pub on_failure: OnFailure,
 }
 
 /// What to do next.
@@ -182,6 +230,8 @@ impl IncrementalPlanner {
                     scenes: Vec::new(),
                     notes: Vec::new(),
                     nodes: 0,
+                    assembly: Assembly::None,
+                    on_failure: OnFailure::Propagate,
                 }))
             }
             Stage::Probes if !self.probing.is_done() => self.probe_level(id).map(Step::Run),
@@ -219,6 +269,8 @@ impl IncrementalPlanner {
                     scenes: Vec::new(),
                     notes: std::mem::take(&mut self.notes),
                     nodes: 0,
+                    assembly: Assembly::OnReference,
+                    on_failure: OnFailure::RollBackUnfinished,
                 }))
             }
             Stage::Done => Ok(Step::Done),
@@ -279,6 +331,8 @@ impl IncrementalPlanner {
             scenes,
             notes: Vec::new(),
             nodes: self.probing.level().len(),
+            assembly: Assembly::None,
+            on_failure: OnFailure::Propagate,
         })
     }
 
@@ -386,6 +440,10 @@ mod tests {
         assert_eq!(first.name, "extents");
         assert_eq!(first.jobs, 4);
         assert!(first.scenes.is_empty());
+        assert_eq!(
+            (first.assembly, first.on_failure),
+            (Assembly::None, OnFailure::Propagate)
+        );
         // The reference windows first (the first phase's order), then the extents runs.
         let outputs: Vec<Output> = first.tasks.iter().map(|t| t.output).collect();
         let n_ref = outputs.iter().filter(|o| **o == Output::Reference).count();
@@ -407,6 +465,10 @@ mod tests {
         // Level 0: the root, forced to split (`probe_levels` 1).
         let level = run(planner.next(&mut id).unwrap());
         assert_eq!((level.name, level.jobs, level.nodes), ("probes", 2, 1));
+        assert_eq!(
+            (level.assembly, level.on_failure),
+            (Assembly::None, OnFailure::Propagate)
+        );
         let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
         assert_eq!(names, ["probe-0-0-0", "probe-0-0-1"]);
         assert_eq!(level.scenes[0].probe, Probe::Dark);
@@ -436,11 +498,36 @@ mod tests {
 
         let windows = run(planner.next(&mut id).unwrap());
         assert_eq!((windows.name, windows.jobs), ("windows", 4));
+        assert_eq!(
+            (windows.assembly, windows.on_failure),
+            (Assembly::OnReference, OnFailure::RollBackUnfinished)
+        );
         assert!(windows.tasks.iter().all(|t| t.output == Output::Frames));
         assert!(windows.notes.is_empty());
         let (marked_px, rendered) = planner.pixels();
         assert!(marked_px > 0 && rendered >= marked_px);
         assert_eq!(planner.next(&mut id).unwrap(), Step::Done);
+    }
+
+    #[test]
+    fn an_interrupt_keeps_every_frame_in_every_phase() {
+        use AfterFailure as A;
+        for policy in [
+            OnFailure::Propagate,
+            OnFailure::RollBackUnfinished,
+            OnFailure::FallBackToComplete,
+        ] {
+            assert_eq!(policy.after(true), A::Fail, "{policy:?}");
+        }
+        assert_eq!(OnFailure::Propagate.after(false), A::Fail);
+        assert_eq!(
+            OnFailure::RollBackUnfinished.after(false),
+            A::RollBackUnfinished
+        );
+        assert_eq!(
+            OnFailure::FallBackToComplete.after(false),
+            A::RollBackAllAndComplete
+        );
     }
 
     #[test]

@@ -30,11 +30,13 @@ use super::{
 use crate::event::IncrementalStats;
 use crate::image::{self, FrameImage, Mask};
 use crate::passes::{self, Aabb, Extents, Variant};
-use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice};
+use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice, EstimatePlan};
 use crate::plan::cost;
 use crate::plan::eligibility::auto_declines;
 use crate::plan::incremental as planned;
-use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner, Output, Step};
+use crate::plan::incremental_planner::{
+    AfterFailure, Assembly, IncrementalInput, IncrementalPlanner, OnFailure, Output, Step,
+};
 use crate::plan::probes::Probe;
 use crate::plan::{self, Task, TaskIds, Window};
 // `render::reach` takes these from here.
@@ -114,7 +116,7 @@ pub fn render_incremental(
                 }
             })
             .collect();
-        if outputs.values().any(|o| *o == Output::Frames) {
+        if spec.assembly == Assembly::OnReference {
             let tasks: Vec<Task> = work.iter().map(|w| w.task.clone()).collect();
             let mut a = Assembler::new(p, frames, &tasks);
             a.set_base(
@@ -163,18 +165,14 @@ pub fn render_incremental(
             },
             None,
         );
-        let took = match (result, assembler.as_mut()) {
-            (Ok(took), _) => took,
-            (Err(e), Some(assembler)) => {
-                // Interrupted: every frame written stays, as in complete mode. A failure: the
-                // frames before the first one not written stay, as stock keeps those before
-                // its failure.
-                if !matches!(e, RenderError::Interrupted) {
-                    assembler.roll_back_unfinished(on_event);
-                }
+        let took = match result {
+            Ok(took) => took,
+            // No phase of the incremental mode falls back on its own: `render` renders
+            // completely when nothing was written.
+            Err(e) => {
+                put_back(spec.on_failure, assembler.as_mut(), &e, on_event);
                 return Err(e);
             }
-            (Err(e), None) => return Err(e),
         };
         planner.took(&took, POVRAY_STARTUP.as_secs_f64());
         match spec.name {
@@ -220,6 +218,25 @@ pub fn render_incremental(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// After a phase failed with `e`, put back the frames its failure policy says
+/// ([`OnFailure::after`]); returns what follows.
+fn put_back(
+    policy: OnFailure,
+    assembler: Option<&mut Assembler>,
+    e: &RenderError,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> AfterFailure {
+    let after = policy.after(matches!(e, RenderError::Interrupted));
+    if let Some(assembler) = assembler {
+        match after {
+            AfterFailure::Fail => {}
+            AfterFailure::RollBackUnfinished => assembler.roll_back_unfinished(on_event),
+            AfterFailure::RollBackAllAndComplete => assembler.roll_back_from(i64::MIN, on_event),
+        }
+    }
+    after
 }
 
 /// What every driver here starts from, built by [`Passes::new`]: the worker's command line, a
@@ -551,15 +568,11 @@ pub fn auto_choice(
     );
     let fail =
         |assembler: &mut Assembler, e: RenderError, on_event: &mut dyn FnMut(RenderEvent)| {
-            match e {
-                // The frames written before the interrupt stay.
-                RenderError::Interrupted => Err(RenderError::Interrupted),
-                // The complete path renders every frame again and reproduces stock's behaviour
-                // (parse errors...).
-                e => {
-                    assembler.roll_back_from(i64::MIN, on_event);
+            match put_back(EstimatePlan::ON_FAILURE, Some(assembler), &e, on_event) {
+                AfterFailure::RollBackAllAndComplete => {
                     Ok(complete(format!("the estimate failed: {e}")))
                 }
+                _ => Err(e),
             }
         };
     if let Err(e) = result {
