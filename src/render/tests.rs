@@ -303,8 +303,13 @@ fn probe_image(dark: bool, size: u32, full: u32, window: Option<crate::plan::Win
 /// windows are the static scene, the dark and bright probes differ where the object can be, the
 /// frames' windows are the animation's. Every image costs a microsecond of CPU a pixel.
 fn incremental_fake(size: u32) -> Fake {
+    Fake::new(incremental_answer(size))
+}
+
+/// [`incremental_fake`]'s answer to a task.
+fn incremental_answer(size: u32) -> impl Fn(&WorkTask, u32) -> FakeResult + Send + Sync + 'static {
     let frames = animation(size);
-    Fake::new(move |w: &WorkTask, _| {
+    move |w: &WorkTask, _: u32| {
         let arg = |p: &str| w.pass_args.iter().find_map(|a| a.strip_prefix(p));
         let input = arg("+I").unwrap_or_default();
         let image = |bytes: Vec<u8>, pixels: u64| WorkOutput {
@@ -351,7 +356,7 @@ fn incremental_fake(size: u32) -> Fake {
             }
             FakeResult::ok(frames.render(w))
         }
-    })
+    }
 }
 
 #[test]
@@ -420,4 +425,81 @@ fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental()
             "frame {f:?}"
         );
     }
+}
+
+#[test]
+fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
+    let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
+    let (_d, p) = prepared(SPHERE, &args);
+    let answer = incremental_answer(128);
+    // The estimate's probes fail, after the first frames were written in bands.
+    let fake = Fake::new(move |w: &WorkTask, n| {
+        match w.pass_args.iter().any(|a| a.contains("/estimate-")) {
+            true => FakeResult::failed(parse_error(), WorkOutput::default()),
+            false => answer(w, n),
+        }
+    });
+    let cfg = config(Mode::Auto, 2, fake);
+    let mut phases = Vec::new();
+    let mut why = Vec::new();
+    let mut rolled_back = Vec::new();
+    let summary = render(&cfg, &p, &mut |e| match e {
+        RenderEvent::Planned { phase, notes, .. } => {
+            phases.push(phase.to_string());
+            why.extend(notes.iter().map(|n| format!("{n:?}")));
+        }
+        RenderEvent::RolledBack { frame } => rolled_back.push(frame),
+        _ => {}
+    })
+    .unwrap();
+    assert_eq!(phases, ["estimate", "estimate", "complete"], "{phases:?}");
+    assert!(!rolled_back.is_empty(), "the bands' frames are put back");
+    assert!(
+        why.iter().any(|w| w.contains("auto: the estimate failed")),
+        "{why:?}"
+    );
+    assert_eq!(summary.frames_written, 12);
+    for f in p.frame_keys() {
+        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
+        assert_eq!(
+            samples(&got),
+            samples(&animation(128).frame(f)),
+            "frame {f:?}"
+        );
+    }
+}
+
+#[test]
+fn a_failed_window_keeps_the_frames_before_it_and_puts_back_the_others() {
+    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    std::fs::write(p.final_path(Some(4)).unwrap(), b"an earlier frame").unwrap();
+    let answer = incremental_answer(64);
+    let fake = Fake::new(move |w: &WorkTask, n| {
+        let window_of_3 = w.pass_args.is_empty()
+            && w.task.window.is_some()
+            && w.task.frames.is_some_and(|r| r.first == 3);
+        match window_of_3 {
+            // After frame 4's window is in: frame 4 is still not kept.
+            true => {
+                std::thread::sleep(Duration::from_millis(200));
+                FakeResult::failed(parse_error(), WorkOutput::default())
+            }
+            false => answer(w, n),
+        }
+    });
+    let (result, seen) = run(&config(Mode::Incremental, 2, fake), &p);
+    assert!(
+        matches!(result, Err(RenderError::Frame { frame: Some(3), .. })),
+        "{result:?}"
+    );
+    assert_eq!(seen.written, [Some(1), Some(2)]);
+    for f in [1, 2] {
+        let got = std::fs::read(p.final_path(Some(f)).unwrap()).unwrap();
+        assert_eq!(samples(&got), samples(&animation(64).frame(Some(f))));
+    }
+    assert!(!p.final_path(Some(3)).unwrap().exists());
+    assert_eq!(
+        std::fs::read(p.final_path(Some(4)).unwrap()).unwrap(),
+        b"an earlier frame"
+    );
 }
