@@ -7,8 +7,10 @@ use std::io::Write;
 use std::path::Path;
 
 use super::commit::Committer;
-use super::{Job, RenderError, RenderEvent};
+use crate::error::RenderError;
+use crate::event::RenderEvent;
 use crate::image::{self, Rect};
+use crate::job::Job;
 use crate::plan::{Task, Window};
 use crate::run::{Expect, FrameFile, ImageFile, WorkOutput};
 

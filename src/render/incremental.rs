@@ -22,13 +22,13 @@ use std::rc::Rc;
 use std::time::Instant;
 
 use super::assemble::{self, Assembler};
+use super::in_order_reason;
 use super::phase::{DropQueued, Phase, run_phase};
-use super::{
-    Job, POVRAY_STARTUP, PassError, RenderConfig, RenderError, RenderEvent, RenderSummary, cores,
-    povray_program, scratch_dir,
-};
+use crate::error::{PassError, RenderError};
 use crate::event::IncrementalStats;
+use crate::event::{RenderEvent, RenderSummary};
 use crate::image::{self, FrameImage, Mask};
+use crate::job::{Job, Mode, RenderConfig};
 use crate::passes::{self, Aabb, Extents, Variant};
 use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice, EstimatePlan};
 use crate::plan::cost;
@@ -39,9 +39,8 @@ use crate::plan::incremental_planner::{
 };
 use crate::plan::probes::Probe;
 use crate::plan::{self, Task, TaskIds, Window};
-// `render::reach` takes these from here.
-pub(super) use crate::plan::{list, split_evenly};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
+use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
 use crate::scene::analysis::Analysis;
 
 /// Render incrementally; `analysis` from [`eligibility`]: the phases the incremental planner
@@ -524,7 +523,7 @@ pub fn auto_choice(
             cores: cores(),
             jobs,
             pass_jobs,
-            in_order: super::in_order_reason(p),
+            in_order: in_order_reason(p),
             size: (o.width, o.height),
         },
         &passes.extents,
@@ -644,13 +643,10 @@ pub fn auto_choice(
                             why,
                         }) => {
                             stop.set(true);
-                            (
-                                super::Mode::Incremental,
-                                plan::PlanNote::Auto { why: why.clone() },
-                            )
+                            (Mode::Incremental, plan::PlanNote::Auto { why: why.clone() })
                         }
                         Ok(Choice { why, .. }) | Err(why) => (
-                            super::Mode::Complete,
+                            Mode::Complete,
                             plan::PlanNote::NotIncremental {
                                 why: format!("auto: {why}"),
                             },

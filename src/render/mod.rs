@@ -27,15 +27,11 @@ pub use incremental::{frame_views, render_incremental};
 pub use reach::{Reach, ask as ask_reach};
 pub use state::STATE_DIR;
 
-// What moved out of `render` (issue 12), under the old paths, so that `super::RenderError`,
-// `super::cores()` and the like in this module's files keep working.
-pub use crate::error::{
-    CommitError, DestinationError, POVRAY_PACKAGE, PassError, RenderError, StateError,
-};
-pub use crate::event::{IncrementalStats, RenderEvent, RenderSummary};
-pub use crate::job::{Job, Mode, RenderConfig, default_jobs};
-pub use crate::plan::eligibility::{auto_declines, eligibility};
-pub use crate::run::{POVRAY_STARTUP, cores, find_program, povray_program, run_one, scratch_dir};
+use crate::error::RenderError;
+use crate::event::{RenderEvent, RenderSummary};
+use crate::job::{Job, Mode, RenderConfig, default_jobs};
+use crate::plan::eligibility::eligibility;
+use crate::run::{cores, povray_program, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.

@@ -10,12 +10,15 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::rc::Rc;
 
-use super::{Mode, POVRAY_STARTUP, RenderConfig, RenderError, RenderEvent, cores};
+use crate::error::RenderError;
+use crate::event::RenderEvent;
+use crate::job::{Mode, RenderConfig};
 use crate::plan::cost::{Took, core_seconds};
 use crate::plan::{self, Task};
 use crate::run::{
     Control, Event, Failure, PoolConfig, PoolOutcome, WorkOutput, WorkTask, WorkerArgs,
 };
+use crate::run::{POVRAY_STARTUP, cores};
 
 /// One phase: its tasks (each with its pass's arguments and the output to expect), and the
 /// command line every worker starts from.

@@ -9,15 +9,16 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use super::incremental::{list, pass_work, split_evenly};
+use super::incremental::pass_work;
 use super::phase::{Phase, run_phase};
-use super::{
-    Job, RenderConfig, RenderError, RenderEvent, compositable, cores, in_order_reason,
-    povray_program, scratch_dir,
-};
+use super::{compositable, in_order_reason};
+use crate::error::RenderError;
+use crate::event::RenderEvent;
+use crate::job::{Job, RenderConfig};
 use crate::passes::{self, ReachAnswer};
 use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
-use crate::run::{Event, Expect, WorkerArgs};
+use crate::plan::{list, split_evenly};
+use crate::run::{Event, Expect, WorkerArgs, cores, povray_program, scratch_dir};
 use crate::scene::Finding;
 use crate::scene::reach::{Question, questions};
 

@@ -12,8 +12,9 @@ use std::os::unix::ffi::{OsStrExt, OsStringExt};
 use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
-use super::{Job, RenderEvent};
 use crate::error::{CommitError, StateError};
+use crate::event::RenderEvent;
+use crate::job::Job;
 use crate::run::owner::{Owner, start_time};
 use crate::run::scratch::clean_dead_scratch;
 
