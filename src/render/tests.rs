@@ -78,16 +78,17 @@ fn run(cfg: &RenderConfig, p: &Job) -> (Result<RenderSummary, RenderError>, Seen
     (result, seen)
 }
 
+/// These frames of `p` pipov wrote equal the fake scene's (`scene()`).
 fn assert_frames_are_the_fakes(p: &Job, frames: &[Option<i64>]) {
+    assert_frames_are(p, frames, &scene());
+}
+
+/// These frames of `p` pipov wrote equal `fake`'s.
+fn assert_frames_are(p: &Job, frames: &[Option<i64>], fake: &FakeScene) {
     for &f in frames {
         let file = p.final_path(f).unwrap();
         let got = std::fs::read(&file).unwrap();
-        assert_eq!(
-            samples(&got),
-            samples(&scene().frame(f)),
-            "{}",
-            file.display()
-        );
+        assert_eq!(samples(&got), samples(&fake.frame(f)), "{}", file.display());
     }
 }
 
@@ -363,14 +364,7 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
     assert_eq!(written, 4);
     // Only the top left block (the marks dilated by a pixel, on the 32-pixel block grid).
     assert_eq!(rendered, Some(4 * 32 * 32));
-    for f in p.frame_keys() {
-        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
-        assert_eq!(
-            samples(&got),
-            samples(&animation(64).frame(f)),
-            "frame {f:?}"
-        );
-    }
+    assert_frames_are(&p, &p.frame_keys(), &animation(64));
 }
 
 #[test]
@@ -402,14 +396,7 @@ fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental()
     // The frames the estimate did not render completely are rendered incrementally.
     assert_eq!(phases.first().map(String::as_str), Some("estimate"));
     assert!(phases.contains(&"windows".to_string()), "{phases:?}");
-    for f in p.frame_keys() {
-        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
-        assert_eq!(
-            samples(&got),
-            samples(&animation(128).frame(f)),
-            "frame {f:?}"
-        );
-    }
+    assert_frames_are(&p, &p.frame_keys(), &animation(128));
 }
 
 #[test]
@@ -444,14 +431,7 @@ fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
         "{why:?}"
     );
     assert_eq!(summary.frames_written, 12);
-    for f in p.frame_keys() {
-        let got = std::fs::read(p.final_path(f).unwrap()).unwrap();
-        assert_eq!(
-            samples(&got),
-            samples(&animation(128).frame(f)),
-            "frame {f:?}"
-        );
-    }
+    assert_frames_are(&p, &p.frame_keys(), &animation(128));
 }
 
 #[test]
