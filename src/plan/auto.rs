@@ -386,16 +386,8 @@ impl Estimate {
 
 #[cfg(test)]
 mod tests {
+    use super::super::testing::{counter, image as window};
     use super::*;
-
-    fn window(rows: u32, cols: u32) -> Window {
-        Window {
-            start_row: 1,
-            end_row: rows,
-            start_col: 1,
-            end_col: cols,
-        }
-    }
 
     #[test]
     fn bands_are_whole_block_rows_covering_the_window_once() {
@@ -498,23 +490,24 @@ mod tests {
         assert!(why.contains("no CPU times"), "{why}");
     }
 
-    #[test]
-    fn the_estimate_numbers_extents_then_bands_then_the_rest() {
-        let input = AutoInput {
-            frames: (1..=12).collect(),
-            window: window(96, 64),
+    /// Frames 1..=`last` of a `rows` x `cols` image, 2 cores, 6 workers, 8 for the passes.
+    fn input(last: i64, rows: u32, cols: u32) -> AutoInput {
+        AutoInput {
+            frames: (1..=last).collect(),
+            window: window(rows, cols),
             block_size: 32,
             cores: 2,
             jobs: 6,
             pass_jobs: 8,
             in_order: None,
-            size: (64, 96),
-        };
-        let mut next = 0;
-        let mut id = || {
-            next += 1;
-            next - 1
-        };
+            size: (cols, rows),
+        }
+    }
+
+    #[test]
+    fn the_estimate_numbers_extents_then_bands_then_the_rest() {
+        let input = input(12, 96, 64);
+        let mut id = counter();
         let plan = EstimatePlan::new(&input, Path::new("x/extents.pov"), &mut id);
         assert_eq!(plan.early, 2);
         // 10 frames over 8 runs: chunks of 2.
@@ -544,21 +537,8 @@ mod tests {
 
     #[test]
     fn the_planner_probes_after_the_first_phase_then_chooses() {
-        let input = AutoInput {
-            frames: (1..=50).collect(),
-            window: window(256, 256),
-            block_size: 32,
-            cores: 2,
-            jobs: 6,
-            pass_jobs: 8,
-            in_order: None,
-            size: (256, 256),
-        };
-        let mut next = 0;
-        let mut id = || {
-            next += 1;
-            next - 1
-        };
+        let input = input(50, 256, 256);
+        let mut id = counter();
         let mut planner = AutoPlanner::new(&input, Path::new("e.pov"), &mut id);
         let used = planner.plan().first_phase().len() + planner.plan().rest.len();
         assert_eq!(
