@@ -460,13 +460,12 @@ pub(super) fn pass_work(
 
 /// The one image a pass handed back.
 fn only_image(output: &mut WorkOutput) -> Result<ImageFile, RenderError> {
-    match output.images.len() {
-        1 => Ok(output.images.remove(0)),
-        n => Err(RenderError::PassOutput {
+    output
+        .take_only_image()
+        .map_err(|why| RenderError::PassOutput {
             what: "a pass",
-            why: format!("expected exactly one image, found {n}"),
-        }),
-    }
+            why,
+        })
 }
 
 /// Decode an image a worker handed back.

@@ -105,11 +105,11 @@ impl WorkOutput {
         Some(self.images.swap_remove(i))
     }
 
-    /// The one image a pass wrote.
-    pub fn only_image(&self) -> Result<&ImageFile, String> {
-        match self.images.as_slice() {
-            [one] => Ok(one),
-            other => Err(format!("expected exactly one image, found {}", other.len())),
+    /// Take out the one image a pass wrote.
+    pub fn take_only_image(&mut self) -> Result<ImageFile, String> {
+        match self.images.len() {
+            1 => Ok(self.images.remove(0)),
+            n => Err(format!("expected exactly one image, found {n}")),
         }
     }
 
