@@ -5,15 +5,19 @@
 //! Takes measurements as plain values; never runs POV-Ray nor reads an image.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::cost::Rate;
-use super::incremental::{PassTask, extents_tasks};
-use super::incremental_planner::OnFailure;
-use super::{FrameRange, PlanInput, Task, Window, cover, plan_complete};
+use super::incremental::{PassTask, extents_tasks, probe_args};
+use super::phases::{
+    Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene,
+};
+use super::probes::Probe;
+use super::{FrameRange, PlanInput, PlanNote, Task, Window, cover, plan_complete};
+use crate::error::PassError;
 use crate::image::Mask;
+use crate::passes::{Aabb, Extents};
 
 /// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
 /// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
@@ -56,23 +60,17 @@ pub fn low_resolution(width: u32, height: u32) -> (u32, u32) {
     )
 }
 
-/// What the estimate's plan needs to know, already decided by the caller.
+/// What the estimate's plan needs to know besides the [`Animation`] (whose window is the whole
+/// image: `auto` does not estimate a partial one, and whose `jobs` are complete rendering's
+/// workers), already decided by the caller.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AutoInput {
-    /// The frames to render, in order.
-    pub frames: Vec<i64>,
-    /// The render window (the whole image: `auto` does not estimate a partial one).
-    pub window: Window,
-    pub block_size: u32,
-    pub cores: usize,
-    /// Complete rendering's workers.
-    pub jobs: usize,
-    /// The latency-bound passes' workers ([`super::cost::pass_jobs`]).
-    pub pass_jobs: usize,
     /// Whether complete rendering must render the frames in order, and why.
     pub in_order: Option<String>,
     /// The image's width and height (the probes render at a quarter of them).
     pub size: (u32, u32),
+    /// The user's `--jobs`, if given.
+    pub user_jobs: Option<usize>,
 }
 
 /// The estimate's first phase and the frames after it.
@@ -99,10 +97,11 @@ impl EstimatePlan {
 
     /// Number the tasks in this order: the extents runs, the bands, the other frames.
     pub fn new(
-        input: &AutoInput,
-        extents_main: &Path,
+        input: &Animation,
+        in_order: &Option<String>,
         id: &mut dyn FnMut() -> usize,
     ) -> EstimatePlan {
+        let extents_main = &input.extents_main;
         let early = input.cores.min(input.frames.len());
         let extents = extents_tasks(&input.frames[early..], input.pass_jobs, extents_main, id);
         // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
@@ -124,7 +123,7 @@ impl EstimatePlan {
             block_size: input.block_size,
             workers: input.jobs.min(input.cores),
             split: Ok(()),
-            in_order: input.in_order.clone(),
+            in_order: in_order.clone(),
         });
         let rest = rest_plan
             .tasks
@@ -182,57 +181,212 @@ pub fn estimate_probe_tasks(
         .collect()
 }
 
-/// `auto`'s decisions over its two phases, from what each measured: render runs the phase the
-/// planner names (first [`EstimatePlan::first_phase`], then what [`first_phase_done`]
-/// returns), hands back each task's CPU time and the probes' difference, and gets the choice.
-///
-/// [`first_phase_done`]: AutoPlanner::first_phase_done
+/// `auto`'s decisions over its two phases, from what each measured: the first phase
+/// ([`EstimatePlan::first_phase`]); once its extents are in ([`extents`](Self::extents)), the
+/// probes ahead of the other frames, whose CPU times ([`frame_done`](Self::frame_done),
+/// [`probe_done`](Self::probe_done)) and difference make the choice
+/// ([`choose`](Self::choose)) mid-phase; then, from the frames written
+/// ([`written`](Self::written)), the incremental mode over the frames left, or complete
+/// rendering.
 #[derive(Debug, Clone)]
 pub struct AutoPlanner {
     plan: EstimatePlan,
     estimate: Estimate,
-    /// The frame the probes are numbered at (the first).
-    first: i64,
+    frames: Vec<i64>,
     low: (u32, u32),
+    antialias: bool,
+    first_jobs: usize,
+    pass_jobs: usize,
     times: FrameTimes,
     probe_cpu: Rate,
+    stage: AutoStage,
+    choice: Option<Result<Choice, String>>,
+    written: Vec<i64>,
 }
 
-/// What `auto` does after its first phase.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum AutoStep {
-    /// Run the estimate's dark and bright probes (in that order) at `low` resolution, ahead of
-    /// the other frames ([`EstimatePlan::rest`]); when both are in, [`AutoPlanner::choose`].
-    Probes { probes: Vec<Task>, low: (u32, u32) },
-    /// Render every frame completely, without an estimate, and why.
-    Complete(String),
+#[derive(Debug, Clone, PartialEq)]
+enum AutoStage {
+    First,
+    /// The first phase is planned; its extents are awaited.
+    Extents,
+    /// The boxes of the frames after the first phase (None: one is unbounded).
+    Probes(Option<Vec<Aabb>>),
+    /// The probes are planned; the choice and the frames written are awaited.
+    Choosing,
+    Over,
+}
+
+/// What `auto` does next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AutoNext {
+    Run(PhaseSpec),
+    /// Render the frames not written completely; `note`: why, unless already announced.
+    Complete {
+        note: Option<String>,
+    },
+    /// Render `frames` (those not written) incrementally.
+    Incremental {
+        frames: Vec<i64>,
+    },
 }
 
 impl AutoPlanner {
     /// The plan of the first phase, numbered by `id` ([`EstimatePlan::new`]).
     pub fn new(
+        animation: &Animation,
         input: &AutoInput,
-        extents_main: &Path,
         id: &mut dyn FnMut() -> usize,
     ) -> AutoPlanner {
-        let plan = EstimatePlan::new(input, extents_main, id);
+        let plan = EstimatePlan::new(animation, &input.in_order, id);
         let estimate = Estimate {
-            window: input.window,
-            block: input.block_size,
+            window: animation.window,
+            block: animation.block_size,
             bands: plan.bands.clone(),
         };
         AutoPlanner {
+            first_jobs: plan.first_jobs(input.user_jobs, animation.cores),
             plan,
             estimate,
-            first: input.frames.first().copied().unwrap_or_default(),
+            frames: animation.frames.clone(),
             low: low_resolution(input.size.0, input.size.1),
+            antialias: animation.antialias,
+            pass_jobs: animation.pass_jobs,
             times: FrameTimes::default(),
             probe_cpu: Rate::default(),
+            stage: AutoStage::First,
+            choice: None,
+            written: Vec::new(),
         }
     }
 
     pub fn plan(&self) -> &EstimatePlan {
         &self.plan
+    }
+
+    /// The next phase or what follows the estimate; the probes are numbered by `id`.
+    pub fn next(&mut self, id: &mut dyn FnMut() -> usize) -> AutoNext {
+        match std::mem::replace(&mut self.stage, AutoStage::Over) {
+            AutoStage::First => {
+                self.stage = AutoStage::Extents;
+                AutoNext::Run(self.first_phase())
+            }
+            AutoStage::Probes(None) => AutoNext::Complete {
+                note: Some("auto: a dynamic object is unbounded".into()),
+            },
+            AutoStage::Probes(Some(boxes)) => {
+                self.stage = AutoStage::Choosing;
+                AutoNext::Run(self.probe_phase(boxes, id))
+            }
+            AutoStage::Choosing => match &self.choice {
+                Some(Ok(Choice {
+                    incremental: true, ..
+                })) => AutoNext::Incremental {
+                    frames: (self.frames.iter())
+                        .filter(|f| !self.written.contains(f))
+                        .copied()
+                        .collect(),
+                },
+                Some(_) => AutoNext::Complete { note: None },
+                None => AutoNext::Complete {
+                    note: Some("auto: the estimate's probes are missing".into()),
+                },
+            },
+            AutoStage::Extents | AutoStage::Over => AutoNext::Complete {
+                note: Some("auto: the estimate's extents are missing".into()),
+            },
+        }
+    }
+
+    /// The first phase: the extents runs, then the first frames' bands, into an assembler of
+    /// every frame that the probe phase goes on with.
+    fn first_phase(&self) -> PhaseSpec {
+        let args: BTreeMap<usize, Vec<String>> = (self.plan.extents.iter())
+            .map(|e| (e.task.id, e.args.clone()))
+            .collect();
+        let tasks = (self.plan.first_phase().into_iter())
+            .map(|task| PhaseTask {
+                output: match args.contains_key(&task.id) {
+                    true => Output::Extents,
+                    false => Output::Frames,
+                },
+                args: args.get(&task.id).cloned().unwrap_or_default(),
+                task,
+                scene: None,
+            })
+            .collect();
+        PhaseSpec {
+            name: "estimate",
+            jobs: self.first_jobs,
+            tasks,
+            scenes: Vec::new(),
+            notes: Vec::new(),
+            nodes: 0,
+            assembly: Assembly::New {
+                frames: self.frames.clone(),
+                tasks: self.plan.frame_tasks(),
+            },
+            finish: Finish::Keep,
+            droppable: Vec::new(),
+            on_failure: EstimatePlan::ON_FAILURE,
+        }
+    }
+
+    /// The second phase: the dark and bright probes of `boxes` at low resolution, then the
+    /// other frames, which are dropped from the queue if incremental rendering is chosen.
+    fn probe_phase(&self, boxes: Vec<Aabb>, id: &mut dyn FnMut() -> usize) -> PhaseSpec {
+        let first = self.frames.first().copied().unwrap_or_default();
+        let probes = estimate_probe_tasks(first, self.low, id);
+        let args = probe_args(self.antialias, Some(self.low));
+        let scenes = (Probe::BOTH.into_iter().enumerate())
+            .map(|(k, probe)| ProbeScene {
+                name: format!("estimate-{k}"),
+                probe,
+                boxes: boxes.clone(),
+            })
+            .collect();
+        let mut tasks: Vec<PhaseTask> = (probes.into_iter().zip(Probe::BOTH).enumerate())
+            .map(|(k, (task, probe))| PhaseTask {
+                task,
+                output: Output::Estimate { probe },
+                scene: Some(k),
+                args: args.clone(),
+            })
+            .collect();
+        tasks.extend(self.plan.rest.iter().map(|task| PhaseTask {
+            task: task.clone(),
+            output: Output::Frames,
+            scene: None,
+            args: Vec::new(),
+        }));
+        PhaseSpec {
+            name: "estimate",
+            jobs: self.pass_jobs,
+            tasks,
+            scenes,
+            notes: Vec::new(),
+            nodes: 0,
+            assembly: Assembly::Same,
+            finish: Finish::Done,
+            droppable: self.plan.rest.iter().map(|t| t.id).collect(),
+            on_failure: EstimatePlan::ON_FAILURE,
+        }
+    }
+
+    /// The first phase's extents, of the frames after it (an error when one is missing): the
+    /// boxes the probes take, those of the frames whose views are the first such frame's.
+    pub fn extents(&mut self, extents: Extents) -> Result<(), PassError> {
+        let rest = &self.frames[self.plan.early..];
+        if let Some(f) = rest.iter().find(|f| !extents.contains_key(f)) {
+            return Err(PassError::NoExtents(*f));
+        }
+        let boxes: Vec<Aabb> = rest
+            .iter()
+            .filter(|f| extents[f].views == extents[&rest[0]].views)
+            .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
+            .collect();
+        let bounded = !boxes.iter().any(Aabb::is_unbounded);
+        self.stage = AutoStage::Probes(bounded.then_some(boxes));
+        Ok(())
     }
 
     /// A frame task (a band, or one of the other frames) done, with the CPU seconds POV-Ray
@@ -248,23 +402,40 @@ impl AutoPlanner {
         }
     }
 
-    /// The first phase is done; `unbounded`: a dynamic object of the frames after it is
-    /// unbounded (the probes would mark everything). The probes are numbered by `id`.
-    pub fn first_phase_done(&self, unbounded: bool, id: &mut dyn FnMut() -> usize) -> AutoStep {
-        if unbounded {
-            return AutoStep::Complete("a dynamic object is unbounded".into());
-        }
-        AutoStep::Probes {
-            probes: estimate_probe_tasks(self.first, self.low, id),
-            low: self.low,
-        }
+    /// Both probes are in (`difference`: where they differ); `left` counts the given frames not
+    /// yet written: the choice ([`Estimate::choose`], from the times handed back so far), to
+    /// announce.
+    pub fn choose(&mut self, difference: &Mask, left: &dyn Fn(&[i64]) -> usize) -> Announce {
+        let left = left(&self.frames[self.plan.early..]);
+        let choice = self
+            .estimate
+            .choose(difference, &self.times, self.probe_cpu, left);
+        let announce = match &choice {
+            Ok(Choice {
+                incremental: true,
+                why,
+            }) => Announce {
+                incremental: true,
+                note: PlanNote::Auto { why: why.clone() },
+                jobs: self.pass_jobs,
+                drop: true,
+            },
+            Ok(Choice { why, .. }) | Err(why) => Announce {
+                incremental: false,
+                note: PlanNote::NotIncremental {
+                    why: format!("auto: {why}"),
+                },
+                jobs: self.pass_jobs,
+                drop: false,
+            },
+        };
+        self.choice = Some(choice);
+        announce
     }
 
-    /// Both probes are in (`difference`: where they differ), `left` frames not yet written:
-    /// the choice ([`Estimate::choose`], from the times handed back so far).
-    pub fn choose(&self, difference: &Mask, left: usize) -> Result<Choice, String> {
-        self.estimate
-            .choose(difference, &self.times, self.probe_cpu, left)
+    /// The frames the estimate wrote.
+    pub fn written(&mut self, frames: Vec<i64>) {
+        self.written = frames;
     }
 }
 
@@ -386,7 +557,7 @@ impl Estimate {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::{counter, image as window};
+    use super::super::testing::{animation, counter, extents, image as window};
     use super::*;
 
     #[test]
@@ -491,24 +662,21 @@ mod tests {
     }
 
     /// Frames 1..=`last` of a `rows` x `cols` image, 2 cores, 6 workers, 8 for the passes.
-    fn input(last: i64, rows: u32, cols: u32) -> AutoInput {
-        AutoInput {
-            frames: (1..=last).collect(),
-            window: window(rows, cols),
-            block_size: 32,
-            cores: 2,
-            jobs: 6,
-            pass_jobs: 8,
+    fn input(last: i64, rows: u32, cols: u32) -> (Animation, AutoInput) {
+        let frames: Vec<i64> = (1..=last).collect();
+        let auto = AutoInput {
             in_order: None,
             size: (cols, rows),
-        }
+            user_jobs: None,
+        };
+        (animation(&frames, window(rows, cols)), auto)
     }
 
     #[test]
     fn the_estimate_numbers_extents_then_bands_then_the_rest() {
-        let input = input(12, 96, 64);
+        let (input, _) = input(12, 96, 64);
         let mut id = counter();
-        let plan = EstimatePlan::new(&input, Path::new("x/extents.pov"), &mut id);
+        let plan = EstimatePlan::new(&input, &None, &mut id);
         assert_eq!(plan.early, 2);
         // 10 frames over 8 runs: chunks of 2.
         assert_eq!(plan.extents.len(), 5);
@@ -535,30 +703,111 @@ mod tests {
         assert_eq!(probes[1].id, probes[0].id + 1);
     }
 
+    fn run(next: AutoNext) -> PhaseSpec {
+        match next {
+            AutoNext::Run(spec) => spec,
+            other => panic!("a phase expected, not {other:?}"),
+        }
+    }
+
     #[test]
-    fn the_planner_probes_after_the_first_phase_then_chooses() {
-        let input = input(50, 256, 256);
+    fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
+        let (anim, auto) = input(50, 256, 256);
+        let frames = anim.frames.clone();
         let mut id = counter();
-        let mut planner = AutoPlanner::new(&input, Path::new("e.pov"), &mut id);
-        let used = planner.plan().first_phase().len() + planner.plan().rest.len();
-        assert_eq!(
-            planner.first_phase_done(true, &mut id),
-            AutoStep::Complete("a dynamic object is unbounded".into())
+        let mut planner = AutoPlanner::new(&anim, &auto, &mut id);
+
+        // The first phase: the extents runs, then the bands, into an assembler of every frame.
+        let first = run(planner.next(&mut id));
+        assert_eq!((first.name, first.jobs), ("estimate", 8 + 2 * 2));
+        let n_ext = planner.plan().extents.len();
+        assert!(
+            first.tasks[..n_ext]
+                .iter()
+                .all(|t| t.output == Output::Extents)
         );
-        let AutoStep::Probes { probes, low } = planner.first_phase_done(false, &mut id) else {
-            panic!("bounded objects are probed");
-        };
-        assert_eq!(low, (64, 64));
-        let ids: Vec<usize> = probes.iter().map(|t| t.id).collect();
+        assert!(
+            first.tasks[n_ext..]
+                .iter()
+                .all(|t| t.output == Output::Frames)
+        );
+        assert!(
+            first.tasks[..n_ext]
+                .iter()
+                .all(|t| t.args[0] == "+I/s/extents/main.pov")
+        );
+        assert_eq!(
+            first.assembly,
+            Assembly::New {
+                frames: frames.clone(),
+                tasks: planner.plan().frame_tasks()
+            }
+        );
+        assert_eq!(
+            (first.finish, first.on_failure),
+            (Finish::Keep, OnFailure::FallBackToComplete)
+        );
+        let used = first.tasks.len() + planner.plan().rest.len();
+
+        // A missing frame's extents is an error; an unbounded box leaves the frames to
+        // complete rendering.
+        let early = planner.plan().early;
+        let mut missing = planner.clone();
+        let e = missing.extents(extents(&frames[early + 1..], |_| 0, 0.0));
+        assert!(matches!(e, Err(PassError::NoExtents(3))), "{e:?}");
+        let mut unbounded = planner.clone();
+        unbounded
+            .extents(extents(&frames[early..], |_| 0, -1e10))
+            .unwrap();
+        assert_eq!(
+            unbounded.next(&mut id),
+            AutoNext::Complete {
+                note: Some("auto: a dynamic object is unbounded".into())
+            }
+        );
+
+        // The second phase: the low probes of the boxes, then the other frames, droppable.
+        planner
+            .extents(extents(&frames[early..], |_| 0, 0.0))
+            .unwrap();
+        let second = run(planner.next(&mut id));
+        assert_eq!((second.name, second.jobs), ("estimate", 8));
+        let ids: Vec<usize> = second.tasks[..2].iter().map(|t| t.task.id).collect();
         assert_eq!(
             ids,
             [used, used + 1],
             "numbered after the first phase's tasks"
         );
-        assert!(
-            planner.choose(&Mask::new(64, 64), 48).is_err(),
-            "no CPU times yet"
+        assert_eq!(
+            second.tasks[0].output,
+            Output::Estimate { probe: Probe::Dark }
         );
+        assert_eq!(
+            second.tasks[1].output,
+            Output::Estimate {
+                probe: Probe::Bright
+            }
+        );
+        assert!(second.tasks[0].args.contains(&"+W64".to_string()));
+        assert_eq!(second.scenes.len(), 2);
+        assert_eq!(second.scenes[0].boxes.len(), frames.len() - early);
+        let rest: Vec<usize> = planner.plan().rest.iter().map(|t| t.id).collect();
+        assert_eq!(second.droppable, rest);
+        assert_eq!(
+            (second.assembly, second.finish),
+            (Assembly::Same, Finish::Done)
+        );
+
+        // Without times, no estimate: complete rendering, announced.
+        let mut untimed = planner.clone();
+        let left = |f: &[i64]| f.len();
+        let announce = untimed.choose(&Mask::new(64, 64), &left);
+        assert!(!announce.incremental && !announce.drop);
+        assert!(
+            matches!(&announce.note, PlanNote::NotIncremental { why } if why.contains("no CPU times"))
+        );
+        assert_eq!(untimed.next(&mut id), AutoNext::Complete { note: None });
+
         // The times handed back make the estimate.
         let mut times = FrameTimes::default();
         let mut probe_cpu = Rate::default();
@@ -566,19 +815,39 @@ mod tests {
             planner.frame_done(b, Some(1.0));
             times.frame_done(b, Some(1.0));
         }
+        let probes: Vec<Task> = second.tasks[..2].iter().map(|t| t.task.clone()).collect();
         for p in &probes {
-            planner.probe_done(p, Some(8.0));
-            probe_cpu.add(8.0, p.weight);
+            planner.probe_done(p, Some(0.5));
+            probe_cpu.add(0.5, p.weight);
         }
         planner.probe_done(&probes[0], None);
         let estimate = Estimate {
-            window: input.window,
+            window: anim.window,
             block: 32,
             bands: planner.plan().bands.clone(),
         };
         let marked = low_marks(0..64, 2..5);
-        let want = estimate.choose(&marked, &times, probe_cpu, 48);
-        assert!(want.is_ok(), "{want:?}");
-        assert_eq!(planner.choose(&marked, 48), want);
+        let want = estimate
+            .choose(&marked, &times, probe_cpu, 48)
+            .expect("an estimate");
+        assert!(want.incremental, "{want:?}");
+        let announce = planner.choose(&marked, &left);
+        assert_eq!(
+            announce,
+            Announce {
+                incremental: true,
+                note: PlanNote::Auto { why: want.why },
+                jobs: 8,
+                drop: true
+            }
+        );
+        // The frames the estimate did not write are left to the incremental mode.
+        planner.written(vec![1, 2, 3]);
+        assert_eq!(
+            planner.next(&mut id),
+            AutoNext::Incremental {
+                frames: (4..=50).collect()
+            }
+        );
     }
 }

@@ -9,8 +9,11 @@ use std::path::PathBuf;
 
 use super::cost::{CostModel, Took};
 use super::incremental as planned;
+use super::phases::{
+    Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
+};
 use super::probes::{Probe, ProbeHierarchy};
-use super::{PlanNote, Task, Window, list};
+use super::{PlanNote, Task, list};
 use crate::error::PassError;
 use crate::image::Mask;
 use crate::passes::{Aabb, Extents};
@@ -18,122 +21,12 @@ use crate::passes::{Aabb, Extents};
 /// What the incremental planner plans from.
 #[derive(Debug, Clone)]
 pub struct IncrementalInput {
-    pub frames: Vec<i64>,
-    pub window: Window,
-    pub block_size: u32,
-    pub cores: usize,
-    /// Workers of the probe levels.
-    pub jobs: usize,
-    /// Workers of the latency-bound phases, extents and windows (`cost::pass_jobs`).
-    pub pass_jobs: usize,
+    /// Its `jobs` are the probe levels' workers.
+    pub animation: Animation,
     /// Probe levels halved whatever the cost model says (`--probe-levels`).
     pub probe_levels: usize,
-    /// The user antialiases (the probes trace at threshold 0).
-    pub antialias: bool,
-    /// The scenes written before the first phase: the extents pass's and the static scene's.
-    pub extents_main: PathBuf,
+    /// The static scene's main file, written before the first phase.
     pub static_main: PathBuf,
-}
-
-/// What a task of a phase hands back, and what the driver does with it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Output {
-    /// The extents pass's debug stream.
-    Extents,
-    /// One window of the reference frame.
-    Reference,
-    /// One window of a node's probe (`node`: its index in the level).
-    Probe { node: usize, probe: Probe },
-    /// Frames (or windows of frames) of the final render, for the assembler.
-    Frames,
-}
-
-/// A task of a phase: the task, what it hands back, and its pass's POV-Ray arguments after
-/// the main file of `scene` (an index into the phase's [`PhaseSpec::scenes`]), if any.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PhaseTask {
-    pub task: Task,
-    pub output: Output,
-    pub scene: Option<usize>,
-    pub args: Vec<String>,
-}
-
-/// A probe scene the driver writes before the phase: the static scene with a box of
-/// `probe`'s template for each of `boxes`, under `name` in the scratch directory.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ProbeScene {
-    pub name: String,
-    pub probe: Probe,
-    pub boxes: Vec<Aabb>,
-}
-
-/// What a failed phase leaves behind, and what follows it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OnFailure {
-    /// The error ends the run; nothing of the phase is written (the extents, the probes).
-    Propagate,
-    /// The frames before the first one not written stay, as stock keeps those before its
-    /// failure; the others are put back, and the error ends the run (the windows).
-    RollBackUnfinished,
-    /// Every frame the phase wrote is put back and the frames are rendered completely instead,
-    /// which reproduces stock's behaviour (parse errors...) (`auto`'s estimate).
-    FallBackToComplete,
-}
-
-/// What the driver does after a phase failed ([`OnFailure::after`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AfterFailure {
-    /// Return the error; every frame written stays.
-    Fail,
-    /// Put back the frames from the first one not written, then return the error.
-    RollBackUnfinished,
-    /// Put back every frame written, then render completely.
-    RollBackAllAndComplete,
-}
-
-impl OnFailure {
-    /// What a failure leads to; `interrupted`: the run was interrupted, and every frame
-    /// written before the interrupt stays, in every phase (as in complete mode).
-    pub fn after(self, interrupted: bool) -> AfterFailure {
-        match (self, interrupted) {
-            (_, true) | (OnFailure::Propagate, _) => AfterFailure::Fail,
-            (OnFailure::RollBackUnfinished, false) => AfterFailure::RollBackUnfinished,
-            (OnFailure::FallBackToComplete, false) => AfterFailure::RollBackAllAndComplete,
-        }
-    }
-}
-
-/// Which assembler takes a phase's frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Assembly {
-    /// The phase writes no frames.
-    None,
-    /// A new assembler over the phase's frame tasks, composited on the reference frame (and
-    /// with the `#debug` text) the extents phase measured (the windows).
-    OnReference,
-}
-
-/// A planned phase.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PhaseSpec {
-    /// The phase's name in events and the report.
-    pub name: &'static str,
-    pub jobs: usize,
-    /// In hand-out order.
-    pub tasks: Vec<PhaseTask>,
-    pub scenes: Vec<ProbeScene>,
-    pub notes: Vec<PlanNote>,
-    /// A probe level: how many nodes it has (one difference each is handed back).
-    pub nodes: usize,
-    pub assembly: Assembly,
-    pub on_failure: OnFailure,
-}
-
-/// What to do next.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Step {
-    Run(PhaseSpec),
-    Done,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -172,7 +65,8 @@ enum Kind {
 
 impl IncrementalPlanner {
     pub fn new(input: IncrementalInput) -> IncrementalPlanner {
-        let probing = ProbeHierarchy::new(Vec::new(), input.window, input.block_size, 0);
+        let a = &input.animation;
+        let probing = ProbeHierarchy::new(Vec::new(), a.window, a.block_size, 0);
         IncrementalPlanner {
             input,
             stage: Stage::Extents,
@@ -190,7 +84,7 @@ impl IncrementalPlanner {
     /// The next phase, its tasks numbered by `id`; an error when a dynamic object of a probed
     /// node is unbounded.
     pub fn next(&mut self, id: &mut dyn FnMut() -> usize) -> Result<Step, PassError> {
-        let i = &self.input;
+        let (i, static_main) = (&self.input.animation, &self.input.static_main);
         match self.stage {
             Stage::Extents => {
                 let first = i.frames[0];
@@ -215,7 +109,7 @@ impl IncrementalPlanner {
                             task,
                             output: Output::Reference,
                             scene: None,
-                            args: vec![format!("+I{}", i.static_main.display())],
+                            args: vec![format!("+I{}", static_main.display())],
                         },
                     })
                     .collect();
@@ -231,6 +125,8 @@ impl IncrementalPlanner {
                     notes: Vec::new(),
                     nodes: 0,
                     assembly: Assembly::None,
+                    finish: Finish::Keep,
+                    droppable: Vec::new(),
                     on_failure: OnFailure::Propagate,
                 }))
             }
@@ -269,7 +165,11 @@ impl IncrementalPlanner {
                     scenes: Vec::new(),
                     notes: std::mem::take(&mut self.notes),
                     nodes: 0,
-                    assembly: Assembly::OnReference,
+                    assembly: Assembly::OnReference {
+                        frames: i.frames.clone(),
+                    },
+                    finish: Finish::All,
+                    droppable: Vec::new(),
                     on_failure: OnFailure::RollBackUnfinished,
                 }))
             }
@@ -309,8 +209,9 @@ impl IncrementalPlanner {
                 });
             }
         }
-        let level = self.probing.tasks(&probed, self.input.frames[0], id);
-        let args = planned::probe_args(self.input.antialias, None);
+        let a = &self.input.animation;
+        let level = self.probing.tasks(&probed, a.frames[0], id);
+        let args = planned::probe_args(a.antialias, None);
         let tasks = level
             .iter()
             .map(|t| PhaseTask {
@@ -326,12 +227,14 @@ impl IncrementalPlanner {
         self.running = BTreeMap::from([(Kind::Probe, level.into_iter().map(|t| t.task).collect())]);
         Ok(PhaseSpec {
             name: "probes",
-            jobs: self.input.jobs,
+            jobs: self.input.animation.jobs,
             tasks,
             scenes,
             notes: Vec::new(),
             nodes: self.probing.level().len(),
             assembly: Assembly::None,
+            finish: Finish::Keep,
+            droppable: Vec::new(),
             on_failure: OnFailure::Propagate,
         })
     }
@@ -347,17 +250,32 @@ impl IncrementalPlanner {
         }
     }
 
-    /// The extents phase's extents, every frame's: the frames whose cameras and lights are
-    /// not the reference frame's are rendered completely; the others are probed.
-    pub fn extents(&mut self, extents: Extents) {
-        let (inc, whole, note) =
-            planned::split_by_view(&self.input.frames, |f| extents[&f].views.clone());
+    /// The extents phase's extents, every frame's (an error when one is missing): the frames
+    /// whose cameras and lights are not the reference frame's are rendered completely; the
+    /// others are probed.
+    pub fn extents(&mut self, extents: Extents) -> Result<(), PassError> {
+        let a = &self.input.animation;
+        if let Some(f) = a.frames.iter().find(|f| !extents.contains_key(f)) {
+            return Err(PassError::NoExtents(*f));
+        }
+        let (inc, whole, note) = planned::split_by_view(&a.frames, |f| extents[&f].views.clone());
         self.extents = extents;
         self.whole = whole;
         self.notes = note.into_iter().collect();
-        let i = &self.input;
-        self.probing = ProbeHierarchy::new(inc, i.window, i.block_size, i.probe_levels);
+        let probe_levels = self.input.probe_levels;
+        self.probing = ProbeHierarchy::new(inc, a.window, a.block_size, probe_levels);
         self.stage = Stage::Probes;
+        Ok(())
+    }
+
+    /// The frames it renders.
+    pub fn frames(&self) -> &[i64] {
+        &self.input.animation.frames
+    }
+
+    /// The render window.
+    pub fn window(&self) -> super::Window {
+        self.input.animation.window
     }
 
     /// A probe level's differences, one per node in order (none marked for a node without
@@ -374,48 +292,26 @@ impl IncrementalPlanner {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::{counter, image};
+    use super::super::phases::AfterFailure;
+    use super::super::testing::{animation, counter, extents, image};
     use super::*;
-    use crate::passes::FrameExtents;
 
     fn input(frames: &[i64], probe_levels: usize) -> IncrementalInput {
         IncrementalInput {
-            frames: frames.to_vec(),
-            window: image(64, 64),
-            block_size: 32,
-            cores: 2,
-            jobs: 2,
-            pass_jobs: 4,
+            animation: Animation {
+                jobs: 2,
+                pass_jobs: 4,
+                ..animation(frames, image(64, 64))
+            },
             probe_levels,
-            antialias: true,
-            extents_main: PathBuf::from("/s/extents/main.pov"),
             static_main: PathBuf::from("/s/static/main.pov"),
         }
-    }
-
-    /// Every frame with one box, and the views of frame `f` from `view(f)`.
-    fn extents(frames: &[i64], view: impl Fn(i64) -> usize, min: f64) -> Extents {
-        frames
-            .iter()
-            .map(|&f| {
-                let b = Aabb {
-                    min: [min; 3],
-                    max: [1.0; 3],
-                };
-                let e = FrameExtents {
-                    boxes: vec![(0, b)],
-                    views: vec![view(f)],
-                    debug: format!("frame {f}\n"),
-                };
-                (f, e)
-            })
-            .collect()
     }
 
     fn run(step: Step) -> PhaseSpec {
         match step {
             Step::Run(spec) => spec,
-            Step::Done => panic!("a phase expected"),
+            other => panic!("a phase expected, not {other:?}"),
         }
     }
 
@@ -460,7 +356,7 @@ mod tests {
         ids.sort();
         assert_eq!(ids, (0..first.tasks.len()).collect::<Vec<_>>());
         planner.took(&BTreeMap::new(), 0.1);
-        planner.extents(extents(&frames, |_| 0, 0.0));
+        planner.extents(extents(&frames, |_| 0, 0.0)).unwrap();
 
         // Level 0: the root, forced to split (`probe_levels` 1).
         let level = run(planner.next(&mut id).unwrap());
@@ -500,9 +396,15 @@ mod tests {
         assert_eq!((windows.name, windows.jobs), ("windows", 4));
         assert_eq!(
             (windows.assembly, windows.on_failure),
-            (Assembly::OnReference, OnFailure::RollBackUnfinished)
+            (
+                Assembly::OnReference {
+                    frames: frames.clone()
+                },
+                OnFailure::RollBackUnfinished
+            )
         );
         assert!(windows.tasks.iter().all(|t| t.output == Output::Frames));
+        assert_eq!(windows.finish, Finish::All);
         assert!(windows.notes.is_empty());
         let (marked_px, rendered) = planner.pixels();
         assert!(marked_px > 0 && rendered >= marked_px);
@@ -537,7 +439,9 @@ mod tests {
         let mut id = counter();
         run(planner.next(&mut id).unwrap());
         planner.took(&BTreeMap::new(), 0.1);
-        planner.extents(extents(&frames, |f| usize::from(f == 3), 0.0));
+        planner
+            .extents(extents(&frames, |f| usize::from(f == 3), 0.0))
+            .unwrap();
         let level = run(planner.next(&mut id).unwrap());
         assert_eq!(level.nodes, 1);
         planner.marked(vec![Mask::new(64, 64)]);
@@ -551,12 +455,21 @@ mod tests {
     }
 
     #[test]
+    fn a_frame_without_extents_is_an_error() {
+        let frames: Vec<i64> = (1..=3).collect();
+        let mut planner = IncrementalPlanner::new(input(&frames, 0));
+        run(planner.next(&mut counter()).unwrap());
+        let e = planner.extents(extents(&frames[..2], |_| 0, 0.0));
+        assert!(matches!(e, Err(PassError::NoExtents(3))), "{e:?}");
+    }
+
+    #[test]
     fn an_unbounded_object_is_an_error() {
         let frames: Vec<i64> = (1..=2).collect();
         let mut planner = IncrementalPlanner::new(input(&frames, 0));
         let mut id = counter();
         run(planner.next(&mut id).unwrap());
-        planner.extents(extents(&frames, |_| 0, -1e10));
+        planner.extents(extents(&frames, |_| 0, -1e10)).unwrap();
         assert!(matches!(
             planner.next(&mut id),
             Err(PassError::Unbounded { frames }) if frames == "1-2"
@@ -573,7 +486,7 @@ mod tests {
         for fe in e.values_mut() {
             fe.boxes.clear();
         }
-        planner.extents(e);
+        planner.extents(e).unwrap();
         let level = run(planner.next(&mut id).unwrap());
         assert!(level.tasks.is_empty() && level.scenes.is_empty());
         assert_eq!(level.nodes, 1);

@@ -7,6 +7,7 @@ pub mod cost;
 pub mod eligibility;
 pub mod incremental;
 pub mod incremental_planner;
+pub mod phases;
 pub mod probes;
 mod single;
 
@@ -156,8 +157,12 @@ pub fn list(frames: &[i64]) -> String {
 /// Helpers for the planners' unit tests.
 #[cfg(test)]
 mod testing {
+    use std::path::PathBuf;
+
     use super::Window;
     use super::cost::CostModel;
+    use super::phases::Animation;
+    use crate::passes::{Aabb, Extents, FrameExtents};
 
     pub fn counter() -> impl FnMut() -> usize {
         let mut next = 0;
@@ -174,6 +179,41 @@ mod testing {
             start_col: 1,
             end_col: cols,
         }
+    }
+
+    /// `frames` of `window`: 32-pixel blocks, 2 cores, 6 workers (8 for the passes), with
+    /// antialiasing, the extents scene at `/s/extents/main.pov`.
+    pub fn animation(frames: &[i64], window: Window) -> Animation {
+        Animation {
+            frames: frames.to_vec(),
+            window,
+            block_size: 32,
+            cores: 2,
+            jobs: 6,
+            pass_jobs: 8,
+            antialias: true,
+            extents_main: PathBuf::from("/s/extents/main.pov"),
+        }
+    }
+
+    /// Every frame with one box from `min` to 1 on each axis, and the views of frame `f` from
+    /// `view(f)`.
+    pub fn extents(frames: &[i64], view: impl Fn(i64) -> usize, min: f64) -> Extents {
+        frames
+            .iter()
+            .map(|&f| {
+                let b = Aabb {
+                    min: [min; 3],
+                    max: [1.0; 3],
+                };
+                let e = FrameExtents {
+                    boxes: vec![(0, b)],
+                    views: vec![view(f)],
+                    debug: format!("frame {f}\n"),
+                };
+                (f, e)
+            })
+            .collect()
     }
 
     /// A cost model where a probe costs `probe` final renders (per pixel).

@@ -25,85 +25,209 @@ use super::assemble::{self, Assembler};
 use super::in_order_reason;
 use super::phase::{DropQueued, Phase, run_phase};
 use crate::error::{PassError, RenderError};
-use crate::event::IncrementalStats;
-use crate::event::{RenderEvent, RenderSummary};
+use crate::event::{IncrementalStats, RenderEvent};
 use crate::image::{self, FrameImage, Mask};
 use crate::job::{Job, Mode, RenderConfig};
 use crate::passes::{self, Aabb, Extents, Variant};
-use crate::plan::auto::{AutoInput, AutoPlanner, AutoStep, Choice, EstimatePlan};
+use crate::plan::auto::AutoInput;
 use crate::plan::cost;
-use crate::plan::eligibility::auto_declines;
 use crate::plan::incremental as planned;
-use crate::plan::incremental_planner::{
-    AfterFailure, Assembly, IncrementalInput, IncrementalPlanner, OnFailure, Output, Step,
+use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
+use crate::plan::phases::{
+    AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, Step,
 };
 use crate::plan::probes::Probe;
-use crate::plan::{self, Task, TaskIds, Window};
+use crate::plan::{Task, TaskIds, Window};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
 use crate::scene::analysis::Analysis;
 
-/// Render incrementally; `analysis` from [`eligibility`]: the phases the incremental planner
-/// names, each run over the phase loop, its measurements handed back, until it is done.
-pub fn render_incremental(
+/// What the planned phases leave to `render`.
+pub struct Planned {
+    pub frames_written: usize,
+    /// The frames written before the planner left the others to complete rendering.
+    pub done: Vec<i64>,
+    pub then: Then,
+}
+
+/// What follows the planned phases.
+#[derive(Debug, PartialEq)]
+pub enum Then {
+    /// Every frame is written.
+    Done,
+    /// Render the frames not in [`Planned::done`] completely; `note`: why, unless announced.
+    Complete { note: Option<String> },
+}
+
+/// Render `frames` in `mode` (`Auto`: the estimate, then incremental rendering of the frames
+/// left or complete rendering; `Incremental`); `analysis` from [`eligibility`]. The one driver
+/// of the planned phases: each phase the planner names runs over the phase loop, and what it
+/// measured goes back to the planner, until it is done or leaves the frames to complete
+/// rendering (also when the incremental mode fails before writing a frame: complete rendering
+/// reproduces stock's behaviour, parse errors...).
+///
+/// [`eligibility`]: crate::plan::eligibility
+#[allow(clippy::too_many_arguments)]
+pub fn render_planned(
     cfg: &RenderConfig,
     p: &Job,
     analysis: &Analysis,
+    mode: Mode,
     jobs: usize,
     frames: &[i64],
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<RenderSummary, RenderError> {
-    let started = Instant::now();
-    let first_id = ids.used();
+) -> Result<Planned, RenderError> {
     let o = &p.options;
-    let passes = Passes::new(cfg, p, analysis)?;
-    let static_main = passes.write_static(p, analysis)?;
-    let window = passes.window;
-    let mut stats = IncrementalStats {
-        frames: frames.len(),
-        pixels_per_frame: window.pixels(),
-        blocks_per_frame: u64::from(o.width.div_ceil(assemble::CHANGE_BLOCK))
-            * u64::from(o.height.div_ceil(assemble::CHANGE_BLOCK)),
-        ..Default::default()
+    let fallback = |why: String| Planned {
+        frames_written: 0,
+        done: Vec::new(),
+        then: Then::Complete { note: Some(why) },
     };
-    let mut planner = IncrementalPlanner::new(IncrementalInput {
-        frames: frames.to_vec(),
-        window,
-        block_size: o.render_block_size,
-        cores: cores(),
-        jobs,
-        pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cores()),
-        probe_levels: cfg.probe_levels,
-        antialias: o.antialias.enabled,
-        extents_main: passes.extents.clone(),
-        static_main,
+    let setup = Passes::new(cfg, p, analysis).and_then(|passes| {
+        let static_main = passes.write_static(p, analysis)?;
+        Ok((passes, static_main))
     });
-    // What the extents phase measured, for the assembler: every frame's `#debug` text, and
-    // the reference frame.
-    let mut debug: BTreeMap<i64, String> = BTreeMap::new();
-    let mut reference: Option<FrameImage> = None;
-    let mut assembler: Option<Assembler> = None;
-    while let Step::Run(spec) = planner.next(&mut || ids.next_id())? {
+    let (passes, static_main) = match setup {
+        Ok(s) => s,
+        Err(e) if mode == Mode::Auto => return Ok(fallback(format!("auto: {e}"))),
+        Err(e) => return Ok(fallback(format!("the incremental passes failed: {e}"))),
+    };
+    let window = passes.window;
+    let input = IncrementalInput {
+        animation: Animation {
+            frames: frames.to_vec(),
+            window,
+            block_size: o.render_block_size,
+            cores: cores(),
+            jobs,
+            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cores()),
+            antialias: o.antialias.enabled,
+            extents_main: passes.extents.clone(),
+        },
+        probe_levels: cfg.probe_levels,
+        static_main,
+    };
+    let mut planner = match mode {
+        Mode::Auto => Planner::auto(
+            input,
+            &AutoInput {
+                in_order: in_order_reason(p),
+                size: (o.width, o.height),
+                user_jobs: cfg.jobs,
+            },
+            &mut || ids.next_id(),
+        ),
+        _ => Planner::incremental(input),
+    };
+    // Frames written, counted from the events: the incremental mode falls back to complete
+    // rendering only if it wrote none.
+    let seen = Cell::new(0usize);
+    let mut events = |e: RenderEvent| {
+        if let RenderEvent::FrameWritten { .. } = e {
+            seen.set(seen.get() + 1);
+        }
+        on_event(e)
+    };
+    let mut run = Run {
+        cfg,
+        p,
+        analysis,
+        passes: &passes,
+        debug: BTreeMap::new(),
+        reference: None,
+        assembler: None,
+        planned: Planned {
+            frames_written: 0,
+            done: Vec::new(),
+            then: Then::Done,
+        },
+        phase_seconds: BTreeMap::new(),
+    };
+    let mut seen_before_incremental = None;
+    loop {
+        if planner.incremental_planner().is_some() && seen_before_incremental.is_none() {
+            seen_before_incremental = Some(seen.get());
+        }
+        let (step, policy) = match planner.next(&mut || ids.next_id()) {
+            Ok(Step::Run(spec)) => {
+                let policy = spec.on_failure;
+                (run.phase(&mut planner, spec, &mut events), policy)
+            }
+            Ok(Step::Complete { note }) => {
+                if let Some(mut a) = run.assembler.take() {
+                    let done = a.finish_done(&mut events)?;
+                    run.planned.frames_written += done.len();
+                    run.planned.done.extend(done);
+                }
+                run.planned.then = Then::Complete { note };
+                return Ok(run.planned);
+            }
+            Ok(Step::Done) => return Ok(run.planned),
+            Err(e) => (Err(e.into()), OnFailure::Propagate),
+        };
+        let Err(e) = step else { continue };
+        let interrupted = matches!(e, RenderError::Interrupted);
+        let wrote = seen_before_incremental.is_some_and(|before| seen.get() > before);
+        match put_back(policy, run.assembler.as_mut(), &e, &mut events) {
+            AfterFailure::RollBackAllAndComplete => {
+                let why = planner.failed(&e);
+                return Ok(fallback(why));
+            }
+            AfterFailure::Fail | AfterFailure::RollBackUnfinished if interrupted || wrote => {
+                return Err(e);
+            }
+            AfterFailure::Fail | AfterFailure::RollBackUnfinished => {
+                run.planned.then = Then::Complete {
+                    note: Some(planner.failed(&e)),
+                };
+                return Ok(run.planned);
+            }
+        }
+    }
+}
+
+/// The driver's state between phases: what the phases measured for those after them.
+struct Run<'a> {
+    cfg: &'a RenderConfig,
+    p: &'a Job,
+    analysis: &'a Analysis,
+    passes: &'a Passes,
+    /// Every frame's `#debug` text and the reference frame, from the extents phase.
+    debug: BTreeMap<i64, String>,
+    reference: Option<FrameImage>,
+    /// The assembler of the phases that write frames.
+    assembler: Option<Assembler<'a>>,
+    planned: Planned,
+    /// The incremental mode's phases' seconds, for its statistics.
+    phase_seconds: BTreeMap<String, f64>,
+}
+
+impl Run<'_> {
+    /// Run `spec` and hand what it measured back to `planner`.
+    fn phase(
+        &mut self,
+        planner: &mut Planner,
+        spec: PhaseSpec,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        let (p, passes) = (self.p, self.passes);
         let t0 = Instant::now();
-        let mains = spec
-            .scenes
-            .iter()
-            .map(|sc| passes.write_probe(p, analysis, &sc.boxes, sc.probe, &sc.name))
+        let mains = (spec.scenes.iter())
+            .map(|sc| passes.write_probe(p, self.analysis, &sc.boxes, sc.probe, &sc.name))
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
         let outputs: BTreeMap<usize, Output> =
             spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
-        let work: Vec<WorkTask> = spec
-            .tasks
-            .into_iter()
+        let work: Vec<WorkTask> = (spec.tasks.into_iter())
             .map(|t| {
                 let expect = match t.output {
                     Output::Extents => Expect::DebugStream,
-                    Output::Reference | Output::Probe { .. } => Expect::OneImage,
+                    Output::Reference | Output::Probe { .. } | Output::Estimate { .. } => {
+                        Expect::OneImage
+                    }
                     Output::Frames => assemble::expect(p, &t.task),
                 };
-                let mut pass_args: Vec<String> = t
-                    .scene
+                let mut pass_args: Vec<String> = (t.scene)
                     .map(|k| format!("+I{}", mains[k].display()))
                     .into_iter()
                     .collect();
@@ -115,26 +239,44 @@ pub fn render_incremental(
                 }
             })
             .collect();
-        if spec.assembly == Assembly::OnReference {
-            let tasks: Vec<Task> = work.iter().map(|w| w.task.clone()).collect();
-            let mut a = Assembler::new(p, frames, &tasks);
-            a.set_base(
-                reference.take().ok_or(PassError::NoReference)?,
-                &debug,
-                on_event,
-            )?;
-            assembler = Some(a);
+        match spec.assembly {
+            Assembly::None | Assembly::Same => {}
+            Assembly::New { frames, tasks } => {
+                self.assembler = Some(Assembler::new(p, &frames, &tasks));
+            }
+            Assembly::OnReference { frames } => {
+                let tasks: Vec<Task> = (work.iter())
+                    .filter(|w| outputs[&w.task.id] == Output::Frames)
+                    .map(|w| w.task.clone())
+                    .collect();
+                let mut a = Assembler::new(p, &frames, &tasks);
+                let reference = self.reference.take().ok_or(PassError::NoReference)?;
+                a.set_base(reference, &self.debug, on_event)?;
+                self.assembler = Some(a);
+            }
         }
         let mut texts: BTreeMap<usize, String> = BTreeMap::new();
         let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
         // Per node, its dark and bright images, window by window (same order for both).
         let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
-        let result = run_phase(
-            cfg,
+        // The estimate's low-resolution probes.
+        let mut low: BTreeMap<Probe, ImageFile> = BTreeMap::new();
+        let drop = Rc::new(Cell::new(false));
+        let droppable = spec.droppable;
+        let drop_queued = (!droppable.is_empty()).then(|| DropQueued {
+            when: drop.clone(),
+            which: Box::new(move |t| droppable.contains(&t.id)),
+        });
+        let window = passes.window;
+        let frames = planner.frames().len();
+        let assembler = &mut self.assembler;
+        let took = run_phase(
+            self.cfg,
             spec.jobs,
-            frames.len(),
+            frames,
             Phase {
                 notes: spec.notes,
+                drop_queued,
                 ..passes.phase(spec.name, work)
             },
             passes.dir(),
@@ -157,66 +299,115 @@ pub fn render_incremental(
                         .push((task.window.unwrap_or(window), img));
                     Ok(())
                 }
-                Output::Frames => assembler
-                    .as_mut()
-                    .expect("the assembler of a phase of frames")
-                    .task_done(task, output, ev),
+                Output::Estimate { probe } => {
+                    planner.probe_done(task, output.cpu_seconds());
+                    low.insert(probe, only_image(&mut output)?);
+                    if let (Some(dark), Some(bright)) =
+                        (low.get(&Probe::Dark), low.get(&Probe::Bright))
+                    {
+                        let difference = low_difference(dark, bright)?;
+                        let a = assembler.as_ref().expect("the estimate's assembler");
+                        let announce = planner.choose(&difference, &|f| a.frames_left(f));
+                        drop.set(announce.drop);
+                        ev(RenderEvent::Planned {
+                            phase: "auto",
+                            mode: match announce.incremental {
+                                true => Mode::Incremental,
+                                false => Mode::Complete,
+                            },
+                            frames,
+                            tasks: &[],
+                            jobs: announce.jobs,
+                            notes: &[announce.note],
+                        });
+                    }
+                    Ok(())
+                }
+                Output::Frames => {
+                    planner.frame_done(task, output.cpu_seconds());
+                    assembler
+                        .as_mut()
+                        .expect("the assembler of a phase of frames")
+                        .task_done(task, output, ev)
+                }
             },
             None,
-        );
-        let took = match result {
-            Ok(took) => took,
-            // No phase of the incremental mode falls back on its own: `render` renders
-            // completely when nothing was written.
-            Err(e) => {
-                put_back(spec.on_failure, assembler.as_mut(), &e, on_event);
-                return Err(e);
-            }
-        };
+        )?;
         planner.took(&took, POVRAY_STARTUP.as_secs_f64());
+        if !texts.is_empty() {
+            let text: String = texts.values().map(String::as_str).collect();
+            let extents = passes::parse_extents(&text).map_err(PassError::Extents)?;
+            self.debug = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
+            planner.extents(extents)?;
+        }
+        if !reference_parts.is_empty() {
+            self.reference = Some(read_reference(reference_parts)?);
+        }
+        if spec.nodes > 0 {
+            let o = &p.options;
+            let differences = (0..spec.nodes)
+                .map(|ni| {
+                    let dark = images.get(&(ni, Probe::Dark));
+                    let bright = images.get(&(ni, Probe::Bright));
+                    probe_difference(dark, bright, o.width, o.height)
+                })
+                .collect::<Result<Vec<Mask>, RenderError>>()?;
+            planner.marked(differences);
+        }
+        let seconds = t0.elapsed().as_secs_f64();
         match spec.name {
             "extents" => {
-                stats
-                    .phase_seconds
-                    .insert("extents, reference".into(), t0.elapsed().as_secs_f64());
+                self.phase_seconds
+                    .insert("extents, reference".into(), seconds);
                 // The probe levels' times add up here (none: no frame to probe).
-                stats.phase_seconds.insert("probes".into(), 0.0);
-                let extents = parse_frame_extents(texts.values(), frames)?;
-                debug = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
-                planner.extents(extents);
-                reference = Some(read_reference(reference_parts)?);
+                self.phase_seconds.insert("probes".into(), 0.0);
             }
-            "probes" => {
-                let differences = (0..spec.nodes)
-                    .map(|ni| {
-                        let dark = images.get(&(ni, Probe::Dark));
-                        let bright = images.get(&(ni, Probe::Bright));
-                        probe_difference(dark, bright, o.width, o.height)
-                    })
-                    .collect::<Result<Vec<Mask>, RenderError>>()?;
-                planner.marked(differences);
-                *stats.phase_seconds.entry("probes".into()).or_default() +=
-                    t0.elapsed().as_secs_f64();
-            }
+            "probes" => *self.phase_seconds.entry("probes".into()).or_default() += seconds,
+            "estimate" => {}
             name => {
-                stats
-                    .phase_seconds
-                    .insert(name.into(), t0.elapsed().as_secs_f64());
+                self.phase_seconds.insert(name.into(), seconds);
             }
         }
+        match spec.finish {
+            Finish::Keep => {}
+            Finish::Done => {
+                let a = self.assembler.as_mut().expect("a phase of frames");
+                let done = a.finish_done(on_event)?;
+                self.assembler = None;
+                self.planned.frames_written += done.len();
+                self.planned.done.extend(done.iter().copied());
+                planner.written(done);
+            }
+            Finish::All => {
+                let a = self.assembler.as_mut().expect("a phase of frames");
+                self.planned.frames_written += a.finish()?;
+                let a = self.assembler.take().expect("a phase of frames");
+                if let Some(inc) = planner.incremental_planner() {
+                    on_event(RenderEvent::Incremental {
+                        stats: &self.stats(inc, &a),
+                    });
+                }
+            }
+        }
+        Ok(())
     }
-    let mut assembler = assembler.expect("the windows phase ran");
-    let frames_written = assembler.finish()?;
-    (stats.marked_pixels, stats.rendered_pixels) = planner.pixels();
-    stats.changed_pixels = assembler.changed.pixels;
-    stats.changed_blocks = assembler.changed.blocks;
-    on_event(RenderEvent::Incremental { stats: &stats });
-    Ok(RenderSummary {
-        frames_written,
-        tasks: ids.used() - first_id,
-        jobs,
-        seconds: started.elapsed().as_secs_f64(),
-    })
+
+    /// The incremental mode's statistics, after its windows were assembled by `a`.
+    fn stats(&self, planner: &IncrementalPlanner, a: &Assembler) -> IncrementalStats {
+        let o = &self.p.options;
+        let (marked_pixels, rendered_pixels) = planner.pixels();
+        IncrementalStats {
+            frames: planner.frames().len(),
+            pixels_per_frame: planner.window().pixels(),
+            blocks_per_frame: u64::from(o.width.div_ceil(assemble::CHANGE_BLOCK))
+                * u64::from(o.height.div_ceil(assemble::CHANGE_BLOCK)),
+            phase_seconds: self.phase_seconds.clone(),
+            marked_pixels,
+            rendered_pixels,
+            changed_pixels: a.changed.pixels,
+            changed_blocks: a.changed.blocks,
+        }
+    }
 }
 
 /// After a phase failed with `e`, put back the frames its failure policy says
@@ -471,226 +662,4 @@ fn only_image(output: &mut WorkOutput) -> Result<ImageFile, RenderError> {
 /// Decode an image a worker handed back.
 fn decode(file: &ImageFile) -> Result<FrameImage, image::ImageError> {
     FrameImage::from_bytes(&file.bytes, Path::new(&file.name))
-}
-
-/// What `--mode auto` chose for an animation the method applies to.
-pub struct AutoChoice {
-    /// Frames already rendered completely (and written) while choosing.
-    pub done: Vec<i64>,
-    pub incremental: bool,
-    /// The estimate behind the choice.
-    pub why: String,
-    /// Whether the choice was already announced (a `Planned` event with its note).
-    pub announced: bool,
-}
-
-/// `--mode auto`: estimate whether incremental rendering pays, while rendering the first
-/// frames completely (real output, so the estimate costs little): the extents pass, then dark
-/// and bright probes at a quarter of the resolution give the marked fraction and a probe's
-/// cost against a final frame's, measured by POV-Ray itself.
-pub fn auto_choice(
-    cfg: &RenderConfig,
-    p: &Job,
-    analysis: &Analysis,
-    jobs: usize,
-    frames: &[i64],
-    ids: &mut TaskIds,
-    on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<AutoChoice, RenderError> {
-    let o = &p.options;
-    let complete = |why: String| AutoChoice {
-        done: Vec::new(),
-        incremental: false,
-        why,
-        announced: false,
-    };
-    if let Some(why) = auto_declines(p, frames.len()) {
-        return Ok(complete(why));
-    }
-    let passes = Passes::new(cfg, p, analysis)?;
-    let (s, window) = (passes.dir(), passes.window);
-    let pass_jobs = cost::pass_jobs(cfg.jobs, jobs, cores());
-    let mut id = || ids.next_id();
-    // Phase 1: the extents pass (POV-Ray mostly idles in it), and the first frames in bands,
-    // the extents runs first, each on a worker of its own (`plan::auto::EstimatePlan`). The
-    // planner takes the times and the probes' difference and makes the choice.
-    let mut planner = AutoPlanner::new(
-        &AutoInput {
-            frames: frames.to_vec(),
-            window,
-            block_size: o.render_block_size,
-            cores: cores(),
-            jobs,
-            pass_jobs,
-            in_order: in_order_reason(p),
-            size: (o.width, o.height),
-        },
-        &passes.extents,
-        &mut id,
-    );
-    let estimate_plan = planner.plan();
-    let early = estimate_plan.early;
-    let specs = extents_specs(&estimate_plan.extents);
-    let order = estimate_plan.first_phase();
-    let first_jobs = estimate_plan.first_jobs(cfg.jobs, cores());
-    let rest_tasks = estimate_plan.rest.clone();
-    let assembler_tasks = estimate_plan.frame_tasks();
-    let mut assembler = Assembler::new(p, frames, &assembler_tasks);
-    // A phase of pass tasks (`specs`) and frame tasks, in `tasks`' order.
-    let phase = |specs: &BTreeMap<usize, Vec<String>>, tasks: Vec<Task>| -> Phase {
-        let tasks = pass_work(tasks, specs, |t| match specs.contains_key(&t.id) {
-            true => Expect::DebugStreamOrOneImage,
-            false => assemble::expect(p, t),
-        });
-        passes.phase("estimate", tasks)
-    };
-    let mut texts: BTreeMap<usize, String> = BTreeMap::new();
-    let frame_ids: Vec<usize> = assembler_tasks.iter().map(|t| t.id).collect();
-    let result = run_phase(
-        cfg,
-        first_jobs,
-        frames.len(),
-        phase(&specs, order),
-        s,
-        on_event,
-        &mut |task, output, ev| {
-            if frame_ids.contains(&task.id) {
-                planner.frame_done(task, output.cpu_seconds());
-                assembler.task_done(task, output, ev)
-            } else {
-                texts.insert(task.id, output.debug);
-                Ok(())
-            }
-        },
-        None,
-    );
-    let fail =
-        |assembler: &mut Assembler, e: RenderError, on_event: &mut dyn FnMut(RenderEvent)| {
-            match put_back(EstimatePlan::ON_FAILURE, Some(assembler), &e, on_event) {
-                AfterFailure::RollBackAllAndComplete => {
-                    Ok(complete(format!("the estimate failed: {e}")))
-                }
-                _ => Err(e),
-            }
-        };
-    if let Err(e) = result {
-        return fail(&mut assembler, e, on_event);
-    }
-    let extents = match parse_frame_extents(texts.values(), &frames[early..]) {
-        Ok(e) => e,
-        Err(e) => return fail(&mut assembler, e, on_event),
-    };
-    let rest = &frames[early..];
-    let boxes: Vec<Aabb> = rest
-        .iter()
-        .filter(|f| extents[f].views == extents[&rest[0]].views)
-        .flat_map(|f| extents[f].boxes.iter().map(|(_, b)| b.padded()))
-        .collect();
-    let (probe_tasks, low) =
-        match planner.first_phase_done(boxes.iter().any(Aabb::is_unbounded), &mut id) {
-            AutoStep::Probes { probes, low } => (probes, low),
-            AutoStep::Complete(why) => {
-                assembler.roll_back_from(i64::MIN, on_event);
-                return Ok(complete(why));
-            }
-        };
-
-    // Phase 2: dark and bright probes of every remaining frame's boxes at a quarter of the
-    // resolution, then the other frames. When the probes are in, the estimate is made; if
-    // incremental rendering wins, the frames not yet started are dropped and left to it.
-    let probe_args = planned::probe_args(o.antialias.enabled, Some(low));
-    let mut mains = Vec::new();
-    for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-        mains.push(passes.write_probe(p, analysis, &boxes, probe, &format!("estimate-{k}"))?);
-    }
-    let mut specs = BTreeMap::new();
-    for (t, main) in probe_tasks.iter().zip(&mains) {
-        let mut spec = vec![format!("+I{}", main.display())];
-        spec.extend(probe_args.iter().cloned());
-        specs.insert(t.id, spec);
-    }
-    let probe_ids: Vec<usize> = probe_tasks.iter().map(|t| t.id).collect();
-    let mut order: Vec<Task> = probe_tasks;
-    order.extend(rest_tasks.iter().cloned());
-    let mut probes: BTreeMap<usize, ImageFile> = BTreeMap::new();
-    let mut choice: Option<Result<Choice, String>> = None;
-    let stop = Rc::new(Cell::new(false));
-    let rest_ids: Vec<usize> = rest_tasks.iter().map(|t| t.id).collect();
-    let mut phase2 = phase(&specs, order);
-    phase2.drop_queued = Some(DropQueued {
-        when: stop.clone(),
-        which: Box::new(move |t| rest_ids.contains(&t.id)),
-    });
-    let result = run_phase(
-        cfg,
-        pass_jobs,
-        frames.len(),
-        phase2,
-        s,
-        on_event,
-        &mut |task, mut output, ev| {
-            if probe_ids.contains(&task.id) {
-                planner.probe_done(task, output.cpu_seconds());
-                probes.insert(task.id, only_image(&mut output)?);
-                if probes.len() == probe_ids.len() {
-                    let left = assembler.frames_left(&frames[early..]);
-                    let (dark, bright) = (&probes[&probe_ids[0]], &probes[&probe_ids[1]]);
-                    let c = planner.choose(&low_difference(dark, bright)?, left);
-                    let (mode, note) = match &c {
-                        Ok(Choice {
-                            incremental: true,
-                            why,
-                        }) => {
-                            stop.set(true);
-                            (Mode::Incremental, plan::PlanNote::Auto { why: why.clone() })
-                        }
-                        Ok(Choice { why, .. }) | Err(why) => (
-                            Mode::Complete,
-                            plan::PlanNote::NotIncremental {
-                                why: format!("auto: {why}"),
-                            },
-                        ),
-                    };
-                    ev(RenderEvent::Planned {
-                        phase: "auto",
-                        mode,
-                        frames: frames.len(),
-                        tasks: &[],
-                        jobs: pass_jobs,
-                        notes: &[note],
-                    });
-                    choice = Some(c);
-                }
-                Ok(())
-            } else {
-                planner.frame_done(task, output.cpu_seconds());
-                assembler.task_done(task, output, ev)
-            }
-        },
-        None,
-    );
-    if let Err(e) = result {
-        return fail(&mut assembler, e, on_event);
-    }
-    let done = assembler.finish_done(on_event)?;
-    Ok(match choice {
-        Some(Ok(Choice { incremental, why })) => AutoChoice {
-            done,
-            incremental,
-            why,
-            announced: true,
-        },
-        Some(Err(why)) => AutoChoice {
-            done,
-            incremental: false,
-            why,
-            announced: true,
-        },
-        None => AutoChoice {
-            done,
-            incremental: false,
-            why: "the estimate's probes are missing".into(),
-            announced: false,
-        },
-    })
 }

@@ -23,14 +23,15 @@ use phase::{Phase, run_phase};
 pub use assemble::Assembler;
 pub use commit::Committer;
 pub use destination::check_destination;
-pub use incremental::{frame_views, render_incremental};
+use incremental::Then;
+pub use incremental::frame_views;
 pub use reach::{Reach, ask as ask_reach};
 pub use state::STATE_DIR;
 
 use crate::error::RenderError;
 use crate::event::{RenderEvent, RenderSummary};
 use crate::job::{Job, Mode, RenderConfig, default_jobs};
-use crate::plan::eligibility::eligibility;
+use crate::plan::eligibility::{auto_declines, eligibility};
 use crate::run::{cores, povray_program, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
@@ -174,57 +175,57 @@ pub fn render(
         None => prepared,
     };
 
+    // `auto` and the incremental mode: the planned phases, which may leave the frames (or
+    // those they did not write) to complete rendering, and why.
     let mut incremental_note = None;
     let mut written_before = 0;
-    let mut mode = if mode == Mode::Auto {
-        match eligibility(prepared) {
+    let planned = match mode {
+        Mode::Auto | Mode::Incremental => match eligibility(prepared) {
             Err(why) => {
                 incremental_note = Some(why);
-                Mode::Complete
+                None
             }
-            Ok(analysis) => {
-                let choice = incremental::auto_choice(
-                    cfg, prepared, &analysis, jobs, &frames, &mut ids, on_event,
-                )?;
-                written_before = choice.done.len();
-                frames.retain(|f| !choice.done.contains(f));
-                if frames.is_empty() {
-                    return Ok(RenderSummary {
-                        frames_written: written_before,
-                        tasks: ids.used(),
-                        jobs,
-                        seconds: started.elapsed().as_secs_f64(),
-                    });
-                }
-                if choice.incremental {
-                    // Announced by the estimate.
-                    Mode::Incremental
-                } else {
-                    incremental_note = (!choice.announced).then(|| format!("auto: {}", choice.why));
-                    Mode::Complete
-                }
+            Ok(_) if frames.is_empty() => {
+                incremental_note = Some("no frames left to render".into());
+                None
             }
-        }
-    } else {
-        mode
+            Ok(analysis) => match auto_declines(prepared, frames.len()) {
+                Some(why) if mode == Mode::Auto => {
+                    incremental_note = Some(format!("auto: {why}"));
+                    None
+                }
+                _ => Some(analysis),
+            },
+        },
+        Mode::Single | Mode::Complete => None,
     };
-    if mode == Mode::Incremental {
-        match incremental_path(cfg, prepared, jobs, &frames, &mut ids, on_event) {
-            Ok(summary) => {
-                return Ok(RenderSummary {
-                    frames_written: summary.frames_written + written_before,
-                    tasks: ids.used(),
-                    ..summary
-                });
-            }
-            Err(Fallback::Fail(e)) => return Err(e),
-            Err(Fallback::Complete(why)) => {
-                // The header and the report name the mode actually used.
-                mode = Mode::Complete;
-                incremental_note = Some(why);
+    if let Some(analysis) = planned {
+        let planned = incremental::render_planned(
+            cfg, prepared, &analysis, mode, jobs, &frames, &mut ids, on_event,
+        )?;
+        written_before = planned.frames_written;
+        let summary = |frames_written| RenderSummary {
+            frames_written,
+            tasks: ids.used(),
+            jobs,
+            seconds: started.elapsed().as_secs_f64(),
+        };
+        match planned.then {
+            Then::Done => return Ok(summary(written_before)),
+            Then::Complete { note } => {
+                frames.retain(|f| !planned.done.contains(f));
+                if frames.is_empty() {
+                    return Ok(summary(written_before));
+                }
+                incremental_note = note;
             }
         }
     }
+    // The header and the report name the mode actually used.
+    let mode = match mode {
+        Mode::Single => Mode::Single,
+        _ => Mode::Complete,
+    };
     let split = if !prepared.window_invariant() {
         Err(format!(
             "not window-invariant: {}",
@@ -323,44 +324,6 @@ pub fn render(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
-}
-
-/// Why the incremental path did not produce the frames.
-enum Fallback {
-    /// Render completely instead, for this reason.
-    Complete(String),
-    /// A real failure (interrupt, or after frames were written).
-    Fail(RenderError),
-}
-
-fn incremental_path(
-    cfg: &RenderConfig,
-    prepared: &Job,
-    jobs: usize,
-    frames: &[i64],
-    ids: &mut TaskIds,
-    on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<RenderSummary, Fallback> {
-    let analysis = eligibility(prepared).map_err(Fallback::Complete)?;
-    if frames.is_empty() {
-        return Err(Fallback::Complete("no frames left to render".into()));
-    }
-    let mut wrote = false;
-    let mut events = |e: RenderEvent| {
-        if let RenderEvent::FrameWritten { .. } = e {
-            wrote = true;
-        }
-        on_event(e)
-    };
-    match render_incremental(cfg, prepared, &analysis, jobs, frames, ids, &mut events) {
-        Ok(s) => Ok(s),
-        Err(RenderError::Interrupted) => Err(Fallback::Fail(RenderError::Interrupted)),
-        Err(e) if wrote => Err(Fallback::Fail(e)),
-        // Nothing written yet: the complete path reproduces stock's behaviour (parse errors...).
-        Err(e) => Err(Fallback::Complete(format!(
-            "the incremental passes failed: {e}"
-        ))),
-    }
 }
 
 #[cfg(test)]
