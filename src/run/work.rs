@@ -41,9 +41,6 @@ pub enum Expect {
     DebugStream,
     /// Exactly one image file, whatever its name (a probe, a reference window).
     OneImage,
-    /// The debug stream or exactly one image (`auto`'s estimate hands both kinds of pass out
-    /// together).
-    DebugStreamOrOneImage,
     /// The frames' images under their names, each decoding to `width` x `height` (a format
     /// pipov does not decode only has to be there and not empty).
     Frames {
@@ -205,15 +202,8 @@ pub fn collect(dir: &Path, expect: &Expect, succeeded: bool) -> (WorkOutput, Res
             true => Ok(()),
             false => Err("no debug stream".into()),
         },
-        Expect::OneImage | Expect::DebugStreamOrOneImage if !succeeded => Ok(()),
+        Expect::OneImage if !succeeded => Ok(()),
         Expect::OneImage => one_image(&mut out),
-        Expect::DebugStreamOrOneImage => {
-            if one_image(&mut out).is_ok() || dir.join(DEBUG_FILE).exists() {
-                Ok(())
-            } else {
-                Err("no pass output".into())
-            }
-        }
         Expect::Frames {
             files,
             width,
