@@ -468,3 +468,77 @@ fn a_failed_window_keeps_the_frames_before_it_and_puts_back_the_others() {
         b"an earlier frame"
     );
 }
+
+/// `auto` over the made-up animation (12 frames at 128x128) with `fake`: the phases planned,
+/// the notes of every `Planned` event, the frames put back, and the summary.
+fn auto_run(fake: Fake) -> (Vec<String>, Vec<String>, usize, RenderSummary) {
+    let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
+    let (_d, p) = prepared(SPHERE, &args);
+    let cfg = config(Mode::Auto, 2, fake);
+    let (mut phases, mut notes, mut rolled_back) = (Vec::new(), Vec::new(), 0);
+    let summary = render(&cfg, &p, &mut |e| match e {
+        RenderEvent::Planned {
+            phase, notes: n, ..
+        } => {
+            phases.push(phase.to_string());
+            notes.extend(n.iter().map(|n| format!("{n:?}")));
+        }
+        RenderEvent::RolledBack { .. } => rolled_back += 1,
+        _ => {}
+    })
+    .unwrap();
+    assert_frames_are(&p, &p.frame_keys(), &animation(128));
+    (phases, notes, rolled_back, summary)
+}
+
+#[test]
+fn auto_keeps_the_estimates_frames_when_it_chooses_complete_rendering() {
+    let answer = incremental_answer(128);
+    // The low probes differ everywhere: every block is marked, incremental rendering cannot pay.
+    let fake = Fake::new(move |w: &WorkTask, n| {
+        let input = w.pass_args.iter().find_map(|a| a.strip_prefix("+I"));
+        match input.filter(|i| i.contains("/estimate-")) {
+            Some(i) => FakeResult::ok(WorkOutput {
+                images: vec![crate::run::ImageFile {
+                    name: "p.png".into(),
+                    frame: None,
+                    bytes: probe_image(i.contains("-0/"), 32, 16, None),
+                }],
+                stderr: "   using 1 thread(s) with 0.001 CPU-seconds total\n".into(),
+                ..Default::default()
+            }),
+            None => answer(w, n),
+        }
+    });
+    let (phases, notes, rolled_back, summary) = auto_run(fake);
+    // Complete rendering chosen, the frames queued behind the probes render every frame left.
+    assert_eq!(phases, ["estimate", "estimate", "auto"]);
+    assert!(
+        notes.iter().any(|n| n.contains("NotIncremental")),
+        "{notes:?}"
+    );
+    assert_eq!(rolled_back, 0, "the estimate's frames are kept");
+    assert_eq!(summary.frames_written, 12);
+}
+
+#[test]
+fn auto_renders_the_rest_completely_when_an_object_is_unbounded() {
+    let answer = incremental_answer(128);
+    // The extents pass reports an unbounded box (an infinite plane moving).
+    let fake = Fake::new(move |w: &WorkTask, n| {
+        let mut result = answer(w, n);
+        let out = &mut result.output;
+        out.debug = out.debug.replace("\n-1\n-1\n-1\n", "\n-1e30\n-1\n-1\n");
+        result
+    });
+    let (phases, notes, rolled_back, summary) = auto_run(fake);
+    assert_eq!(phases, ["estimate", "complete"]);
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("auto: a dynamic object is unbounded")),
+        "{notes:?}"
+    );
+    assert_eq!(rolled_back, 0, "the bands' frames are kept");
+    assert_eq!(summary.frames_written, 12);
+}
