@@ -14,6 +14,7 @@ use crate::error::Error;
 use crate::event::RenderSummary;
 use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, default_jobs};
 use crate::plan::TaskIds;
+use crate::plan::marks::Marks;
 use crate::render;
 use crate::report::json::{self, Outcome, ReportBuilder};
 use crate::report::{Reporter, analysis};
@@ -159,6 +160,19 @@ enum ModeArg {
     Incremental,
 }
 
+/// `--marks`: the incremental mode's marking strategies (`plan::marks::Marks`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum MarksArg {
+    /// Provably exact: dark and bright probes tracing every sample (the default)
+    Exact,
+    /// Approximate: the same probes, one sample per pixel centre (misses what only
+    /// antialiasing sub-samples see)
+    Centre,
+    /// Approximate: what the camera sees of the moving objects' boxes directly (misses their
+    /// shadows, reflections and refractions)
+    Silhouette,
+}
+
 #[derive(Debug, Clone, Args)]
 struct RenderArgs {
     /// POV-Ray processes at once (at least 1) [default: three per core; incremental passes
@@ -168,6 +182,10 @@ struct RenderArgs {
     /// How to split the work
     #[arg(long, value_enum, default_value = "auto")]
     mode: ModeArg,
+    /// How incremental rendering marks the pixels to re-render; only `exact` gives stock's
+    /// frames
+    #[arg(long, value_enum, default_value = "exact")]
+    marks: MarksArg,
     /// The POV-Ray binary
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
@@ -378,6 +396,11 @@ impl RenderArgs {
             max_attempts: self.attempts,
             task_timeout,
             probe_levels: self.probe_levels,
+            marks: match self.marks {
+                MarksArg::Exact => Marks::Exact,
+                MarksArg::Centre => Marks::Centre,
+                MarksArg::Silhouette => Marks::Silhouette,
+            },
             ..RenderConfig::new(mode_of(self.mode), self.povray.clone())
         })
     }

@@ -71,6 +71,8 @@ pub struct RenderSummary {
 /// What the incremental run measured (marked against truly changed).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct IncrementalStats {
+    /// The marking strategy (`--marks`).
+    pub marks: crate::plan::marks::Marks,
     pub frames: usize,
     pub pixels_per_frame: u64,
     /// Pixels marked for re-rendering, over all frames.

@@ -192,6 +192,8 @@ pub struct RenderConfig {
     pub task_timeout: Option<Duration>,
     /// Incremental: halve probed frame ranges at least this many times (tests).
     pub probe_levels: usize,
+    /// The incremental mode's marking strategy (`--marks`).
+    pub marks: crate::plan::marks::Marks,
     /// At most this many POV-Ray processes at once in any phase (set by `render` from what
     /// the machine has free; None: no limit).
     pub worker_cap: Option<usize>,
@@ -210,6 +212,7 @@ impl RenderConfig {
             max_attempts: DEFAULT_ATTEMPTS,
             task_timeout: None,
             probe_levels: 0,
+            marks: crate::plan::marks::Marks::Exact,
             worker_cap: None,
             executor: crate::run::local(),
         }

@@ -30,6 +30,8 @@ cases! {
     no_reflection: incremental("no-reflection").expect(Expect::Incremental);
     no_image: incremental("no-image").expect(Expect::Incremental);
     fog: incremental("fog").expect(Expect::Incremental);
+    /// Seen only directly (no shadow, nothing reflects or refracts it).
+    direct_only: incremental("direct-only").expect(Expect::Incremental);
     /// Data files are read.
     reads_data: incremental("reads-data").expect(Expect::Incremental);
     // Fallbacks say why and stay exact.

@@ -21,8 +21,10 @@ pub enum Variant {
     /// The full scene, each dynamic object also printing its bounding box, each frame ending with
     /// a marker in the debug stream.
     Extents,
-    /// The static scene plus the DOBs in `dobs` (an include file pipov wrote).
-    Probe { dobs: PathBuf },
+    /// The static scene plus the DOBs in `dobs` (an include file pipov wrote); `alone`: every
+    /// other object and light removed too, so that the camera sees the DOBs alone (in the
+    /// scene's atmosphere and global settings).
+    Probe { dobs: PathBuf, alone: bool },
 }
 
 pub(super) enum Edit {
@@ -58,10 +60,14 @@ pub fn write_variant(
             ));
             continue;
         }
-        let Kind::Object { .. } = s.kind else {
-            continue;
+        let alone = matches!(variant, Variant::Probe { alone: true, .. });
+        let hidden = match s.kind {
+            Kind::Object { .. } => s.dynamic.is_some() || alone,
+            // A light inside an object goes with its object.
+            Kind::Light { in_object } => alone && !in_object,
+            Kind::Camera | Kind::Global { .. } => false,
         };
-        if s.dynamic.is_none() {
+        if !hidden {
             continue;
         }
         let edit = match variant {
@@ -102,7 +108,7 @@ pub fn write_variant(
             debug_assert!(templates::FRAME_END.contains(FRAME_MARKER.trim()));
             format!("\n{}", templates::FRAME_END)
         }
-        Variant::Probe { dobs } => format!("\n#include \"{}\"\n", dobs.display()),
+        Variant::Probe { dobs, .. } => format!("\n#include \"{}\"\n", dobs.display()),
     };
     write_copies(model, edits, &tail, dir)
 }

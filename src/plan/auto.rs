@@ -9,7 +9,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::cost::Rate;
-use super::incremental::{PassTask, extents_tasks, probe_args};
+use super::incremental::{PassTask, extents_tasks};
+use super::marks::Marks;
 use super::phases::{
     Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene,
 };
@@ -336,12 +337,14 @@ impl AutoPlanner {
     fn probe_phase(&self, boxes: Vec<Aabb>, id: &mut dyn FnMut() -> usize) -> PhaseSpec {
         let first = self.frames.first().copied().unwrap_or_default();
         let probes = estimate_probe_tasks(first, self.low, id);
-        let args = probe_args(self.antialias, Some(self.low));
+        // The estimate measures the exact probes, the default strategy.
+        let args = Marks::Exact.probe_args(self.antialias, Some(self.low));
         let scenes = (Probe::BOTH.into_iter().enumerate())
             .map(|(k, probe)| ProbeScene {
                 name: format!("estimate-{k}"),
                 probe,
                 boxes: boxes.clone(),
+                alone: false,
             })
             .collect();
         let mut tasks: Vec<PhaseTask> = (probes.into_iter().zip(Probe::BOTH).enumerate())

@@ -140,21 +140,6 @@ pub fn first_phase_order(extents: &[PassTask], reference: &[Task]) -> Vec<Task> 
     tasks.into_iter().rev().cloned().collect()
 }
 
-/// A probe's POV-Ray arguments besides its scene: every sample position the final render may
-/// trace (threshold 0 where the user antialiases), 16 bits per channel; at `low` resolution
-/// (`auto`'s estimate) or the user's.
-pub fn probe_args(antialias: bool, low: Option<(u32, u32)>) -> Vec<String> {
-    let mut args = vec!["+FN16".to_string()];
-    if let Some((w, h)) = low {
-        args.push(format!("+W{w}"));
-        args.push(format!("+H{h}"));
-    }
-    if antialias {
-        args.push("Antialias_Threshold=0".into());
-    }
-    args
-}
-
 /// The frames rendered incrementally (those whose cameras and lights, `view`, are the first
 /// frame's), those rendered completely, and the note that names the latter.
 pub fn split_by_view<V: PartialEq>(
@@ -396,15 +381,6 @@ mod tests {
             .collect();
         let n = extents.len() + reference.len();
         assert_eq!(order, (0..n).rev().collect::<Vec<_>>());
-    }
-
-    #[test]
-    fn probes_trace_every_sample_position_in_sixteen_bits() {
-        assert_eq!(probe_args(false, None), ["+FN16"]);
-        assert_eq!(
-            probe_args(true, Some((16, 12))),
-            ["+FN16", "+W16", "+H12", "Antialias_Threshold=0"]
-        );
     }
 
     #[test]

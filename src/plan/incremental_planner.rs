@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use super::cost::{CostModel, Took};
 use super::incremental as planned;
+use super::marks::Marks;
 use super::phases::{
     Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
 };
@@ -25,6 +26,8 @@ pub struct IncrementalInput {
     pub animation: Animation,
     /// Probe levels halved whatever the cost model says (`--probe-levels`).
     pub probe_levels: usize,
+    /// How the probes mark.
+    pub marks: Marks,
     /// The static scene's main file, written before the first phase.
     pub static_main: PathBuf,
 }
@@ -117,12 +120,19 @@ impl IncrementalPlanner {
                     (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
                     (Kind::Reference, reference),
                 ]);
+                let marks = self.input.marks;
+                let notes = (marks.misses().into_iter())
+                    .map(|why| PlanNote::Approximate {
+                        marks,
+                        why: why.into(),
+                    })
+                    .collect();
                 Ok(Step::Run(PhaseSpec {
                     name: "extents",
                     jobs: i.pass_jobs,
                     tasks,
                     scenes: Vec::new(),
-                    notes: Vec::new(),
+                    notes,
                     nodes: 0,
                     assembly: Assembly::None,
                     finish: Finish::Keep,
@@ -206,12 +216,13 @@ impl IncrementalPlanner {
                     name: format!("probe-{depth}-{ni}-{k}"),
                     probe,
                     boxes: boxes.clone(),
+                    alone: self.input.marks.boxes_alone(),
                 });
             }
         }
         let a = &self.input.animation;
         let level = self.probing.tasks(&probed, a.frames[0], id);
-        let args = planned::probe_args(a.antialias, None);
+        let args = self.input.marks.probe_args(a.antialias, None);
         let tasks = level
             .iter()
             .map(|t| PhaseTask {
@@ -268,6 +279,11 @@ impl IncrementalPlanner {
         Ok(())
     }
 
+    /// The marking strategy.
+    pub fn marks(&self) -> Marks {
+        self.input.marks
+    }
+
     /// The frames it renders.
     pub fn frames(&self) -> &[i64] {
         &self.input.animation.frames
@@ -304,6 +320,7 @@ mod tests {
                 ..animation(frames, image(64, 64))
             },
             probe_levels,
+            marks: Marks::Exact,
             static_main: PathBuf::from("/s/static/main.pov"),
         }
     }

@@ -7,6 +7,7 @@ pub mod cost;
 pub mod eligibility;
 pub mod incremental;
 pub mod incremental_planner;
+pub mod marks;
 pub mod phases;
 pub mod probes;
 mod single;
@@ -94,6 +95,9 @@ pub enum PlanNote {
     NotIncremental { why: String },
     /// `--mode auto` chose incremental rendering, and why.
     Auto { why: String },
+    /// The incremental mode marks with an approximate strategy (`--marks`): its frames may
+    /// differ from stock's, and `why`, what the strategy may miss.
+    Approximate { marks: marks::Marks, why: String },
     /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
     FewerWorkers { why: String },
     /// The reach probe asked POV-Ray whether statements that would render the frames in order

@@ -62,13 +62,15 @@ pub struct PhaseTask {
     pub args: Vec<String>,
 }
 
-/// A probe scene the driver writes before the phase: the static scene with a box of
-/// `probe`'s template for each of `boxes`, under `name` in the scratch directory.
+/// A probe scene the driver writes before the phase: the static scene (or, `alone`, only its
+/// camera and global settings) with a box of `probe`'s template for each of `boxes`, under
+/// `name` in the scratch directory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProbeScene {
     pub name: String,
     pub probe: Probe,
     pub boxes: Vec<Aabb>,
+    pub alone: bool,
 }
 
 /// What a failed phase leaves behind, and what follows it.

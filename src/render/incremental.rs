@@ -34,7 +34,8 @@ use crate::plan::cost;
 use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use crate::plan::phases::{
-    AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, Step,
+    AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, ProbeScene,
+    Step,
 };
 use crate::plan::probes::Probe;
 use crate::plan::{Task, TaskIds, Window};
@@ -106,6 +107,7 @@ pub fn render_planned(
             extents_main: passes.extents.clone(),
         },
         probe_levels: cfg.probe_levels,
+        marks: cfg.marks,
         static_main,
     };
     let mut planner = match mode {
@@ -214,7 +216,7 @@ impl Run<'_> {
         let (p, passes) = (self.p, self.passes);
         let t0 = Instant::now();
         let mains = (spec.scenes.iter())
-            .map(|sc| passes.write_probe(p, self.analysis, &sc.boxes, sc.probe, &sc.name))
+            .map(|sc| passes.write_probe(p, self.analysis, sc))
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
         let outputs: BTreeMap<usize, Output> =
             spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
@@ -397,6 +399,7 @@ impl Run<'_> {
         let o = &self.p.options;
         let (marked_pixels, rendered_pixels) = planner.pixels();
         IncrementalStats {
+            marks: planner.marks(),
             frames: planner.frames().len(),
             pixels_per_frame: planner.window().pixels(),
             blocks_per_frame: u64::from(o.width.div_ceil(assemble::CHANGE_BLOCK))
@@ -486,11 +489,9 @@ impl Passes {
         &self,
         p: &Job,
         analysis: &Analysis,
-        boxes: &[Aabb],
-        probe: Probe,
-        name: &str,
+        scene: &ProbeScene,
     ) -> Result<PathBuf, RenderError> {
-        let main = write_probe(p, analysis, boxes, probe, &self.dir().join(name));
+        let main = write_probe(p, analysis, scene, &self.dir().join(&scene.name));
         Ok(main.map_err(PassError::Write)?)
     }
 
@@ -514,16 +515,16 @@ fn extents_specs(extents: &[planned::PassTask]) -> BTreeMap<usize, Vec<String>> 
         .collect()
 }
 
-/// Write into `dir` a probe of the static scene with a box of `probe`'s template (dark or
-/// bright) for each of `boxes`; returns its main file.
+/// Write into `dir` a probe of the static scene (or of its camera and global settings alone)
+/// with a box of the probe's template (dark or bright) for each of its boxes; returns its main
+/// file.
 fn write_probe(
     p: &Job,
     analysis: &Analysis,
-    boxes: &[Aabb],
-    probe: Probe,
+    scene: &ProbeScene,
     dir: &Path,
 ) -> std::io::Result<PathBuf> {
-    let template = match probe {
+    let template = match scene.probe {
         Probe::Dark => passes::templates::DOB_DARK,
         Probe::Bright => passes::templates::DOB_BRIGHT,
     };
@@ -532,8 +533,7 @@ fn write_probe(
     };
     std::fs::create_dir_all(dir).map_err(|e| at(e, dir))?;
     let dobs = dir.join("dobs.inc");
-    let text: String = boxes
-        .iter()
+    let text: String = (scene.boxes.iter())
         .map(|b| {
             template
                 .replace("{MIN}", &Aabb::sdl(b.min))
@@ -541,7 +541,8 @@ fn write_probe(
         })
         .collect();
     std::fs::write(&dobs, text).map_err(|e| at(e, &dobs))?;
-    passes::write_variant(&p.scene, analysis, &Variant::Probe { dobs }, dir)
+    let alone = scene.alone;
+    passes::write_variant(&p.scene, analysis, &Variant::Probe { dobs, alone }, dir)
 }
 
 /// The reference frame, from its row windows.

@@ -33,6 +33,7 @@ fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
         max_attempts: 3,
         task_timeout: Some(Duration::from_secs(60)),
         probe_levels: 0,
+        marks: crate::plan::marks::Marks::Exact,
         worker_cap: None,
         executor: Arc::new(fake),
     }

@@ -45,9 +45,13 @@ pub fn incremental_line(s: &IncrementalStats) -> String {
         .iter()
         .map(|(k, v)| format!("{k} {v:.1} s"))
         .collect();
+    let marks = match s.marks.is_exact() {
+        true => String::new(),
+        false => format!(" (marks: {}, approximate)", s.marks),
+    };
     format!(
-        "incremental: {} frame(s), marked {:.1}% of pixels, truly changed {:.1}%, re-rendered \
-         {:.1}%; phases: {}",
+        "incremental{marks}: {} frame(s), marked {:.1}% of pixels, truly changed {:.1}%, \
+         re-rendered {:.1}%; phases: {}",
         s.frames,
         pc(s.marked_pixels),
         pc(s.changed_pixels),
@@ -162,6 +166,10 @@ impl Reporter {
                         PlanNote::Auto { why } => {
                             self.say(&format!("rendering incrementally: {why}"))
                         }
+                        PlanNote::Approximate { marks, why } => self.say(&format!(
+                            "marking with `{marks}`, an approximation: frames may differ from \
+                             stock's where it misses {why}"
+                        )),
                         PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => {
                             self.say(why)
                         }
@@ -289,6 +297,7 @@ mod tests {
     #[test]
     fn the_incremental_line_gives_percentages_of_the_frames_rendered() {
         let s = IncrementalStats {
+            marks: crate::plan::marks::Marks::Exact,
             frames: 2,
             pixels_per_frame: 1000,
             marked_pixels: 500,

@@ -317,6 +317,10 @@ pub struct Case {
     jobs: Vec<String>,
     expect: Option<Expect>,
     stock_one_thread: bool,
+    /// `--marks`, if given.
+    marks: Option<String>,
+    /// The strategy is known to miss changed pixels here: the frames must differ from stock's.
+    misses: bool,
 }
 
 /// One pipov run of a case.
@@ -356,6 +360,8 @@ impl Case {
             jobs: Vec::new(),
             expect: None,
             stock_one_thread: false,
+            marks: None,
+            misses: false,
         }
     }
 
@@ -404,6 +410,20 @@ impl Case {
         self
     }
 
+    /// Mark with this strategy (`--marks`); the report must name it, and an approximate one
+    /// must say so in a note.
+    pub fn marks(mut self, name: &str) -> Case {
+        self.marks = Some(name.to_string());
+        self.ours(&["--marks", name])
+    }
+
+    /// The strategy is known to miss changed pixels in this scene: its frames must differ
+    /// from stock's (a comparison that cannot see the wrong pixels would be a defect).
+    pub fn misses(mut self) -> Case {
+        self.misses = true;
+        self
+    }
+
     /// Compare with stock `+WT1`: with several threads stock is not repeatable on some scenes
     /// (radiosity, jitter, some of the paper's scenes).
     pub fn stock_one_thread(mut self) -> Case {
@@ -432,6 +452,9 @@ impl Case {
         }
         if self.stock_one_thread {
             l.push_str(", against stock +WT1");
+        }
+        if self.misses {
+            l.push_str(", expected to miss");
         }
         l.push(']');
         l
@@ -481,8 +504,10 @@ impl Case {
             ours.extend(self.ours.iter().map(String::as_str));
             let r = pipov(d, &ours);
             assert!(r.status.success(), "{label}: pipov failed: {}", stderr(&r));
-            if let Some(diff) = frames_differ(&out, &stock_out) {
-                panic!("{label}: {diff}");
+            match frames_differ(&out, &stock_out) {
+                Some(diff) if !self.misses => panic!("{label}: {diff}"),
+                None if self.misses => panic!("{label}: the frames equal stock's, not missed"),
+                _ => {}
             }
             let left = leftovers(&out);
             assert!(left.is_empty(), "{label}: left {left:?}");
@@ -491,6 +516,12 @@ impl Case {
                 && let Err(what) = e.check(&report)
             {
                 panic!("{label}: expected {e:?}: {what}");
+            }
+            if let Some(m) = &self.marks {
+                let ran = report["incremental"]["marks"].as_str();
+                assert_eq!(ran, Some(m.as_str()), "{label}: the strategy that ran");
+                let approximate = notes(&report).contains("Approximate");
+                assert_eq!(approximate, m != "exact", "{label}: {}", notes(&report));
             }
             runs.push(Run {
                 jobs: j.map(str::to_string),
