@@ -53,6 +53,8 @@ struct Binding {
     top_level: bool,
     /// For `#declare NAME = VALUE;` with VALUE a constant: the value and the index of the `;`.
     value: Option<(f64, usize)>,
+    /// For `#declare NAME = ...` (or `#local`): the index of the value's first token.
+    value_at: Option<usize>,
 }
 
 /// Every binding of every name in the scanned files, and the names given by `Declare=`.
@@ -139,6 +141,7 @@ impl Bindings {
             how: How::Other,
             top_level: false,
             value: None,
+            value_at: None,
         };
         for (i, t) in src.toks.iter().enumerate() {
             match (t.kind, t.text.as_str()) {
@@ -157,7 +160,8 @@ impl Bindings {
                     if !src.is_word(j) {
                         continue;
                     }
-                    let value = if j == i + 1 && src.is_punct(j + 1, "=") {
+                    let plain = j == i + 1 && src.is_punct(j + 1, "=");
+                    let value = if plain {
                         Expr {
                             src,
                             ident: &|_| None,
@@ -175,6 +179,7 @@ impl Bindings {
                         },
                         top_level: at_top(i),
                         value,
+                        value_at: plain.then_some(j + 2),
                     };
                     self.add(&src.toks[j].text, binding);
                 }
@@ -229,6 +234,45 @@ impl Bindings {
             ] => Some(*v),
             _ => None,
         }
+    }
+
+    /// Where the value of `name` is written, wherever it is read, if certain: bound once in all
+    /// the files, by a top-level `#declare NAME = ...` or `#local NAME = ...`, and not given by
+    /// `Declare=`: the file's index and the value's first token. What the value is, is the
+    /// caller's to read (the camera model reads vectors from it).
+    pub fn sole_declaration(&self, name: &str) -> Option<(usize, usize)> {
+        if self.given.contains(&name.to_ascii_lowercase()) {
+            return None;
+        }
+        match self.by_name.get(name)?.as_slice() {
+            [
+                Binding {
+                    how: How::Declare { .. },
+                    top_level: true,
+                    value_at: Some(at),
+                    file,
+                    ..
+                },
+            ] => Some((*file, *at)),
+            _ => None,
+        }
+    }
+
+    /// Where every value `name` is ever given is written (file, first token), if each binding
+    /// of it is a plain `#declare NAME = ...` or `#local NAME = ...` (at any depth) and it is
+    /// not given by `Declare=`; None otherwise.
+    pub fn declarations(&self, name: &str) -> Option<Vec<(usize, usize)>> {
+        if self.given.contains(&name.to_ascii_lowercase()) {
+            return None;
+        }
+        self.by_name
+            .get(name)?
+            .iter()
+            .map(|b| match b.how {
+                How::Declare { .. } => b.value_at.map(|at| (b.file, at)),
+                _ => None,
+            })
+            .collect()
     }
 
     /// Whether `name` is defined at token `at` of file `file`, if certain: bound nowhere and not

@@ -7,6 +7,7 @@
 //! files are read once, into the scene model (`model`), which everything else takes them from.
 
 pub mod analysis;
+pub mod camera;
 mod fold;
 pub(crate) mod model;
 pub mod reach;

@@ -44,6 +44,8 @@ pub struct SceneModel {
     pub library_paths: Vec<PathBuf>,
     /// POV-Ray's `Include_Header`, as given.
     pub header: Option<String>,
+    /// The names given by `Declare=` (their values are unknown here).
+    pub declared: Vec<String>,
     /// The header's file (None: no header, or none found).
     header_file: Option<usize>,
     files: Vec<SceneFile>,
@@ -70,6 +72,7 @@ impl SceneModel {
             cwd: cwd.to_path_buf(),
             library_paths: library_paths.to_vec(),
             header: header.map(str::to_string),
+            declared: declared.to_vec(),
             ..SceneModel::default()
         };
         model.load(input, header)?;
