@@ -389,7 +389,7 @@ fn transform(view: &mut View, setting: Setting, by: V3) -> Result<(), String> {
         Setting::Scale => [v[0] * by[0], v[1] * by[1], v[2] * by[2]],
         _ => v,
     };
-    if setting == Setting::Scale && by.iter().any(|&c| c == 0.0) {
+    if setting == Setting::Scale && by.contains(&0.0) {
         return Err("a camera scaled by 0".into());
     }
     view.location = match setting {
