@@ -149,6 +149,24 @@ fn cases() -> Vec<Case> {
             [0.5, -0.5, 0.5],
             [1.5, 0.5, 1.5],
         ),
+        // As POV-Ray's prism3.inc writes it: up parallel to direction, taken as left-handed.
+        case(
+            "up parallel to direction",
+            "",
+            "camera { location <-10, 10, -10> right x*image_width/image_height up z \
+             look_at <0, 0, 0> angle 20 }",
+            [0.5, -0.5, -0.5],
+            [1.5, 1.0, 0.5],
+        ),
+        // As fractal3.pov writes it: sky and up z, looking down.
+        case(
+            "sky and up z, looking down",
+            "",
+            "camera { location <0, 3.3, 0> up <0, 0, 1> right x*image_width/image_height \
+             sky <0, 0, 1> look_at <0, 0, 0> }",
+            [0.3, -0.2, 0.2],
+            [0.9, 0.2, 0.6],
+        ),
         case(
             "past the image's edge",
             "",

@@ -475,9 +475,11 @@ impl Camera {
         }
         if let Some(target) = look_at {
             let (dl, ul, rl) = (length(v.direction), length(v.up), length(v.right));
+            // Exactly 0 (up parallel to direction, as scenes with `up z` write it): POV-Ray
+            // takes it as left-handed. Nearly 0, its sign would hang on rounding.
             let handedness = dot(cross(v.up, v.direction), v.right);
-            if handedness.abs() <= 1e-9 * dl * ul * rl {
-                return Err(at("right, up and direction in one plane".into()));
+            if handedness != 0.0 && handedness.abs() <= 1e-9 * dl * ul * rl {
+                return Err(at("right, up and direction (nearly) in one plane".into()));
             }
             let d = sub(target, v.location);
             if dot(d, d) < 1e-6 {

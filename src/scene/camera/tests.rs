@@ -75,6 +75,10 @@ fn look_at_angle_sky_and_handedness() {
         near(v.right, [-1.33, 0.0, 0.0]),
         "left-handed stays so: {v:?}"
     );
+    // Up parallel to direction: POV-Ray takes it as left-handed (prism3.inc, fractal3.pov).
+    let v = view_of("camera { location <0, 3.3, 0> up z sky z look_at 0 }\n");
+    assert!(near(v.right, [-1.33, 0.0, 0.0]), "{v:?}");
+    assert!(near(v.up, [0.0, 0.0, 1.0]), "{v:?}");
     // Straight down: sky and view parallel, POV-Ray keeps the right vector given.
     let v = view_of("camera { location 5*y look_at 0 }\n");
     assert!(near(v.right, [1.33, 0.0, 0.0]), "{v:?}");
