@@ -168,6 +168,20 @@ fn cases() -> Vec<Case> {
             [0.9, 0.2, 0.6],
         ),
         case(
+            "from behind the camera into the view",
+            "",
+            "camera { location <0, 0, -5> look_at 0 }",
+            [0.5, -0.2, -7.0],
+            [1.5, 0.2, -2.0],
+        ),
+        case(
+            "orthographic, from behind the camera",
+            "",
+            "camera { orthographic location <0, 0, -5> look_at 0 }",
+            [-1.0, 0.5, -9.0],
+            [0.5, 1.5, -3.0],
+        ),
+        case(
             "past the image's edge",
             "",
             "camera { location <0, 0, -5> look_at 0 }",

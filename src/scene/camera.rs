@@ -280,7 +280,9 @@ fn read_camera(r: &Reader, file: usize, k: usize, depth: usize) -> Result<Camera
             "bokeh" => return Err(format!("focal blur (bokeh) at {at}")),
             _ => return Err(format!("{word} in the camera at {at}")),
         };
-        let ends = |j: usize| j >= close || src.is_word(j);
+        // Where a value ends: at the next modifier, or at the closing brace (an identifier
+        // is a value: `angle Zoom`).
+        let ends = |j: usize| j >= close || (src.is_word(j) && is_camera_word(&src.toks[j].text));
         let (value, mut next) =
             if setting == Setting::Angle && cam.kind == CameraKind::Orthographic && ends(i + 1) {
                 // An orthographic camera's `angle` may go without a value (`Allow_Float(0.0)`).
@@ -549,12 +551,36 @@ impl View {
         if farthest <= 0.0 {
             return Projection::Outside;
         }
-        // Where on the image plane (x0, y0 in -0.5..0.5 across the image) each corner lands.
-        let plane: Vec<(f64, f64)> = match self.kind {
-            CameraKind::Perspective if nearest <= 0.0 => return Projection::Everywhere,
-            CameraKind::Perspective => corners.iter().map(|c| (c[0] / c[2], c[1] / c[2])).collect(),
-            // A superset where the box reaches behind the camera's plane.
-            CameraKind::Orthographic => corners.iter().map(|c| (c[0], c[1])).collect(),
+        // Where on the image plane (x0, y0 in -0.5..0.5 across the image) the box lands.
+        let (w, h) = (f64::from(width), f64::from(height));
+        let plane: Vec<(f64, f64)> = if nearest > 0.0 {
+            // In front: the image of a convex box is the hull of its corners' images.
+            corners.iter().map(|c| self.on_plane(*c)).collect()
+        } else {
+            // Reaching behind the camera's plane, where the image is unbounded: the part of
+            // the box inside the view (one pixel wider each side), by its vertices.
+            let inside = (0..3).all(|i| {
+                let pad = 1e-9 * (1.0 + b.min[i].abs().max(b.max[i].abs()));
+                b.min[i] - pad <= self.location[i] && self.location[i] <= b.max[i] + pad
+            });
+            if inside && self.kind == CameraKind::Perspective {
+                return Projection::Everywhere;
+            }
+            let mut planes = box_planes(b);
+            planes.extend(self.view_planes(1.0 / w, 1.0 / h, det));
+            let mut on = Vec::new();
+            for p in vertices(&planes) {
+                let q = sub(p, self.location);
+                let c = [dot(q, ua) / det, dot(q, ub) / det, dot(q, uc) / det];
+                if self.kind == CameraKind::Perspective && c[2] <= 1e-12 {
+                    return Projection::Everywhere;
+                }
+                on.push(self.on_plane(c));
+            }
+            if on.is_empty() {
+                return Projection::Outside;
+            }
+            on
         };
         // The box is convex and in front: its image is the hull of its corners' images.
         let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
@@ -570,7 +596,6 @@ impl View {
         // In pixels: column c spans [c, c + 1) from the left edge, row r [r, r + 1) from the
         // top (`CreateCameraRay`: x0 = (col + 0.5) / width - 0.5, y0 = 0.5 - (row + 0.5) /
         // height for a pixel's centre).
-        let (w, h) = (f64::from(width), f64::from(height));
         let cols = span((x_lo + 0.5) * w, (x_hi + 0.5) * w, width);
         let rows = span((0.5 - y_hi) * h, (0.5 - y_lo) * h, height);
         match (cols, rows) {
@@ -583,6 +608,98 @@ impl View {
             _ => Projection::Outside,
         }
     }
+}
+
+impl View {
+    /// Where the point `location + a right + b up + c direction` lands on the image plane.
+    fn on_plane(&self, [a, b, c]: V3) -> (f64, f64) {
+        match self.kind {
+            CameraKind::Perspective => (a / c, b / c),
+            CameraKind::Orthographic => (a, b),
+        }
+    }
+
+    /// The half-spaces of the points in front of the camera whose rays land within `dx` and
+    /// `dy` (fractions of the image's width and height) of the image (`det` is right . (up x
+    /// direction)).
+    fn view_planes(&self, dx: f64, dy: f64, det: f64) -> Vec<Half> {
+        let (r, u, d) = (self.right, self.up, self.direction);
+        let (ua, ub, uc) = (
+            scale(cross(u, d), 1.0 / det),
+            scale(cross(d, r), 1.0 / det),
+            scale(cross(r, u), 1.0 / det),
+        );
+        let (x_lo, x_hi, y_lo, y_hi) = (-0.5 - dx, 0.5 + dx, -0.5 - dy, 0.5 + dy);
+        // Each as `n . (p - location) <= k`.
+        let relative: Vec<(V3, f64)> = match self.kind {
+            // x_lo <= a / c <= x_hi, the same for b, and c >= 0.
+            CameraKind::Perspective => vec![
+                (sub(scale(uc, x_lo), ua), 0.0),
+                (sub(ua, scale(uc, x_hi)), 0.0),
+                (sub(scale(uc, y_lo), ub), 0.0),
+                (sub(ub, scale(uc, y_hi)), 0.0),
+                (scale(uc, -1.0), 0.0),
+            ],
+            CameraKind::Orthographic => vec![
+                (scale(ua, -1.0), -x_lo),
+                (ua, x_hi),
+                (scale(ub, -1.0), -y_lo),
+                (ub, y_hi),
+                (scale(uc, -1.0), 0.0),
+            ],
+        };
+        relative
+            .into_iter()
+            .map(|(n, k)| (n, k + dot(n, self.location)))
+            .collect()
+    }
+}
+
+/// A half-space: the points `p` with `n . p <= k`.
+type Half = (V3, f64);
+
+/// A box's six half-spaces.
+fn box_planes(b: &Aabb) -> Vec<Half> {
+    let mut out = Vec::new();
+    for i in 0..3 {
+        let mut n = [0.0; 3];
+        n[i] = 1.0;
+        out.push((n, b.max[i]));
+        out.push((scale(n, -1.0), -b.min[i]));
+    }
+    out
+}
+
+/// The vertices of the bounded intersection of `planes`: every point where three of them
+/// meet that lies in all of them (within rounding, which can only add points).
+fn vertices(planes: &[Half]) -> Vec<V3> {
+    let mut out = Vec::new();
+    let n = planes.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                let ((a, ka), (b, kb), (c, kc)) = (planes[i], planes[j], planes[k]);
+                let det = dot(a, cross(b, c));
+                if det.abs() <= 1e-12 * length(a) * length(b) * length(c) {
+                    continue;
+                }
+                let p = scale(
+                    add(
+                        add(scale(cross(b, c), ka), scale(cross(c, a), kb)),
+                        scale(cross(a, b), kc),
+                    ),
+                    1.0 / det,
+                );
+                let holds = planes.iter().all(|&(m, km)| {
+                    dot(m, p) <= km + 1e-9 * (length(m) * length(p) + km.abs() + 1.0)
+                });
+                if holds {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The 1-based pixels of `n` that can see [lo, hi] (in pixels from the image's edge): those

@@ -144,6 +144,13 @@ fn what_it_cannot_model_is_an_error_naming_it() {
     );
     assert!(twice.is_err(), "{twice:?}");
     assert!(model_of("#version 3.7;\ncamera { orthographic angle }\n", &[]).is_ok());
+    // An identifier is a value, not the next modifier.
+    let c = model_of(
+        "#declare Zoom = 60;\ncamera { orthographic angle Zoom location -5*z }\n",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(c.view(80, 60).unwrap().angle, Some(60.0));
 }
 
 #[test]
@@ -179,6 +186,20 @@ fn behind_straddling_beside_and_unbounded() {
         cam.project(&cube([20.0, 0.0, 0.0], 1.0), 80, 60),
         Projection::Outside
     );
+    // Reaching from behind the camera into the view: the part in view, up to the right edge.
+    let long = Aabb {
+        min: [0.5, -0.2, -7.0],
+        max: [1.5, 0.2, -2.0],
+    };
+    let (c0, c1, r0, r1) = rect(cam.project(&long, 80, 60));
+    assert_eq!(c1, 80);
+    assert!(c0 > 45 && r0 > 5 && r1 < 55, "{c0} {r0} {r1}");
+    // Reaching behind the camera beside the view.
+    let beside = Aabb {
+        min: [3.0, -0.2, -7.0],
+        max: [4.0, 0.2, -4.0],
+    };
+    assert_eq!(cam.project(&beside, 80, 60), Projection::Outside);
     let plane = Aabb {
         min: [-2e10, -1.0, -2e10],
         max: [2e10, 0.0, 2e10],
