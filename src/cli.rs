@@ -171,6 +171,9 @@ enum MarksArg {
     /// Approximate: what the camera sees of the moving objects' boxes directly (misses their
     /// shadows, reflections and refractions)
     Silhouette,
+    /// Approximate, no probes: the moving objects' boxes projected by the camera (as
+    /// `silhouette` where pipov does not model the camera)
+    Boxes,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -400,6 +403,7 @@ impl RenderArgs {
                 MarksArg::Exact => Marks::Exact,
                 MarksArg::Centre => Marks::Centre,
                 MarksArg::Silhouette => Marks::Silhouette,
+                MarksArg::Boxes => Marks::Boxes,
             },
             ..RenderConfig::new(mode_of(self.mode), self.povray.clone())
         })

@@ -38,4 +38,28 @@ cases! {
     silhouette_misses_a_mirror_image: marked("mirror-only", "silhouette").misses();
     silhouette_misses_a_refracted_image: marked("glass-only", "silhouette").misses();
     silhouette_misses_a_far_shadow: marked("far-shadow-point", "silhouette").misses();
+
+    /// `boxes` marks the rectangles the boxes project to: exact where `silhouette` is (they
+    /// hold the silhouette), and it misses what `silhouette` misses.
+    boxes_where_only_the_camera_sees_the_object: marked("direct-only", "boxes");
+    boxes_on_what_only_sub_samples_see: marked("subpixel-moving", "boxes");
+    boxes_misses_a_mirror_image: marked("mirror-only", "boxes").misses();
+    boxes_misses_a_refracted_image: marked("glass-only", "boxes").misses();
+}
+
+/// Under a camera pipov does not model (fisheye), `boxes` marks as `silhouette` and says so.
+#[test]
+fn boxes_fall_back_to_the_silhouette_under_a_fisheye_camera() {
+    let done = Case::matrix("fisheye-direct")
+        .mode(Mode::Incremental)
+        .ours(&["--marks", "boxes"])
+        .expect(Expect::Incremental)
+        .same_as_stock();
+    let r = done.report();
+    assert_eq!(r["incremental"]["marks"], "silhouette");
+    let n = notes(r);
+    assert!(
+        n.contains("fell back to `silhouette`") && n.contains("fisheye"),
+        "{n}"
+    );
 }

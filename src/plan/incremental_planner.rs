@@ -13,11 +13,12 @@ use super::marks::Marks;
 use super::phases::{
     Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
 };
-use super::probes::{Probe, ProbeHierarchy};
+use super::probes::{Leaf, Probe, ProbeHierarchy};
 use super::{PlanNote, Task, list};
 use crate::error::PassError;
 use crate::image::Mask;
 use crate::passes::{Aabb, Extents};
+use crate::scene::camera::{Projection, View};
 
 /// What the incremental planner plans from.
 #[derive(Debug, Clone)]
@@ -28,6 +29,11 @@ pub struct IncrementalInput {
     pub probe_levels: usize,
     /// How the probes mark.
     pub marks: Marks,
+    /// The image's width and height (the marks' size).
+    pub size: (u32, u32),
+    /// The scene's camera statements at the image's size, by statement id, or why one is not
+    /// modelled (for `--marks boxes`; empty otherwise).
+    pub cameras: BTreeMap<usize, Result<View, String>>,
     /// The static scene's main file, written before the first phase.
     pub static_main: PathBuf,
 }
@@ -46,6 +52,9 @@ enum Stage {
 #[derive(Debug, Clone)]
 pub struct IncrementalPlanner {
     input: IncrementalInput,
+    /// The strategy that marks (`boxes` falls back to `silhouette` where the camera is not
+    /// modelled).
+    marks: Marks,
     stage: Stage,
     cost: CostModel,
     extents: Extents,
@@ -71,6 +80,7 @@ impl IncrementalPlanner {
         let a = &input.animation;
         let probing = ProbeHierarchy::new(Vec::new(), a.window, a.block_size, 0);
         IncrementalPlanner {
+            marks: input.marks,
             input,
             stage: Stage::Extents,
             cost: CostModel::default(),
@@ -120,7 +130,7 @@ impl IncrementalPlanner {
                     (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
                     (Kind::Reference, reference),
                 ]);
-                let marks = self.input.marks;
+                let marks = self.marks;
                 let notes = (marks.misses().into_iter())
                     .map(|why| PlanNote::Approximate {
                         marks,
@@ -216,13 +226,13 @@ impl IncrementalPlanner {
                     name: format!("probe-{depth}-{ni}-{k}"),
                     probe,
                     boxes: boxes.clone(),
-                    alone: self.input.marks.boxes_alone(),
+                    alone: self.marks.boxes_alone(),
                 });
             }
         }
         let a = &self.input.animation;
         let level = self.probing.tasks(&probed, a.frames[0], id);
-        let args = self.input.marks.probe_args(a.antialias, None);
+        let args = self.marks.probe_args(a.antialias, None);
         let tasks = level
             .iter()
             .map(|t| PhaseTask {
@@ -270,18 +280,82 @@ impl IncrementalPlanner {
             return Err(PassError::NoExtents(*f));
         }
         let (inc, whole, note) = planned::split_by_view(&a.frames, |f| extents[&f].views.clone());
+        let (window, block) = (a.window, a.block_size);
+        self.notes = note.into_iter().collect();
+        self.probing = match self.marks {
+            Marks::Boxes => match self.box_leaves(&inc, &extents) {
+                Ok(leaves) => ProbeHierarchy::finished(leaves, window, block),
+                Err(why) => {
+                    self.marks = Marks::Silhouette;
+                    self.notes.push(PlanNote::Approximate {
+                        marks: Marks::Silhouette,
+                        why: format!(
+                            "{} (`boxes` fell back to `silhouette`: {why})",
+                            Marks::Silhouette.misses().unwrap_or_default()
+                        ),
+                    });
+                    ProbeHierarchy::new(inc, window, block, self.input.probe_levels)
+                }
+            },
+            _ => ProbeHierarchy::new(inc, window, block, self.input.probe_levels),
+        };
         self.extents = extents;
         self.whole = whole;
-        self.notes = note.into_iter().collect();
-        let probe_levels = self.input.probe_levels;
-        self.probing = ProbeHierarchy::new(inc, a.window, a.block_size, probe_levels);
         self.stage = Stage::Probes;
         Ok(())
     }
 
+    /// `--marks boxes`: each frame's marks, the rectangles its boxes project to through its
+    /// camera (the last camera statement it executed), dilated by a pixel; consecutive frames
+    /// with the same windows share a leaf. Err: why a frame's camera is not modelled.
+    fn box_leaves(&self, frames: &[i64], extents: &Extents) -> Result<Vec<Leaf>, String> {
+        let (a, (w, h)) = (&self.input.animation, self.input.size);
+        let mut leaves: Vec<Leaf> = Vec::new();
+        for f in frames {
+            let e = &extents[f];
+            let view = (e.views.iter().rev())
+                .find_map(|id| self.input.cameras.get(id))
+                .ok_or_else(|| "no camera statement (POV-Ray's default camera)".to_string())?
+                .as_ref()
+                .map_err(String::clone)?;
+            let mut marks = Mask::new(w, h);
+            for (_, b) in &e.boxes {
+                let (x, y) = match view.project(&b.padded(), w, h) {
+                    Projection::Outside => continue,
+                    Projection::Everywhere => (0..w, 0..h),
+                    Projection::Rect {
+                        start_col,
+                        end_col,
+                        start_row,
+                        end_row,
+                    } => (start_col - 1..end_col.min(w), start_row - 1..end_row.min(h)),
+                };
+                for yy in y {
+                    for xx in x.clone() {
+                        marks.set(xx, yy);
+                    }
+                }
+            }
+            let marks = marks.dilate(1);
+            let windows = super::cover(&marks.blocks(a.block_size), a.window);
+            match leaves.last_mut() {
+                Some(leaf) if leaf.windows == windows => {
+                    leaf.frames.push(*f);
+                    leaf.marks.union_with(&marks);
+                }
+                _ => leaves.push(Leaf {
+                    frames: vec![*f],
+                    marks,
+                    windows,
+                }),
+            }
+        }
+        Ok(leaves)
+    }
+
     /// The marking strategy.
     pub fn marks(&self) -> Marks {
-        self.input.marks
+        self.marks
     }
 
     /// The frames it renders.
@@ -321,6 +395,8 @@ mod tests {
             },
             probe_levels,
             marks: Marks::Exact,
+            size: (64, 64),
+            cameras: BTreeMap::new(),
             static_main: PathBuf::from("/s/static/main.pov"),
         }
     }
@@ -510,5 +586,91 @@ mod tests {
         planner.marked(vec![Mask::new(64, 64)]);
         let windows = run(planner.next(&mut id).unwrap());
         assert!(windows.tasks.is_empty());
+    }
+
+    /// One unit a pixel on a 64x64 image: an orthographic camera looking along z.
+    fn orthographic() -> View {
+        View {
+            kind: crate::scene::camera::CameraKind::Orthographic,
+            location: [0.0, 0.0, -10.0],
+            direction: [0.0, 0.0, 1.0],
+            up: [0.0, 64.0, 0.0],
+            right: [64.0, 0.0, 0.0],
+            sky: [0.0, 1.0, 0.0],
+            look_at: [0.0, 0.0, 0.0],
+            angle: None,
+        }
+    }
+
+    #[test]
+    fn boxes_mark_the_projected_rectangles_without_probes() {
+        let frames: Vec<i64> = (1..=3).collect();
+        let mut input = input(&frames, 0);
+        input.marks = Marks::Boxes;
+        input.cameras = BTreeMap::from([(0, Ok(orthographic()))]);
+        let mut planner = IncrementalPlanner::new(input);
+        let mut id = counter();
+        let first = run(planner.next(&mut id).unwrap());
+        assert!(
+            matches!(
+                first.notes[..],
+                [PlanNote::Approximate {
+                    marks: Marks::Boxes,
+                    ..
+                }]
+            ),
+            "{:?}",
+            first.notes
+        );
+        // Boxes from (-1, -1) to (1, 1): pixels 31-32 each way (0-based), in the top left
+        // block but for the dilation, which reaches the blocks right and below.
+        planner.extents(extents(&frames, |_| 0, -1.0)).unwrap();
+        let windows = run(planner.next(&mut id).unwrap());
+        assert_eq!(windows.name, "windows", "no probe phase");
+        assert_eq!(planner.marks(), Marks::Boxes);
+        // The three frames share their windows: one run each window.
+        let runs: Vec<(i64, i64)> = (windows.tasks.iter())
+            .map(|t| t.task.frames.map(|r| (r.first, r.last)).unwrap())
+            .collect();
+        assert!(runs.iter().all(|r| *r == (1, 3)), "{runs:?}");
+        let area: u64 = windows
+            .tasks
+            .iter()
+            .map(|t| t.task.window.unwrap().pixels())
+            .sum();
+        assert_eq!(area, 64 * 64, "the four blocks around the centre");
+        // The 2x2 pixels, padded and dilated by a pixel or two each way, in each frame.
+        let (marked, _) = planner.pixels();
+        assert!((3 * 4 * 4..=3 * 10 * 10).contains(&marked), "{marked}");
+    }
+
+    #[test]
+    fn boxes_fall_back_to_the_silhouette_where_the_camera_is_not_modelled() {
+        let frames: Vec<i64> = (1..=2).collect();
+        let mut input = input(&frames, 0);
+        input.marks = Marks::Boxes;
+        input.cameras = BTreeMap::from([(0, Err("fisheye camera".into()))]);
+        let mut planner = IncrementalPlanner::new(input);
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        planner.extents(extents(&frames, |_| 0, -1.0)).unwrap();
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!(level.name, "probes");
+        assert_eq!(planner.marks(), Marks::Silhouette);
+        assert!(level.scenes.iter().all(|s| s.alone));
+        assert!(
+            level
+                .tasks
+                .iter()
+                .all(|t| t.args.contains(&"-A".to_string()))
+        );
+        planner.marked(vec![Mask::new(64, 64)]);
+        // The windows phase says so.
+        let windows = run(planner.next(&mut id).unwrap());
+        let why = format!("{:?}", windows.notes);
+        assert!(
+            why.contains("fisheye camera") && why.contains("fell back"),
+            "{why}"
+        );
     }
 }

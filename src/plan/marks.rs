@@ -23,10 +23,14 @@ pub enum Marks {
     /// alone (every other object and light left out), one sample per pixel. Misses shadows,
     /// reflections and refractions of the dynamic objects.
     Silhouette,
+    /// The screen rectangles of each frame's boxes projected by the camera model
+    /// (`scene::camera`), no probe at all; where the camera is not modelled, `silhouette`.
+    /// Misses what `silhouette` misses.
+    Boxes,
 }
 
 impl Marks {
-    pub const ALL: [Marks; 3] = [Marks::Exact, Marks::Centre, Marks::Silhouette];
+    pub const ALL: [Marks; 4] = [Marks::Exact, Marks::Centre, Marks::Silhouette, Marks::Boxes];
 
     /// The name `--marks` takes, the report and the progress output show.
     pub fn name(self) -> &'static str {
@@ -34,6 +38,7 @@ impl Marks {
             Marks::Exact => "exact",
             Marks::Centre => "centre",
             Marks::Silhouette => "silhouette",
+            Marks::Boxes => "boxes",
         }
     }
 
@@ -53,14 +58,16 @@ impl Marks {
                 "pixels that only antialiasing sub-samples see change (a thin or sub-pixel moving \
                  object)",
             ),
-            Marks::Silhouette => Some("the moving objects' shadows, reflections and refractions"),
+            Marks::Silhouette | Marks::Boxes => {
+                Some("the moving objects' shadows, reflections and refractions")
+            }
         }
     }
 
     /// Whether the probes render the boxes alone, without the scene's other objects and
     /// lights.
     pub fn boxes_alone(self) -> bool {
-        self == Marks::Silhouette
+        matches!(self, Marks::Silhouette | Marks::Boxes)
     }
 
     /// The probes' POV-Ray arguments besides their scene (`antialias`: the user antialiases),
@@ -75,7 +82,7 @@ impl Marks {
         match self {
             Marks::Exact if antialias => args.push("Antialias_Threshold=0".into()),
             Marks::Exact => {}
-            Marks::Centre | Marks::Silhouette => args.push("-A".into()),
+            Marks::Centre | Marks::Silhouette | Marks::Boxes => args.push("-A".into()),
         }
         args
     }

@@ -86,6 +86,14 @@ impl ProbeHierarchy {
         }
     }
 
+    /// A hierarchy with nothing to probe and these leaves (marks found without probes).
+    pub fn finished(leaves: Vec<Leaf>, window: Window, block: u32) -> ProbeHierarchy {
+        ProbeHierarchy {
+            leaves,
+            ..ProbeHierarchy::new(Vec::new(), window, block, 0)
+        }
+    }
+
     /// The nodes to probe next; empty when the hierarchy is complete.
     pub fn level(&self) -> &[ProbeNode] {
         &self.level

@@ -33,6 +33,7 @@ use crate::plan::auto::AutoInput;
 use crate::plan::cost;
 use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
+use crate::plan::marks::Marks;
 use crate::plan::phases::{
     AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, ProbeScene,
     Step,
@@ -41,7 +42,8 @@ use crate::plan::probes::Probe;
 use crate::plan::{Task, TaskIds, Window};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
-use crate::scene::analysis::Analysis;
+use crate::scene::analysis::{Analysis, Kind};
+use crate::scene::camera;
 
 /// What the planned phases leave to `render`.
 pub struct Planned {
@@ -108,6 +110,17 @@ pub fn render_planned(
         },
         probe_levels: cfg.probe_levels,
         marks: cfg.marks,
+        size: (o.width, o.height),
+        cameras: match cfg.marks {
+            Marks::Boxes => (analysis.statements.iter())
+                .filter(|s| s.kind == Kind::Camera)
+                .map(|s| {
+                    let view = camera::camera(&p.scene, s).and_then(|c| c.view(o.width, o.height));
+                    (s.id, view)
+                })
+                .collect(),
+            _ => BTreeMap::new(),
+        },
         static_main,
     };
     let mut planner = match mode {
