@@ -120,6 +120,11 @@ pub fn camera(model: &SceneModel, statement: &SceneStatement) -> Result<Camera, 
     if let Some(m) = &statement.in_macro {
         return Err(format!("the camera at {place} is inside macro {m}"));
     }
+    // A file the scan could not follow may bind an identifier again, or hold a `#version` or
+    // a `#default { camera }`: nothing read from the other files would be certain.
+    if let Some(f) = model.facts.unresolved_includes.first() {
+        return Err(format!("the scene has files pipov cannot follow: {f}"));
+    }
     let files: Vec<&SourceFile> = model.files().iter().map(|f| &*f.source).collect();
     let file = model
         .index_of(&statement.file)

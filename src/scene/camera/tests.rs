@@ -130,6 +130,10 @@ fn what_it_cannot_model_is_an_error_naming_it() {
         ("#version 3.1;\ncamera { }", "version"),
         ("#default { camera { location -z } }\ncamera { }", "default"),
         ("camera { location 0 look_at 0 }", "look_at"),
+        (
+            "#include concat(\"c\", \"am.inc\")\ncamera { location -5*z }",
+            "cannot follow",
+        ),
     ] {
         let got = model_of(&format!("{text}\n"), &[]);
         assert!(
@@ -227,4 +231,23 @@ fn orthographic_sizes_the_view_at_look_ats_distance() {
         cam.project(&cube([0.0, 0.0, -9.0], 0.5), 80, 60),
         Projection::Outside
     );
+}
+
+/// A name given by `Declare=` may have any value where the camera reads it.
+#[test]
+fn a_name_given_by_declare_is_unknown() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("s.pov"),
+        "#declare Loc = -5*z;\ncamera { location Loc }\n",
+    )
+    .unwrap();
+    let read = |declared: &[String]| {
+        let m = SceneModel::read(Path::new("s.pov"), None, d.path(), &[], declared).unwrap();
+        let a = m.analysis(&Overrides::default());
+        camera(&m, &a.statements[0])
+    };
+    assert!(read(&[]).is_ok());
+    let got = read(&["Loc".to_string()]);
+    assert!(got.as_ref().is_err_and(|e| e.contains("Loc")), "{got:?}");
 }
