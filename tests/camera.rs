@@ -181,6 +181,15 @@ fn cases() -> Vec<Case> {
             [-1.0, 0.5, -9.0],
             [0.5, 1.5, -3.0],
         ),
+        // Standard include files save and restore `#version` and declare many names.
+        case(
+            "with standard includes",
+            "#include \"colors.inc\"\n#include \"transforms.inc\"\n#include \"math.inc\"\n\
+             #declare Eye = <1, 1.5, -4>;\n",
+            "camera { location Eye look_at <0, 0.5, 0> right x*image_width/image_height }",
+            [-0.6, 0.0, -0.3],
+            [0.2, 0.8, 0.5],
+        ),
         case(
             "past the image's edge",
             "",
@@ -203,7 +212,8 @@ fn scene_text(before: &str, cam: &str, b: &Aabb) -> String {
 
 /// The model of the scene's camera statement.
 fn model(dir: &Path) -> Result<Camera, String> {
-    let m = SceneModel::read(Path::new("scene.pov"), None, dir, &[], &[]).unwrap();
+    let libs = [common::installed(common::INCLUDES)];
+    let m = SceneModel::read(Path::new("scene.pov"), None, dir, &libs, &[]).unwrap();
     let a = m.analysis(&Overrides::default());
     let s = a
         .statements
@@ -240,6 +250,7 @@ fn render(dir: &Path, size: (u32, u32), sampling: &[&str], name: &str) -> std::p
         .iter()
         .map(|s| s.to_string())
         .collect();
+    args.push(format!("+L{}", common::INCLUDES));
     args.push(format!("+W{}", size.0));
     args.push(format!("+H{}", size.1));
     args.push(format!("+O{}", out.display()));
@@ -252,9 +263,15 @@ fn render(dir: &Path, size: (u32, u32), sampling: &[&str], name: &str) -> std::p
     );
     assert!(
         o.status.success(),
-        "povray failed in {}: {}",
+        "povray {args:?} failed in {}: {}\n{}",
         dir.display(),
         common::stderr(&o)
+            .lines()
+            .rev()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join("\n"),
+        std::fs::read_to_string(dir.join("scene.pov")).unwrap_or_default()
     );
     out
 }
