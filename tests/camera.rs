@@ -135,6 +135,15 @@ fn cases() -> Vec<Case> {
             [-0.4, -0.4, -0.4],
             [0.6, 0.2, 0.4],
         ),
+        // 3.5's fixed order: transformations after look_at, angle after right, whatever the
+        // order written.
+        case(
+            "written out of order",
+            "",
+            "camera { translate <1.5, 0, 0> angle 60 look_at 0 right x*2 location <0, 0, -6> }",
+            [0.6, -0.4, -0.4],
+            [1.4, 0.6, 0.4],
+        ),
         case(
             "declared camera",
             "#declare Cam = camera { location <0, 2, -6> look_at 0 angle 50 }\n",
