@@ -200,6 +200,8 @@ pub struct Options {
     pub debug_console: bool,
     /// `Include_Header` (`+HI`), if any.
     pub include_header: Option<String>,
+    /// The language version set by an option (`Version=`, `+MV`), if one is.
+    pub version: Option<f32>,
     /// `Declare=NAME=VALUE` constants, in order.
     pub declares: Vec<(String, String)>,
 }
@@ -590,6 +592,7 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
             .filter(|h| !h.is_empty())
             .map(str::to_string),
         declares: st.declares.clone(),
+        version: st.float("Version"),
     })
 }
 

@@ -42,7 +42,7 @@ use crate::plan::probes::Probe;
 use crate::plan::{Task, TaskIds, Window};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
-use crate::scene::analysis::{Analysis, Kind};
+use crate::scene::analysis::{Analysis, Kind, SceneStatement};
 use crate::scene::camera;
 
 /// What the planned phases leave to `render`.
@@ -114,10 +114,7 @@ pub fn render_planned(
         cameras: match cfg.marks {
             Marks::Boxes => (analysis.statements.iter())
                 .filter(|s| s.kind == Kind::Camera)
-                .map(|s| {
-                    let view = camera::camera(&p.scene, s).and_then(|c| c.view(o.width, o.height));
-                    (s.id, view)
-                })
+                .map(|s| (s.id, camera_view(p, s)))
                 .collect(),
             _ => BTreeMap::new(),
         },
@@ -424,6 +421,17 @@ impl Run<'_> {
             changed_blocks: a.changed.blocks,
         }
     }
+}
+
+/// The camera of statement `s` at the image's size (`--marks boxes`), or why it is not
+/// modelled.
+fn camera_view(p: &Job, s: &SceneStatement) -> Result<camera::View, String> {
+    let o = &p.options;
+    // The model reads the camera as the language of 3.5 and later does.
+    if let Some(v) = o.version.filter(|v| *v < 3.5) {
+        return Err(format!("the language version {v} set by an option"));
+    }
+    camera::camera(&p.scene, s).and_then(|c| c.view(o.width, o.height))
 }
 
 /// After a phase failed with `e`, put back the frames its failure policy says
