@@ -52,6 +52,7 @@ pub fn compare_frames(a: &FrameImage, b: &FrameImage) -> Result<Comparison, Imag
     let mut differing_pixels = 0u64;
     let mut max_channel_diff = 0u32;
     let mut squared = 0f64;
+    let mut absolute = 0f64;
     for (pa, pb) in samples
         .0
         .chunks_exact(channels.max(1))
@@ -64,6 +65,7 @@ pub fn compare_frames(a: &FrameImage, b: &FrameImage) -> Result<Comparison, Imag
                 differs = true;
                 max_channel_diff = max_channel_diff.max(d);
                 squared += f64::from(d) * f64::from(d);
+                absolute += f64::from(d);
             }
         }
         differing_pixels += u64::from(differs);
@@ -77,6 +79,7 @@ pub fn compare_frames(a: &FrameImage, b: &FrameImage) -> Result<Comparison, Imag
         height: sa.height(),
         differing_pixels,
         max_channel_diff,
+        mean_abs_error: absolute / samples.0.len().max(1) as f64,
         psnr,
         chunk_differences,
     })

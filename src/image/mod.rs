@@ -86,6 +86,9 @@ pub struct Comparison {
     pub differing_pixels: u64,
     /// Largest difference of one channel sample, in the file's own sample scale.
     pub max_channel_diff: u32,
+    /// Mean absolute difference over all channel samples, in the file's own sample scale.
+    #[serde(default)]
+    pub mean_abs_error: f64,
     /// PSNR in dB over all channels (None when identical).
     pub psnr: Option<f64>,
     /// Container differences: missing or differing ancillary chunks, bit depth, colour type.
