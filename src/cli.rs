@@ -10,6 +10,7 @@ use std::time::Duration;
 use clap::error::ErrorKind;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
+use crate::bench::{self, Contender};
 use crate::error::Error;
 use crate::event::RenderSummary;
 use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, default_jobs};
@@ -55,11 +56,15 @@ enum Command {
     /// trace CPU time, against the frames rendered whole
     #[command(after_help = POVRAY_ARGS_HELP)]
     Bound(BoundArgs),
+    /// Time and compare, in one run on this machine, stock POV-Ray, the frame-parallel peer and
+    /// pipov's modes on one scene: speed-up against error, as JSON, CSV and charts
+    #[command(after_help = BENCH_HELP)]
+    Bench(BenchArgs),
 }
 
 /// The subcommands, for `unknown subcommand` messages.
-const SUBCOMMANDS: [&str; 7] = [
-    "render", "verify", "options", "compare", "analyze", "bound", "help",
+const SUBCOMMANDS: [&str; 8] = [
+    "render", "verify", "options", "compare", "analyze", "bound", "bench", "help",
 ];
 
 const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray \
@@ -238,6 +243,46 @@ struct BoundArgs {
     povray_args: Vec<String>,
 }
 
+const BENCH_HELP: &str = "Contenders: stock (povray as a user runs it, all threads), stock-wt1 \
+    (+WT1, the reference every frame is compared with), xargs (one povray +SFn +EFn +WT1 per \
+    frame, four at a time), complete, auto, incremental:NAME (one per marking strategy). \
+    Writes OUT/bench.json (docs/bench-schema.json), OUT/bench.csv, OUT/speed-accuracy.svg and \
+    .png, and each contender's frames in OUT/NAME/ (docs/BENCH.md). Exits 3 when a contender \
+    meant to be exact (complete, auto, incremental:exact) differs. POVRAY_ARGS are POV-Ray's \
+    own arguments, read as povray reads them; everything after `--` goes to POV-Ray.";
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// The directory for the results and every contender's frames (created if missing)
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Comma-separated contenders, run in this order each round [default: all]
+    #[arg(long, value_name = "LIST", value_parser = contender_list)]
+    contenders: Option<ContenderList>,
+    /// Rounds (at least 1); each runs every contender once; medians are reported
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true,
+          value_parser = at_least_one::<usize>)]
+    rounds: usize,
+    /// The POV-Ray binary
+    #[arg(long, default_value = "povray")]
+    povray: PathBuf,
+    /// No progress on standard error, and no table on standard output
+    #[arg(long)]
+    quiet: bool,
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
+    povray_args: Vec<String>,
+}
+
+/// The contenders `--contenders` names, in its order.
+#[derive(Debug, Clone)]
+struct ContenderList(Vec<Contender>);
+
+/// `--contenders`: names from [`Contender::names`], comma-separated.
+fn contender_list(s: &str) -> Result<ContenderList, String> {
+    Contender::parse_list(s).map(ContenderList)
+}
+
 #[derive(Debug, Args)]
 struct OptionsArgs {
     /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
@@ -285,7 +330,7 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
         Some("compare") => return Cli::try_parse_from(&args).map(|c| c.command),
-        Some("render" | "verify" | "options" | "analyze" | "bound" | "help") => {
+        Some("render" | "verify" | "options" | "analyze" | "bound" | "bench" | "help") => {
             (rest[0].clone(), &rest[1..])
         }
         Some(first) if first.starts_with("--") || first == "-h" || first == "-V" => {
@@ -433,6 +478,7 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Verify(v) => verify(&v),
         Command::Analyze(a) => analyze(&a),
         Command::Bound(b) => bound(&b),
+        Command::Bench(b) => bench(&b),
         Command::Options(o) => options(&o),
         Command::Compare(c) => compare(&c),
     }
@@ -528,6 +574,48 @@ fn bound(b: &BoundArgs) -> Result<(), Error> {
         out(&format!("{:.3}\n", bound.bound))
     } else {
         out(&verify::bound::format_bound(&bound))
+    }
+}
+
+/// `pipov bench`: the job, rendered by every contender, timed and compared.
+fn bench(b: &BenchArgs) -> Result<(), Error> {
+    if b.povray_args.is_empty() {
+        return Err(Error::Usage(
+            "no POV-Ray arguments: give the scene's .ini or .pov file".into(),
+        ));
+    }
+    let job = Job::read(&b.povray_args, Overrides::default())?;
+    let cfg = bench::BenchConfig {
+        povray: b.povray.clone(),
+        out: b.out.clone(),
+        contenders: b
+            .contenders
+            .clone()
+            .map_or_else(Contender::all, |l| l.0),
+        rounds: b.rounds,
+    };
+    let mut progress = bench::BenchProgress::new(b.quiet);
+    let result = bench::bench(&job, &cfg, &mut |e| progress.event(&e));
+    progress.finish();
+    let report = result?;
+    if !b.quiet {
+        out(&bench::format_table(&report))?;
+    }
+    let wrong: Vec<_> = report
+        .contenders
+        .iter()
+        .filter(|c| c.meant_exact)
+        .collect();
+    match wrong
+        .iter()
+        .map(|c| c.error.frames_differing)
+        .sum::<usize>()
+    {
+        0 => Ok(()),
+        bad => Err(Error::Mismatch {
+            bad,
+            total: wrong.iter().map(|c| c.error.frames).sum(),
+        }),
     }
 }
 
@@ -750,6 +838,35 @@ mod tests {
         };
         assert_eq!(b.step, 5);
         assert!(cmd(&["pipov", "bound", "a.ini", "--step", "0"]).is_err());
+    }
+
+    #[test]
+    fn bench_is_a_subcommand_with_its_contenders() {
+        let Ok(Command::Bench(b)) = cmd(&[
+            "pipov",
+            "bench",
+            "a.ini",
+            "+W64",
+            "--out",
+            "b",
+            "--contenders",
+            "stock-wt1,incremental:exact",
+            "--rounds",
+            "1",
+        ]) else {
+            panic!("bench parses");
+        };
+        assert_eq!(b.povray_args, ["a.ini", "+W64"]);
+        assert_eq!(b.out, PathBuf::from("b"));
+        assert_eq!(b.rounds, 1);
+        assert_eq!(
+            b.contenders.unwrap().0,
+            [Contender::StockWt1, Contender::Incremental("exact".into())]
+        );
+        let e = cmd(&["pipov", "bench", "a.ini", "--out", "b", "--contenders", "fast"])
+            .unwrap_err();
+        assert!(e.to_string().contains("unknown contender 'fast'"), "{e}");
+        assert!(cmd(&["pipov", "bench", "a.ini"]).is_err(), "--out is needed");
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 use std::path::PathBuf;
 
+use crate::bench::BenchError;
 use crate::options;
 use crate::report::json::ReportError;
 use crate::run::Failure;
@@ -30,6 +31,8 @@ pub enum Error {
     Report(#[from] ReportError),
     #[error(transparent)]
     Bound(#[from] BoundError),
+    #[error(transparent)]
+    Bench(#[from] BenchError),
     #[error(transparent)]
     Destination(#[from] DestinationError),
     #[error("{bad} of {total} frames differ from the reference")]
@@ -71,6 +74,7 @@ impl Error {
             Error::Render(RenderError::Interrupted)
             | Error::Verify(VerifyError::Render(RenderError::Interrupted))
             | Error::Bound(BoundError::Render(RenderError::Interrupted)) => 2,
+            Error::Bench(e) if e.is_interrupted() => 2,
             Error::Mismatch { .. } => 3,
             _ => 1,
         }

@@ -3,11 +3,13 @@
 //! Data flows one way: `options` (what POV-Ray would do with these arguments) -> `job` (the
 //! options resolved and the scene read once, `scene`) -> `plan` (tasks, pure) -> `run` (the
 //! executor: POV-Ray children, events) -> `render` (the phase loop; `image` composites and
-//! commits frames) -> `verify` (compare with stock) -> `report` (text and JSON). `event` and
-//! `error` hold the plain values every stage may use; `report`, `verify`, `error`, `plan`, `job`
-//! and `event` never import `render` (tests/module_rules.rs). `cli` sits on top and is the only
-//! module that knows clap.
+//! commits frames) -> `verify` (compare with stock) -> `report` (text and JSON). `bench` times
+//! and compares contenders on one scene (stock, the frame-parallel peer, pipov's modes run as
+//! child processes). `event` and `error` hold the plain values every stage may use; `report`,
+//! `verify`, `error`, `plan`, `job` and `event` never import `render` (tests/module_rules.rs).
+//! `cli` sits on top and is the only module that knows clap.
 
+pub mod bench;
 pub mod cli;
 pub mod error;
 pub mod event;

@@ -1,0 +1,66 @@
+//! `bench.json` and `bench.csv` as bytes (pure), and writing a file whole: under a temporary
+//! name in its directory, then renamed, so a reader never sees half of one.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::BenchError;
+use super::results::BenchReport;
+
+pub fn json(report: &BenchReport) -> Vec<u8> {
+    let mut text = serde_json::to_vec_pretty(report).expect("bench reports serialise");
+    text.push(b'\n');
+    text
+}
+
+/// The CSV header: one row per contender and frame; the contender's own figures repeat on each
+/// of its rows.
+pub const CSV_HEADER: &str = "contender,meant_exact,exact,wall_seconds,cpu_seconds,speedup,\
+frame,pixels,differing_pixels,differing_share,max_channel_diff,mean_abs_error,psnr,ssim,frame_seconds";
+
+pub fn csv(report: &BenchReport) -> Vec<u8> {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for c in &report.contenders {
+        for f in &c.frames {
+            let e = &f.error;
+            s.push_str(&format!(
+                "{},{},{},{:.3},{:.3},{:.4},{},{},{},{:.6e},{},{:.6},{},{:.6},{}\n",
+                c.name,
+                c.meant_exact,
+                c.exact,
+                c.wall_seconds,
+                c.cpu_seconds,
+                c.speedup,
+                e.frame.map_or(String::new(), |n| n.to_string()),
+                e.pixels,
+                e.differing_pixels,
+                e.differing_share,
+                e.max_channel_diff,
+                e.mean_abs_error,
+                e.psnr.map_or("inf".to_string(), |p| format!("{p:.3}")),
+                e.ssim,
+                f.seconds.map_or(String::new(), |t| format!("{t:.3}")),
+            ));
+        }
+    }
+    s.into_bytes()
+}
+
+/// Write `bytes` to `path` whole.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), BenchError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let err = |source| BenchError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    use std::os::unix::fs::PermissionsExt;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".bench-")
+        .permissions(std::fs::Permissions::from_mode(0o644))
+        .tempfile_in(dir)
+        .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
+}

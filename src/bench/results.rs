@@ -1,0 +1,179 @@
+//! What `pipov bench` found, as plain values (serialised as `bench.json`, docs/bench-schema.json),
+//! and the pure arithmetic over them: medians, speed-ups, the Pareto front, the time per frame
+//! out of a run report.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::measure::RunTimes;
+use super::metrics::{ErrorSummary, FrameError};
+use crate::report::json::RunReport;
+
+/// Bumped whenever a field of `bench.json` changes meaning or goes away.
+pub const BENCH_VERSION: u32 = 1;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BenchReport {
+    /// Always `"pipov-bench"`.
+    pub schema: String,
+    pub version: u32,
+    pub pipov_version: String,
+    pub povray_args: Vec<String>,
+    pub out_dir: PathBuf,
+    pub rounds: usize,
+    pub cores: usize,
+    /// The frames every contender rendered (null for a still's one image).
+    pub frames: Vec<Option<i64>>,
+    pub width: u32,
+    pub height: u32,
+    pub reference: Reference,
+    /// The contender every speed-up is over: `stock` if it ran, else `stock-wt1`.
+    pub baseline: String,
+    pub baseline_wall_seconds: f64,
+    pub contenders: Vec<ContenderResult>,
+    /// The contenders no other is both faster than and at most as wrong as, fastest last.
+    pub pareto_front: Vec<String>,
+    /// Every contender meant to be exact gave 0 differing pixels.
+    pub pass: bool,
+}
+
+/// The frames everything is compared with: stock POV-Ray with `+WT1`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Reference {
+    pub contender: String,
+    pub dir: PathBuf,
+    /// Its own run's times (the first round of `stock-wt1`, or a run of its own).
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ContenderResult {
+    pub name: String,
+    /// `complete`, `auto`, `incremental:exact`: must give 0 differing pixels.
+    pub meant_exact: bool,
+    /// It gave 0 differing pixels in every frame.
+    pub exact: bool,
+    /// Where its frames of the last round are.
+    pub dir: PathBuf,
+    /// Its run report of the last round (pipov contenders only).
+    pub report: Option<PathBuf>,
+    /// How pipov rendered it, from its report (`Complete`, `Incremental`, ...).
+    pub mode: Option<String>,
+    /// Every round's times, in order.
+    pub runs: Vec<RunTimes>,
+    /// Medians over the rounds.
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    /// The baseline's median wall time over this one's.
+    pub speedup: f64,
+    pub error: ErrorSummary,
+    pub frames: Vec<FrameResult>,
+    /// Marked, truly changed and re-rendered shares of all frames' pixels, where its run
+    /// report has them (an incremental run).
+    pub incremental: Option<MarkShares>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrameResult {
+    #[serde(flatten)]
+    pub error: FrameError,
+    /// Seconds spent on this frame, where known: the wall time of its own process (the
+    /// frame-parallel peer), or the task seconds pipov's report gives it (a task over several
+    /// frames shared out evenly), in the last round.
+    pub seconds: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MarkShares {
+    pub marked_share: f64,
+    pub changed_share: f64,
+    pub rendered_share: f64,
+    pub changed_block_share: f64,
+}
+
+pub fn median(values: &[f64]) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// The indices of the points (speed-up, error) that no other point dominates (at least as fast
+/// and at most as wrong, and better in one), by speed-up, slowest first.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let dominates = |a: (f64, f64), b: (f64, f64)| a.0 >= b.0 && a.1 <= b.1 && (a.0 > b.0 || a.1 < b.1);
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| !points.iter().any(|&p| dominates(p, points[i])))
+        .collect();
+    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    front
+}
+
+/// Seconds of task time per frame from a run report: each task's last attempt, shared out
+/// evenly over the frames it covered.
+pub fn frame_seconds(report: &RunReport, frame: Option<i64>) -> Option<f64> {
+    let mut total = None;
+    for t in &report.tasks {
+        let Some(seconds) = t.seconds else { continue };
+        let share = match (t.frames, frame) {
+            (Some(r), Some(f)) if (r.first..=r.last).contains(&f) => {
+                seconds / (r.last - r.first + 1) as f64
+            }
+            (None, None) => seconds,
+            _ => continue,
+        };
+        *total.get_or_insert(0.0) += share;
+    }
+    total
+}
+
+/// The marked, changed and re-rendered shares an incremental run's report gives.
+pub fn mark_shares(report: &RunReport) -> Option<MarkShares> {
+    let inc = report.incremental.as_ref()?;
+    let pixels = (inc.frames as u64 * inc.pixels_per_frame).max(1) as f64;
+    let blocks = (inc.frames as u64 * inc.blocks_per_frame).max(1) as f64;
+    Some(MarkShares {
+        marked_share: inc.marked_pixels as f64 / pixels,
+        changed_share: inc.changed_pixels as f64 / pixels,
+        rendered_share: inc.rendered_pixels as f64 / pixels,
+        changed_block_share: inc.changed_blocks as f64 / blocks,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn medians() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0]), 2.5);
+        assert_eq!(median(&[]), 0.0);
+    }
+
+    #[test]
+    fn the_front_keeps_what_nothing_beats() {
+        // stock (1, 0.01), complete (1.4, 0), auto (1.3, 0): auto is beaten by complete;
+        // a fast approximate one (2.5, 0.001) joins; a slow wrong one (0.8, 0.1) does not.
+        let points = [
+            (1.0, 0.01),
+            (1.4, 0.0),
+            (1.3, 0.0),
+            (2.5, 0.001),
+            (0.8, 0.1),
+        ];
+        assert_eq!(pareto_front(&points), [1, 3]);
+        // Ties: two equal points do not dominate each other.
+        assert_eq!(pareto_front(&[(1.0, 0.0), (1.0, 0.0)]), [0, 1]);
+        assert!(pareto_front(&[]).is_empty());
+    }
+}
