@@ -588,10 +588,7 @@ fn bench(b: &BenchArgs) -> Result<(), Error> {
     let cfg = bench::BenchConfig {
         povray: b.povray.clone(),
         out: b.out.clone(),
-        contenders: b
-            .contenders
-            .clone()
-            .map_or_else(Contender::all, |l| l.0),
+        contenders: b.contenders.clone().map_or_else(Contender::all, |l| l.0),
         rounds: b.rounds,
     };
     let mut progress = bench::BenchProgress::new(b.quiet);
@@ -601,11 +598,7 @@ fn bench(b: &BenchArgs) -> Result<(), Error> {
     if !b.quiet {
         out(&bench::format_table(&report))?;
     }
-    let wrong: Vec<_> = report
-        .contenders
-        .iter()
-        .filter(|c| c.meant_exact)
-        .collect();
+    let wrong: Vec<_> = report.contenders.iter().filter(|c| c.meant_exact).collect();
     match wrong
         .iter()
         .map(|c| c.error.frames_differing)
@@ -863,10 +856,21 @@ mod tests {
             b.contenders.unwrap().0,
             [Contender::StockWt1, Contender::Incremental("exact".into())]
         );
-        let e = cmd(&["pipov", "bench", "a.ini", "--out", "b", "--contenders", "fast"])
-            .unwrap_err();
+        let e = cmd(&[
+            "pipov",
+            "bench",
+            "a.ini",
+            "--out",
+            "b",
+            "--contenders",
+            "fast",
+        ])
+        .unwrap_err();
         assert!(e.to_string().contains("unknown contender 'fast'"), "{e}");
-        assert!(cmd(&["pipov", "bench", "a.ini"]).is_err(), "--out is needed");
+        assert!(
+            cmd(&["pipov", "bench", "a.ini"]).is_err(),
+            "--out is needed"
+        );
     }
 
     #[test]

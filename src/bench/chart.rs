@@ -63,7 +63,8 @@ pub fn png(report: &BenchReport) -> Result<Vec<u8>, String> {
         draw(&root, report).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let img = ::image::RgbImage::from_raw(WIDTH, HEIGHT, rgb).expect("a buffer of the chart's size");
+    let img =
+        ::image::RgbImage::from_raw(WIDTH, HEIGHT, rgb).expect("a buffer of the chart's size");
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),
@@ -71,6 +72,28 @@ pub fn png(report: &BenchReport) -> Result<Vec<u8>, String> {
     )
     .map_err(|e| e.to_string())?;
     Ok(bytes)
+}
+
+/// Vertical offsets (pixels, from the point) tried in turn for a point's label.
+const LABEL_OFFSETS: [i32; 10] = [-24, 8, -46, 30, -68, 52, -90, 74, -112, 96];
+
+/// A label's place on the chart, in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Box {
+    x: i32,
+    y: i32,
+    w: i32,
+    h: i32,
+}
+
+impl Box {
+    fn new(x: i32, y: i32, w: i32, h: i32) -> Box {
+        Box { x, y, w, h }
+    }
+
+    fn overlaps(&self, o: &Box) -> bool {
+        self.x < o.x + o.w && o.x < self.x + self.w && self.y < o.y + o.h && o.y < self.y + self.h
+    }
 }
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -152,14 +175,12 @@ fn font(size: u32) -> TextStyle<'static> {
     (FAMILY, size).into_font().color(&BLACK)
 }
 
-fn speed_accuracy<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchReport) -> DrawResult<DB> {
+fn speed_accuracy<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    r: &BenchReport,
+) -> DrawResult<DB> {
     let axis = ErrorAxis::for_errors(r.contenders.iter().map(|c| c.error.differing_share));
-    let xmax = r
-        .contenders
-        .iter()
-        .map(|c| c.speedup)
-        .fold(1.0, f64::max)
-        * 1.25;
+    let xmax = r.contenders.iter().map(|c| c.speedup).fold(1.0, f64::max) * 1.25;
     let frames = r.frames.len();
     let caption = format!(
         "Speed against accuracy: {} frame{} {}x{}, {} round{}, {} cores",
@@ -196,7 +217,7 @@ fn speed_accuracy<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchRe
     ))?;
     chart.draw_series(std::iter::once(Text::new(
         "exact (0 differing pixels)",
-        (xmax * 0.01, axis.exact * 1.25),
+        (xmax * 0.01, axis.exact / 1.12),
         font(15).color(&grey),
     )))?;
     // Stock's speed.
@@ -218,14 +239,36 @@ fn speed_accuracy<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchRe
         .draw_series(LineSeries::new(front, front_style.stroke_width(2)))?
         .label("Pareto front")
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], front_style.stroke_width(2)));
-    for (i, c) in r.contenders.iter().enumerate() {
+    // Labels go where they overlap no other label: the first free place of a few above and
+    // below the point, with a leader line when it is far from it.
+    let exact_label = chart.backend_coord(&(xmax * 0.01, axis.exact / 1.12));
+    let mut taken = vec![Box::new(exact_label.0, exact_label.1, 190, 18)];
+    let mut order: Vec<usize> = (0..r.contenders.len()).collect();
+    order.sort_by(|&a, &b| r.contenders[a].speedup.total_cmp(&r.contenders[b].speedup));
+    for i in order {
+        let c = &r.contenders[i];
         let colour = colour(i);
         let label = format!("{} {}x", c.name, trim((c.speedup * 100.0).round() / 100.0));
         let at = (c.speedup, axis.y(c.error.differing_share));
-        // Labels alternate above and below, so that neighbours on the exact line stay apart.
-        let dy = if i % 2 == 0 { -22 } else { 8 };
+        let (px, py) = chart.backend_coord(&at);
+        let width = 9 * label.chars().count() as i32;
+        let dy = LABEL_OFFSETS
+            .iter()
+            .copied()
+            .find(|dy| {
+                let b = Box::new(px + 10, py + dy, width, 18);
+                !taken.iter().any(|t| t.overlaps(&b))
+            })
+            .unwrap_or(LABEL_OFFSETS[0]);
+        taken.push(Box::new(px + 10, py + dy, width, 18));
+        let leader = if dy.abs() > 30 {
+            vec![(0, 0), (10, dy + 9)]
+        } else {
+            Vec::new()
+        };
         chart.draw_series(std::iter::once(
             EmptyElement::at(at)
+                + PathElement::new(leader, colour.stroke_width(1))
                 + Circle::new((0, 0), 7, colour.filled())
                 + Text::new(label, (10, dy), font(16).color(&colour)),
         ))?;
@@ -240,15 +283,31 @@ fn speed_accuracy<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchRe
     Ok(())
 }
 
+/// A frame number on the per-frame panels' x axis: whole numbers only.
+fn frame_tick(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-6 {
+        format!("{}", v.round())
+    } else {
+        String::new()
+    }
+}
+
 /// The first and last frame numbers, for the per-frame panels' x axis (a still is frame 0).
 fn frame_span(r: &BenchReport) -> (f64, f64) {
     let numbers: Vec<f64> = r.frames.iter().map(|f| f.unwrap_or(0) as f64).collect();
     let lo = numbers.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = numbers.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if lo.is_finite() { (lo - 0.5, hi + 0.5) } else { (-0.5, 0.5) }
+    if lo.is_finite() {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        (-0.5, 0.5)
+    }
 }
 
-fn seconds_per_frame<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchReport) -> DrawResult<DB> {
+fn seconds_per_frame<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    r: &BenchReport,
+) -> DrawResult<DB> {
     let (x0, x1) = frame_span(r);
     let ymax = r
         .contenders
@@ -260,13 +319,13 @@ fn seconds_per_frame<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &Benc
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d(x0..x1, 0f64..(ymax * 1.15).max(0.1))?;
+        .build_cartesian_2d(x0..x1, 0f64..(ymax * 1.4).max(0.1))?;
     chart
         .configure_mesh()
         .x_desc("frame")
         .axis_desc_style(font(14))
         .label_style(font(12))
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&frame_tick)
         .draw()?;
     if ymax == 0.0 {
         area.draw(&Text::new("no per-frame times", (60, 80), font(14)))?;
@@ -297,7 +356,10 @@ fn seconds_per_frame<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &Benc
     Ok(())
 }
 
-fn error_per_frame<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchReport) -> DrawResult<DB> {
+fn error_per_frame<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    r: &BenchReport,
+) -> DrawResult<DB> {
     let (x0, x1) = frame_span(r);
     let axis = ErrorAxis::for_errors(
         r.contenders
@@ -315,7 +377,7 @@ fn error_per_frame<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, r: &BenchR
         .x_desc("frame")
         .axis_desc_style(font(14))
         .label_style(font(12))
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&frame_tick)
         .y_label_formatter(&|v| axis.label(*v))
         .draw()?;
     let grey = RGBColor(90, 90, 90);
@@ -366,7 +428,7 @@ fn marked_against_changed<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d(0f64..n as f64, 0f64..(ymax * 1.2).max(0.05))?;
+        .build_cartesian_2d(0f64..n as f64, 0f64..(ymax * 1.45).max(0.05))?;
     chart
         .configure_mesh()
         .disable_x_mesh()
@@ -420,6 +482,16 @@ fn marked_against_changed<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn labels_that_overlap() {
+        let a = Box::new(0, 0, 50, 18);
+        assert!(a.overlaps(&Box::new(40, 10, 50, 18)));
+        assert!(!a.overlaps(&Box::new(50, 0, 10, 10)));
+        assert!(!a.overlaps(&Box::new(0, 18, 10, 10)));
+        assert_eq!(frame_tick(&3.0), "3");
+        assert_eq!(frame_tick(&2.5), "");
+    }
 
     #[test]
     fn exact_results_sit_below_the_floor() {

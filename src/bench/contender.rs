@@ -251,7 +251,10 @@ mod tests {
         }
         let e = Contender::parse("incremental:fast").unwrap_err();
         assert!(e.contains("'incremental:fast'"), "{e}");
-        assert!(e.contains("stock-wt1") && e.contains("incremental:exact"), "{e}");
+        assert!(
+            e.contains("stock-wt1") && e.contains("incremental:exact"),
+            "{e}"
+        );
         assert_eq!(
             Contender::parse_list("complete, stock,complete").unwrap(),
             [Contender::Complete, Contender::Stock]
@@ -340,7 +343,12 @@ mod tests {
                 "+O/b/inc/"
             ]
         );
-        let l = launch(&Contender::Auto, &s, Path::new("/b/a"), Path::new("/b/a.json"));
+        let l = launch(
+            &Contender::Auto,
+            &s,
+            Path::new("/b/a"),
+            Path::new("/b/a.json"),
+        );
         assert_eq!(l.invocations[0].args[1], "--quiet");
     }
 }

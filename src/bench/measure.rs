@@ -154,6 +154,9 @@ mod tests {
         };
         let e = run(&launch, &dir.path().join("log"), "stock").unwrap_err();
         let text = e.to_string();
-        assert!(text.contains("stock") && text.contains("Parse Error: no"), "{text}");
+        assert!(
+            text.contains("stock") && text.contains("Parse Error: no"),
+            "{text}"
+        );
     }
 }

@@ -119,7 +119,11 @@ mod tests {
     fn frame(w: u32, h: u32, change: impl Fn(u32, u32, &mut [u8; 3])) -> FrameImage {
         let mut img = ::image::RgbImage::new(w, h);
         for (x, y, p) in img.enumerate_pixels_mut() {
-            let mut c = [(x * 7 % 256) as u8, (y * 5 % 256) as u8, ((x + y) % 256) as u8];
+            let mut c = [
+                (x * 7 % 256) as u8,
+                (y * 5 % 256) as u8,
+                ((x + y) % 256) as u8,
+            ];
             change(x, y, &mut c);
             *p = ::image::Rgb(c);
         }

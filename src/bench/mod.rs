@@ -138,7 +138,9 @@ pub fn bench(
 ) -> Result<BenchReport, BenchError> {
     verify::check_outputs(job)?;
     let out = job.env.cwd.join(&cfg.out);
-    for dir in [out.clone(), out.join("logs"), out.join("reports")] {
+    make_dir(&out)?;
+    let out = std::fs::canonicalize(&out).unwrap_or(out);
+    for dir in [out.join("logs"), out.join("reports")] {
         make_dir(&dir)?;
     }
     let setup = Setup {
@@ -408,7 +410,15 @@ pub fn format_table(r: &BenchReport) -> String {
     );
     s.push_str(&format!(
         "{:<20} {:>9} {:>9} {:>8} {:>12} {:>9} {:>9} {:>8}  {}\n",
-        "contender", "wall s", "cpu s", "speed-up", "differing", "max diff", "PSNR dB", "SSIM", "exact"
+        "contender",
+        "wall s",
+        "cpu s",
+        "speed-up",
+        "differing",
+        "max diff",
+        "PSNR dB",
+        "SSIM",
+        "exact"
     ));
     for c in &r.contenders {
         let e = &c.error;
@@ -429,9 +439,6 @@ pub fn format_table(r: &BenchReport) -> String {
             }
         ));
     }
-    s.push_str(&format!(
-        "Pareto front: {}\n",
-        r.pareto_front.join(", ")
-    ));
+    s.push_str(&format!("Pareto front: {}\n", r.pareto_front.join(", ")));
     s
 }

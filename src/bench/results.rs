@@ -110,7 +110,8 @@ pub fn median(values: &[f64]) -> f64 {
 /// The indices of the points (speed-up, error) that no other point dominates (at least as fast
 /// and at most as wrong, and better in one), by speed-up, slowest first.
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
-    let dominates = |a: (f64, f64), b: (f64, f64)| a.0 >= b.0 && a.1 <= b.1 && (a.0 > b.0 || a.1 < b.1);
+    let dominates =
+        |a: (f64, f64), b: (f64, f64)| a.0 >= b.0 && a.1 <= b.1 && (a.0 > b.0 || a.1 < b.1);
     let mut front: Vec<usize> = (0..points.len())
         .filter(|&i| !points.iter().any(|&p| dominates(p, points[i])))
         .collect();
