@@ -1,0 +1,146 @@
+//! `pipov bench` on a tiny animation with the real POV-Ray: its `bench.json` validates against
+//! docs/bench-schema.json, the exact contenders give 0 differing pixels, `bench.csv` has a row per
+//! contender and frame, and the charts are there with every contender's label; an unknown
+//! contender is refused by name.
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+
+/// 3 frames of orbit at 64x48 (antialiasing on): a few seconds per contender.
+const SCENE: [&str; 4] = ["orbit.ini", "+W64", "+H48", "+KFF3"];
+
+fn bench(dir: &Path, contenders: &str) -> std::process::Output {
+    let mut args: Vec<&str> = vec!["bench"];
+    args.extend(SCENE);
+    args.extend(["--out", "out", "--rounds", "1", "--contenders", contenders]);
+    pipov(dir, &args)
+}
+
+fn valid_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(repo().join("docs/bench-schema.json")).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let v = jsonschema::validator_for(&schema).unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let errors: Vec<String> = v
+        .iter_errors(&doc)
+        .map(|e| format!("{e} at {}", e.instance_path))
+        .collect();
+    assert!(errors.is_empty(), "{errors:#?}");
+    doc
+}
+
+fn names(doc: &serde_json::Value) -> Vec<&str> {
+    doc["contenders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect()
+}
+
+/// The CSV's rows (header left out) as (contender, frame).
+fn csv_rows(path: &Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let frame = header.iter().position(|h| *h == "frame").unwrap();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            assert_eq!(cells.len(), header.len(), "{l}");
+            (cells[0].to_string(), cells[frame].to_string())
+        })
+        .collect()
+}
+
+fn assert_charts(out: &Path, labels: &[&str]) {
+    let png = image::open(out.join("speed-accuracy.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (1400, 1050));
+    let svg = std::fs::read_to_string(out.join("speed-accuracy.svg")).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..60.min(svg.len())]);
+    for label in labels {
+        assert!(svg.contains(label), "no label {label} in the SVG");
+    }
+    assert!(svg.contains("exact (0 differing pixels)"));
+}
+
+#[test]
+fn exact_contenders_give_no_differing_pixel() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = bench(d, "stock-wt1,complete,incremental:exact");
+    assert!(r.status.success(), "{}", stderr(&r));
+    let out = d.join("out");
+    let doc = valid_json(&out.join("bench.json"));
+    assert_eq!(names(&doc), ["stock-wt1", "complete", "incremental:exact"]);
+    assert_eq!(doc["baseline"], "stock-wt1");
+    assert_eq!(doc["frames"], serde_json::json!([1, 2, 3]));
+    assert_eq!(doc["pass"], true);
+    for c in doc["contenders"].as_array().unwrap() {
+        assert_eq!(c["error"]["differing_pixels"], 0, "{}", c["name"]);
+        assert_eq!(c["exact"], true);
+        for f in c["frames"].as_array().unwrap() {
+            assert_eq!(f["differing_pixels"], 0);
+            assert_eq!(f["psnr"], serde_json::Value::Null);
+            assert_eq!(f["ssim"], 1.0);
+        }
+    }
+    let inc = &doc["contenders"][2];
+    assert_eq!(inc["meant_exact"], true);
+    assert_eq!(inc["mode"], "Incremental");
+    assert!(inc["incremental"]["marked_share"].as_f64().unwrap() > 0.0);
+    assert!(inc["frames"][0]["seconds"].as_f64().is_some());
+    // stock-wt1 is the reference: its first (here only) round rendered it.
+    assert!(out.join("reference/orbit1.png").is_file());
+    let rows = csv_rows(&out.join("bench.csv"));
+    assert_eq!(rows.len(), 3 * 3);
+    assert_eq!(rows[0], ("stock-wt1".to_string(), "1".to_string()));
+    assert_eq!(rows[8], ("incremental:exact".to_string(), "3".to_string()));
+    assert_charts(&out, &["stock-wt1", "complete", "incremental:exact"]);
+    // The table on standard output names every contender.
+    let table = String::from_utf8_lossy(&r.stdout);
+    assert!(table.contains("incremental:exact") && table.contains("Pareto front"), "{table}");
+}
+
+#[test]
+fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = bench(d, "stock,xargs");
+    assert!(r.status.success(), "{}", stderr(&r));
+    let out = d.join("out");
+    let doc = valid_json(&out.join("bench.json"));
+    assert_eq!(names(&doc), ["stock", "xargs"]);
+    assert_eq!(doc["baseline"], "stock");
+    assert_eq!(doc["contenders"][0]["speedup"], 1.0);
+    // stock-wt1 is no contender, so the reference had a run of its own.
+    assert!(doc["reference"]["wall_seconds"].as_f64().unwrap() > 0.0);
+    assert!(out.join("reference/orbit3.png").is_file());
+    let xargs = &doc["contenders"][1];
+    assert_eq!(xargs["meant_exact"], false);
+    assert_eq!(xargs["report"], serde_json::Value::Null);
+    // One POV-Ray process per frame, each timed.
+    for f in xargs["frames"].as_array().unwrap() {
+        assert!(f["seconds"].as_f64().unwrap() > 0.0, "{f}");
+    }
+    // Stock's measured error is there (orbit is deterministic: 0).
+    assert!(doc["contenders"][0]["error"]["differing_pixels"].is_u64());
+    assert_eq!(csv_rows(&out.join("bench.csv")).len(), 2 * 3);
+    assert_charts(&out, &["stock", "xargs"]);
+    // Progress goes to standard error, a line per step off a terminal.
+    assert!(stderr(&r).contains("round 1/1: xargs"), "{}", stderr(&r));
+}
+
+#[test]
+fn an_unknown_contender_is_refused_by_name() {
+    let dir = copy_scene("scenes/test/orbit");
+    let r = bench(dir.path(), "stock,incremental:fast");
+    assert_eq!(r.status.code(), Some(1));
+    let e = stderr(&r);
+    assert!(e.contains("unknown contender 'incremental:fast'"), "{e}");
+    assert!(e.contains("stock-wt1") && e.contains("incremental:exact"), "{e}");
+    assert!(!dir.path().join("out").exists(), "nothing was rendered");
+}
