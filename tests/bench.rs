@@ -102,7 +102,10 @@ fn exact_contenders_give_no_differing_pixel() {
     assert_charts(&out, &["stock-wt1", "complete", "incremental:exact"]);
     // The table on standard output names every contender.
     let table = String::from_utf8_lossy(&r.stdout);
-    assert!(table.contains("incremental:exact") && table.contains("Pareto front"), "{table}");
+    assert!(
+        table.contains("incremental:exact") && table.contains("Pareto front"),
+        "{table}"
+    );
 }
 
 #[test]
@@ -141,6 +144,9 @@ fn an_unknown_contender_is_refused_by_name() {
     assert_eq!(r.status.code(), Some(1));
     let e = stderr(&r);
     assert!(e.contains("unknown contender 'incremental:fast'"), "{e}");
-    assert!(e.contains("stock-wt1") && e.contains("incremental:exact"), "{e}");
+    assert!(
+        e.contains("stock-wt1") && e.contains("incremental:exact"),
+        "{e}"
+    );
     assert!(!dir.path().join("out").exists(), "nothing was rendered");
 }
