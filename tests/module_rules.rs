@@ -1,13 +1,14 @@
 //! The module rule of docs/DESIGN.md ("Pipeline"): data flows one way, and `report`, `verify`,
-//! `error`, `plan`, `job` and `event` come before or beside the manager, so none of them may
-//! import `render`. This reads their source files and fails on any path into `render`, in every
-//! form Rust allows: `crate::render::X`, `use crate::render;`, a group `use crate::{render, ..}`,
-//! and `super::` chains. Comments and string literals do not count.
+//! `error`, `plan`, `job`, `event` and `bench` (which runs pipov as a child process) come before
+//! or beside the manager, so none of them may import `render`. This reads their source files and
+//! fails on any path into `render`, in every form Rust allows: `crate::render::X`, `use
+//! crate::render;`, a group `use crate::{render, ..}`, and `super::` chains. Comments and string
+//! literals do not count.
 
 use std::path::{Path, PathBuf};
 
 /// The modules that must never import `render`.
-const NOT_RENDER: [&str; 6] = ["report", "verify", "error", "plan", "job", "event"];
+const NOT_RENDER: [&str; 7] = ["report", "verify", "error", "plan", "job", "event", "bench"];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
