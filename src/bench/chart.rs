@@ -121,17 +121,20 @@ impl ErrorAxis {
         } else {
             1e-6
         };
+        let half = 10f64.sqrt();
+        // Half a decade above the largest error, for its label; never far above 100%.
         let top = if high > 0.0 {
-            10f64.powf(high.log10().ceil()).min(1.0).max(floor * 100.0)
+            (10f64.powf(high.log10().ceil()) * half)
+                .min(1.2)
+                .max(floor * 100.0)
         } else {
             floor * 1e4
         };
-        let half = 10f64.sqrt();
         ErrorAxis {
             floor,
             exact: floor / half,
             bottom: floor / half / half,
-            top: top * 1.2,
+            top,
         }
     }
 
@@ -273,9 +276,10 @@ fn speed_accuracy<DB: DrawingBackend>(
                 + Text::new(label, (10, dy), font(16).color(&colour)),
         ))?;
     }
+    // Upper left: slow and wrong, where no contender worth a look sits.
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(SeriesLabelPosition::UpperLeft)
         .label_font(font(15))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
@@ -482,6 +486,104 @@ fn marked_against_changed<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bench::measure::RunTimes;
+    use crate::bench::metrics::{self, FrameError};
+    use crate::bench::results::{ContenderResult, FrameResult, MarkShares, Reference};
+
+    /// A bench of 4 frames: stock, two exact contenders and two approximate ones.
+    fn report() -> BenchReport {
+        let contender = |name: &str, speedup: f64, differing: u64, marks: bool| {
+            let frames: Vec<FrameResult> = (1..=4)
+                .map(|f| FrameResult {
+                    error: FrameError {
+                        frame: Some(f),
+                        pixels: 10_000,
+                        differing_pixels: differing * f as u64,
+                        differing_share: (differing * f as u64) as f64 / 1e4,
+                        max_channel_diff: if differing > 0 { 40 } else { 0 },
+                        mean_abs_error: differing as f64 / 1e3,
+                        psnr: (differing > 0).then_some(40.0),
+                        ssim: if differing > 0 { 0.99 } else { 1.0 },
+                    },
+                    seconds: Some(1.0 / speedup),
+                })
+                .collect();
+            let errors: Vec<FrameError> = frames.iter().map(|f| f.error.clone()).collect();
+            ContenderResult {
+                name: name.into(),
+                meant_exact: differing == 0,
+                exact: differing == 0,
+                dir: "/b".into(),
+                report: None,
+                mode: None,
+                runs: vec![RunTimes {
+                    wall_seconds: 10.0 / speedup,
+                    cpu_seconds: 15.0,
+                    frame_seconds: Vec::new(),
+                }],
+                wall_seconds: 10.0 / speedup,
+                cpu_seconds: 15.0,
+                speedup,
+                error: metrics::summarise(&errors),
+                frames,
+                incremental: marks.then_some(MarkShares {
+                    marked_share: 0.29,
+                    changed_share: 0.042,
+                    rendered_share: 0.33,
+                    changed_block_share: 0.147,
+                }),
+            }
+        };
+        BenchReport {
+            schema: "pipov-bench".into(),
+            version: 1,
+            pipov_version: "0".into(),
+            povray_args: vec!["demo.ini".into()],
+            out_dir: "/b".into(),
+            rounds: 3,
+            cores: 2,
+            frames: (1..=4).map(Some).collect(),
+            width: 100,
+            height: 100,
+            reference: Reference {
+                contender: "stock-wt1".into(),
+                dir: "/b/reference".into(),
+                wall_seconds: 14.0,
+                cpu_seconds: 14.0,
+            },
+            baseline: "stock".into(),
+            baseline_wall_seconds: 10.0,
+            contenders: vec![
+                contender("stock", 1.0, 1, false),
+                contender("complete", 1.37, 0, false),
+                contender("incremental:exact", 1.29, 0, true),
+                contender("incremental:centre", 1.9, 3, true),
+                contender("incremental:boxes", 2.6, 40, true),
+            ],
+            pareto_front: vec![
+                "complete".into(),
+                "incremental:centre".into(),
+                "incremental:boxes".into(),
+            ],
+            pass: true,
+        }
+    }
+
+    #[test]
+    fn draws_every_contender_as_svg_and_png() {
+        let r = report();
+        let svg = svg(&r).unwrap();
+        for c in &r.contenders {
+            assert!(svg.contains(&c.name), "{}", c.name);
+        }
+        assert!(svg.contains("Pareto front") && svg.contains("marked"));
+        let png = png(&r).unwrap();
+        let img = ::image::load_from_memory(&png).unwrap();
+        assert_eq!((img.width(), img.height()), (WIDTH, HEIGHT));
+        // Not blank: the points are drawn in colour.
+        let rgb = img.to_rgb8();
+        assert!(rgb.pixels().any(|p| p.0 == [230, 159, 0]));
+    }
 
     #[test]
     fn labels_that_overlap() {
