@@ -1,7 +1,7 @@
 //! `pipov bench` on a tiny animation with the real POV-Ray: its `bench.json` validates against
 //! docs/bench-schema.json, the exact contenders give 0 differing pixels, `bench.csv` has a row per
 //! contender and frame, and the charts are there with every contender's label; an unknown
-//! contender is refused by name.
+//! contender is refused by name; an interrupt stops the running contender and ends with status 2.
 
 mod common;
 
@@ -149,4 +149,58 @@ fn an_unknown_contender_is_refused_by_name() {
         "{e}"
     );
     assert!(!dir.path().join("out").exists(), "nothing was rendered");
+}
+
+/// Processes whose command line names `dir` (the bench's POV-Ray children write there).
+fn processes_naming(dir: &Path) -> Vec<String> {
+    let needle = dir.to_string_lossy().into_owned();
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            if cmd.contains(&needle) {
+                found.push(cmd);
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn an_interrupt_stops_the_contender_and_ends_with_status_2() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let child = std::process::Command::new(pipov_bin())
+        .args([
+            "bench",
+            "orbit.ini",
+            "+W320",
+            "+H240",
+            "+KFF6",
+            "--out",
+            "out",
+        ])
+        .args(["--rounds", "1", "--contenders", "complete"])
+        .current_dir(d)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reference run (stock +WT1, six frames) is under way.
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !d.join("out/reference").exists() && std::time::Instant::now() < until {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    // SAFETY: a signal to our own child.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let r = child.wait_with_output().unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("interrupted while stock-wt1 ran"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(!d.join("out/bench.json").exists());
+    assert_eq!(processes_naming(d), Vec::<String>::new());
 }

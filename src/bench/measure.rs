@@ -1,11 +1,16 @@
 //! One timed run of a contender: its processes started directly (never through a shell), at most
 //! `at_once` at a time, and their wall time and CPU time (user and system of them and every
 //! descendant they waited for, from `getrusage(RUSAGE_CHILDREN)` before and after).
+//!
+//! SIGINT and SIGTERM do not end the bench at once: they are handed on to the running children,
+//! which stop as they do on an interrupt (pipov puts back what it had not finished), and the bench
+//! waits for them before it reports the interrupt.
 
 use std::fs::File;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -25,8 +30,33 @@ pub struct RunTimes {
     pub frame_seconds: Vec<(i64, f64)>,
 }
 
-/// How often a run with several processes looks for one that ended.
-const POLL: Duration = Duration::from_millis(5);
+/// How often a run looks for a process that ended, or an interrupt.
+const POLL: Duration = Duration::from_millis(10);
+
+/// The signal that asked the bench to stop (0: none yet).
+static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+extern "C" fn note_signal(signal: libc::c_int) {
+    STOP_SIGNAL.store(signal, Ordering::SeqCst);
+}
+
+/// From now on SIGINT and SIGTERM are noted, not fatal: [`run`] hands them on to its children.
+/// (A handler, unlike an ignored signal, is not inherited by the programs the bench starts.)
+pub fn catch_interrupts() {
+    let handler = note_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+fn stop_signal() -> Option<i32> {
+    match STOP_SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
 
 /// Run `launch` to its end; every process's standard error goes to `log` (appended, so that a
 /// failure can quote it). `name` names the contender in errors.
@@ -41,8 +71,18 @@ pub fn run(launch: &Launch, log: &Path, name: &str) -> Result<RunTimes, BenchErr
     let mut running: Vec<(Child, Option<i64>, Instant)> = Vec::new();
     let mut frame_seconds = Vec::new();
     let mut failed: Option<ExitStatus> = None;
+    let mut handed_on = false;
     loop {
-        while failed.is_none() && running.len() < launch.at_once.max(1) {
+        if let Some(signal) = stop_signal()
+            && !handed_on
+        {
+            handed_on = true;
+            for (child, _, _) in &running {
+                // SAFETY: kill only sends a signal, to a child not yet waited for.
+                unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+            }
+        }
+        while failed.is_none() && !handed_on && running.len() < launch.at_once.max(1) {
             let Some((inv, frame)) = pending.next() else {
                 break;
             };
@@ -58,12 +98,7 @@ pub fn run(launch: &Launch, log: &Path, name: &str) -> Result<RunTimes, BenchErr
         let mut i = 0;
         let mut any_ended = false;
         while i < running.len() {
-            let ended = if running.len() == 1 {
-                Some(running[i].0.wait())
-            } else {
-                running[i].0.try_wait().transpose()
-            };
-            match ended {
+            match running[i].0.try_wait().transpose() {
                 None => i += 1,
                 Some(status) => {
                     let (_, frame, at) = running.swap_remove(i);
@@ -86,6 +121,11 @@ pub fn run(launch: &Launch, log: &Path, name: &str) -> Result<RunTimes, BenchErr
         }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
+    if handed_on {
+        return Err(BenchError::Interrupted {
+            contender: name.into(),
+        });
+    }
     if let Some(status) = failed {
         return Err(BenchError::failed(name, status, log));
     }

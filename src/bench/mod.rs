@@ -55,7 +55,7 @@ pub enum BenchError {
         log: PathBuf,
         tail: String,
     },
-    #[error("{contender} was interrupted")]
+    #[error("interrupted while {contender} ran")]
     Interrupted { contender: String },
     #[error("cannot create the directory {path}: {source}")]
     Dir {
@@ -137,6 +137,7 @@ pub fn bench(
     on_event: &mut dyn FnMut(BenchEvent),
 ) -> Result<BenchReport, BenchError> {
     verify::check_outputs(job)?;
+    measure::catch_interrupts();
     let out = job.env.cwd.join(&cfg.out);
     make_dir(&out)?;
     let out = std::fs::canonicalize(&out).unwrap_or(out);
