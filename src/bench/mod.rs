@@ -11,6 +11,7 @@
 
 pub mod chart;
 pub mod contender;
+mod error;
 pub mod measure;
 pub mod metrics;
 pub mod output;
@@ -18,103 +19,30 @@ pub mod progress;
 pub mod results;
 
 use std::path::{Path, PathBuf};
-use std::process::ExitStatus;
 
 use crate::image::{self, FrameImage};
 use crate::job::Job;
 use crate::report::json::RunReport;
 use crate::run;
-use crate::verify::{self, VerifyError};
+use crate::verify;
 
 pub use contender::{Contender, STRATEGIES, strategy_args};
+pub use error::BenchError;
+pub use output::format_table;
 pub use progress::{BenchEvent, BenchProgress};
 pub use results::BenchReport;
 
-use contender::{Launch, Setup};
+use contender::Setup;
 use measure::RunTimes;
 use metrics::FrameError;
 use results::{BENCH_VERSION, ContenderResult, FrameResult, Reference};
-
-#[derive(Debug, thiserror::Error)]
-pub enum BenchError {
-    #[error(transparent)]
-    Verify(#[from] VerifyError),
-    #[error("povray not found ({0}): install it with `apt-get install povray`")]
-    PovrayMissing(PathBuf),
-    #[error("cannot find pipov's own binary: {0}")]
-    OwnBinary(std::io::Error),
-    #[error("cannot start {program}: {source}")]
-    Spawn {
-        program: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{contender} failed ({status}); its standard error ({log}) ends:\n{tail}")]
-    Failed {
-        contender: String,
-        status: String,
-        log: PathBuf,
-        tail: String,
-    },
-    #[error("interrupted while {contender} ran")]
-    Interrupted { contender: String },
-    #[error("cannot create the directory {path}: {source}")]
-    Dir {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("cannot write {path}: {source}")]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("cannot compare {contender}'s frame {path}: {why}")]
-    Frame {
-        contender: String,
-        path: PathBuf,
-        why: String,
-    },
-    #[error("cannot read {contender}'s run report {path}: {why}")]
-    Report {
-        contender: String,
-        path: PathBuf,
-        why: String,
-    },
-    #[error("cannot draw the charts: {0}")]
-    Chart(String),
-}
-
-impl BenchError {
-    /// A contender's process that ended badly, with the end of what it printed on `log`.
-    pub fn failed(contender: &str, status: ExitStatus, log: &Path) -> BenchError {
-        use std::os::unix::process::ExitStatusExt;
-        // POV-Ray and pipov exit 2 when interrupted; a signal ends a child the same way.
-        if status.code() == Some(2) || status.signal() == Some(libc::SIGINT) {
-            return BenchError::Interrupted {
-                contender: contender.into(),
-            };
-        }
-        let text = std::fs::read_to_string(log).unwrap_or_default();
-        let lines: Vec<&str> = text.lines().collect();
-        let tail = lines[lines.len().saturating_sub(15)..].join("\n");
-        BenchError::Failed {
-            contender: contender.into(),
-            status: status.to_string(),
-            log: log.to_path_buf(),
-            tail,
-        }
-    }
-
-    pub fn is_interrupted(&self) -> bool {
-        matches!(self, BenchError::Interrupted { .. })
-    }
-}
 
 /// What to bench.
 #[derive(Debug, Clone)]
 pub struct BenchConfig {
     /// The POV-Ray binary (a name is looked up on PATH).
     pub povray: PathBuf,
-    /// Where everything goes (created if missing).
+    /// Where everything goes (created if missing), relative to the job's directory.
     pub out: PathBuf,
     /// The contenders, in the order they run in each round.
     pub contenders: Vec<Contender>,
@@ -127,23 +55,62 @@ pub const JSON_FILE: &str = "bench.json";
 pub const CSV_FILE: &str = "bench.csv";
 pub const SVG_FILE: &str = "speed-accuracy.svg";
 pub const PNG_FILE: &str = "speed-accuracy.png";
-/// The reference frames (stock `+WT1`), beside each contender's own directory.
-pub const REFERENCE_DIR: &str = "reference";
 
-/// Bench `job` as `cfg` says, writing the results into `cfg.out`.
+/// Where everything of one bench goes (docs/BENCH.md, "Files in DIR").
+#[derive(Debug, Clone)]
+struct Layout {
+    out: PathBuf,
+}
+
+impl Layout {
+    /// The output directory, created, with its `logs/` and `reports/`.
+    fn create(out: PathBuf) -> Result<Layout, BenchError> {
+        make_dir(&out)?;
+        let out = std::fs::canonicalize(&out).unwrap_or(out);
+        let layout = Layout { out };
+        make_dir(&layout.out.join("logs"))?;
+        make_dir(&layout.out.join("reports"))?;
+        Ok(layout)
+    }
+
+    /// The reference frames (stock `+WT1`).
+    fn reference(&self) -> PathBuf {
+        self.out.join("reference")
+    }
+
+    /// A contender's own frames.
+    fn frames(&self, c: &Contender) -> PathBuf {
+        self.out.join(c.slug())
+    }
+
+    /// Where a contender's frames of the last round are: stock-wt1 with one round rendered
+    /// only the reference.
+    fn last_frames(&self, c: &Contender) -> PathBuf {
+        let own = self.frames(c);
+        if *c == Contender::StockWt1 && !own.exists() {
+            self.reference()
+        } else {
+            own
+        }
+    }
+
+    fn report(&self, c: &Contender) -> PathBuf {
+        self.out.join("reports").join(format!("{}.json", c.slug()))
+    }
+
+    fn log(&self, c: &Contender) -> PathBuf {
+        self.out.join("logs").join(format!("{}.stderr", c.slug()))
+    }
+}
+
+/// Bench `job` as `cfg` says, writing the results into `cfg.out`: the rounds, the comparison of
+/// every frame, the figures, the files.
 pub fn bench(
     job: &Job,
     cfg: &BenchConfig,
     on_event: &mut dyn FnMut(BenchEvent),
 ) -> Result<BenchReport, BenchError> {
     verify::check_outputs(job)?;
-    measure::catch_interrupts();
-    let out = job.env.cwd.join(&cfg.out);
-    make_dir(&out)?;
-    let out = std::fs::canonicalize(&out).unwrap_or(out);
-    for dir in [out.join("logs"), out.join("reports")] {
-        make_dir(&dir)?;
-    }
     let setup = Setup {
         povray: run::find_program(&cfg.povray)
             .ok_or_else(|| BenchError::PovrayMissing(cfg.povray.clone()))?,
@@ -152,21 +119,41 @@ pub fn bench(
         povray_args: job.options.args.clone(),
         frames: job.frames.clone(),
     };
-    let reference_dir = out.join(REFERENCE_DIR);
-    let wt1_is_contender = cfg.contenders.contains(&Contender::StockWt1);
+    let layout = Layout::create(job.env.cwd.join(&cfg.out))?;
+    measure::catch_interrupts();
+    let (reference, times) = render_rounds(cfg, &setup, &layout, on_event)?;
+    let errors = compare_all(job, cfg, &layout, on_event)?;
+    let report = figures(job, cfg, &layout, reference, times, errors)?;
+    on_event(BenchEvent::Step {
+        what: "charts".into(),
+    });
+    write_files(&layout, &report)?;
+    on_event(BenchEvent::Finished);
+    Ok(report)
+}
+
+/// Every round of every contender, in turn; the reference's times and each contender's times,
+/// round by round. The first round of stock-wt1 renders the reference; without stock-wt1 among
+/// the contenders, a run of its own does, first.
+fn render_rounds(
+    cfg: &BenchConfig,
+    setup: &Setup,
+    layout: &Layout,
+    on_event: &mut dyn FnMut(BenchEvent),
+) -> Result<(RunTimes, Vec<Vec<RunTimes>>), BenchError> {
     let rounds = cfg.rounds.max(1);
     let n = cfg.contenders.len();
+    let wt1_is_contender = cfg.contenders.contains(&Contender::StockWt1);
     on_event(BenchEvent::Started {
         steps: rounds * n + usize::from(!wt1_is_contender) + n + 1,
     });
-
     let mut reference = None;
     if !wt1_is_contender {
         on_event(BenchEvent::Step {
             what: "reference: stock-wt1".into(),
         });
-        let t = run_contender(&Contender::StockWt1, &setup, &out, &reference_dir)?;
-        reference = Some(t);
+        let wt1 = Contender::StockWt1;
+        reference = Some(run_contender(&wt1, setup, layout, &layout.reference())?);
     }
     let mut times: Vec<Vec<RunTimes>> = vec![Vec::new(); n];
     for round in 1..=rounds {
@@ -174,76 +161,20 @@ pub fn bench(
             on_event(BenchEvent::Step {
                 what: format!("round {round}/{rounds}: {c}"),
             });
-            // The first round of stock-wt1 renders the reference.
-            let dir = if *c == Contender::StockWt1 && reference.is_none() {
-                reference_dir.clone()
+            let renders_reference = *c == Contender::StockWt1 && reference.is_none();
+            let dir = if renders_reference {
+                layout.reference()
             } else {
-                out.join(c.slug())
+                layout.frames(c)
             };
-            let t = run_contender(c, &setup, &out, &dir)?;
-            if *c == Contender::StockWt1 && reference.is_none() {
+            let t = run_contender(c, setup, layout, &dir)?;
+            if renders_reference {
                 reference = Some(t.clone());
             }
             times[i].push(t);
         }
     }
-    let reference_times = reference.expect("the reference was rendered");
-
-    let mut contenders = Vec::new();
-    let errors = compare_all(job, cfg, &out, &reference_dir, on_event)?;
-    for ((c, runs), errors) in cfg.contenders.iter().zip(times).zip(errors) {
-        contenders.push(result_of(c, runs, errors, &out, &reference_dir)?);
-    }
-    let (baseline, baseline_wall_seconds) = baseline(&contenders, &reference_times);
-    for c in &mut contenders {
-        c.speedup = baseline_wall_seconds / c.wall_seconds.max(1e-9);
-    }
-    let points: Vec<(f64, f64)> = contenders
-        .iter()
-        .map(|c| (c.speedup, c.error.differing_share))
-        .collect();
-    let pareto_front = results::pareto_front(&points)
-        .into_iter()
-        .map(|i| contenders[i].name.clone())
-        .collect();
-    let report = BenchReport {
-        schema: "pipov-bench".into(),
-        version: BENCH_VERSION,
-        pipov_version: env!("CARGO_PKG_VERSION").into(),
-        povray_args: job.options.args.clone(),
-        out_dir: out.clone(),
-        rounds,
-        cores: run::cores(),
-        frames: job.frame_keys(),
-        width: job.options.width,
-        height: job.options.height,
-        reference: Reference {
-            contender: Contender::StockWt1.to_string(),
-            dir: reference_dir,
-            wall_seconds: reference_times.wall_seconds,
-            cpu_seconds: reference_times.cpu_seconds,
-        },
-        baseline,
-        baseline_wall_seconds,
-        pass: contenders.iter().all(|c| c.exact || !c.meant_exact),
-        contenders,
-        pareto_front,
-    };
-    on_event(BenchEvent::Step {
-        what: "charts".into(),
-    });
-    output::write_file(&out.join(JSON_FILE), &output::json(&report))?;
-    output::write_file(&out.join(CSV_FILE), &output::csv(&report))?;
-    output::write_file(
-        &out.join(SVG_FILE),
-        chart::svg(&report).map_err(BenchError::Chart)?.as_bytes(),
-    )?;
-    output::write_file(
-        &out.join(PNG_FILE),
-        &chart::png(&report).map_err(BenchError::Chart)?,
-    )?;
-    on_event(BenchEvent::Finished);
-    Ok(report)
+    Ok((reference.expect("the reference was rendered"), times))
 }
 
 fn make_dir(dir: &Path) -> Result<(), BenchError> {
@@ -258,7 +189,7 @@ fn make_dir(dir: &Path) -> Result<(), BenchError> {
 fn run_contender(
     c: &Contender,
     setup: &Setup,
-    out: &Path,
+    layout: &Layout,
     dir: &Path,
 ) -> Result<RunTimes, BenchError> {
     if dir.exists() {
@@ -268,35 +199,17 @@ fn run_contender(
         })?;
     }
     make_dir(dir)?;
-    let launch: Launch = contender::launch(c, setup, dir, &report_path(out, c));
-    let log = out.join("logs").join(format!("{}.stderr", c.slug()));
-    measure::run(&launch, &log, &c.to_string())
+    let launch = contender::launch(c, setup, dir, &layout.report(c));
+    measure::run(&launch, &layout.log(c), &c.to_string())
 }
 
-fn report_path(out: &Path, c: &Contender) -> PathBuf {
-    out.join("reports").join(format!("{}.json", c.slug()))
-}
-
-/// Where a contender's frames of the last round are (stock-wt1 with one round: the reference).
-fn frames_dir(c: &Contender, out: &Path, reference_dir: &Path) -> PathBuf {
-    let own = out.join(c.slug());
-    if *c == Contender::StockWt1 && !own.exists() {
-        reference_dir.to_path_buf()
-    } else {
-        own
-    }
-}
-
-/// Every contender's frames against the reference's, frame by frame (each reference frame read
-/// once).
+/// Every contender's frames of the last round against the reference's.
 fn compare_all(
     job: &Job,
     cfg: &BenchConfig,
-    out: &Path,
-    reference_dir: &Path,
+    layout: &Layout,
     on_event: &mut dyn FnMut(BenchEvent),
 ) -> Result<Vec<Vec<FrameError>>, BenchError> {
-    let keys = job.frame_keys();
     let read = |c: &Contender, path: &Path| -> Result<FrameImage, BenchError> {
         image::read_frame(path).map_err(|e| BenchError::Frame {
             contender: c.to_string(),
@@ -304,142 +217,162 @@ fn compare_all(
             why: e.to_string(),
         })
     };
-    let mut errors: Vec<Vec<FrameError>> = vec![Vec::new(); cfg.contenders.len()];
-    for (i, c) in cfg.contenders.iter().enumerate() {
+    let mut all = Vec::new();
+    for c in &cfg.contenders {
         on_event(BenchEvent::Step {
             what: format!("compare: {c}"),
         });
-        let dir = frames_dir(c, out, reference_dir);
-        for &frame in &keys {
-            let ref_path = job.options.output_path_in(reference_dir, frame);
+        let dir = layout.last_frames(c);
+        let mut errors = Vec::new();
+        for frame in job.frame_keys() {
+            let ref_path = job.options.output_path_in(&layout.reference(), frame);
             let reference = read(&Contender::StockWt1, &ref_path)?;
             let path = job.options.output_path_in(&dir, frame);
-            let e = metrics::frame_error(frame, &read(c, &path)?, &reference).map_err(|why| {
+            let image = read(c, &path)?;
+            let e = metrics::frame_error(frame, &image, &reference).map_err(|why| {
                 BenchError::Frame {
                     contender: c.to_string(),
                     path: path.clone(),
                     why,
                 }
             })?;
-            errors[i].push(e);
+            errors.push(e);
         }
+        all.push(errors);
     }
-    Ok(errors)
+    Ok(all)
 }
 
-/// One contender's figures (its speed-up is filled in once the baseline is known).
+/// The figures of the whole bench, from the times and the errors.
+fn figures(
+    job: &Job,
+    cfg: &BenchConfig,
+    layout: &Layout,
+    reference: RunTimes,
+    times: Vec<Vec<RunTimes>>,
+    errors: Vec<Vec<FrameError>>,
+) -> Result<BenchReport, BenchError> {
+    let (baseline, baseline_wall_seconds) = baseline(cfg, &times, &reference);
+    let mut contenders = Vec::new();
+    for ((c, runs), errors) in cfg.contenders.iter().zip(times).zip(errors) {
+        contenders.push(result_of(c, runs, errors, layout, baseline_wall_seconds)?);
+    }
+    let points: Vec<(f64, f64)> = contenders
+        .iter()
+        .map(|c| (c.speedup, c.error.differing_share))
+        .collect();
+    let pareto_front = results::pareto_front(&points)
+        .into_iter()
+        .map(|i| contenders[i].name.clone())
+        .collect();
+    Ok(BenchReport {
+        schema: "pipov-bench".into(),
+        version: BENCH_VERSION,
+        pipov_version: env!("CARGO_PKG_VERSION").into(),
+        povray_args: job.options.args.clone(),
+        out_dir: layout.out.clone(),
+        rounds: cfg.rounds.max(1),
+        cores: run::cores(),
+        frames: job.frame_keys(),
+        width: job.options.width,
+        height: job.options.height,
+        reference: Reference {
+            contender: Contender::StockWt1.to_string(),
+            dir: layout.reference(),
+            wall_seconds: reference.wall_seconds,
+            cpu_seconds: reference.cpu_seconds,
+        },
+        baseline,
+        baseline_wall_seconds,
+        pass: contenders.iter().all(|c| c.exact || !c.meant_exact),
+        contenders,
+        pareto_front,
+    })
+}
+
+/// `stock`'s median wall time if it ran, else `stock-wt1`'s (the reference run's if it is not
+/// a contender).
+fn baseline(cfg: &BenchConfig, times: &[Vec<RunTimes>], reference: &RunTimes) -> (String, f64) {
+    for c in [Contender::Stock, Contender::StockWt1] {
+        if let Some(i) = cfg.contenders.iter().position(|x| *x == c) {
+            return (c.to_string(), median_wall(&times[i]));
+        }
+    }
+    (Contender::StockWt1.to_string(), reference.wall_seconds)
+}
+
+fn median_wall(runs: &[RunTimes]) -> f64 {
+    results::median(&runs.iter().map(|t| t.wall_seconds).collect::<Vec<_>>())
+}
+
+/// A pipov contender's run report of its last round.
+fn read_report(c: &Contender, path: &Path) -> Result<RunReport, BenchError> {
+    let err = |why: String| BenchError::Report {
+        contender: c.to_string(),
+        path: path.to_path_buf(),
+        why,
+    };
+    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    serde_json::from_slice(&bytes).map_err(|e| err(e.to_string()))
+}
+
+/// One contender's figures.
 fn result_of(
     c: &Contender,
     runs: Vec<RunTimes>,
     errors: Vec<FrameError>,
-    out: &Path,
-    reference_dir: &Path,
+    layout: &Layout,
+    baseline_wall_seconds: f64,
 ) -> Result<ContenderResult, BenchError> {
-    let report_file = report_path(out, c);
-    let report: Option<RunReport> = if c.is_pipov() {
-        let text = std::fs::read(&report_file).map_err(|e| BenchError::Report {
-            contender: c.to_string(),
-            path: report_file.clone(),
-            why: e.to_string(),
-        })?;
-        Some(
-            serde_json::from_slice(&text).map_err(|e| BenchError::Report {
-                contender: c.to_string(),
-                path: report_file.clone(),
-                why: e.to_string(),
-            })?,
-        )
-    } else {
-        None
-    };
+    let report = c
+        .is_pipov()
+        .then(|| read_report(c, &layout.report(c)))
+        .transpose()?;
     let last = runs.last();
+    let frame_seconds = |frame: Option<i64>| match (&report, last) {
+        (Some(r), _) => results::frame_seconds(r, frame),
+        (None, Some(t)) => frame
+            .and_then(|f| t.frame_seconds.iter().find(|(n, _)| *n == f))
+            .map(|(_, s)| *s),
+        (None, None) => None,
+    };
+    let error = metrics::summarise(&errors);
     let frames = errors
         .into_iter()
-        .map(|error| {
-            let seconds = match (&report, last) {
-                (Some(r), _) => results::frame_seconds(r, error.frame),
-                (None, Some(t)) => error
-                    .frame
-                    .and_then(|f| t.frame_seconds.iter().find(|(n, _)| *n == f))
-                    .map(|(_, s)| *s),
-                (None, None) => None,
-            };
-            FrameResult { error, seconds }
+        .map(|error| FrameResult {
+            seconds: frame_seconds(error.frame),
+            error,
         })
-        .collect::<Vec<_>>();
-    let frame_errors: Vec<FrameError> = frames.iter().map(|f| f.error.clone()).collect();
-    let error = metrics::summarise(&frame_errors);
-    let wall: Vec<f64> = runs.iter().map(|t| t.wall_seconds).collect();
+        .collect();
+    let wall_seconds = median_wall(&runs);
     let cpu: Vec<f64> = runs.iter().map(|t| t.cpu_seconds).collect();
     Ok(ContenderResult {
         name: c.to_string(),
         meant_exact: c.meant_exact(),
         exact: error.differing_pixels == 0,
-        dir: frames_dir(c, out, reference_dir),
-        report: report.is_some().then_some(report_file),
+        dir: layout.last_frames(c),
+        report: report.as_ref().map(|_| layout.report(c)),
         mode: report
             .as_ref()
             .and_then(|r| r.mode)
             .map(|m| format!("{m:?}")),
-        wall_seconds: results::median(&wall),
+        wall_seconds,
         cpu_seconds: results::median(&cpu),
         runs,
-        speedup: 0.0,
+        speedup: baseline_wall_seconds / wall_seconds.max(1e-9),
         error,
         frames,
         incremental: report.as_ref().and_then(results::mark_shares),
     })
 }
 
-/// `stock`'s median wall time if it ran, else `stock-wt1`'s (the reference run's if it is not
-/// a contender).
-fn baseline(contenders: &[ContenderResult], reference: &RunTimes) -> (String, f64) {
-    for name in ["stock", "stock-wt1"] {
-        if let Some(c) = contenders.iter().find(|c| c.name == name) {
-            return (name.into(), c.wall_seconds);
-        }
-    }
-    ("stock-wt1".into(), reference.wall_seconds)
-}
-
-/// The human summary: one line per contender.
-pub fn format_table(r: &BenchReport) -> String {
-    let mut s = format!(
-        "{} round(s) on {} cores; median wall and CPU time; speed-up over {}; every frame \
-         against stock +WT1\n",
-        r.rounds, r.cores, r.baseline
-    );
-    s.push_str(&format!(
-        "{:<20} {:>9} {:>9} {:>8} {:>12} {:>9} {:>9} {:>8}  {}\n",
-        "contender",
-        "wall s",
-        "cpu s",
-        "speed-up",
-        "differing",
-        "max diff",
-        "PSNR dB",
-        "SSIM",
-        "exact"
-    ));
-    for c in &r.contenders {
-        let e = &c.error;
-        s.push_str(&format!(
-            "{:<20} {:>9.2} {:>9.2} {:>7.2}x {:>12} {:>9} {:>9} {:>8.5}  {}\n",
-            c.name,
-            c.wall_seconds,
-            c.cpu_seconds,
-            c.speedup,
-            e.differing_pixels,
-            e.max_channel_diff,
-            e.worst_psnr.map_or("inf".into(), |p| format!("{p:.2}")),
-            e.worst_ssim,
-            match (c.exact, c.meant_exact) {
-                (true, _) => "yes",
-                (false, true) => "NO (meant to be exact)",
-                (false, false) => "no",
-            }
-        ));
-    }
-    s.push_str(&format!("Pareto front: {}\n", r.pareto_front.join(", ")));
-    s
+/// `bench.json`, `bench.csv` and the charts, each written whole.
+fn write_files(layout: &Layout, report: &BenchReport) -> Result<(), BenchError> {
+    let out = &layout.out;
+    output::write_file(&out.join(JSON_FILE), &output::json(report))?;
+    output::write_file(&out.join(CSV_FILE), &output::csv(report))?;
+    let svg = chart::svg(report).map_err(BenchError::Chart)?;
+    output::write_file(&out.join(SVG_FILE), svg.as_bytes())?;
+    let png = chart::png(report).map_err(BenchError::Chart)?;
+    output::write_file(&out.join(PNG_FILE), &png)
 }

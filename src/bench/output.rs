@@ -7,6 +7,48 @@ use std::path::Path;
 use super::BenchError;
 use super::results::BenchReport;
 
+/// The human summary: one line per contender.
+pub fn format_table(r: &BenchReport) -> String {
+    let mut s = format!(
+        "{} round(s) on {} cores; median wall and CPU time; speed-up over {}; every frame \
+         against stock +WT1\n",
+        r.rounds, r.cores, r.baseline
+    );
+    s.push_str(&format!(
+        "{:<20} {:>9} {:>9} {:>8} {:>12} {:>9} {:>9} {:>8}  {}\n",
+        "contender",
+        "wall s",
+        "cpu s",
+        "speed-up",
+        "differing",
+        "max diff",
+        "PSNR dB",
+        "SSIM",
+        "exact"
+    ));
+    for c in &r.contenders {
+        let e = &c.error;
+        s.push_str(&format!(
+            "{:<20} {:>9.2} {:>9.2} {:>7.2}x {:>12} {:>9} {:>9} {:>8.5}  {}\n",
+            c.name,
+            c.wall_seconds,
+            c.cpu_seconds,
+            c.speedup,
+            e.differing_pixels,
+            e.max_channel_diff,
+            e.worst_psnr.map_or("inf".into(), |p| format!("{p:.2}")),
+            e.worst_ssim,
+            match (c.exact, c.meant_exact) {
+                (true, _) => "yes",
+                (false, true) => "NO (meant to be exact)",
+                (false, false) => "no",
+            }
+        ));
+    }
+    s.push_str(&format!("Pareto front: {}\n", r.pareto_front.join(", ")));
+    s
+}
+
 pub fn json(report: &BenchReport) -> Vec<u8> {
     let mut text = serde_json::to_vec_pretty(report).expect("bench reports serialise");
     text.push(b'\n');
