@@ -56,6 +56,22 @@ fn csv_rows(path: &Path) -> Vec<(String, String)> {
         .collect()
 }
 
+/// `runs.jsonl`'s (round, contender) pairs, in the order the runs ended.
+fn runs(out: &Path) -> Vec<(u64, String)> {
+    std::fs::read_to_string(out.join("runs.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            assert!(v["wall_seconds"].as_f64().unwrap() > 0.0, "{l}");
+            (
+                v["round"].as_u64().unwrap(),
+                v["contender"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
 fn assert_charts(out: &Path, labels: &[&str]) {
     let png = image::open(out.join("speed-accuracy.png")).unwrap();
     assert_eq!((png.width(), png.height()), (1400, 1050));
@@ -100,6 +116,15 @@ fn exact_contenders_give_no_differing_pixel() {
     assert_eq!(rows[0], ("stock-wt1".to_string(), "1".to_string()));
     assert_eq!(rows[8], ("incremental:exact".to_string(), "3".to_string()));
     assert_charts(&out, &["stock-wt1", "complete", "incremental:exact"]);
+    let round = |name: &str| (1, name.to_string());
+    assert_eq!(
+        runs(&out),
+        [
+            round("stock-wt1"),
+            round("complete"),
+            round("incremental:exact")
+        ]
+    );
     // The table on standard output names every contender.
     let table = String::from_utf8_lossy(&r.stdout);
     assert!(
@@ -133,6 +158,14 @@ fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
     assert!(doc["contenders"][0]["error"]["differing_pixels"].is_u64());
     assert_eq!(csv_rows(&out.join("bench.csv")).len(), 2 * 3);
     assert_charts(&out, &["stock", "xargs"]);
+    assert_eq!(
+        runs(&out),
+        [
+            (0, "stock-wt1".into()),
+            (1, "stock".into()),
+            (1, "xargs".into())
+        ]
+    );
     // Progress goes to standard error, a line per step off a terminal.
     assert!(stderr(&r).contains("round 1/1: xargs"), "{}", stderr(&r));
 }

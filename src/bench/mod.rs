@@ -55,6 +55,8 @@ pub const JSON_FILE: &str = "bench.json";
 pub const CSV_FILE: &str = "bench.csv";
 pub const SVG_FILE: &str = "speed-accuracy.svg";
 pub const PNG_FILE: &str = "speed-accuracy.png";
+/// Each run's times, written as soon as it ends: what a bench that fails later still leaves.
+pub const RUNS_FILE: &str = "runs.jsonl";
 
 /// Where everything of one bench goes (docs/BENCH.md, "Files in DIR").
 #[derive(Debug, Clone)]
@@ -98,6 +100,11 @@ impl Layout {
         self.out.join("reports").join(format!("{}.json", c.slug()))
     }
 
+    /// Every run's times, a JSON line each as the run ends.
+    fn runs(&self) -> PathBuf {
+        self.out.join(RUNS_FILE)
+    }
+
     fn log(&self, c: &Contender) -> PathBuf {
         self.out.join("logs").join(format!("{}.stderr", c.slug()))
     }
@@ -120,6 +127,7 @@ pub fn bench(
         frames: job.frames.clone(),
     };
     let layout = Layout::create(job.env.cwd.join(&cfg.out))?;
+    output::write_file(&layout.runs(), b"")?;
     measure::catch_interrupts();
     let (reference, times) = render_rounds(cfg, &setup, &layout, on_event)?;
     let errors = compare_all(job, cfg, &layout, on_event)?;
@@ -153,7 +161,9 @@ fn render_rounds(
             what: "reference: stock-wt1".into(),
         });
         let wt1 = Contender::StockWt1;
-        reference = Some(run_contender(&wt1, setup, layout, &layout.reference())?);
+        let t = run_contender(&wt1, setup, layout, &layout.reference())?;
+        output::append_run(&layout.runs(), 0, &wt1, &t)?;
+        reference = Some(t);
     }
     let mut times: Vec<Vec<RunTimes>> = vec![Vec::new(); n];
     for round in 1..=rounds {
@@ -168,6 +178,7 @@ fn render_rounds(
                 layout.frames(c)
             };
             let t = run_contender(c, setup, layout, &dir)?;
+            output::append_run(&layout.runs(), round, c, &t)?;
             if renders_reference {
                 reference = Some(t.clone());
             }

@@ -5,6 +5,8 @@ use std::io::Write;
 use std::path::Path;
 
 use super::BenchError;
+use super::contender::Contender;
+use super::measure::RunTimes;
 use super::results::BenchReport;
 
 /// The human summary: one line per contender.
@@ -87,6 +89,38 @@ pub fn csv(report: &BenchReport) -> Vec<u8> {
         }
     }
     s.into_bytes()
+}
+
+/// One line of `runs.jsonl`: a run's times as soon as it ended (round 0: the reference's own
+/// run).
+pub fn run_line(round: usize, contender: &Contender, times: &RunTimes) -> String {
+    let line = serde_json::json!({
+        "round": round,
+        "contender": contender.to_string(),
+        "wall_seconds": times.wall_seconds,
+        "cpu_seconds": times.cpu_seconds,
+    });
+    format!("{line}\n")
+}
+
+/// Append a run's line to `path`, synced, so that it survives a bench that fails later.
+pub fn append_run(
+    path: &Path,
+    round: usize,
+    contender: &Contender,
+    times: &RunTimes,
+) -> Result<(), BenchError> {
+    let err = |source| BenchError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(err)?;
+    f.write_all(run_line(round, contender, times).as_bytes())
+        .and_then(|_| f.sync_data())
+        .map_err(err)
 }
 
 /// Write `bytes` to `path` whole.
