@@ -598,17 +598,9 @@ fn bench(b: &BenchArgs) -> Result<(), Error> {
     if !b.quiet {
         out(&bench::format_table(&report))?;
     }
-    let wrong: Vec<_> = report.contenders.iter().filter(|c| c.meant_exact).collect();
-    match wrong
-        .iter()
-        .map(|c| c.error.frames_differing)
-        .sum::<usize>()
-    {
-        0 => Ok(()),
-        bad => Err(Error::Mismatch {
-            bad,
-            total: wrong.iter().map(|c| c.error.frames).sum(),
-        }),
+    match report.exact_frames_differing() {
+        (0, _) => Ok(()),
+        (bad, total) => Err(Error::Mismatch { bad, total }),
     }
 }
 

@@ -38,6 +38,17 @@ pub struct BenchReport {
     pub pass: bool,
 }
 
+impl BenchReport {
+    /// Frames that differ from the reference among those of the contenders meant to be exact,
+    /// and how many frames those contenders rendered.
+    pub fn exact_frames_differing(&self) -> (usize, usize) {
+        let exact = self.contenders.iter().filter(|c| c.meant_exact);
+        exact.fold((0, 0), |(bad, total), c| {
+            (bad + c.error.frames_differing, total + c.error.frames)
+        })
+    }
+}
+
 /// The frames everything is compared with: stock POV-Ray with `+WT1`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Reference {
