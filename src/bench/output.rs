@@ -140,3 +140,52 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), BenchError> {
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::results::sample;
+
+    #[test]
+    fn the_json_validates_against_its_schema() {
+        let schema: serde_json::Value =
+            serde_json::from_str(include_str!("../../docs/bench-schema.json")).unwrap();
+        let v = jsonschema::validator_for(&schema).unwrap();
+        let doc: serde_json::Value = serde_json::from_slice(&json(&sample::report())).unwrap();
+        let errors: Vec<String> = v
+            .iter_errors(&doc)
+            .map(|e| format!("{e} at {}", e.instance_path))
+            .collect();
+        assert!(errors.is_empty(), "{errors:#?}");
+        // An approximate contender's PSNR is a number; an exact one's is null (infinite).
+        assert_eq!(doc["contenders"][3]["frames"][0]["psnr"], 40.0);
+        assert!(doc["contenders"][1]["frames"][0]["psnr"].is_null());
+    }
+
+    #[test]
+    fn one_csv_row_per_contender_and_frame() {
+        let text = String::from_utf8(csv(&sample::report())).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], CSV_HEADER);
+        assert_eq!(lines.len(), 1 + 5 * 4);
+        let columns = CSV_HEADER.split(',').count();
+        assert!(lines.iter().all(|l| l.split(',').count() == columns));
+        assert!(lines[1].starts_with("stock,false,false,10.000,15.000,1.0000,1,10000,1,"));
+        assert!(lines[5].contains(",inf,1.000000,"), "{}", lines[5]);
+    }
+
+    #[test]
+    fn a_run_line_is_one_json_object() {
+        let t = RunTimes {
+            wall_seconds: 1.5,
+            cpu_seconds: 0.5,
+            frame_seconds: Vec::new(),
+        };
+        let line = run_line(2, &Contender::Xargs, &t);
+        assert!(line.ends_with('\n') && line.lines().count() == 1);
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+        assert_eq!(v["round"], 2);
+        assert_eq!(v["contender"], "xargs");
+        assert_eq!(v["wall_seconds"], 1.5);
+    }
+}

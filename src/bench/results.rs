@@ -161,9 +161,103 @@ pub fn mark_shares(report: &RunReport) -> Option<MarkShares> {
     })
 }
 
+/// A made-up bench for tests of what is drawn and counted.
+#[cfg(test)]
+pub mod sample {
+    use super::*;
+    use crate::bench::metrics;
+
+    /// A bench of 4 frames: stock, two exact contenders and two approximate ones.
+    pub fn report() -> BenchReport {
+        let contender = |name: &str, speedup: f64, differing: u64, marks: bool| {
+            let frames: Vec<FrameResult> = (1..=4)
+                .map(|f| FrameResult {
+                    error: FrameError {
+                        frame: Some(f),
+                        pixels: 10_000,
+                        differing_pixels: differing * f as u64,
+                        differing_share: (differing * f as u64) as f64 / 1e4,
+                        max_channel_diff: if differing > 0 { 40 } else { 0 },
+                        mean_abs_error: differing as f64 / 1e3,
+                        psnr: (differing > 0).then_some(40.0),
+                        ssim: if differing > 0 { 0.99 } else { 1.0 },
+                    },
+                    seconds: Some(1.0 / speedup),
+                })
+                .collect();
+            let errors: Vec<FrameError> = frames.iter().map(|f| f.error.clone()).collect();
+            ContenderResult {
+                name: name.into(),
+                meant_exact: differing == 0,
+                exact: differing == 0,
+                dir: "/b".into(),
+                report: None,
+                mode: None,
+                runs: vec![RunTimes {
+                    wall_seconds: 10.0 / speedup,
+                    cpu_seconds: 15.0,
+                    frame_seconds: Vec::new(),
+                }],
+                wall_seconds: 10.0 / speedup,
+                cpu_seconds: 15.0,
+                speedup,
+                error: metrics::summarise(&errors),
+                frames,
+                incremental: marks.then_some(MarkShares {
+                    marked_share: 0.29,
+                    changed_share: 0.042,
+                    rendered_share: 0.33,
+                    changed_block_share: 0.147,
+                }),
+            }
+        };
+        BenchReport {
+            schema: "pipov-bench".into(),
+            version: 1,
+            pipov_version: "0".into(),
+            povray_args: vec!["demo.ini".into()],
+            out_dir: "/b".into(),
+            rounds: 3,
+            cores: 2,
+            frames: (1..=4).map(Some).collect(),
+            width: 100,
+            height: 100,
+            reference: Reference {
+                contender: "stock-wt1".into(),
+                dir: "/b/reference".into(),
+                wall_seconds: 14.0,
+                cpu_seconds: 14.0,
+            },
+            baseline: "stock".into(),
+            baseline_wall_seconds: 10.0,
+            contenders: vec![
+                contender("stock", 1.0, 1, false),
+                contender("complete", 1.37, 0, false),
+                contender("incremental:exact", 1.29, 0, true),
+                contender("incremental:centre", 1.9, 3, true),
+                contender("incremental:boxes", 2.6, 40, true),
+            ],
+            pareto_front: vec![
+                "complete".into(),
+                "incremental:centre".into(),
+                "incremental:boxes".into(),
+            ],
+            pass: true,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn differing_frames_of_exact_contenders_are_counted() {
+        let mut r = sample::report();
+        assert_eq!(r.exact_frames_differing(), (0, 8));
+        r.contenders[1].error.frames_differing = 2;
+        assert_eq!(r.exact_frames_differing(), (2, 8));
+    }
 
     #[test]
     fn medians() {
