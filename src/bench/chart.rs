@@ -319,7 +319,7 @@ fn seconds_per_frame<DB: DrawingBackend>(
         .flat_map(|c| c.frames.iter().filter_map(|f| f.seconds))
         .fold(0.0, f64::max);
     let mut chart = ChartBuilder::on(area)
-        .caption("seconds per frame (task time)", font(18))
+        .caption("seconds per frame (its processes' time)", font(18))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
@@ -445,7 +445,14 @@ fn marked_against_changed<DB: DrawingBackend>(
                 String::new()
             }
         })
-        .y_label_formatter(&|v| format!("{}%", trim(*v * 100.0)))
+        // Room above the bars for the legend, but no share above 100%.
+        .y_label_formatter(&|v| {
+            if *v <= 1.0 + 1e-9 {
+                format!("{}%", trim(*v * 100.0))
+            } else {
+                String::new()
+            }
+        })
         .axis_desc_style(font(14))
         .label_style(font(12))
         .draw()?;
