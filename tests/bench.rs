@@ -237,3 +237,38 @@ fn an_interrupt_stops_the_contender_and_ends_with_status_2() {
     assert!(!d.join("out/bench.json").exists());
     assert_eq!(processes_naming(d), Vec::<String>::new());
 }
+
+#[test]
+fn a_failing_contender_is_named_with_what_it_printed() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let fake = d.join("fake-povray");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\necho \"File 'orbit.pov' line 3: Parse Error: made up\" >&2\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let fake = fake.to_string_lossy().into_owned();
+    let r = pipov(
+        d,
+        &[
+            "bench",
+            "orbit.ini",
+            "+KFF2",
+            "--out",
+            "out",
+            "--povray",
+            &fake,
+            "--contenders",
+            "stock",
+        ],
+    );
+    assert_eq!(r.status.code(), Some(1));
+    let e = stderr(&r);
+    assert!(e.contains("stock-wt1 failed"), "{e}");
+    assert!(e.contains("Parse Error: made up"), "{e}");
+    assert!(d.join("out/logs/stock-wt1.stderr").is_file());
+    assert!(!d.join("out/bench.json").exists());
+}
