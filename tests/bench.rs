@@ -137,6 +137,9 @@ fn exact_contenders_give_no_differing_pixel() {
 fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
+    // What is already in a contender's directory stays, but for its frames.
+    std::fs::create_dir_all(d.join("out/xargs")).unwrap();
+    std::fs::write(d.join("out/xargs/notes.txt"), "mine").unwrap();
     let r = bench(d, "stock,xargs");
     assert!(r.status.success(), "{}", stderr(&r));
     let out = d.join("out");
@@ -157,6 +160,7 @@ fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
     // Stock's measured error is there (orbit is deterministic: 0).
     assert!(doc["contenders"][0]["error"]["differing_pixels"].is_u64());
     assert_eq!(csv_rows(&out.join("bench.csv")).len(), 2 * 3);
+    assert_eq!(std::fs::read_to_string(out.join("xargs/notes.txt")).unwrap(), "mine");
     assert_charts(&out, &["stock", "xargs"]);
     assert_eq!(
         runs(&out),

@@ -62,14 +62,24 @@ pub const RUNS_FILE: &str = "runs.jsonl";
 #[derive(Debug, Clone)]
 struct Layout {
     out: PathBuf,
+    /// The file name of each frame, as POV-Ray names it in any directory.
+    frame_names: Vec<PathBuf>,
 }
 
 impl Layout {
     /// The output directory, created, with its `logs/` and `reports/`.
-    fn create(out: PathBuf) -> Result<Layout, BenchError> {
+    fn create(out: PathBuf, job: &Job) -> Result<Layout, BenchError> {
         make_dir(&out)?;
         let out = std::fs::canonicalize(&out).unwrap_or(out);
-        let layout = Layout { out };
+        let frame_names = job
+            .frame_keys()
+            .into_iter()
+            .filter_map(|f| {
+                let path = job.options.output_path_in(&out, f);
+                path.file_name().map(PathBuf::from)
+            })
+            .collect();
+        let layout = Layout { out, frame_names };
         make_dir(&layout.out.join("logs"))?;
         make_dir(&layout.out.join("reports"))?;
         Ok(layout)
@@ -126,7 +136,7 @@ pub fn bench(
         povray_args: job.options.args.clone(),
         frames: job.frames.clone(),
     };
-    let layout = Layout::create(job.env.cwd.join(&cfg.out))?;
+    let layout = Layout::create(job.env.cwd.join(&cfg.out), job)?;
     output::write_file(&layout.runs(), b"")?;
     measure::catch_interrupts();
     let (reference, times) = render_rounds(cfg, &setup, &layout, on_event)?;
@@ -195,21 +205,28 @@ fn make_dir(dir: &Path) -> Result<(), BenchError> {
     })
 }
 
-/// One timed run of `c` into `dir` (emptied first, so that no frame of an earlier round can
-/// stand in for a missing one).
+/// One timed run of `c` into `dir`. Its frames of an earlier round are removed first, so that
+/// none can stand in for one this run does not write; nothing else in `dir` is touched (it may
+/// be a directory of the user's).
 fn run_contender(
     c: &Contender,
     setup: &Setup,
     layout: &Layout,
     dir: &Path,
 ) -> Result<RunTimes, BenchError> {
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(|source| BenchError::Dir {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
     make_dir(dir)?;
+    for name in &layout.frame_names {
+        let frame = dir.join(name);
+        match std::fs::remove_file(&frame) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(BenchError::Write {
+                    path: frame,
+                    source: e,
+                });
+            }
+            _ => {}
+        }
+    }
     let launch = contender::launch(c, setup, dir, &layout.report(c));
     measure::run(&launch, &layout.log(c), &c.to_string())
 }
