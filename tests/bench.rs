@@ -160,7 +160,10 @@ fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
     // Stock's measured error is there (orbit is deterministic: 0).
     assert!(doc["contenders"][0]["error"]["differing_pixels"].is_u64());
     assert_eq!(csv_rows(&out.join("bench.csv")).len(), 2 * 3);
-    assert_eq!(std::fs::read_to_string(out.join("xargs/notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(out.join("xargs/notes.txt")).unwrap(),
+        "mine"
+    );
     assert_charts(&out, &["stock", "xargs"]);
     assert_eq!(
         runs(&out),
@@ -234,7 +237,7 @@ fn an_interrupt_stops_the_contender_and_ends_with_status_2() {
     let r = child.wait_with_output().unwrap();
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(
-        stderr(&r).contains("interrupted while stock-wt1 ran"),
+        stderr(&r).contains("interrupted during the run of stock-wt1"),
         "{}",
         stderr(&r)
     );

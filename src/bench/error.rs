@@ -25,8 +25,9 @@ pub enum BenchError {
         log: PathBuf,
         tail: String,
     },
-    #[error("interrupted while {contender} ran")]
-    Interrupted { contender: String },
+    /// `during`: what the bench was doing ("the run of stock-wt1").
+    #[error("interrupted during {during}")]
+    Interrupted { during: String },
     #[error("cannot create the directory {path}: {source}")]
     Dir {
         path: PathBuf,
@@ -60,7 +61,7 @@ impl BenchError {
         // POV-Ray and pipov exit 2 when interrupted; a signal ends a child the same way.
         if status.code() == Some(2) || status.signal() == Some(libc::SIGINT) {
             return BenchError::Interrupted {
-                contender: contender.into(),
+                during: format!("the run of {contender}"),
             };
         }
         let text = std::fs::read_to_string(log).unwrap_or_default();

@@ -58,6 +58,14 @@ fn stop_signal() -> Option<i32> {
     }
 }
 
+/// An interrupt error if SIGINT or SIGTERM arrived while the bench did `during` (no child ran).
+pub fn check_interrupt(during: impl Fn() -> String) -> Result<(), BenchError> {
+    match stop_signal() {
+        Some(_) => Err(BenchError::Interrupted { during: during() }),
+        None => Ok(()),
+    }
+}
+
 /// Run `launch` to its end; every process's standard error goes to `log` (appended, so that a
 /// failure can quote it). `name` names the contender in errors.
 pub fn run(launch: &Launch, log: &Path, name: &str) -> Result<RunTimes, BenchError> {
@@ -123,7 +131,7 @@ pub fn run(launch: &Launch, log: &Path, name: &str) -> Result<RunTimes, BenchErr
     let wall_seconds = started.elapsed().as_secs_f64();
     if handed_on {
         return Err(BenchError::Interrupted {
-            contender: name.into(),
+            during: format!("the run of {name}"),
         });
     }
     if let Some(status) = failed {

@@ -142,6 +142,7 @@ pub fn bench(
     let (reference, times) = render_rounds(cfg, &setup, &layout, on_event)?;
     let errors = compare_all(job, cfg, &layout, on_event)?;
     let report = figures(job, cfg, &layout, reference, times, errors)?;
+    measure::check_interrupt(|| "the comparisons".into())?;
     on_event(BenchEvent::Step {
         what: "charts".into(),
     });
@@ -247,6 +248,7 @@ fn compare_all(
     };
     let mut all = Vec::new();
     for c in &cfg.contenders {
+        measure::check_interrupt(|| format!("the comparison of {c}"))?;
         on_event(BenchEvent::Step {
             what: format!("compare: {c}"),
         });
