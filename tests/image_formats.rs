@@ -426,6 +426,8 @@ fn compare_detects_changed_pixels_and_chunks() {
         assert_eq!(c.max_channel_diff, 7, "{name}: {c:?}");
         let expected = 10.0 * (255.0f64 * 255.0 / (49.0 / (64.0 * 48.0 * 3.0))).log10();
         assert!((c.psnr.unwrap() - expected).abs() < 1e-9, "{name}: {c:?}");
+        let mean = 7.0 / (64.0 * 48.0 * 3.0);
+        assert!((c.mean_abs_error - mean).abs() < 1e-12, "{name}: {c:?}");
         assert!(c.chunk_differences.is_empty(), "{name}: {c:?}");
         assert_eq!(compare(stock, stock).unwrap().psnr, None);
     }
