@@ -5,6 +5,10 @@
 //! changed pixels of incremental runs). The text is drawn with DejaVu Sans compiled into the
 //! binary (assets/fonts), so the PNG needs no installed font. Pure: returns bytes, writes nothing.
 
+mod axis;
+mod frames;
+mod scatter;
+
 use std::sync::Once;
 
 use plotters::coord::Shift;
@@ -12,9 +16,7 @@ use plotters::prelude::*;
 
 use super::results::BenchReport;
 
-mod axis;
-mod frames;
-mod scatter;
+/// The figure's size in pixels.
 pub const WIDTH: u32 = 1400;
 pub const HEIGHT: u32 = 1050;
 
