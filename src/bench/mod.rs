@@ -12,6 +12,7 @@
 pub mod chart;
 pub mod contender;
 mod error;
+mod layout;
 pub mod measure;
 pub mod metrics;
 pub mod output;
@@ -33,6 +34,7 @@ pub use progress::{BenchEvent, BenchProgress};
 pub use results::BenchReport;
 
 use contender::Setup;
+use layout::{Layout, make_dir};
 use measure::RunTimes;
 use metrics::FrameError;
 use results::{BENCH_VERSION, ContenderResult, FrameResult, Reference};
@@ -57,68 +59,6 @@ pub const SVG_FILE: &str = "speed-accuracy.svg";
 pub const PNG_FILE: &str = "speed-accuracy.png";
 /// Each run's times, written as soon as it ends: what a bench that fails later still leaves.
 pub const RUNS_FILE: &str = "runs.jsonl";
-
-/// Where everything of one bench goes (docs/BENCH.md, "Files in DIR").
-#[derive(Debug, Clone)]
-struct Layout {
-    out: PathBuf,
-    /// The file name of each frame, as POV-Ray names it in any directory.
-    frame_names: Vec<PathBuf>,
-}
-
-impl Layout {
-    /// The output directory, created, with its `logs/` and `reports/`.
-    fn create(out: PathBuf, job: &Job) -> Result<Layout, BenchError> {
-        make_dir(&out)?;
-        let out = std::fs::canonicalize(&out).unwrap_or(out);
-        let frame_names = job
-            .frame_keys()
-            .into_iter()
-            .filter_map(|f| {
-                let path = job.options.output_path_in(&out, f);
-                path.file_name().map(PathBuf::from)
-            })
-            .collect();
-        let layout = Layout { out, frame_names };
-        make_dir(&layout.out.join("logs"))?;
-        make_dir(&layout.out.join("reports"))?;
-        Ok(layout)
-    }
-
-    /// The reference frames (stock `+WT1`).
-    fn reference(&self) -> PathBuf {
-        self.out.join("reference")
-    }
-
-    /// A contender's own frames.
-    fn frames(&self, c: &Contender) -> PathBuf {
-        self.out.join(c.slug())
-    }
-
-    /// Where a contender's frames of the last round are: stock-wt1 with one round rendered
-    /// only the reference.
-    fn last_frames(&self, c: &Contender) -> PathBuf {
-        let own = self.frames(c);
-        if *c == Contender::StockWt1 && !own.exists() {
-            self.reference()
-        } else {
-            own
-        }
-    }
-
-    fn report(&self, c: &Contender) -> PathBuf {
-        self.out.join("reports").join(format!("{}.json", c.slug()))
-    }
-
-    /// Every run's times, a JSON line each as the run ends.
-    fn runs(&self) -> PathBuf {
-        self.out.join(RUNS_FILE)
-    }
-
-    fn log(&self, c: &Contender) -> PathBuf {
-        self.out.join("logs").join(format!("{}.stderr", c.slug()))
-    }
-}
 
 /// Bench `job` as `cfg` says, writing the results into `cfg.out`: the rounds, the comparison of
 /// every frame, the figures, the files.
@@ -197,13 +137,6 @@ fn render_rounds(
         }
     }
     Ok((reference.expect("the reference was rendered"), times))
-}
-
-fn make_dir(dir: &Path) -> Result<(), BenchError> {
-    std::fs::create_dir_all(dir).map_err(|source| BenchError::Dir {
-        path: dir.to_path_buf(),
-        source,
-    })
 }
 
 /// One timed run of `c` into `dir`. Its frames of an earlier round are removed first, so that
