@@ -89,6 +89,12 @@ pub(super) fn speed_accuracy<DB: DrawingBackend>(
         .map(|c| (c.speedup, axis.y(c.error.differing_share)))
         .collect();
     let front_style = RGBColor(200, 30, 30);
+    // A ring round each point on the front, so that a front of one point shows too.
+    let rings: Vec<_> = front
+        .iter()
+        .map(|&p| Circle::new(p, 12, front_style.stroke_width(2)))
+        .collect();
+    chart.draw_series(rings)?;
     chart
         .draw_series(LineSeries::new(front, front_style.stroke_width(2)))?
         .label("Pareto front")
