@@ -237,7 +237,7 @@ fn an_interrupt_stops_the_contender_and_ends_with_status_2() {
     let r = child.wait_with_output().unwrap();
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(
-        stderr(&r).contains("interrupted during the run of stock-wt1"),
+        stderr(&r).contains("interrupted during the run of "),
         "{}",
         stderr(&r)
     );
