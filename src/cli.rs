@@ -873,7 +873,7 @@ mod tests {
         assert_eq!(b.rounds, 1);
         assert_eq!(
             b.contenders.unwrap().0,
-            [Contender::StockWt1, Contender::Incremental("exact".into())]
+            [Contender::StockWt1, Contender::Incremental(Marks::Exact)]
         );
         let e = cmd(&[
             "pipov",

@@ -6,14 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::plan::marks::Marks;
 use crate::run::{self, Invocation};
-
-/// The marking strategies of incremental rendering that `pipov render --marks NAME` knows;
-/// `incremental:NAME` is a contender for each. A new strategy is one more name here.
-pub const STRATEGIES: [&str; 1] = ["exact"];
-
-/// The strategy `pipov render --mode incremental` uses when none is named.
-pub const DEFAULT_STRATEGY: &str = "exact";
 
 /// How many POV-Ray processes the frame-parallel peer runs at once (`xargs -P4`).
 pub const XARGS_AT_ONCE: usize = 4;
@@ -31,8 +25,9 @@ pub enum Contender {
     Complete,
     /// `pipov render` (its default mode).
     Auto,
-    /// `pipov render --mode incremental` with a marking strategy.
-    Incremental(String),
+    /// `pipov render --mode incremental` with a marking strategy (`incremental:NAME` for each
+    /// of `plan::marks::Marks::ALL`).
+    Incremental(Marks),
 }
 
 impl Contender {
@@ -45,11 +40,7 @@ impl Contender {
             Contender::Complete,
             Contender::Auto,
         ];
-        all.extend(
-            STRATEGIES
-                .iter()
-                .map(|s| Contender::Incremental(s.to_string())),
-        );
+        all.extend(Marks::ALL.map(Contender::Incremental));
         all
     }
 
@@ -95,7 +86,7 @@ impl Contender {
     pub fn meant_exact(&self) -> bool {
         match self {
             Contender::Complete | Contender::Auto => true,
-            Contender::Incremental(s) => s == DEFAULT_STRATEGY,
+            Contender::Incremental(m) => m.is_exact(),
             // The reference itself, and stock's own runs, are measured, not held to it.
             Contender::Stock | Contender::StockWt1 | Contender::Xargs => false,
         }
@@ -130,11 +121,10 @@ impl fmt::Display for Contender {
 }
 
 /// `pipov render`'s arguments that choose a marking strategy: none for the default one.
-pub fn strategy_args(name: &str) -> Vec<String> {
-    if name == DEFAULT_STRATEGY {
-        Vec::new()
-    } else {
-        vec!["--marks".into(), name.into()]
+pub fn strategy_args(marks: Marks) -> Vec<String> {
+    match marks == Marks::default() {
+        true => Vec::new(),
+        false => vec!["--marks".into(), marks.name().into()],
     }
 }
 
@@ -203,7 +193,7 @@ pub fn launch(contender: &Contender, setup: &Setup, out_dir: &Path, report: &Pat
                 Contender::Complete => args.extend(["--mode".into(), "complete".into()]),
                 Contender::Incremental(s) => {
                     args.extend(["--mode".into(), "incremental".into()]);
-                    args.extend(strategy_args(s));
+                    args.extend(strategy_args(*s));
                 }
                 _ => {}
             }
@@ -261,7 +251,7 @@ mod tests {
         );
         assert!(Contender::parse_list(",").is_err());
         assert_eq!(
-            Contender::Incremental("exact".into()).slug(),
+            Contender::Incremental(Marks::Exact).slug(),
             "incremental-exact"
         );
     }
@@ -278,8 +268,8 @@ mod tests {
 
     #[test]
     fn the_default_strategy_takes_no_argument() {
-        assert!(strategy_args("exact").is_empty());
-        assert_eq!(strategy_args("centre"), ["--marks", "centre"]);
+        assert!(strategy_args(Marks::Exact).is_empty());
+        assert_eq!(strategy_args(Marks::Centre), ["--marks", "centre"]);
     }
 
     #[test]
@@ -318,7 +308,7 @@ mod tests {
     fn pipov_contenders_run_this_binary_with_a_report() {
         let s = setup();
         let l = launch(
-            &Contender::Incremental("exact".into()),
+            &Contender::Incremental(Marks::Exact),
             &s,
             Path::new("/b/inc"),
             Path::new("/b/reports/inc.json"),

@@ -27,7 +27,7 @@ use crate::report::json::RunReport;
 use crate::run;
 use crate::verify;
 
-pub use contender::{Contender, STRATEGIES, strategy_args};
+pub use contender::{Contender, strategy_args};
 pub use error::BenchError;
 pub use output::format_table;
 pub use progress::{BenchEvent, BenchProgress};
