@@ -280,10 +280,15 @@ struct BenchArgs {
     /// Comma-separated contenders, run in this order each round [default: all]
     #[arg(long, value_name = "LIST", value_parser = contender_list)]
     contenders: Option<ContenderList>,
-    /// Rounds (at least 1); each runs every contender once; medians are reported
-    #[arg(long, default_value_t = 3, allow_negative_numbers = true,
-          value_parser = at_least_one::<usize>)]
-    rounds: usize,
+    /// Rounds (at least 1); each runs every contender once; medians are reported [default: 3;
+    /// 1 with --matrix]
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least_one::<usize>)]
+    rounds: Option<usize>,
+    /// The stability matrix: every .ini or .pov argument is a scene, benched in its own
+    /// directory (the other arguments go to each) with the marking strategies by default;
+    /// writes matrix.json, matrix.md and the heat map matrix.svg/.png
+    #[arg(long)]
+    matrix: bool,
     /// The POV-Ray binary
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
@@ -611,12 +616,15 @@ fn bench(b: &BenchArgs) -> Result<(), Error> {
             "no POV-Ray arguments: give the scene's .ini or .pov file".into(),
         ));
     }
+    if b.matrix {
+        return bench_matrix(b);
+    }
     let job = Job::read(&b.povray_args, Overrides::default())?;
     let cfg = bench::BenchConfig {
         povray: b.povray.clone(),
         out: b.out.clone(),
         contenders: b.contenders.clone().map_or_else(Contender::all, |l| l.0),
-        rounds: b.rounds,
+        rounds: b.rounds.unwrap_or(3),
     };
     let mut progress = bench::BenchProgress::new(b.quiet);
     let result = bench::bench(&job, &cfg, &mut |e| progress.event(&e));
@@ -628,6 +636,55 @@ fn bench(b: &BenchArgs) -> Result<(), Error> {
     match report.exact_frames_differing() {
         (0, _) => Ok(()),
         (bad, total) => Err(Error::Mismatch { bad, total }),
+    }
+}
+
+/// `pipov bench --matrix`: each scene argument benched with the marking strategies (or the
+/// contenders named), the table on standard output.
+fn bench_matrix(b: &BenchArgs) -> Result<(), Error> {
+    let is_scene =
+        |a: &&String| !a.starts_with(['+', '-']) && (a.ends_with(".ini") || a.ends_with(".pov"));
+    let scenes: Vec<PathBuf> = b
+        .povray_args
+        .iter()
+        .filter(is_scene)
+        .map(PathBuf::from)
+        .collect();
+    if scenes.is_empty() {
+        return Err(Error::Usage(
+            "--matrix: give the scenes' .ini or .pov files".into(),
+        ));
+    }
+    let args: Vec<String> = (b.povray_args.iter())
+        .filter(|a| !is_scene(a))
+        .cloned()
+        .collect();
+    let strategies = || Marks::ALL.map(Contender::Incremental).to_vec();
+    let cfg = bench::BenchConfig {
+        povray: b.povray.clone(),
+        out: b.out.clone(),
+        contenders: b.contenders.clone().map_or_else(strategies, |l| l.0),
+        rounds: b.rounds.unwrap_or(1),
+    };
+    let mut progress = bench::BenchProgress::new(b.quiet);
+    let result = bench::matrix::matrix(&scenes, &args, &cfg, &mut |e| progress.event(&e));
+    progress.finish();
+    let report = result?;
+    if !b.quiet {
+        out(&bench::matrix::table(&report))?;
+    }
+    // The frames of the contenders meant to be exact, and those that differ.
+    let exact = || {
+        (report.rows.iter())
+            .flat_map(|r| &r.cells)
+            .filter(|c| c.meant_exact)
+    };
+    match exact().map(|c| c.frames_differing).sum() {
+        0 => Ok(()),
+        bad => Err(Error::Mismatch {
+            bad,
+            total: exact().map(|c| c.frames).sum(),
+        }),
     }
 }
 
@@ -870,7 +927,7 @@ mod tests {
         };
         assert_eq!(b.povray_args, ["a.ini", "+W64"]);
         assert_eq!(b.out, PathBuf::from("b"));
-        assert_eq!(b.rounds, 1);
+        assert_eq!(b.rounds, Some(1));
         assert_eq!(
             b.contenders.unwrap().0,
             [Contender::StockWt1, Contender::Incremental(Marks::Exact)]

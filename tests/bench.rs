@@ -279,3 +279,47 @@ fn a_failing_contender_is_named_with_what_it_printed() {
     assert!(d.join("out/logs/stock-wt1.stderr").is_file());
     assert!(!d.join("out/bench.json").exists());
 }
+
+/// `--matrix` over two matrix scenes: a row each, exact where the strategy's argument holds,
+/// the miss of `silhouette` in the mirror shown, the table and the heat map written; the exit
+/// status is 0 since every contender meant to be exact is.
+#[test]
+fn the_matrix_has_a_row_per_scene_and_shows_each_strategys_misses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    for scene in ["mirror-only", "direct-only"] {
+        let copy = copy_scene(&format!("scenes/matrix/{scene}"));
+        std::fs::rename(copy.path(), d.join(scene)).unwrap();
+    }
+    let o = pipov(
+        d,
+        &[
+            "bench",
+            "--matrix",
+            "mirror-only/mirror-only.ini",
+            "direct-only/direct-only.ini",
+            "--out",
+            "m",
+            "--contenders",
+            "incremental:exact,incremental:silhouette",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("m/matrix.json")).unwrap()).unwrap();
+    let exact = |row: usize, col: usize| m["rows"][row]["cells"][col]["exact"].as_bool();
+    assert_eq!(m["rows"][0]["scene"], "mirror-only");
+    assert_eq!(m["rows"][1]["scene"], "direct-only");
+    assert_eq!((exact(0, 0), exact(0, 1)), (Some(true), Some(false)), "{m:#}");
+    assert_eq!((exact(1, 0), exact(1, 1)), (Some(true), Some(true)), "{m:#}");
+    let table = std::fs::read_to_string(d.join("m/matrix.md")).unwrap();
+    assert_eq!(table.lines().count(), 4, "{table}");
+    assert!(table.contains("| `direct-only` | exact | exact |"), "{table}");
+    let png = ::image::open(d.join("m/matrix.png")).unwrap();
+    assert!(png.width() > 500 && png.height() > 100);
+    let svg = std::fs::read_to_string(d.join("m/matrix.svg")).unwrap();
+    assert!(svg.contains("mirror-only") && svg.contains("incremental:silhouette"));
+    // Each scene's own bench is there.
+    assert!(d.join("m/mirror-only/bench.json").exists());
+}

@@ -52,6 +52,11 @@ pub enum BenchError {
     },
     #[error("cannot draw the charts: {0}")]
     Chart(String),
+    #[error("cannot read the current directory: {0}")]
+    Cwd(std::io::Error),
+    /// A scene of the matrix that cannot be read.
+    #[error("{scene}: {why}")]
+    Scene { scene: PathBuf, why: String },
 }
 
 impl BenchError {

@@ -13,6 +13,7 @@ pub mod chart;
 pub mod contender;
 mod error;
 mod layout;
+pub mod matrix;
 pub mod measure;
 pub mod metrics;
 pub mod output;

@@ -7,6 +7,7 @@
 
 mod axis;
 mod frames;
+pub mod heatmap;
 mod scatter;
 
 use std::sync::Once;
@@ -68,8 +69,12 @@ pub fn png(report: &BenchReport) -> Result<Vec<u8>, String> {
         draw(&root, report).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let img =
-        ::image::RgbImage::from_raw(WIDTH, HEIGHT, rgb).expect("a buffer of the chart's size");
+    encode_png(WIDTH, HEIGHT, rgb)
+}
+
+/// A `width` x `height` RGB buffer as a PNG file's bytes.
+fn encode_png(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>, String> {
+    let img = ::image::RgbImage::from_raw(width, height, rgb).expect("a buffer of the size");
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),

@@ -1,0 +1,225 @@
+//! `pipov bench --matrix`: the stability table. Each scene (a `.ini` or `.pov` file, rendered in
+//! its own directory, as a user would there) is benched with the marking strategies, one round
+//! by default; the table says, per scene and contender, whether its frames equal stock's and the
+//! worst error, and the heat map colours it (docs/BENCH.md, "The stability matrix").
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::chart;
+use super::output::write_file;
+use super::{BenchConfig, BenchError, BenchEvent, BenchReport, Contender, bench};
+use crate::job::Job;
+use crate::options::Environment;
+use crate::scene::analysis::Overrides;
+
+/// The files `pipov bench --matrix` writes in its output directory, beside a directory per scene.
+pub const JSON_FILE: &str = "matrix.json";
+pub const TABLE_FILE: &str = "matrix.md";
+pub const SVG_FILE: &str = "matrix.svg";
+pub const PNG_FILE: &str = "matrix.png";
+
+/// The matrix's results (docs/bench-schema.json does not cover it: this is its own, small
+/// format, `schema` "pipov-bench-matrix").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixReport {
+    pub schema: String,
+    pub version: u32,
+    /// The contenders, the columns.
+    pub contenders: Vec<String>,
+    pub rows: Vec<MatrixRow>,
+}
+
+/// One scene: its name (the scene file's stem) and one cell per contender.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixRow {
+    pub scene: String,
+    /// The bench's own directory, with its `bench.json`.
+    pub dir: PathBuf,
+    pub cells: Vec<MatrixCell>,
+}
+
+/// One contender on one scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixCell {
+    pub contender: String,
+    pub meant_exact: bool,
+    /// No frame has a differing pixel.
+    pub exact: bool,
+    /// Differing pixels over all the pixels of all frames.
+    pub differing_share: f64,
+    pub frames_differing: usize,
+    pub frames: usize,
+    pub max_channel_diff: u32,
+    /// The lowest frame's PSNR (None: every frame identical).
+    pub worst_psnr: Option<f64>,
+    pub speedup: f64,
+    /// The mode the run took, from its report (`complete` where the scene is not incremental).
+    pub mode: Option<String>,
+}
+
+/// Bench every scene of `scenes` (each with `args` after it) as `cfg` says, each into a
+/// directory of its own under `cfg.out`, and write the table and the heat map there.
+pub fn matrix(
+    scenes: &[PathBuf],
+    args: &[String],
+    cfg: &BenchConfig,
+    on_event: &mut dyn FnMut(BenchEvent),
+) -> Result<MatrixReport, BenchError> {
+    let cwd = std::env::current_dir().map_err(BenchError::Cwd)?;
+    let out = cwd.join(&cfg.out);
+    let mut rows = Vec::new();
+    for scene in scenes {
+        let path = cwd.join(scene);
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or(cwd.clone());
+        let mut scene_args = vec![
+            path.file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into(),
+        ];
+        scene_args.extend(args.iter().cloned());
+        let env = Environment {
+            cwd: dir,
+            ..Environment::from_process().map_err(BenchError::Cwd)?
+        };
+        let job = Job::read_in(&scene_args, Overrides::default(), env).map_err(|e| {
+            BenchError::Scene {
+                scene: scene.clone(),
+                why: e.to_string(),
+            }
+        })?;
+        on_event(BenchEvent::Step {
+            what: format!("scene {name}"),
+        });
+        let scene_cfg = BenchConfig {
+            out: out.join(&name),
+            ..cfg.clone()
+        };
+        let report = bench(&job, &scene_cfg, on_event)?;
+        rows.push(row(&name, &report));
+    }
+    let report = MatrixReport {
+        schema: "pipov-bench-matrix".into(),
+        version: 1,
+        contenders: cfg.contenders.iter().map(Contender::to_string).collect(),
+        rows,
+    };
+    super::layout::make_dir(&out)?;
+    let json = serde_json::to_vec_pretty(&report).expect("the matrix serialises");
+    write_file(&out.join(JSON_FILE), &json)?;
+    write_file(&out.join(TABLE_FILE), table(&report).as_bytes())?;
+    let svg = chart::heatmap::svg(&report).map_err(BenchError::Chart)?;
+    write_file(&out.join(SVG_FILE), svg.as_bytes())?;
+    let png = chart::heatmap::png(&report).map_err(BenchError::Chart)?;
+    write_file(&out.join(PNG_FILE), &png)?;
+    Ok(report)
+}
+
+/// A scene's row from its bench.
+fn row(scene: &str, r: &BenchReport) -> MatrixRow {
+    MatrixRow {
+        scene: scene.to_string(),
+        dir: r.out_dir.clone(),
+        cells: (r.contenders.iter())
+            .map(|c| MatrixCell {
+                contender: c.name.clone(),
+                meant_exact: c.meant_exact,
+                exact: c.exact,
+                differing_share: c.error.differing_share,
+                frames_differing: c.error.frames_differing,
+                frames: c.error.frames,
+                max_channel_diff: c.error.max_channel_diff,
+                worst_psnr: c.error.worst_psnr,
+                speedup: c.speedup,
+                mode: c.mode.clone(),
+            })
+            .collect(),
+    }
+}
+
+/// What a cell says: `exact`, or the share of differing pixels and the frames they are in.
+pub fn cell_text(c: &MatrixCell) -> String {
+    match c.exact {
+        true => "exact".into(),
+        false => format!(
+            "{:.3}% ({}/{} frames, max {})",
+            100.0 * c.differing_share,
+            c.frames_differing,
+            c.frames,
+            c.max_channel_diff
+        ),
+    }
+}
+
+/// The table as Markdown: a row per scene, a column per contender.
+pub fn table(r: &MatrixReport) -> String {
+    let mut t = format!("| scene | {} |\n", r.contenders.join(" | "));
+    t.push_str(&format!("|---|{}\n", "---|".repeat(r.contenders.len())));
+    for row in &r.rows {
+        let cells: Vec<String> = row.cells.iter().map(cell_text).collect();
+        t.push_str(&format!("| `{}` | {} |\n", row.scene, cells.join(" | ")));
+    }
+    t
+}
+
+/// A made-up matrix, for the unit tests of the table and the heat map.
+#[cfg(test)]
+pub(super) fn made_up() -> MatrixReport {
+    let cell = |contender: &str, share: f64| MatrixCell {
+        contender: contender.into(),
+        meant_exact: contender == "incremental:exact",
+        exact: share == 0.0,
+        differing_share: share,
+        frames_differing: usize::from(share > 0.0) * 5,
+        frames: 5,
+        max_channel_diff: if share > 0.0 { 156 } else { 0 },
+        worst_psnr: (share > 0.0).then_some(31.0),
+        speedup: 1.2,
+        mode: Some("incremental".into()),
+    };
+    let contenders = ["incremental:exact", "incremental:silhouette"];
+    MatrixReport {
+        schema: "pipov-bench-matrix".into(),
+        version: 1,
+        contenders: contenders.iter().map(|c| c.to_string()).collect(),
+        rows: vec![
+            MatrixRow {
+                scene: "mirror-only".into(),
+                dir: "m/mirror-only".into(),
+                cells: vec![cell(contenders[0], 0.0), cell(contenders[1], 0.012)],
+            },
+            MatrixRow {
+                scene: "direct-only".into(),
+                dir: "m/direct-only".into(),
+                cells: vec![cell(contenders[0], 0.0), cell(contenders[1], 0.0)],
+            },
+        ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_has_a_row_per_scene_and_says_exact_or_the_error() {
+        let t = table(&made_up());
+        let lines: Vec<&str> = t.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert_eq!(
+            lines[0],
+            "| scene | incremental:exact | incremental:silhouette |"
+        );
+        assert_eq!(
+            lines[2],
+            "| `mirror-only` | exact | 1.200% (5/5 frames, max 156) |"
+        );
+        assert_eq!(lines[3], "| `direct-only` | exact | exact |");
+    }
+}
