@@ -311,11 +311,22 @@ fn the_matrix_has_a_row_per_scene_and_shows_each_strategys_misses() {
     let exact = |row: usize, col: usize| m["rows"][row]["cells"][col]["exact"].as_bool();
     assert_eq!(m["rows"][0]["scene"], "mirror-only");
     assert_eq!(m["rows"][1]["scene"], "direct-only");
-    assert_eq!((exact(0, 0), exact(0, 1)), (Some(true), Some(false)), "{m:#}");
-    assert_eq!((exact(1, 0), exact(1, 1)), (Some(true), Some(true)), "{m:#}");
+    assert_eq!(
+        (exact(0, 0), exact(0, 1)),
+        (Some(true), Some(false)),
+        "{m:#}"
+    );
+    assert_eq!(
+        (exact(1, 0), exact(1, 1)),
+        (Some(true), Some(true)),
+        "{m:#}"
+    );
     let table = std::fs::read_to_string(d.join("m/matrix.md")).unwrap();
     assert_eq!(table.lines().count(), 4, "{table}");
-    assert!(table.contains("| `direct-only` | exact | exact |"), "{table}");
+    assert!(
+        table.contains("| `direct-only` | exact | exact |"),
+        "{table}"
+    );
     let png = ::image::open(d.join("m/matrix.png")).unwrap();
     assert!(png.width() > 500 && png.height() > 100);
     let svg = std::fs::read_to_string(d.join("m/matrix.svg")).unwrap();

@@ -37,6 +37,8 @@ pub struct MatrixRow {
     pub scene: String,
     /// The bench's own directory, with its `bench.json`.
     pub dir: PathBuf,
+    /// Why the scene could not be benched (stock fails on it, say); then no cells.
+    pub error: Option<String>,
     pub cells: Vec<MatrixCell>,
 }
 
@@ -70,7 +72,7 @@ pub fn matrix(
     let cwd = std::env::current_dir().map_err(BenchError::Cwd)?;
     let out = cwd.join(&cfg.out);
     let mut rows = Vec::new();
-    for scene in scenes {
+    for (i, scene) in scenes.iter().enumerate() {
         let path = cwd.join(scene);
         let name = path
             .file_stem()
@@ -94,15 +96,30 @@ pub fn matrix(
                 why: e.to_string(),
             }
         })?;
-        on_event(BenchEvent::Step {
-            what: format!("scene {name}"),
-        });
         let scene_cfg = BenchConfig {
             out: out.join(&name),
             ..cfg.clone()
         };
-        let report = bench(&job, &scene_cfg, on_event)?;
-        rows.push(row(&name, &report));
+        // Each step named with its scene; the matrix finishes once, at the end.
+        let which = format!("{name} ({}/{})", i + 1, scenes.len());
+        let mut events = |e: BenchEvent| match e {
+            BenchEvent::Step { what } => on_event(BenchEvent::Step {
+                what: format!("{which}: {what}"),
+            }),
+            BenchEvent::Finished => {}
+            e => on_event(e),
+        };
+        // A scene that fails (stock fails on it) is a row that says so; an interrupt ends all.
+        match bench(&job, &scene_cfg, &mut events) {
+            Ok(report) => rows.push(row(&name, &report)),
+            Err(e) if e.is_interrupted() => return Err(e),
+            Err(e) => rows.push(MatrixRow {
+                scene: name,
+                dir: scene_cfg.out,
+                error: Some(short(&e.to_string())),
+                cells: Vec::new(),
+            }),
+        }
     }
     let report = MatrixReport {
         schema: "pipov-bench-matrix".into(),
@@ -118,7 +135,19 @@ pub fn matrix(
     write_file(&out.join(SVG_FILE), svg.as_bytes())?;
     let png = chart::heatmap::png(&report).map_err(BenchError::Chart)?;
     write_file(&out.join(PNG_FILE), &png)?;
+    on_event(BenchEvent::Finished);
     Ok(report)
+}
+
+/// An error in a line: its first, and the first that names an error after it (POV-Ray's parse
+/// error at the end of the log a failed contender's error quotes).
+fn short(e: &str) -> String {
+    let mut lines = e.lines().map(str::trim);
+    let first = lines.next().unwrap_or_default();
+    match lines.find(|l| l.contains("Error")) {
+        Some(l) => format!("{} {l}", first.split(';').next().unwrap_or(first)),
+        None => first.to_string(),
+    }
 }
 
 /// A scene's row from its bench.
@@ -126,6 +155,7 @@ fn row(scene: &str, r: &BenchReport) -> MatrixRow {
     MatrixRow {
         scene: scene.to_string(),
         dir: r.out_dir.clone(),
+        error: None,
         cells: (r.contenders.iter())
             .map(|c| MatrixCell {
                 contender: c.name.clone(),
@@ -162,7 +192,10 @@ pub fn table(r: &MatrixReport) -> String {
     let mut t = format!("| scene | {} |\n", r.contenders.join(" | "));
     t.push_str(&format!("|---|{}\n", "---|".repeat(r.contenders.len())));
     for row in &r.rows {
-        let cells: Vec<String> = row.cells.iter().map(cell_text).collect();
+        let cells: Vec<String> = match &row.error {
+            Some(e) => vec![format!("not benched: {e}"); r.contenders.len()],
+            None => row.cells.iter().map(cell_text).collect(),
+        };
         t.push_str(&format!("| `{}` | {} |\n", row.scene, cells.join(" | ")));
     }
     t
@@ -192,11 +225,13 @@ pub(super) fn made_up() -> MatrixReport {
             MatrixRow {
                 scene: "mirror-only".into(),
                 dir: "m/mirror-only".into(),
+                error: None,
                 cells: vec![cell(contenders[0], 0.0), cell(contenders[1], 0.012)],
             },
             MatrixRow {
                 scene: "direct-only".into(),
                 dir: "m/direct-only".into(),
+                error: None,
                 cells: vec![cell(contenders[0], 0.0), cell(contenders[1], 0.0)],
             },
         ],

@@ -47,8 +47,9 @@ impl BenchProgress {
 
     pub fn event(&mut self, e: &BenchEvent) {
         match e {
+            // A matrix starts a bench per scene: each counts its own steps.
             BenchEvent::Started { steps } => {
-                self.steps = *steps;
+                (self.step, self.steps) = (0, *steps);
                 if let Some(bar) = &self.bar {
                     bar.set_length(*steps as u64);
                 }

@@ -52,6 +52,14 @@ fn draw<DB: DrawingBackend>(
     for (i, row) in r.rows.iter().enumerate() {
         let y = HEADER + CELL_HEIGHT * i as i32;
         root.draw(&Text::new(row.scene.as_str(), (10, y + 6), font(16)))?;
+        if let Some(e) = &row.error {
+            let x = LABEL_WIDTH + 6;
+            root.draw(&Text::new(
+                format!("not benched: {e}"),
+                (x, y + 6),
+                font(14),
+            ))?;
+        }
         for (j, cell) in row.cells.iter().enumerate() {
             let x = LABEL_WIDTH + CELL_WIDTH * j as i32;
             let rect = [(x, y), (x + CELL_WIDTH - 2, y + CELL_HEIGHT - 2)];
