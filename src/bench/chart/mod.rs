@@ -24,8 +24,9 @@ pub const HEIGHT: u32 = 1050;
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
-/// Colours of the contenders, in their order (Okabe-Ito, readable by the colour-blind).
-const PALETTE: [RGBColor; 8] = [
+/// Colours of the contenders, in their order (Okabe-Ito, readable by the colour-blind, and a
+/// brown and a purple: every default contender a colour of its own).
+const PALETTE: [RGBColor; 10] = [
     RGBColor(0, 0, 0),
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
@@ -34,6 +35,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(204, 121, 167),
     RGBColor(120, 120, 120),
+    RGBColor(140, 81, 10),
+    RGBColor(90, 40, 140),
 ];
 
 pub(super) fn colour(i: usize) -> RGBColor {
