@@ -217,45 +217,36 @@ impl Bindings {
         }
     }
 
-    /// The value of `name` wherever it is read, if certain: bound once in all the files, by a
-    /// top-level `#declare`/`#local` of a constant, and not given by `Declare=`.
-    fn value(&self, name: &str) -> Option<f64> {
+    /// The one binding of `name`, if it is bound once in all the files, by a top-level
+    /// `#declare`/`#local`, and not given by `Declare=`.
+    fn sole_binding(&self, name: &str) -> Option<&Binding> {
         if self.given.contains(&name.to_ascii_lowercase()) {
             return None;
         }
         match self.by_name.get(name)?.as_slice() {
             [
-                Binding {
+                b @ Binding {
                     how: How::Declare { .. },
                     top_level: true,
-                    value: Some((v, _)),
                     ..
                 },
-            ] => Some(*v),
+            ] => Some(b),
             _ => None,
         }
     }
 
-    /// Where the value of `name` is written, wherever it is read, if certain: bound once in all
-    /// the files, by a top-level `#declare NAME = ...` or `#local NAME = ...`, and not given by
-    /// `Declare=`: the file's index and the value's first token. What the value is, is the
-    /// caller's to read (the camera model reads vectors from it).
+    /// The value of `name` wherever it is read, if certain: its [sole binding](Self::sole_binding)
+    /// declares a constant.
+    fn value(&self, name: &str) -> Option<f64> {
+        self.sole_binding(name)?.value.map(|(v, _)| v)
+    }
+
+    /// Where the value of `name` is written, wherever it is read, if certain (its [sole
+    /// binding](Self::sole_binding)): the file's index and the value's first token. What the
+    /// value is, is the caller's to read (the camera model reads vectors from it).
     pub fn sole_declaration(&self, name: &str) -> Option<(usize, usize)> {
-        if self.given.contains(&name.to_ascii_lowercase()) {
-            return None;
-        }
-        match self.by_name.get(name)?.as_slice() {
-            [
-                Binding {
-                    how: How::Declare { .. },
-                    top_level: true,
-                    value_at: Some(at),
-                    file,
-                    ..
-                },
-            ] => Some((*file, *at)),
-            _ => None,
-        }
+        let b = self.sole_binding(name)?;
+        b.value_at.map(|at| (b.file, at))
     }
 
     /// Where every value `name` is ever given is written (file, first token), if each binding
