@@ -47,6 +47,12 @@ impl Mask {
         }
     }
 
+    pub fn intersect_with(&mut self, o: &Mask) {
+        for (a, b) in self.bits.iter_mut().zip(&o.bits) {
+            *a &= *b;
+        }
+    }
+
     /// Every pixel whose samples (any channel, alpha included) differ between `a` and `b`.
     pub fn from_difference(a: &FrameImage, b: &FrameImage) -> Result<Mask, ImageError> {
         let (sa, sb) = (a.samples(), b.samples());

@@ -124,6 +124,17 @@ impl CostModel {
         }
     }
 
+    /// Probe tasks whose core time counts towards the probes' cost per pixel while their
+    /// pixels do not (the threshold-0 probes of the supersampled pixels within a node's
+    /// windows: their cost is part of probing the node's windows).
+    pub fn fit_probe_time(&mut self, tasks: &[Task], took: &BTreeMap<usize, Took>) {
+        for t in tasks {
+            if let Some(took) = took.get(&t.id) {
+                self.probe_px.add(took.core, 0);
+            }
+        }
+    }
+
     /// Does probing the two halves of a node (`frames` frames, windows of `area` pixels
     /// marked) save more final rendering than the four probes cost? Each half is expected to
     /// mark the fraction of the area seen in earlier splits. (Start-up is idle time, hidden

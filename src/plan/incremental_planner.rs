@@ -14,9 +14,10 @@ use super::phases::{
     Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
 };
 use super::probes::{Leaf, Probe, ProbeHierarchy};
+use super::supersampling::{self, Method1};
 use super::{PlanNote, Task, list};
 use crate::error::PassError;
-use crate::image::Mask;
+use crate::image::{Mask, Samples};
 use crate::passes::{Aabb, Extents};
 use crate::scene::camera::{Projection, View};
 
@@ -36,6 +37,26 @@ pub struct IncrementalInput {
     pub cameras: BTreeMap<usize, Result<View, String>>,
     /// The static scene's main file, written before the first phase.
     pub static_main: PathBuf,
+    /// The user's sampling method 1 settings where pipov may predict which pixels the
+    /// reference supersamples (`supersampling`: method 1 with a positive threshold and gamma,
+    /// no alpha channel, cameras that trace every pixel); None otherwise.
+    pub supersampling: Option<Method1>,
+}
+
+/// Which samples the exact marks' probes trace (docs/INCREMENTAL.md, "Cheap probes, exact
+/// under antialiasing").
+#[derive(Debug, Clone)]
+enum Sampling {
+    /// What the strategy's own arguments say (`Marks::probe_args`): every sample the final
+    /// render may trace for `exact` (threshold 0 with antialiasing), one per pixel for the
+    /// approximations.
+    Strategy,
+    /// Pixel centres everywhere, and every sample where the reference can supersample, which
+    /// two renders of the static scene predict (`supersampled`: once they are in).
+    Predicted {
+        method: Method1,
+        supersampled: Option<Mask>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,6 +64,36 @@ enum Stage {
     Extents,
     Probes,
     Done,
+}
+
+/// The arguments of a render of the static scene's samples (`antialiased`: with the user's
+/// antialiasing, else without): 16 bits per channel, linear, RGB.
+fn sample_args(static_main: &std::path::Path, antialiased: bool) -> Vec<String> {
+    let mut args = vec![
+        format!("+I{}", static_main.display()),
+        "+FN16".to_string(),
+        "File_Gamma=1.0".to_string(),
+        "Grayscale_Output=off".to_string(),
+    ];
+    if !antialiased {
+        args.push("-A".into());
+    }
+    args
+}
+
+/// The pixels of `mask` inside `windows`.
+fn inside(mask: &Mask, windows: &[super::Window]) -> Mask {
+    let mut m = Mask::new(mask.width, mask.height);
+    for w in windows {
+        for y in w.start_row - 1..w.end_row.min(mask.height) {
+            for x in w.start_col - 1..w.end_col.min(mask.width) {
+                if mask.get(x, y) {
+                    m.set(x, y);
+                }
+            }
+        }
+    }
+    m
 }
 
 /// The incremental mode as a state machine: [`next`](Self::next) plans a phase; the driver runs
@@ -62,6 +113,12 @@ pub struct IncrementalPlanner {
     whole: Vec<i64>,
     notes: Vec<PlanNote>,
     probing: ProbeHierarchy,
+    sampling: Sampling,
+    /// Why the prediction of the supersampled pixels was given up, if it was.
+    fallback: Option<String>,
+    /// The current probe level's threshold-0 probes of the supersampled pixels, as nodes
+    /// after the level's own: for each, the node it probes for and the pixels it covers.
+    supersampled_nodes: Vec<(usize, Mask)>,
     /// The current phase's tasks, by what they hand back, in the order the cost model is fit.
     running: BTreeMap<Kind, Vec<Task>>,
     marked_pixels: u64,
@@ -73,13 +130,29 @@ enum Kind {
     Extents,
     Reference,
     Probe,
+    /// The threshold-0 probes of the supersampled pixels: their time counts as the level's
+    /// probes' time, their pixels do not (the cost model's probe cost is per pixel of a node's
+    /// windows).
+    ProbeExtra,
+    /// Not fit to the cost model: the sample renders.
+    Other,
 }
 
 impl IncrementalPlanner {
     pub fn new(input: IncrementalInput) -> IncrementalPlanner {
         let a = &input.animation;
         let probing = ProbeHierarchy::new(Vec::new(), a.window, a.block_size, 0);
+        let sampling = match (input.marks, a.antialias, input.supersampling) {
+            (Marks::Exact, true, Some(method)) => Sampling::Predicted {
+                method,
+                supersampled: None,
+            },
+            _ => Sampling::Strategy,
+        };
         IncrementalPlanner {
+            sampling,
+            fallback: None,
+            supersampled_nodes: Vec::new(),
             marks: input.marks,
             input,
             stage: Stage::Extents,
@@ -109,7 +182,26 @@ impl IncrementalPlanner {
                     .iter()
                     .map(|e| (e.task.id, e.args.clone()))
                     .collect();
-                let tasks = planned::first_phase_order(&extents, &reference)
+                let samples: Vec<(Task, bool)> = match self.sampling {
+                    Sampling::Predicted { .. } => [true, false]
+                        .into_iter()
+                        .flat_map(|aa| {
+                            planned::reference_tasks(i.window, i.block_size, i.cores, first, id)
+                                .into_iter()
+                                .map(move |t| (t, aa))
+                        })
+                        .collect(),
+                    Sampling::Strategy => Vec::new(),
+                };
+                let sample_tasks = samples.iter().map(|(task, antialiased)| PhaseTask {
+                    task: task.clone(),
+                    output: Output::Samples {
+                        antialiased: *antialiased,
+                    },
+                    scene: None,
+                    args: sample_args(static_main, *antialiased),
+                });
+                let mut tasks: Vec<PhaseTask> = planned::first_phase_order(&extents, &reference)
                     .into_iter()
                     .map(|task| match extents_ids.contains(&task.id) {
                         true => PhaseTask {
@@ -126,9 +218,16 @@ impl IncrementalPlanner {
                         },
                     })
                     .collect();
+                // After the reference windows, before the extents runs.
+                let at = tasks
+                    .iter()
+                    .position(|t| t.output == Output::Extents)
+                    .unwrap_or(tasks.len());
+                tasks.splice(at..at, sample_tasks);
                 self.running = BTreeMap::from([
                     (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
                     (Kind::Reference, reference),
+                    (Kind::Other, samples.into_iter().map(|(t, _)| t).collect()),
                 ]);
                 let marks = self.marks;
                 let notes = (marks.misses().into_iter())
@@ -156,8 +255,9 @@ impl IncrementalPlanner {
                     &mut self.probing,
                     ProbeHierarchy::new(Vec::new(), i.window, i.block_size, 0),
                 );
+                let leaves = probing.into_leaves();
                 let plan = planned::window_tasks(
-                    &probing.into_leaves(),
+                    &leaves,
                     &i.frames,
                     &self.whole,
                     i.window,
@@ -201,6 +301,13 @@ impl IncrementalPlanner {
     /// have boxes), and their windows.
     fn probe_level(&mut self, id: &mut dyn FnMut() -> usize) -> Result<PhaseSpec, PassError> {
         let depth = self.probing.depth();
+        if let Sampling::Predicted {
+            supersampled: None, ..
+        } = self.sampling
+        {
+            // The sample renders never came: every sample is probed.
+            self.sampling = Sampling::Strategy;
+        }
         let mut scenes = Vec::new();
         // (node, probe) -> index in `scenes`
         let mut scene_of: BTreeMap<(usize, Probe), usize> = BTreeMap::new();
@@ -232,8 +339,11 @@ impl IncrementalPlanner {
         }
         let a = &self.input.animation;
         let level = self.probing.tasks(&probed, a.frames[0], id);
-        let args = self.marks.probe_args(a.antialias, None);
-        let tasks = level
+        let args = match self.sampling {
+            Sampling::Predicted { .. } => vec!["+FN16".to_string(), "-A".to_string()],
+            Sampling::Strategy => self.marks.probe_args(a.antialias, None),
+        };
+        let mut tasks: Vec<PhaseTask> = level
             .iter()
             .map(|t| PhaseTask {
                 task: t.task.clone(),
@@ -246,13 +356,74 @@ impl IncrementalPlanner {
             })
             .collect();
         self.running = BTreeMap::from([(Kind::Probe, level.into_iter().map(|t| t.task).collect())]);
+        let nodes = self.probing.level().len();
+        let mut notes = Vec::new();
+        if depth == 0 {
+            notes.extend(self.model_note());
+        }
+        self.supersampled_nodes = Vec::new();
+        if let Sampling::Predicted {
+            supersampled: Some(supersampled),
+            ..
+        } = &self.sampling
+        {
+            // Every sample of the pixels the reference can supersample, within each node's
+            // windows, as one more node per node after the level's own.
+            let mut extra = Vec::new();
+            for (ni, node) in self.probing.level().iter().enumerate() {
+                let Some(&dark) = scene_of.get(&(ni, Probe::Dark)) else {
+                    continue;
+                };
+                let within = inside(supersampled, &node.windows);
+                let windows = super::cover(&within.blocks(a.block_size), a.window);
+                if windows.is_empty() {
+                    continue;
+                }
+                let extra_node = nodes + self.supersampled_nodes.len();
+                self.supersampled_nodes.push((ni, within));
+                for (k, probe) in Probe::BOTH.into_iter().enumerate() {
+                    let scene = scenes.len();
+                    scenes.push(ProbeScene {
+                        name: format!("probe-{depth}-{ni}-{k}-supersampled"),
+                        probe,
+                        boxes: scenes[dark].boxes.clone(),
+                        alone: false,
+                    });
+                    for w in &windows {
+                        let task = Task {
+                            id: id(),
+                            frames: Some(super::FrameRange {
+                                first: a.frames[0],
+                                last: a.frames[0],
+                            }),
+                            window: (*w != a.window).then_some(*w),
+                            // Every pixel supersampled: several times a centre probe's cost.
+                            weight: w.pixels() * 4,
+                        };
+                        extra.push(task.clone());
+                        tasks.push(PhaseTask {
+                            task,
+                            output: Output::Probe {
+                                node: extra_node,
+                                probe,
+                            },
+                            scene: Some(scene),
+                            args: vec!["+FN16".into(), "Antialias_Threshold=0".into()],
+                        });
+                    }
+                }
+            }
+            tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
+            self.running.insert(Kind::ProbeExtra, extra);
+        }
+        let nodes = nodes + self.supersampled_nodes.len();
         Ok(PhaseSpec {
             name: "probes",
             jobs: self.input.animation.jobs,
             tasks,
             scenes,
-            notes: Vec::new(),
-            nodes: self.probing.level().len(),
+            notes,
+            nodes,
             assembly: Assembly::None,
             finish: Finish::Keep,
             droppable: Vec::new(),
@@ -267,6 +438,8 @@ impl IncrementalPlanner {
                 Kind::Extents => self.cost.fit_extents(&tasks, took, startup),
                 Kind::Reference => self.cost.fit_final(&tasks, took),
                 Kind::Probe => self.cost.fit_probes(&tasks, took),
+                Kind::ProbeExtra => self.cost.fit_probe_time(&tasks, took),
+                Kind::Other => {}
             }
         }
     }
@@ -281,7 +454,7 @@ impl IncrementalPlanner {
         }
         let (inc, whole, note) = planned::split_by_view(&a.frames, |f| extents[&f].views.clone());
         let (window, block) = (a.window, a.block_size);
-        self.notes = note.into_iter().collect();
+        self.notes.extend(note);
         self.probing = match self.marks {
             Marks::Boxes => match self.box_leaves(&inc, &extents) {
                 Ok(leaves) => ProbeHierarchy::finished(leaves, window, block),
@@ -369,9 +542,84 @@ impl IncrementalPlanner {
     }
 
     /// A probe level's differences, one per node in order (none marked for a node without
-    /// boxes).
-    pub fn marked(&mut self, differences: Vec<Mask>) {
+    /// boxes); after the root's, the supersampled pixels' if that level probed them.
+    pub fn marked(&mut self, mut differences: Vec<Mask>) {
+        let extra = std::mem::take(&mut self.supersampled_nodes);
+        let theirs = differences.split_off(differences.len() - extra.len());
+        for ((node, within), mut difference) in extra.into_iter().zip(theirs) {
+            // Where the reference supersamples, what every sample marks (a superset of what
+            // the centre marks there).
+            difference.intersect_with(&within);
+            differences[node].union_with(&difference);
+        }
         self.probing.marked(differences, &mut self.cost);
+    }
+
+    /// The static scene's samples without (`centres`) and with antialiasing (`finals`): the
+    /// pixels the reference can supersample, predicted; where the prediction fails (a pixel it
+    /// says is not supersampled differs from its centre) or the renders cannot be read, every
+    /// sample is probed, with a note.
+    pub fn samples(&mut self, centres: &Samples, finals: &Samples) {
+        let Sampling::Predicted {
+            method,
+            supersampled,
+            ..
+        } = &mut self.sampling
+        else {
+            return;
+        };
+        let window = self.input.animation.window;
+        let why = match supersampling::supersampled(centres, finals, window, method) {
+            Ok(s) => match supersampling::contradiction(centres, finals, window, &s) {
+                None => {
+                    *supersampled = Some(s);
+                    return;
+                }
+                Some((x, y)) => format!(
+                    "pixel ({}, {}) of the reference is supersampled where pipov's model of \
+                     sampling method 1 says it is not",
+                    x + 1,
+                    y + 1
+                ),
+            },
+            Err(e) => format!("the renders for the prediction: {e}"),
+        };
+        self.sampling = Sampling::Strategy;
+        self.fallback = Some(why);
+    }
+
+    /// Which samples the exact marks' probes trace in this scene, and why, for the progress
+    /// output and the report (None for an approximate strategy).
+    fn model_note(&self) -> Option<PlanNote> {
+        if !self.marks.is_exact() {
+            return None;
+        }
+        let a = &self.input.animation;
+        let why = match (&self.sampling, &self.fallback) {
+            (
+                Sampling::Predicted {
+                    supersampled: Some(s),
+                    method,
+                    ..
+                },
+                _,
+            ) => format!(
+                "probing pixel centres, and every sample of the {:.1}% of the pixels that the \
+                 reference can supersample (sampling method 1, threshold {})",
+                100.0 * s.count() as f64 / a.window.pixels().max(1) as f64,
+                (method.threshold * 1e6).round() / 1e6
+            ),
+            _ if !a.antialias => "probing pixel centres (no antialiasing)".to_string(),
+            (_, Some(why)) => format!("probing every sample (threshold 0): {why}"),
+            (_, None) => match self.input.supersampling {
+                None => "probing every sample (threshold 0): pipov predicts supersampling only \
+                         for sampling method 1 with a positive threshold and gamma, no alpha \
+                         channel and perspective or orthographic cameras"
+                    .to_string(),
+                Some(_) => "probing every sample (threshold 0)".to_string(),
+            },
+        };
+        Some(PlanNote::Probes { why })
     }
 
     /// The windows phase's pixels: marked and rendered, over all frames.
@@ -398,6 +646,7 @@ mod tests {
             size: (64, 64),
             cameras: BTreeMap::new(),
             static_main: PathBuf::from("/s/static/main.pov"),
+            supersampling: None,
         }
     }
 
@@ -671,6 +920,123 @@ mod tests {
         assert!(
             why.contains("fisheye camera") && why.contains("fell back"),
             "{why}"
+        );
+    }
+
+    /// A 64x64 RGB image of 16-bit grey `v(x, y)`.
+    fn grey(v: impl Fn(u32, u32) -> u16) -> Samples {
+        let mut data = Vec::new();
+        for y in 0..64 {
+            for x in 0..64 {
+                data.extend([v(x, y); 3]);
+            }
+        }
+        Samples::new(64, 64, crate::image::ColorLayout::Rgb, 65535, data).unwrap()
+    }
+
+    /// The root alone (no forced split, no times for the cost model), predicting.
+    fn predicting(frames: &[i64]) -> IncrementalPlanner {
+        let mut input = input(frames, 0);
+        input.supersampling = Some(Method1 {
+            threshold: 0.3,
+            gamma: 2.5,
+            block: 32,
+        });
+        IncrementalPlanner::new(input)
+    }
+
+    #[test]
+    fn predicted_supersampling_probes_centres_and_every_sample_where_it_supersamples() {
+        let frames: Vec<i64> = (1..=4).collect();
+        let mut planner = predicting(&frames);
+        let mut id = counter();
+        // The first phase renders the static scene's samples, with and without antialiasing,
+        // 16 bits and linear.
+        let first = run(planner.next(&mut id).unwrap());
+        let samples: Vec<&PhaseTask> = (first.tasks.iter())
+            .filter(|t| matches!(t.output, Output::Samples { .. }))
+            .collect();
+        assert!(samples.iter().any(|t| t.args.contains(&"-A".to_string())));
+        assert!(samples.iter().any(|t| !t.args.contains(&"-A".to_string())));
+        for t in &samples {
+            assert!(
+                t.args.contains(&"File_Gamma=1.0".to_string()),
+                "{:?}",
+                t.args
+            );
+            assert!(t.args.contains(&"+FN16".to_string()));
+        }
+        planner.took(&BTreeMap::new(), 0.1);
+        planner.extents(extents(&frames, |_| 0, 0.0)).unwrap();
+        // An edge at column 40: the pixels beside it can be supersampled (and the image's
+        // first row and column).
+        let img = grey(|x, _| if x < 40 { 1000 } else { 60000 });
+        planner.samples(&img, &img);
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!(level.nodes, 2, "the root, and its supersampled pixels");
+        let notes = format!("{:?}", level.notes);
+        assert!(
+            notes.contains("Probes") && notes.contains("pixel centres"),
+            "{notes}"
+        );
+        for t in &level.tasks {
+            match t.output {
+                Output::Probe { node: 0, .. } => assert_eq!(t.args, ["+FN16", "-A"]),
+                Output::Probe { node: 1, .. } => {
+                    assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]);
+                    assert!(
+                        level.scenes[t.scene.unwrap()]
+                            .name
+                            .ends_with("supersampled")
+                    );
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        // The centres mark nothing; every sample marks pixels on and off the edge: only
+        // those on it count.
+        let mut all = Mask::new(64, 64);
+        for y in 10..20 {
+            for x in 30..50 {
+                all.set(x, y);
+            }
+        }
+        planner.marked(vec![Mask::new(64, 64), all]);
+        let windows = loop {
+            let step = run(planner.next(&mut id).unwrap());
+            if step.name == "windows" {
+                break step;
+            }
+            let n = step.nodes;
+            planner.marked(vec![Mask::new(64, 64); n]);
+        };
+        let (marked, _) = planner.pixels();
+        // Columns 39 and 40 of rows 10-19, dilated by a pixel: 4 x 12.
+        assert_eq!(marked, 4 * 12 * 4, "per frame, over 4 frames");
+        assert!(!windows.tasks.is_empty());
+    }
+
+    #[test]
+    fn a_failed_prediction_probes_every_sample_and_says_why() {
+        let frames: Vec<i64> = (1..=2).collect();
+        let mut planner = predicting(&frames);
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        planner.extents(extents(&frames, |_| 0, 0.0)).unwrap();
+        // A flat image whose antialiased render differs in a pixel no edge explains.
+        let centres = grey(|_, _| 30000);
+        let finals = grey(|x, y| if (x, y) == (20, 20) { 40000 } else { 30000 });
+        planner.samples(&centres, &finals);
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!(level.nodes, 1);
+        assert!(
+            (level.tasks.iter()).all(|t| t.args == ["+FN16", "Antialias_Threshold=0"]),
+            "every sample probed"
+        );
+        let notes = format!("{:?}", level.notes);
+        assert!(
+            notes.contains("(21, 21)") && notes.contains("every sample"),
+            "{notes}"
         );
     }
 }

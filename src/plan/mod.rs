@@ -11,6 +11,7 @@ pub mod marks;
 pub mod phases;
 pub mod probes;
 mod single;
+pub mod supersampling;
 
 use serde::{Deserialize, Serialize};
 
@@ -98,6 +99,9 @@ pub enum PlanNote {
     /// The incremental mode marks with an approximate strategy (`--marks`): its frames may
     /// differ from stock's, and `why`, what the strategy may miss.
     Approximate { marks: marks::Marks, why: String },
+    /// Which samples the exact marks' probes trace in this scene, and why
+    /// (docs/INCREMENTAL.md, "Cheap probes, exact under antialiasing").
+    Probes { why: String },
     /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
     FewerWorkers { why: String },
     /// The reach probe asked POV-Ray whether statements that would render the frames in order

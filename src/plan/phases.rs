@@ -13,7 +13,7 @@ use super::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use super::probes::Probe;
 use super::{PlanNote, Task, Window};
 use crate::error::PassError;
-use crate::image::Mask;
+use crate::image::{Mask, Samples};
 use crate::passes::{Aabb, Extents};
 
 /// What every planner of an animation's phases plans from, decided by the caller.
@@ -42,6 +42,10 @@ pub enum Output {
     Extents,
     /// One window of the reference frame.
     Reference,
+    /// One window of the static scene's samples for predicting where the reference is
+    /// supersampled (`antialiased`: with the user's antialiasing, else without; 16 bits,
+    /// linear): when both are in, they go to [`Planner::samples`].
+    Samples { antialiased: bool },
     /// One window of a node's probe (`node`: its index in the level).
     Probe { node: usize, probe: Probe },
     /// One of `auto`'s low-resolution probes: when both are in, their difference goes to
@@ -256,6 +260,13 @@ impl Planner {
         match self {
             Planner::Incremental(p) => p.extents(extents),
             Planner::Auto { auto, .. } => auto.extents(extents),
+        }
+    }
+
+    /// The static scene's samples without and with antialiasing, whole (`Output::Samples`).
+    pub fn samples(&mut self, centres: &Samples, finals: &Samples) {
+        if let Planner::Incremental(p) = self {
+            p.samples(centres, finals);
         }
     }
 

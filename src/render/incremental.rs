@@ -33,12 +33,12 @@ use crate::plan::auto::AutoInput;
 use crate::plan::cost;
 use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
-use crate::plan::marks::Marks;
 use crate::plan::phases::{
     AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, ProbeScene,
     Step,
 };
 use crate::plan::probes::Probe;
+use crate::plan::supersampling::Method1;
 use crate::plan::{Task, TaskIds, Window};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
@@ -97,6 +97,10 @@ pub fn render_planned(
         Err(e) => return Ok(fallback(format!("the incremental passes failed: {e}"))),
     };
     let window = passes.window;
+    let cameras: BTreeMap<usize, Result<camera::View, String>> = (analysis.statements.iter())
+        .filter(|s| s.kind == Kind::Camera)
+        .map(|s| (s.id, camera_view(p, s)))
+        .collect();
     let input = IncrementalInput {
         animation: Animation {
             frames: frames.to_vec(),
@@ -111,14 +115,9 @@ pub fn render_planned(
         probe_levels: cfg.probe_levels,
         marks: cfg.marks,
         size: (o.width, o.height),
-        cameras: match cfg.marks {
-            Marks::Boxes => (analysis.statements.iter())
-                .filter(|s| s.kind == Kind::Camera)
-                .map(|s| (s.id, camera_view(p, s)))
-                .collect(),
-            _ => BTreeMap::new(),
-        },
+        cameras: cameras.clone(),
         static_main,
+        supersampling: supersampling(p, &cameras),
     };
     let mut planner = match mode {
         Mode::Auto => Planner::auto(
@@ -234,9 +233,10 @@ impl Run<'_> {
             .map(|t| {
                 let expect = match t.output {
                     Output::Extents => Expect::DebugStream,
-                    Output::Reference | Output::Probe { .. } | Output::Estimate { .. } => {
-                        Expect::OneImage
-                    }
+                    Output::Reference
+                    | Output::Samples { .. }
+                    | Output::Probe { .. }
+                    | Output::Estimate { .. } => Expect::OneImage,
                     Output::Frames => assemble::expect(p, &t.task),
                 };
                 let mut pass_args: Vec<String> = (t.scene)
@@ -269,6 +269,8 @@ impl Run<'_> {
         }
         let mut texts: BTreeMap<usize, String> = BTreeMap::new();
         let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
+        // The static scene's samples, by whether antialiased.
+        let mut sample_parts: BTreeMap<bool, Vec<(ImageFile, Window)>> = BTreeMap::new();
         // Per node, its dark and bright images, window by window (same order for both).
         let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
         // The estimate's low-resolution probes.
@@ -301,6 +303,12 @@ impl Run<'_> {
                 Output::Reference => {
                     let img = only_image(&mut output)?;
                     reference_parts.push((img, task.window.expect("reference windows")));
+                    Ok(())
+                }
+                Output::Samples { antialiased } => {
+                    let img = only_image(&mut output)?;
+                    (sample_parts.entry(antialiased).or_default())
+                        .push((img, task.window.expect("sample windows")));
                     Ok(())
                 }
                 Output::Probe { node, probe } => {
@@ -354,6 +362,12 @@ impl Run<'_> {
         }
         if !reference_parts.is_empty() {
             self.reference = Some(read_reference(reference_parts)?);
+        }
+        if let (Some(centres), Some(finals)) =
+            (sample_parts.remove(&false), sample_parts.remove(&true))
+        {
+            let (centres, finals) = (read_reference(centres)?, read_reference(finals)?);
+            planner.samples(centres.samples(), finals.samples());
         }
         if spec.nodes > 0 {
             let o = &p.options;
@@ -423,8 +437,30 @@ impl Run<'_> {
     }
 }
 
-/// The camera of statement `s` at the image's size (`--marks boxes`), or why it is not
-/// modelled.
+/// The user's sampling method 1 settings if pipov may predict where the reference is
+/// supersampled (docs/INCREMENTAL.md, "Cheap probes, exact under antialiasing"): method 1 with a
+/// positive threshold and gamma, no alpha channel (pixel colours then have no transmit) and
+/// every camera modelled (perspective or orthographic: they trace every pixel, where a fisheye
+/// leaves some untraced, with transmit 1).
+fn supersampling(
+    p: &Job,
+    cameras: &BTreeMap<usize, Result<camera::View, String>>,
+) -> Option<Method1> {
+    let (o, aa) = (&p.options, &p.options.antialias);
+    let ok = aa.enabled
+        && aa.method == 1
+        && aa.threshold > 0.0
+        && aa.gamma > 0.0
+        && !o.output.alpha
+        && cameras.values().all(|c| c.is_ok());
+    ok.then_some(Method1 {
+        threshold: aa.threshold,
+        gamma: aa.gamma,
+        block: o.render_block_size,
+    })
+}
+
+/// The camera of statement `s` at the image's size, or why it is not modelled.
 fn camera_view(p: &Job, s: &SceneStatement) -> Result<camera::View, String> {
     let o = &p.options;
     // The model reads the camera as the language of 3.5 and later does.

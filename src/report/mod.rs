@@ -170,6 +170,7 @@ impl Reporter {
                             "marking with `{marks}`, an approximation: frames may differ from \
                              stock's where it misses {why}"
                         )),
+                        PlanNote::Probes { why } => self.say(&format!("exact marks: {why}")),
                         PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => {
                             self.say(why)
                         }
