@@ -345,6 +345,8 @@ impl AutoPlanner {
                 probe,
                 boxes: boxes.clone(),
                 alone: false,
+                run: Vec::new(),
+                first: 0,
             })
             .collect();
         let mut tasks: Vec<PhaseTask> = (probes.into_iter().zip(Probe::BOTH).enumerate())

@@ -81,6 +81,9 @@ fn sample_args(static_main: &std::path::Path, antialiased: bool) -> Vec<String> 
     args
 }
 
+/// The most probes one POV-Ray run renders (one per frame).
+const MAX_RUN: usize = 16;
+
 /// The pixels of `mask` inside `windows`.
 fn inside(mask: &Mask, windows: &[super::Window]) -> Mask {
     let mut m = Mask::new(mask.width, mask.height);
@@ -114,6 +117,9 @@ pub struct IncrementalPlanner {
     notes: Vec<PlanNote>,
     probing: ProbeHierarchy,
     sampling: Sampling,
+    /// The frames probe runs may use (a run of probes renders one per frame): the first
+    /// frame with the reference's view, and how many consecutive frames from it share it.
+    probe_frames: (i64, usize),
     /// Why the prediction of the supersampled pixels was given up, if it was.
     fallback: Option<String>,
     /// The current probe level's threshold-0 probes of the supersampled pixels, as nodes
@@ -152,6 +158,7 @@ impl IncrementalPlanner {
         IncrementalPlanner {
             sampling,
             fallback: None,
+            probe_frames: (0, 1),
             supersampled_nodes: Vec::new(),
             marks: input.marks,
             input,
@@ -308,10 +315,15 @@ impl IncrementalPlanner {
             // The sample renders never came: every sample is probed.
             self.sampling = Sampling::Strategy;
         }
-        let mut scenes = Vec::new();
-        // (node, probe) -> index in `scenes`
-        let mut scene_of: BTreeMap<(usize, Probe), usize> = BTreeMap::new();
-        let mut probed = Vec::new();
+        // What this level probes: per node, its boxes and windows, and how; then, where
+        // pixels are predicted to be supersampled, their every-sample probes as more nodes.
+        struct Job {
+            node: usize,
+            boxes: Vec<Aabb>,
+            windows: Vec<super::Window>,
+            every_sample: bool,
+        }
+        let mut jobs: Vec<Job> = Vec::new();
         for (ni, node) in self.probing.level().iter().enumerate() {
             let boxes: Vec<Aabb> = node
                 .frames
@@ -323,98 +335,133 @@ impl IncrementalPlanner {
                     frames: list(&node.frames),
                 });
             }
-            probed.push(!boxes.is_empty());
-            if boxes.is_empty() {
-                continue;
-            }
-            for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-                scene_of.insert((ni, probe), scenes.len());
-                scenes.push(ProbeScene {
-                    name: format!("probe-{depth}-{ni}-{k}"),
-                    probe,
-                    boxes: boxes.clone(),
-                    alone: self.marks.boxes_alone(),
+            if !boxes.is_empty() {
+                jobs.push(Job {
+                    node: ni,
+                    boxes,
+                    windows: node.windows.clone(),
+                    every_sample: false,
                 });
             }
         }
         let a = &self.input.animation;
-        let level = self.probing.tasks(&probed, a.frames[0], id);
-        let args = match self.sampling {
-            Sampling::Predicted { .. } => vec!["+FN16".to_string(), "-A".to_string()],
-            Sampling::Strategy => self.marks.probe_args(a.antialias, None),
-        };
-        let mut tasks: Vec<PhaseTask> = level
-            .iter()
-            .map(|t| PhaseTask {
-                task: t.task.clone(),
-                output: Output::Probe {
-                    node: t.node,
-                    probe: t.probe,
-                },
-                scene: Some(scene_of[&(t.node, t.probe)]),
-                args: args.clone(),
-            })
-            .collect();
-        self.running = BTreeMap::from([(Kind::Probe, level.into_iter().map(|t| t.task).collect())]);
         let nodes = self.probing.level().len();
-        let mut notes = Vec::new();
-        if depth == 0 {
-            notes.extend(self.model_note());
-        }
         self.supersampled_nodes = Vec::new();
         if let Sampling::Predicted {
             supersampled: Some(supersampled),
             ..
         } = &self.sampling
         {
-            // Every sample of the pixels the reference can supersample, within each node's
-            // windows, as one more node per node after the level's own.
             let mut extra = Vec::new();
-            for (ni, node) in self.probing.level().iter().enumerate() {
-                let Some(&dark) = scene_of.get(&(ni, Probe::Dark)) else {
-                    continue;
-                };
-                let within = inside(supersampled, &node.windows);
+            for j in &jobs {
+                let within = inside(supersampled, &j.windows);
                 let windows = super::cover(&within.blocks(a.block_size), a.window);
                 if windows.is_empty() {
                     continue;
                 }
-                let extra_node = nodes + self.supersampled_nodes.len();
-                self.supersampled_nodes.push((ni, within));
-                for (k, probe) in Probe::BOTH.into_iter().enumerate() {
-                    let scene = scenes.len();
-                    scenes.push(ProbeScene {
-                        name: format!("probe-{depth}-{ni}-{k}-supersampled"),
-                        probe,
-                        boxes: scenes[dark].boxes.clone(),
-                        alone: false,
-                    });
-                    for w in &windows {
-                        let task = Task {
-                            id: id(),
-                            frames: Some(super::FrameRange {
-                                first: a.frames[0],
-                                last: a.frames[0],
-                            }),
-                            window: (*w != a.window).then_some(*w),
-                            // Every pixel supersampled: several times a centre probe's cost.
-                            weight: w.pixels() * 4,
-                        };
-                        extra.push(task.clone());
-                        tasks.push(PhaseTask {
-                            task,
-                            output: Output::Probe {
-                                node: extra_node,
-                                probe,
-                            },
-                            scene: Some(scene),
-                            args: vec!["+FN16".into(), "Antialias_Threshold=0".into()],
-                        });
+                extra.push(Job {
+                    node: nodes + self.supersampled_nodes.len(),
+                    boxes: j.boxes.clone(),
+                    windows,
+                    every_sample: true,
+                });
+                self.supersampled_nodes.push((j.node, within));
+            }
+            jobs.extend(extra);
+        }
+        let centre_args = match self.sampling {
+            Sampling::Predicted { .. } => vec!["+FN16".to_string(), "-A".to_string()],
+            Sampling::Strategy => self.marks.probe_args(a.antialias, None),
+        };
+        let every_args = vec!["+FN16".to_string(), "Antialias_Threshold=0".to_string()];
+        // Probes of the same windows and arguments share POV-Ray runs, a probe per frame (the
+        // start-up paid once): as many as the run of consecutive frames with the reference's
+        // view allows.
+        let (first, run_len) = self.probe_frames;
+        let mut groups: Vec<Vec<(usize, Probe, Vec<Aabb>)>> = Vec::new();
+        let mut group_of: Vec<(Vec<super::Window>, bool)> = Vec::new();
+        for j in &jobs {
+            let key = (j.windows.clone(), j.every_sample);
+            let k = match group_of.iter().position(|g| *g == key) {
+                Some(k) if groups[k].len() + 2 <= run_len => k,
+                _ => {
+                    group_of.push(key);
+                    groups.push(Vec::new());
+                    groups.len() - 1
+                }
+            };
+            for probe in Probe::BOTH {
+                groups[k].push((j.node, probe, j.boxes.clone()));
+            }
+        }
+        let alone = self.marks.boxes_alone();
+        let mut scenes = Vec::new();
+        let mut tasks: Vec<PhaseTask> = Vec::new();
+        let (mut probe_tasks, mut extra_tasks) = (Vec::new(), Vec::new());
+        for (k, (group, (windows, every_sample))) in groups.into_iter().zip(group_of).enumerate() {
+            let singles: Vec<Vec<(usize, Probe, Vec<Aabb>)>> = match group.len() {
+                0 => continue,
+                _ if run_len < 2 => group.into_iter().map(|e| vec![e]).collect(),
+                _ => vec![group],
+            };
+            for (m, entries) in singles.into_iter().enumerate() {
+                let scene = scenes.len();
+                let n = entries.len();
+                let (node, probe, boxes) = entries[0].clone();
+                // A single probe's name ends in its probe (0 dark, 1 bright), a run's in `run`.
+                let tail = match (n, probe) {
+                    (1, Probe::Dark) => "0",
+                    (1, Probe::Bright) => "1",
+                    _ => "run",
+                };
+                scenes.push(ProbeScene {
+                    name: format!(
+                        "probe-{depth}-{k}-{m}{}-{tail}",
+                        ["", "-every"][every_sample as usize]
+                    ),
+                    probe,
+                    boxes,
+                    alone: alone && !every_sample,
+                    run: if n > 1 { entries } else { Vec::new() },
+                    first,
+                });
+                for w in &windows {
+                    let task = Task {
+                        id: id(),
+                        frames: Some(super::FrameRange {
+                            first,
+                            last: first + n as i64 - 1,
+                        }),
+                        window: (*w != a.window).then_some(*w),
+                        // A probe per frame; every sample costs several times a centre.
+                        weight: w.pixels() * n as u64 * if every_sample { 4 } else { 1 },
+                    };
+                    match every_sample {
+                        true => extra_tasks.push(task.clone()),
+                        false => probe_tasks.push(task.clone()),
                     }
+                    tasks.push(PhaseTask {
+                        task,
+                        output: match n {
+                            1 => Output::Probe { node, probe },
+                            _ => Output::ProbeRun { scene },
+                        },
+                        scene: Some(scene),
+                        args: match every_sample {
+                            true => every_args.clone(),
+                            false => centre_args.clone(),
+                        },
+                    });
                 }
             }
-            tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
-            self.running.insert(Kind::ProbeExtra, extra);
+        }
+        // Largest first; stable, so equal weights keep their order.
+        tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
+        self.running =
+            BTreeMap::from([(Kind::Probe, probe_tasks), (Kind::ProbeExtra, extra_tasks)]);
+        let mut notes = Vec::new();
+        if depth == 0 {
+            notes.extend(self.model_note());
         }
         let nodes = nodes + self.supersampled_nodes.len();
         Ok(PhaseSpec {
@@ -455,6 +502,11 @@ impl IncrementalPlanner {
         let (inc, whole, note) = planned::split_by_view(&a.frames, |f| extents[&f].views.clone());
         let (window, block) = (a.window, a.block_size);
         self.notes.extend(note);
+        let run = inc.windows(2).take_while(|w| w[1] == w[0] + 1).count() + 1;
+        self.probe_frames = (
+            inc.first().copied().unwrap_or(a.frames[0]),
+            run.min(MAX_RUN),
+        );
         self.probing = match self.marks {
             Marks::Boxes => match self.box_leaves(&inc, &extents) {
                 Ok(leaves) => ProbeHierarchy::finished(leaves, window, block),
@@ -707,29 +759,44 @@ mod tests {
             (level.assembly, level.on_failure),
             (Assembly::None, OnFailure::Propagate)
         );
+        // The dark and bright probes share a POV-Ray run, a probe per frame.
         let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
-        assert_eq!(names, ["probe-0-0-0", "probe-0-0-1"]);
-        assert_eq!(level.scenes[0].probe, Probe::Dark);
-        assert_eq!(level.scenes[1].probe, Probe::Bright);
-        assert_eq!(level.tasks.len(), 2);
-        for t in &level.tasks {
-            let Output::Probe { node: 0, probe } = t.output else {
-                panic!("a probe of the root");
-            };
-            assert_eq!(level.scenes[t.scene.unwrap()].probe, probe);
-            assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]);
-        }
+        assert_eq!(names, ["probe-0-0-0-run"]);
+        let run_of: Vec<(usize, Probe)> = (level.scenes[0].run.iter())
+            .map(|(n, p, _)| (*n, *p))
+            .collect();
+        assert_eq!(run_of, [(0, Probe::Dark), (0, Probe::Bright)]);
+        assert_eq!(level.scenes[0].first, 1);
+        assert_eq!(level.tasks.len(), 1);
+        let t = &level.tasks[0];
+        assert_eq!(t.output, Output::ProbeRun { scene: 0 });
+        assert_eq!(
+            t.task.frames,
+            Some(super::super::FrameRange { first: 1, last: 2 })
+        );
+        assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]);
         planner.took(&BTreeMap::new(), 0.1);
         planner.marked(vec![marked(8)]);
 
         // Level 1: the halves, in the root's marked windows; without times, no further split.
         let level = run(planner.next(&mut id).unwrap());
         assert_eq!((level.name, level.nodes), ("probes", 2));
+        // Both halves in one run per window: four probes, four frames.
         let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["probe-1-0-0-run"]);
+        let run_of: Vec<(usize, Probe)> = (level.scenes[0].run.iter())
+            .map(|(n, p, _)| (*n, *p))
+            .collect();
         assert_eq!(
-            names,
-            ["probe-1-0-0", "probe-1-0-1", "probe-1-1-0", "probe-1-1-1"]
+            run_of,
+            [
+                (0, Probe::Dark),
+                (0, Probe::Bright),
+                (1, Probe::Dark),
+                (1, Probe::Bright)
+            ]
         );
+        assert!(level.tasks.iter().all(|t| t.task.frames.unwrap().last == 4));
         assert!(level.tasks.iter().all(|t| t.task.window.is_some()));
         planner.took(&BTreeMap::new(), 0.1);
         planner.marked(vec![marked(4), marked(4)]);
@@ -980,16 +1047,11 @@ mod tests {
             "{notes}"
         );
         for t in &level.tasks {
-            match t.output {
-                Output::Probe { node: 0, .. } => assert_eq!(t.args, ["+FN16", "-A"]),
-                Output::Probe { node: 1, .. } => {
-                    assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]);
-                    assert!(
-                        level.scenes[t.scene.unwrap()]
-                            .name
-                            .ends_with("supersampled")
-                    );
-                }
+            let sc = &level.scenes[t.scene.unwrap()];
+            let nodes: Vec<usize> = sc.run.iter().map(|(n, _, _)| *n).collect();
+            match nodes.as_slice() {
+                [0, 0] => assert_eq!(t.args, ["+FN16", "-A"]),
+                [1, 1] => assert_eq!(t.args, ["+FN16", "Antialias_Threshold=0"]),
                 other => panic!("{other:?}"),
             }
         }

@@ -48,6 +48,9 @@ pub enum Output {
     Samples { antialiased: bool },
     /// One window of a node's probe (`node`: its index in the level).
     Probe { node: usize, probe: Probe },
+    /// One window of a run of probes, one per frame, as [`ProbeScene::run`] of `scene` lists
+    /// them (an index into the phase's scenes).
+    ProbeRun { scene: usize },
     /// One of `auto`'s low-resolution probes: when both are in, their difference goes to
     /// [`Planner::choose`].
     Estimate { probe: Probe },
@@ -75,6 +78,12 @@ pub struct ProbeScene {
     pub probe: Probe,
     pub boxes: Vec<Aabb>,
     pub alone: bool,
+    /// A run of probes in one POV-Ray run (empty: the one probe above): frame `first + i` of
+    /// the animation renders entry `i`, node `.0`'s probe `.1` with the boxes `.2` (the static
+    /// scene is the same in every frame of an incremental animation).
+    pub run: Vec<(usize, Probe, Vec<Aabb>)>,
+    /// The run's first frame.
+    pub first: i64,
 }
 
 /// What a failed phase leaves behind, and what follows it.

@@ -229,6 +229,10 @@ impl Run<'_> {
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
         let outputs: BTreeMap<usize, Output> =
             spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
+        // The probes of each run's frames, by scene.
+        let runs: Vec<Vec<(usize, Probe)>> = (spec.scenes.iter())
+            .map(|sc| sc.run.iter().map(|(n, p, _)| (*n, *p)).collect())
+            .collect();
         let work: Vec<WorkTask> = (spec.tasks.into_iter())
             .map(|t| {
                 let expect = match t.output {
@@ -237,6 +241,7 @@ impl Run<'_> {
                     | Output::Samples { .. }
                     | Output::Probe { .. }
                     | Output::Estimate { .. } => Expect::OneImage,
+                    Output::ProbeRun { scene } => Expect::Images(runs[scene].len()),
                     Output::Frames => assemble::expect(p, &t.task),
                 };
                 let mut pass_args: Vec<String> = (t.scene)
@@ -317,6 +322,23 @@ impl Run<'_> {
                         .entry((node, probe))
                         .or_default()
                         .push((task.window.unwrap_or(window), img));
+                    Ok(())
+                }
+                Output::ProbeRun { scene } => {
+                    // One image per frame, in the order of their names, as the run lists them.
+                    let files = std::mem::take(&mut output.images);
+                    if files.len() != runs[scene].len() {
+                        return Err(PassError::Output(format!(
+                            "a run of {} probes wrote {} images",
+                            runs[scene].len(),
+                            files.len()
+                        ))
+                        .into());
+                    }
+                    for (img, key) in files.into_iter().zip(&runs[scene]) {
+                        (images.entry(*key).or_default())
+                            .push((task.window.unwrap_or(window), img));
+                    }
                     Ok(())
                 }
                 Output::Estimate { probe } => {
@@ -590,13 +612,32 @@ fn write_probe(
     };
     std::fs::create_dir_all(dir).map_err(|e| at(e, dir))?;
     let dobs = dir.join("dobs.inc");
-    let text: String = (scene.boxes.iter())
-        .map(|b| {
-            template
-                .replace("{MIN}", &Aabb::sdl(b.min))
-                .replace("{MAX}", &Aabb::sdl(b.max))
-        })
-        .collect();
+    let boxes = |template: &str, boxes: &[Aabb]| -> String {
+        (boxes.iter())
+            .map(|b| {
+                template
+                    .replace("{MIN}", &Aabb::sdl(b.min))
+                    .replace("{MAX}", &Aabb::sdl(b.max))
+            })
+            .collect()
+    };
+    let text = match scene.run.as_slice() {
+        [] => boxes(template, &scene.boxes),
+        run => {
+            // Frame `first + i` renders the run's entry `i`.
+            let mut text = String::from("#switch (frame_number)\n");
+            for (i, (_, probe, b)) in run.iter().enumerate() {
+                let template = match probe {
+                    Probe::Dark => passes::templates::DOB_DARK,
+                    Probe::Bright => passes::templates::DOB_BRIGHT,
+                };
+                text += &format!("#case ({})\n", scene.first + i as i64);
+                text += &boxes(template, b);
+                text += "#break\n";
+            }
+            text + "#end\n"
+        }
+    };
     std::fs::write(&dobs, text).map_err(|e| at(e, &dobs))?;
     let alone = scene.alone;
     passes::write_variant(&p.scene, analysis, &Variant::Probe { dobs, alone }, dir)

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use super::*;
 use crate::job::testing::job_in as prepared;
-use crate::plan::Task;
+use crate::plan::{PlanNote, Task};
 use crate::run::fake::{Fake, FakeResult, FakeScene};
 use crate::run::{Event, Expect, Failure, PovrayMessage, WorkOutput, WorkTask};
 
@@ -329,6 +329,18 @@ fn incremental_answer(size: u32) -> impl Fn(&WorkTask, u32) -> FakeResult + Send
         } else if input.contains("/static/") {
             let pixels = w.task.window.map_or(0, |w| w.pixels());
             FakeResult::ok(image(frames.window(None, w.task.window), pixels))
+        } else if let Expect::Images(n) = w.expect {
+            // A run of probes: dark and bright by turns, node by node.
+            let pixels = w.task.window.map_or(u64::from(size * size), |w| w.pixels());
+            let mut out = image(Vec::new(), pixels * n as u64);
+            out.images = (0..n)
+                .map(|i| crate::run::ImageFile {
+                    name: format!("p{i:02}.png"),
+                    frame: None,
+                    bytes: probe_image(i % 2 == 0, size, size, w.task.window),
+                })
+                .collect();
+            FakeResult::ok(out)
         } else if input.contains("/probe-") || input.contains("/estimate-") {
             let at = arg("+W").map_or(size, |v| v.parse().unwrap());
             let dark = input.contains("-0/");
@@ -356,7 +368,11 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
         RenderEvent::FrameWritten { .. } => written += 1,
         RenderEvent::Incremental { stats } => rendered = Some(stats.rendered_pixels),
         RenderEvent::Planned { notes, .. } => {
-            assert!(notes.is_empty(), "{notes:?}");
+            // Only the exact marks' model.
+            let others: Vec<_> = (notes.iter())
+                .filter(|n| !matches!(n, PlanNote::Probes { .. }))
+                .collect();
+            assert!(others.is_empty(), "{notes:?}");
         }
         _ => {}
     })

@@ -41,6 +41,9 @@ pub enum Expect {
     DebugStream,
     /// Exactly one image file, whatever its name (a probe, a reference window).
     OneImage,
+    /// Exactly this many image files, whatever their names, in the order of their names (a run
+    /// of probes, one per frame: POV-Ray numbers them with one width).
+    Images(usize),
     /// The frames' images under their names, each decoding to `width` x `height` (a format
     /// pipov does not decode only has to be there and not empty).
     Frames {
@@ -204,6 +207,35 @@ pub fn collect(dir: &Path, expect: &Expect, succeeded: bool) -> (WorkOutput, Res
         },
         Expect::OneImage if !succeeded => Ok(()),
         Expect::OneImage => one_image(&mut out),
+        Expect::Images(_) if !succeeded => Ok(()),
+        Expect::Images(n) => {
+            let files = image_files(dir);
+            match files {
+                Ok(files) if files.len() == *n => {
+                    let mut result = Ok(());
+                    for f in &files {
+                        match std::fs::read(f) {
+                            Ok(bytes) => out.images.push(ImageFile {
+                                name: named(f),
+                                frame: None,
+                                bytes,
+                            }),
+                            Err(e) => {
+                                result = Err(format!("{}: {e}", f.display()));
+                                break;
+                            }
+                        }
+                    }
+                    result
+                }
+                Ok(files) => Err(format!(
+                    "{}: expected {n} images, found {}",
+                    dir.display(),
+                    files.len()
+                )),
+                Err(e) => Err(e),
+            }
+        }
         Expect::Frames {
             files,
             width,
