@@ -221,9 +221,10 @@ fn analyze_says_what_render_does() {
             })
             .collect()
     };
-    // 12 antialiased frames: auto renders them completely without estimating.
-    let auto = modes(&[]);
-    assert_eq!(auto.len(), 12);
+    // 4 antialiased frames: too few to pay for the reference and the sample renders on any
+    // number of cores, so auto renders them completely without estimating.
+    let auto = modes(&["+KFF4"]);
+    assert_eq!(auto.len(), 4);
     assert!(
         auto.iter()
             .all(|(m, why)| m == "complete" && why.contains("too few")),

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::cost::Rate;
+use super::cost::{CostModel, Rate, Took};
 use super::incremental::{PassTask, extents_tasks};
 use super::marks::Marks;
 use super::phases::{
@@ -198,11 +198,27 @@ pub struct AutoPlanner {
     antialias: bool,
     first_jobs: usize,
     pass_jobs: usize,
+    /// Complete rendering's workers: the second phase's, whose frames are rendered as
+    /// complete rendering renders them.
+    frame_jobs: usize,
     times: FrameTimes,
     probe_cpu: Rate,
     stage: AutoStage,
     choice: Option<Result<Choice, String>>,
     written: Vec<i64>,
+    /// The first phase's extents, and the cost model fit from its extents runs: the incremental
+    /// mode starts from them instead of running the extents pass again.
+    known: Option<Known>,
+    cost: CostModel,
+}
+
+/// What the estimate measured that the incremental mode goes on with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Known {
+    /// Every frame's extents after the first phase's frames.
+    pub extents: Extents,
+    /// Fit from the estimate's extents runs.
+    pub cost: CostModel,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -225,9 +241,10 @@ pub enum AutoNext {
     Complete {
         note: Option<String>,
     },
-    /// Render `frames` (those not written) incrementally.
+    /// Render `frames` (those not written) incrementally, from what the estimate measured.
     Incremental {
         frames: Vec<i64>,
+        known: Option<Known>,
     },
 }
 
@@ -252,11 +269,14 @@ impl AutoPlanner {
             low: low_resolution(input.size.0, input.size.1),
             antialias: animation.antialias,
             pass_jobs: animation.pass_jobs,
+            frame_jobs: animation.jobs,
             times: FrameTimes::default(),
             probe_cpu: Rate::default(),
             stage: AutoStage::First,
             choice: None,
             written: Vec::new(),
+            known: None,
+            cost: CostModel::default(),
         }
     }
 
@@ -286,6 +306,10 @@ impl AutoPlanner {
                         .filter(|f| !self.written.contains(f))
                         .copied()
                         .collect(),
+                    known: self.known.take().map(|k| Known {
+                        cost: self.cost.clone(),
+                        ..k
+                    }),
                 },
                 Some(_) => AutoNext::Complete { note: None },
                 None => AutoNext::Complete {
@@ -365,7 +389,10 @@ impl AutoPlanner {
         }));
         PhaseSpec {
             name: "estimate",
-            jobs: self.pass_jobs,
+            // As many as complete rendering runs: two probes at a sixteenth of the pixels are
+            // over soon, and more processes per core than complete rendering's cost CPU time
+            // (measured on the demo: 8 on 2 cores took 24% more CPU time than 6).
+            jobs: self.frame_jobs,
             tasks,
             scenes,
             notes: Vec::new(),
@@ -391,7 +418,18 @@ impl AutoPlanner {
             .collect();
         let bounded = !boxes.iter().any(Aabb::is_unbounded);
         self.stage = AutoStage::Probes(bounded.then_some(boxes));
+        self.known = Some(Known {
+            extents,
+            cost: CostModel::default(),
+        });
         Ok(())
+    }
+
+    /// A phase's times: those of the first phase's extents runs fit the cost model the
+    /// incremental mode starts from (`startup`: a run's start-up, seconds).
+    pub fn took(&mut self, took: &BTreeMap<usize, Took>, startup: f64) {
+        let tasks: Vec<Task> = self.plan.extents.iter().map(|e| e.task.clone()).collect();
+        self.cost.fit_extents(&tasks, took, startup);
     }
 
     /// A frame task (a band, or one of the other frames) done, with the CPU seconds POV-Ray
@@ -430,7 +468,7 @@ impl AutoPlanner {
                 note: PlanNote::NotIncremental {
                     why: format!("auto: {why}"),
                 },
-                jobs: self.pass_jobs,
+                jobs: self.frame_jobs,
                 drop: false,
             },
         };
@@ -776,7 +814,11 @@ mod tests {
             .extents(extents(&frames[early..], |_| 0, 0.0))
             .unwrap();
         let second = run(planner.next(&mut id));
-        assert_eq!((second.name, second.jobs), ("estimate", 8));
+        assert_eq!(
+            (second.name, second.jobs),
+            ("estimate", 6),
+            "complete's workers"
+        );
         let ids: Vec<usize> = second.tasks[..2].iter().map(|t| t.task.id).collect();
         assert_eq!(
             ids,
@@ -846,12 +888,40 @@ mod tests {
                 drop: true
             }
         );
-        // The frames the estimate did not write are left to the incremental mode.
+        // The first phase's extents runs fit the cost model: 3 s of wall time, 1 of it
+        // start-up, for each run's frames.
+        let runs: Vec<Task> = planner
+            .plan()
+            .extents
+            .iter()
+            .map(|e| e.task.clone())
+            .collect();
+        let took: BTreeMap<usize, Took> = (runs.iter())
+            .map(|t| {
+                (
+                    t.id,
+                    Took {
+                        wall: 3.0,
+                        core: 0.1,
+                    },
+                )
+            })
+            .collect();
+        planner.took(&took, 1.0);
+        let mut cost = CostModel::default();
+        cost.fit_extents(&runs, &took, 1.0);
+        assert_eq!(cost.frame_wall.units, (frames.len() - early) as u64);
+        // The frames the estimate did not write are left to the incremental mode, with the
+        // extents and that cost model.
         planner.written(vec![1, 2, 3]);
         assert_eq!(
             planner.next(&mut id),
             AutoNext::Incremental {
-                frames: (4..=50).collect()
+                frames: (4..=50).collect(),
+                known: Some(Known {
+                    extents: extents(&frames[early..], |_| 0, 0.0),
+                    cost,
+                }),
             }
         );
     }

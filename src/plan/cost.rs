@@ -80,7 +80,7 @@ pub fn core_seconds(spans: &[(usize, f64, f64, bool)], cores: usize) -> BTreeMap
 }
 
 /// What pipov learns about a scene as it renders it, and the decisions it takes from that.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct CostModel {
     /// Extents runs: wall seconds per frame beyond start-up (parse, and POV-Ray's idle time
     /// between the frames of a run; the image is 1x1).

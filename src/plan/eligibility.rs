@@ -73,21 +73,26 @@ pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
     Ok(a)
 }
 
-/// Animations shorter than this are rendered completely by `auto` without estimating: with
-/// antialiasing, the reference and the two whole-image probes (each ~4 final frames: every
-/// pixel supersampled) cannot be paid back by fewer frames.
-pub const AUTO_MIN_FRAMES_AA: usize = 40;
-/// The same without antialiasing (a probe costs about a final frame).
-pub const AUTO_MIN_FRAMES: usize = 10;
-/// Why `auto` renders `frames` frames of this scene completely without estimating, if it does
-/// (`analyze` says the same).
-pub fn auto_declines(p: &Job, frames: usize) -> Option<String> {
+/// The frames after the estimate's first ones that incremental rendering needs, at the least,
+/// to pay back what it costs before it renders a window, with antialiasing: the reference
+/// (a final frame of the static scene) and the two sample renders (another final frame and
+/// one without antialiasing, ~1.4 frames) are ~2.4 frames; below `AUTO_MARGIN` (0.7) of the
+/// frames left that takes 4 frames even if nothing were marked. Below it, `auto` renders
+/// completely without estimating; above it, the estimate decides (docs/INCREMENTAL.md).
+pub const AUTO_MIN_LEFT_AA: usize = 4;
+/// The same without antialiasing: the reference alone, one frame.
+pub const AUTO_MIN_LEFT: usize = 2;
+/// Why `auto` renders `frames` frames of this scene completely without estimating on `cores`
+/// cores (the estimate renders the first `cores` frames itself), if it does (`analyze` says
+/// the same).
+pub fn auto_declines(p: &Job, frames: usize, cores: usize) -> Option<String> {
     let o = &p.options;
-    let min = if o.antialias.enabled {
-        AUTO_MIN_FRAMES_AA
+    let left = if o.antialias.enabled {
+        AUTO_MIN_LEFT_AA
     } else {
-        AUTO_MIN_FRAMES
+        AUTO_MIN_LEFT
     };
+    let min = cores.max(1) + left;
     if frames < min {
         return Some(format!(
             "{frames} frames are too few to pay for the reference and the probes (at least {min})"
@@ -118,11 +123,15 @@ mod tests {
     fn an_animation_with_a_moving_object_is_eligible() {
         let (_d, j) = job(MOVING, &["+KFI1", "+KFF12", "-A"]);
         assert!(eligibility(&j).is_ok());
-        assert_eq!(auto_declines(&j, 12), None);
-        // With antialiasing, 12 frames cannot pay for the reference and the probes.
+        assert_eq!(auto_declines(&j, 12, 2), None);
+        assert_eq!(auto_declines(&j, 4, 2), None);
+        // With antialiasing, 5 frames on 2 cores (3 after the estimate's first two) cannot pay
+        // for the reference and the sample renders; 6 can.
         let (_d, j) = job(MOVING, &["+KFI1", "+KFF12", "+A"]);
-        let why = auto_declines(&j, 12).unwrap();
-        assert!(why.contains("at least 40"), "{why}");
+        let why = auto_declines(&j, 5, 2).unwrap();
+        assert!(why.contains("at least 6"), "{why}");
+        assert_eq!(auto_declines(&j, 6, 2), None);
+        assert!(auto_declines(&j, 6, 4).is_some());
     }
 
     #[test]
@@ -144,7 +153,7 @@ mod tests {
         );
         let (_d, j) = job(MOVING, &["+KFI1", "+KFF3", "-A", "+SR2"]);
         assert_eq!(
-            auto_declines(&j, 20).as_deref(),
+            auto_declines(&j, 20, 2).as_deref(),
             Some("a partial image is not estimated")
         );
     }

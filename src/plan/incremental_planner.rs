@@ -129,6 +129,9 @@ pub struct IncrementalPlanner {
     running: BTreeMap<Kind, Vec<Task>>,
     marked_pixels: u64,
     rendered_pixels: u64,
+    /// Extents measured before this mode started (by `auto`'s estimate): its first phase
+    /// renders the reference without an extents pass.
+    known: Option<Extents>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -171,6 +174,20 @@ impl IncrementalPlanner {
             running: BTreeMap::new(),
             marked_pixels: 0,
             rendered_pixels: 0,
+            known: None,
+        }
+    }
+
+    /// The incremental mode over `input`'s frames, whose extents (of these frames and perhaps
+    /// others) and a cost model fit from the runs that measured them are known already.
+    pub fn known(input: IncrementalInput, extents: Extents, cost: CostModel) -> Self {
+        let extents = (extents.into_iter())
+            .filter(|(f, _)| input.animation.frames.contains(f))
+            .collect();
+        IncrementalPlanner {
+            cost,
+            known: Some(extents),
+            ..IncrementalPlanner::new(input)
         }
     }
 
@@ -181,7 +198,10 @@ impl IncrementalPlanner {
         match self.stage {
             Stage::Extents => {
                 let first = i.frames[0];
-                let extents = planned::extents_tasks(&i.frames, i.pass_jobs, &i.extents_main, id);
+                let extents = match self.known {
+                    Some(_) => Vec::new(),
+                    None => planned::extents_tasks(&i.frames, i.pass_jobs, &i.extents_main, id),
+                };
                 let reference =
                     planned::reference_tasks(i.window, i.block_size, i.cores, first, id);
                 let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
@@ -243,9 +263,14 @@ impl IncrementalPlanner {
                         why: why.into(),
                     })
                     .collect();
+                let jobs = i.pass_jobs;
+                // The phase after this one needs the extents, not this one's tasks.
+                if let Some(extents) = self.known.take() {
+                    self.extents(extents)?;
+                }
                 Ok(Step::Run(PhaseSpec {
                     name: "extents",
-                    jobs: i.pass_jobs,
+                    jobs,
                     tasks,
                     scenes: Vec::new(),
                     notes,
@@ -718,6 +743,48 @@ mod tests {
             }
         }
         m
+    }
+
+    #[test]
+    fn known_extents_leave_the_first_phase_the_reference_alone() {
+        // `auto`'s estimate measured frames 3-8; frames 5-8 are left to the incremental mode.
+        let frames: Vec<i64> = (5..=8).collect();
+        let known = extents(&(3..=8).collect::<Vec<i64>>(), |_| 0, 0.0);
+        let mut cost = CostModel::default();
+        cost.frame_wall.add(2.0, 4);
+        let mut planner = IncrementalPlanner::known(input(&frames, 1), known, cost.clone());
+        let mut id = counter();
+        let first = run(planner.next(&mut id).unwrap());
+        assert_eq!(first.name, "extents");
+        assert!(!first.tasks.is_empty());
+        assert!(
+            first.tasks.iter().all(|t| t.output == Output::Reference),
+            "{:?}",
+            first.tasks
+        );
+        planner.took(&BTreeMap::new(), 0.1);
+        assert_eq!(planner.cost.frame_wall, cost.frame_wall);
+        // No extents are handed back: the next phase probes the frames left, and only them.
+        let level = run(planner.next(&mut id).unwrap());
+        assert_eq!((level.name, level.nodes), ("probes", 1));
+        assert_eq!(planner.extents.keys().copied().collect::<Vec<_>>(), frames);
+        let probed: Vec<i64> = (level.tasks.iter())
+            .flat_map(|t| {
+                let f = t.task.frames.unwrap();
+                f.first..=f.last
+            })
+            .collect();
+        assert!(probed.iter().all(|f| frames.contains(f)), "{probed:?}");
+    }
+
+    /// Known extents that miss a frame left to render are an error, as a missing frame's
+    /// extents are from the pass.
+    #[test]
+    fn known_extents_must_hold_every_frame() {
+        let known = extents(&[5, 6], |_| 0, 0.0);
+        let mut planner =
+            IncrementalPlanner::known(input(&[5, 6, 7], 1), known, CostModel::default());
+        assert!(planner.next(&mut counter()).is_err());
     }
 
     #[test]

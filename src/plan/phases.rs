@@ -230,11 +230,15 @@ impl Planner {
             Planner::Auto { auto, then } => match auto.next(id) {
                 AutoNext::Run(spec) => Ok(Step::Run(spec)),
                 AutoNext::Complete { note } => Ok(Step::Complete { note }),
-                AutoNext::Incremental { frames } if frames.is_empty() => Ok(Step::Done),
-                AutoNext::Incremental { frames } => {
+                AutoNext::Incremental { frames, .. } if frames.is_empty() => Ok(Step::Done),
+                AutoNext::Incremental { frames, known } => {
                     let mut input = (**then).clone();
                     input.animation.frames = frames;
-                    *self = Planner::incremental(input);
+                    let planner = match known {
+                        Some(k) => IncrementalPlanner::known(input, k.extents, k.cost),
+                        None => IncrementalPlanner::new(input),
+                    };
+                    *self = Planner::Incremental(Box::new(planner));
                     self.next(id)
                 }
             },
@@ -259,8 +263,9 @@ impl Planner {
 
     /// The current phase's times.
     pub fn took(&mut self, took: &BTreeMap<usize, Took>, startup: f64) {
-        if let Planner::Incremental(p) = self {
-            p.took(took, startup);
+        match self {
+            Planner::Incremental(p) => p.took(took, startup),
+            Planner::Auto { auto, .. } => auto.took(took, startup),
         }
     }
 

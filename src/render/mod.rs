@@ -189,7 +189,7 @@ pub fn render(
                 incremental_note = Some("no frames left to render".into());
                 None
             }
-            Ok(analysis) => match auto_declines(prepared, frames.len()) {
+            Ok(analysis) => match auto_declines(prepared, frames.len(), cores()) {
                 Some(why) if mode == Mode::Auto => {
                     incremental_note = Some(format!("auto: {why}"));
                     None

@@ -55,10 +55,12 @@ pub fn build(p: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisRepo
         Mode::Auto | Mode::Incremental => crate::plan::eligibility(p),
     };
     let eligible = match (mode, eligible) {
-        (Mode::Auto, Ok(a)) => match crate::plan::auto_declines(p, p.frames.len()) {
-            Some(why) => Err(format!("auto: {why}")),
-            None => Ok(a),
-        },
+        (Mode::Auto, Ok(a)) => {
+            match crate::plan::auto_declines(p, p.frames.len(), crate::run::cores()) {
+                Some(why) => Err(format!("auto: {why}")),
+                None => Ok(a),
+            }
+        }
         (_, e) => e,
     };
     let fallback = if mode == Mode::Single {
