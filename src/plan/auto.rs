@@ -5,26 +5,33 @@
 //! Takes measurements as plain values; never runs POV-Ray nor reads an image.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::cost::{CostModel, Rate, Took};
 use super::incremental::{PassTask, extents_tasks};
+use super::incremental_planner::sample_args;
 use super::marks::Marks;
 use super::phases::{
     Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene,
 };
 use super::probes::Probe;
+use super::supersampling::{self, Method1};
 use super::{FrameRange, PlanInput, PlanNote, Task, Window, cover, plan_complete};
 use crate::error::PassError;
-use crate::image::Mask;
+use crate::image::{Mask, Samples};
 use crate::passes::{Aabb, Extents};
 
 /// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
 /// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
-/// marked blocks; measured, incremental rendering took 1.2-1.3 times its estimate (balls:
-/// estimated 86%, took 100-103% of complete; bounce: 52%, took about 70%).
-pub const AUTO_MARGIN: f64 = 0.7;
+/// marked blocks, and counts the every-sample probes over the blocks predicted at low
+/// resolution (more than at full resolution: bounce 54% against 41%). Measured with the cheap
+/// probes (issue 14), incremental rendering took 0.83-1.03 times its estimate (balls: estimated
+/// 88%, took 91% of complete; bounce, 24 frames: 80%, took 66%), so what is chosen below 80%
+/// runs at most at ~0.83 of complete's time. (With the threshold-0 probes of before, it took
+/// 1.2-1.3 times its estimate, and the margin was 70%.)
+pub const AUTO_MARGIN: f64 = 0.8;
 /// Within a band, marked blocks still cost more than the band's average (they hold the moving
 /// objects, their shadows and reflections).
 pub const MARKED_COST: f64 = 1.25;
@@ -72,6 +79,26 @@ pub struct AutoInput {
     pub size: (u32, u32),
     /// The user's `--jobs`, if given.
     pub user_jobs: Option<usize>,
+}
+
+/// Where the incremental mode predicts the supersampled pixels (`exact` marks under sampling
+/// method 1), the estimate renders the static scene at its resolution without and with
+/// antialiasing and predicts them there too, to count what the every-sample probes will cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowSamples {
+    pub method: Method1,
+    /// The static scene's main file.
+    pub static_main: PathBuf,
+}
+
+/// What the estimate measured of the static scene at low resolution ([`LowSamples`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LowSampled {
+    /// CPU seconds per pixel of the render without antialiasing (a probe of the centres).
+    pub centre_cpu: Rate,
+    /// The pixels predicted to be supersampled, at low resolution (None: the prediction
+    /// failed, and every pixel counts).
+    pub supersampled: Option<Mask>,
 }
 
 /// The estimate's first phase and the frames after it.
@@ -201,6 +228,8 @@ pub struct AutoPlanner {
     /// Complete rendering's workers: the second phase's, whose frames are rendered as
     /// complete rendering renders them.
     frame_jobs: usize,
+    low_samples: Option<LowSamples>,
+    low_sampled: LowSampled,
     times: FrameTimes,
     probe_cpu: Rate,
     stage: AutoStage,
@@ -253,6 +282,7 @@ impl AutoPlanner {
     pub fn new(
         animation: &Animation,
         input: &AutoInput,
+        low_samples: Option<LowSamples>,
         id: &mut dyn FnMut() -> usize,
     ) -> AutoPlanner {
         let plan = EstimatePlan::new(animation, &input.in_order, id);
@@ -270,6 +300,8 @@ impl AutoPlanner {
             antialias: animation.antialias,
             pass_jobs: animation.pass_jobs,
             frame_jobs: animation.jobs,
+            low_samples,
+            low_sampled: LowSampled::default(),
             times: FrameTimes::default(),
             probe_cpu: Rate::default(),
             stage: AutoStage::First,
@@ -381,6 +413,23 @@ impl AutoPlanner {
                 args: args.clone(),
             })
             .collect();
+        if let Some(low) = &self.low_samples {
+            for antialiased in [false, true] {
+                let mut args = sample_args(&low.static_main, antialiased);
+                args.extend([format!("+W{}", self.low.0), format!("+H{}", self.low.1)]);
+                tasks.push(PhaseTask {
+                    task: Task {
+                        id: id(),
+                        frames: Some(FrameRange { first, last: first }),
+                        window: None,
+                        weight: u64::from(self.low.0) * u64::from(self.low.1),
+                    },
+                    output: Output::EstimateSamples { antialiased },
+                    scene: None,
+                    args,
+                });
+            }
+        }
         tasks.extend(self.plan.rest.iter().map(|task| PhaseTask {
             task: task.clone(),
             output: Output::Frames,
@@ -445,14 +494,36 @@ impl AutoPlanner {
         }
     }
 
+    /// One of the low-resolution renders of the static scene done, with its CPU seconds.
+    pub fn sample_done(&mut self, task: &Task, cpu: Option<f64>, antialiased: bool) {
+        if let (false, Some(cpu)) = (antialiased, cpu) {
+            self.low_sampled.centre_cpu.add(cpu, task.weight);
+        }
+    }
+
+    /// The low-resolution renders of the static scene without and with antialiasing: where
+    /// the reference would be supersampled at that resolution.
+    pub fn samples(&mut self, centres: &Samples, finals: &Samples) {
+        let Some(low) = &self.low_samples else { return };
+        let window = Window {
+            start_row: 1,
+            end_row: self.low.1,
+            start_col: 1,
+            end_col: self.low.0,
+        };
+        self.low_sampled.supersampled =
+            supersampling::supersampled(centres, finals, window, &low.method).ok();
+    }
+
     /// Both probes are in (`difference`: where they differ); `left` counts the given frames not
     /// yet written: the choice ([`Estimate::choose`], from the times handed back so far), to
     /// announce.
     pub fn choose(&mut self, difference: &Mask, left: &dyn Fn(&[i64]) -> usize) -> Announce {
         let left = left(&self.frames[self.plan.early..]);
+        let sampled = self.low_samples.is_some().then_some(&self.low_sampled);
         let choice = self
             .estimate
-            .choose(difference, &self.times, self.probe_cpu, left);
+            .choose(difference, &self.times, self.probe_cpu, left, sampled);
         let announce = match &choice {
             Ok(Choice {
                 incremental: true,
@@ -524,29 +595,20 @@ impl Estimate {
     /// From the low-resolution probes' difference (`low`: the pixels where the dark and the
     /// bright probe differ) and the times so far: whether incremental rendering of the `left`
     /// frames pays, and why (Err: no estimate can be made, and why).
+    ///
+    /// `sampled`: where the incremental mode will predict the supersampled pixels, what the
+    /// estimate measured of them; its probes then cost a probe of the centres over the image and
+    /// a threshold-0 probe over the blocks that can be supersampled, each dark and bright, after
+    /// the reference and the two sample renders (docs/INCREMENTAL.md, "`--mode auto`").
     pub fn choose(
         &self,
         low: &Mask,
         times: &FrameTimes,
         probe_cpu: Rate,
         left: usize,
+        sampled: Option<&LowSampled>,
     ) -> Result<Choice, String> {
-        let low = low.dilate(1);
-        let (lw, lh) = (low.width, low.height);
-        let (width, height) = (
-            self.window.end_col - self.window.start_col + 1,
-            self.window.end_row - self.window.start_row + 1,
-        );
-        // The low-resolution marks, scaled up to whole render blocks.
-        let mut marks = Mask::new(width, height);
-        for y in 0..height {
-            for x in 0..width {
-                if low.get((x / LOW_SCALE).min(lw - 1), (y / LOW_SCALE).min(lh - 1)) {
-                    marks.set(x, y);
-                }
-            }
-        }
-        let rects = cover(&marks.blocks(self.block), self.window);
+        let rects = self.block_cover(&low.dilate(1));
         let covered: u64 = rects.iter().map(Window::pixels).sum();
         let m = covered as f64 / self.window.pixels() as f64;
         // The marked share of the cost: per band, its marked area times its CPU time.
@@ -582,19 +644,60 @@ impl Estimate {
         };
         let q = probe / fin;
         let left = left.max(1) as f64;
-        let incremental_cost = 1.0 + 2.0 * q + left * (m_cost * MARKED_COST).min(1.0);
+        let centre = (sampled.and_then(|s| s.centre_cpu.per_unit())).map(|c| c / fin);
+        let (fixed, probes) = match (sampled, centre) {
+            (Some(s), Some(c)) => {
+                let sigma = match &s.supersampled {
+                    Some(ss) => {
+                        let rects = self.block_cover(ss);
+                        rects.iter().map(Window::pixels).sum::<u64>() as f64
+                            / self.window.pixels() as f64
+                    }
+                    None => 1.0,
+                };
+                (
+                    2.0 + c + 2.0 * (c + q * sigma),
+                    format!(
+                        "a probe of the centres costs {c:.2} frames, one of every sample {q:.1}, \
+                         over the {:.0}% of the image that can be supersampled",
+                        100.0 * sigma
+                    ),
+                )
+            }
+            _ => (1.0 + 2.0 * q, format!("a probe costs {q:.1} frames")),
+        };
+        let incremental_cost = fixed + left * (m_cost * MARKED_COST).min(1.0);
         let incremental = incremental_cost < AUTO_MARGIN * left;
         Ok(Choice {
             incremental,
             why: format!(
                 "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
-                 image, {:.0}% of its cost; a probe costs {q:.1} frames; incremental below {:.0}%)",
+                 image, {:.0}% of its cost; {probes}; incremental below {:.0}%)",
                 100.0 * incremental_cost / left,
                 100.0 * m,
                 100.0 * m_cost,
                 100.0 * AUTO_MARGIN
             ),
         })
+    }
+
+    /// The rectangles covering the render blocks that `low`, a low-resolution mask of the
+    /// window, touches once scaled up.
+    fn block_cover(&self, low: &Mask) -> Vec<Window> {
+        let (lw, lh) = (low.width, low.height);
+        let (width, height) = (
+            self.window.end_col - self.window.start_col + 1,
+            self.window.end_row - self.window.start_row + 1,
+        );
+        let mut marks = Mask::new(width, height);
+        for y in 0..height {
+            for x in 0..width {
+                if low.get((x / LOW_SCALE).min(lw - 1), (y / LOW_SCALE).min(lh - 1)) {
+                    marks.set(x, y);
+                }
+            }
+        }
+        cover(&marks.blocks(self.block), self.window)
     }
 }
 
@@ -660,12 +763,43 @@ mod tests {
         // One low pixel, dilated to 3x3, scaled up: 12x12 pixels in one block of the second
         // band (1/8 of the time).
         let choice = estimate
-            .choose(&low_marks(9..10, 9..10), &times, probe_cpu, 100)
+            .choose(&low_marks(9..10, 9..10), &times, probe_cpu, 100, None)
             .unwrap();
         assert!(choice.incremental, "{}", choice.why);
         // 1 + 2 x 4 + 100 x 1.25 x (1/8 of the band's time, 1/8 of the frame's).
         assert!(choice.why.starts_with("estimated at 11%"), "{}", choice.why);
         assert!(choice.why.contains("blocks marked: 2% of the image"));
+    }
+
+    #[test]
+    fn predicted_supersampling_counts_centre_probes_and_every_sample_where_it_can_supersample() {
+        let (estimate, times, probe_cpu) = measured(1.0, 4.0);
+        let small = low_marks(9..10, 9..10);
+        // A render of the centres at half a frame's cost per pixel; one low pixel that can be
+        // supersampled: its render block, 1/64 of the image.
+        let mut sampled = LowSampled::default();
+        sampled.centre_cpu.add(0.5 * times.frame.seconds, 65536);
+        sampled.supersampled = Some(low_marks(0..1, 0..1));
+        // 2 + 0.5 (the reference and the two sample renders) + 2 x (0.5 + 4/64) + 1.95 (the
+        // marked blocks, as without the prediction).
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled))).unwrap();
+        assert!(c.why.starts_with("estimated at 6%"), "{}", c.why);
+        assert!(
+            c.why.contains(
+                "a probe of the centres costs 0.50 frames, one of every sample 4.0, over the \
+                 2% of the image"
+            ),
+            "{}",
+            c.why
+        );
+        // A failed prediction counts every sample of every block: 2.5 + 2 x 4.5 + 1.95.
+        sampled.supersampled = None;
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled))).unwrap();
+        assert!(c.why.starts_with("estimated at 13%"), "{}", c.why);
+        // Without a time for the centres, the threshold-0 probes are counted, as before.
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&LowSampled::default())))
+            .unwrap();
+        assert!(c.why.starts_with("estimated at 11%"), "{}", c.why);
     }
 
     #[test]
@@ -675,17 +809,23 @@ mod tests {
         // Its cost at the band average: 1 + 2q + n x 0.125 x 1.25 with n = 100, q = 4:
         // 24.6% of complete, incremental.
         let (estimate, times, probe_cpu) = measured(1.0, 4.0);
-        let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+        let c = estimate
+            .choose(&marked, &times, probe_cpu, 100, None)
+            .unwrap();
         assert!(c.incremental, "{}", c.why);
         // The first band holds nearly all the cost: the marked share of the cost is 0.9 of
         // the frame's (x 1.25 caps at 1): above the margin, complete.
         let (estimate, times, probe_cpu) = measured(63.0, 4.0);
-        let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+        let c = estimate
+            .choose(&marked, &times, probe_cpu, 100, None)
+            .unwrap();
         assert!(!c.incremental, "{}", c.why);
-        // Just below and just above 70%: 1 + 2q + 100 x 0.15625 = 70 -/+ 0.5.
-        for (q, incremental) in [(26.6875 - 0.25, true), (26.6875 + 0.25, false)] {
+        // Just below and just above 80%: 1 + 2q + 100 x 0.15625 = 80 -/+ 0.5.
+        for (q, incremental) in [(31.6875 - 0.25, true), (31.6875 + 0.25, false)] {
             let (estimate, times, probe_cpu) = measured(1.0, q);
-            let c = estimate.choose(&marked, &times, probe_cpu, 100).unwrap();
+            let c = estimate
+                .choose(&marked, &times, probe_cpu, 100, None)
+                .unwrap();
             assert_eq!(c.incremental, incremental, "q = {q}: {}", c.why);
         }
     }
@@ -699,6 +839,7 @@ mod tests {
                 &FrameTimes::default(),
                 probe_cpu,
                 10,
+                None,
             )
             .unwrap_err();
         assert!(why.contains("no CPU times"), "{why}");
@@ -754,11 +895,53 @@ mod tests {
     }
 
     #[test]
+    fn where_supersampling_is_predicted_the_estimate_renders_the_static_scene_small() {
+        let (anim, auto) = input(50, 256, 256);
+        let frames = anim.frames.clone();
+        let mut id = counter();
+        let low = LowSamples {
+            method: Method1 {
+                threshold: 0.3,
+                gamma: 2.5,
+                block: 32,
+            },
+            static_main: PathBuf::from("/s/static/main.pov"),
+        };
+        let mut planner = AutoPlanner::new(&anim, &auto, Some(low), &mut id);
+        let _ = run(planner.next(&mut id));
+        let early = planner.plan().early;
+        planner
+            .extents(extents(&frames[early..], |_| 0, 0.0))
+            .unwrap();
+        let second = run(planner.next(&mut id));
+        let samples: Vec<&PhaseTask> = (second.tasks.iter())
+            .filter(|t| matches!(t.output, Output::EstimateSamples { .. }))
+            .collect();
+        assert_eq!(samples.len(), 2);
+        for (t, antialiased) in samples.iter().zip([false, true]) {
+            assert_eq!(t.output, Output::EstimateSamples { antialiased });
+            assert_eq!(t.args[0], "+I/s/static/main.pov");
+            assert!(t.args.contains(&"+FN16".to_string()));
+            assert!(t.args.contains(&"+W64".to_string()) && t.args.contains(&"+H64".to_string()));
+            assert_eq!(t.args.contains(&"-A".to_string()), !antialiased);
+            assert!(
+                !second.droppable.contains(&t.task.id),
+                "the choice waits for them"
+            );
+        }
+        // Their CPU times: the centres' count, per low pixel.
+        planner.sample_done(&samples[0].task, Some(2.0), false);
+        planner.sample_done(&samples[1].task, Some(9.0), true);
+        assert_eq!(planner.low_sampled.centre_cpu.seconds, 2.0);
+        assert_eq!(planner.low_sampled.centre_cpu.units, 64 * 64);
+    }
+
+    #[test]
     fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
         let (anim, auto) = input(50, 256, 256);
         let frames = anim.frames.clone();
         let mut id = counter();
-        let mut planner = AutoPlanner::new(&anim, &auto, &mut id);
+        let mut planner = AutoPlanner::new(&anim, &auto, None, &mut id);
 
         // The first phase: the extents runs, then the bands, into an assembler of every frame.
         let first = run(planner.next(&mut id));
@@ -875,7 +1058,7 @@ mod tests {
         };
         let marked = low_marks(0..64, 2..5);
         let want = estimate
-            .choose(&marked, &times, probe_cpu, 48)
+            .choose(&marked, &times, probe_cpu, 48, None)
             .expect("an estimate");
         assert!(want.incremental, "{want:?}");
         let announce = planner.choose(&marked, &left);

@@ -68,7 +68,7 @@ enum Stage {
 
 /// The arguments of a render of the static scene's samples (`antialiased`: with the user's
 /// antialiasing, else without): 16 bits per channel, linear, RGB.
-fn sample_args(static_main: &std::path::Path, antialiased: bool) -> Vec<String> {
+pub(super) fn sample_args(static_main: &std::path::Path, antialiased: bool) -> Vec<String> {
     let mut args = vec![
         format!("+I{}", static_main.display()),
         "+FN16".to_string(),

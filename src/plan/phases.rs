@@ -7,9 +7,10 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use super::auto::{AutoInput, AutoNext, AutoPlanner};
+use super::auto::{AutoInput, AutoNext, AutoPlanner, LowSamples};
 use super::cost::Took;
 use super::incremental_planner::{IncrementalInput, IncrementalPlanner};
+use super::marks::Marks;
 use super::probes::Probe;
 use super::{PlanNote, Task, Window};
 use crate::error::PassError;
@@ -54,6 +55,10 @@ pub enum Output {
     /// One of `auto`'s low-resolution probes: when both are in, their difference goes to
     /// [`Planner::choose`].
     Estimate { probe: Probe },
+    /// One of `auto`'s low-resolution renders of the static scene, without and with the user's
+    /// antialiasing (16 bits, linear, as [`Output::Samples`]): with the probes, they go to
+    /// [`Planner::estimate_samples`].
+    EstimateSamples { antialiased: bool },
     /// Frames (or windows of frames) of the final render, for the assembler; their CPU times
     /// go to [`Planner::frame_done`].
     Frames,
@@ -212,8 +217,16 @@ impl Planner {
         auto: &AutoInput,
         id: &mut dyn FnMut() -> usize,
     ) -> Planner {
+        // Where the incremental mode will predict the supersampled pixels, so does the
+        // estimate (at its resolution), to count the every-sample probes.
+        let low = (input.supersampling)
+            .filter(|_| input.marks == Marks::Exact && input.animation.antialias)
+            .map(|method| LowSamples {
+                method,
+                static_main: input.static_main.clone(),
+            });
         Planner::Auto {
-            auto: Box::new(AutoPlanner::new(&input.animation, auto, id)),
+            auto: Box::new(AutoPlanner::new(&input.animation, auto, low, id)),
             then: Box::new(input),
         }
     }
@@ -295,6 +308,22 @@ impl Planner {
     pub fn frame_done(&mut self, task: &Task, cpu: Option<f64>) {
         if let Planner::Auto { auto, .. } = self {
             auto.frame_done(task, cpu);
+        }
+    }
+
+    /// One of the estimate's renders of the static scene done, with the CPU seconds POV-Ray
+    /// reported for it.
+    pub fn estimate_sample_done(&mut self, task: &Task, cpu: Option<f64>, antialiased: bool) {
+        if let Planner::Auto { auto, .. } = self {
+            auto.sample_done(task, cpu, antialiased);
+        }
+    }
+
+    /// The estimate's renders of the static scene without and with antialiasing
+    /// (`Output::EstimateSamples`).
+    pub fn estimate_samples(&mut self, centres: &Samples, finals: &Samples) {
+        if let Planner::Auto { auto, .. } = self {
+            auto.samples(centres, finals);
         }
     }
 

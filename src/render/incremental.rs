@@ -240,7 +240,8 @@ impl Run<'_> {
                     Output::Reference
                     | Output::Samples { .. }
                     | Output::Probe { .. }
-                    | Output::Estimate { .. } => Expect::OneImage,
+                    | Output::Estimate { .. }
+                    | Output::EstimateSamples { .. } => Expect::OneImage,
                     Output::ProbeRun { scene } => Expect::Images(runs[scene].len()),
                     Output::Frames => assemble::expect(p, &t.task),
                 };
@@ -278,8 +279,13 @@ impl Run<'_> {
         let mut sample_parts: BTreeMap<bool, Vec<(ImageFile, Window)>> = BTreeMap::new();
         // Per node, its dark and bright images, window by window (same order for both).
         let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
-        // The estimate's low-resolution probes.
+        // The estimate's low-resolution probes, and its renders of the static scene (by
+        // whether antialiased), which the choice waits for too.
         let mut low: BTreeMap<Probe, ImageFile> = BTreeMap::new();
+        let mut low_samples: BTreeMap<bool, ImageFile> = BTreeMap::new();
+        let low_samples_expected = (outputs.values())
+            .filter(|o| matches!(o, Output::EstimateSamples { .. }))
+            .count();
         let drop = Rc::new(Cell::new(false));
         let droppable = spec.droppable;
         let drop_queued = (!droppable.is_empty()).then(|| DropQueued {
@@ -341,12 +347,32 @@ impl Run<'_> {
                     }
                     Ok(())
                 }
-                Output::Estimate { probe } => {
-                    planner.probe_done(task, output.cpu_seconds());
-                    low.insert(probe, only_image(&mut output)?);
-                    if let (Some(dark), Some(bright)) =
-                        (low.get(&Probe::Dark), low.get(&Probe::Bright))
-                    {
+                Output::Estimate { .. } | Output::EstimateSamples { .. } => {
+                    match outputs[&task.id] {
+                        Output::Estimate { probe } => {
+                            planner.probe_done(task, output.cpu_seconds());
+                            low.insert(probe, only_image(&mut output)?);
+                        }
+                        Output::EstimateSamples { antialiased } => {
+                            planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
+                            low_samples.insert(antialiased, only_image(&mut output)?);
+                            if let (Some(centres), Some(finals)) =
+                                (low_samples.get(&false), low_samples.get(&true))
+                            {
+                                let (centres, finals) = (
+                                    decode(centres).map_err(PassError::from)?,
+                                    decode(finals).map_err(PassError::from)?,
+                                );
+                                planner.estimate_samples(centres.samples(), finals.samples());
+                            }
+                        }
+                        _ => unreachable!("an estimate's output"),
+                    }
+                    if let (Some(dark), Some(bright), true) = (
+                        low.get(&Probe::Dark),
+                        low.get(&Probe::Bright),
+                        low_samples.len() == low_samples_expected,
+                    ) {
                         let difference = low_difference(dark, bright)?;
                         let a = assembler.as_ref().expect("the estimate's assembler");
                         let announce = planner.choose(&difference, &|f| a.frames_left(f));
