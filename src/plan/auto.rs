@@ -519,7 +519,10 @@ impl AutoPlanner {
     /// yet written: the choice ([`Estimate::choose`], from the times handed back so far), to
     /// announce.
     pub fn choose(&mut self, difference: &Mask, left: &dyn Fn(&[i64]) -> usize) -> Announce {
+        // The frames that complete rendering's workers are rendering now are written whatever
+        // the choice (only queued tasks are dropped): about one a worker.
         let left = left(&self.frames[self.plan.early..]);
+        let left = left.saturating_sub(self.frame_jobs.min(left)).max(1);
         let sampled = self.low_samples.is_some().then_some(&self.low_sampled);
         let choice = self
             .estimate
@@ -1058,7 +1061,8 @@ mod tests {
         };
         let marked = low_marks(0..64, 2..5);
         let want = estimate
-            .choose(&marked, &times, probe_cpu, 48, None)
+            // 48 frames left, 6 of them being rendered by complete rendering's workers.
+            .choose(&marked, &times, probe_cpu, 48 - 6, None)
             .expect("an estimate");
         assert!(want.incremental, "{want:?}");
         let announce = planner.choose(&marked, &left);
