@@ -236,8 +236,8 @@ pub struct AutoPlanner {
     choice: Option<Result<Choice, String>>,
     written: Vec<i64>,
     /// The first phase's extents, and the cost model fit from its extents runs: the incremental
-    /// mode starts from them instead of running the extents pass again.
-    known: Option<Known>,
+    /// mode starts from them ([`Known`]) instead of running the extents pass again.
+    extents: Option<Extents>,
     cost: CostModel,
 }
 
@@ -307,7 +307,7 @@ impl AutoPlanner {
             stage: AutoStage::First,
             choice: None,
             written: Vec::new(),
-            known: None,
+            extents: None,
             cost: CostModel::default(),
         }
     }
@@ -338,9 +338,9 @@ impl AutoPlanner {
                         .filter(|f| !self.written.contains(f))
                         .copied()
                         .collect(),
-                    known: self.known.take().map(|k| Known {
+                    known: self.extents.take().map(|extents| Known {
+                        extents,
                         cost: self.cost.clone(),
-                        ..k
                     }),
                 },
                 Some(_) => AutoNext::Complete { note: None },
@@ -467,10 +467,7 @@ impl AutoPlanner {
             .collect();
         let bounded = !boxes.iter().any(Aabb::is_unbounded);
         self.stage = AutoStage::Probes(bounded.then_some(boxes));
-        self.known = Some(Known {
-            extents,
-            cost: CostModel::default(),
-        });
+        self.extents = Some(extents);
         Ok(())
     }
 
@@ -612,8 +609,7 @@ impl Estimate {
         sampled: Option<&LowSampled>,
     ) -> Result<Choice, String> {
         let rects = self.block_cover(&low.dilate(1));
-        let covered: u64 = rects.iter().map(Window::pixels).sum();
-        let m = covered as f64 / self.window.pixels() as f64;
+        let m = self.share(&rects);
         // The marked share of the cost: per band, its marked area times its CPU time.
         let band_total: f64 = times.band.values().sum();
         let m_cost = if band_total > 0.0 {
@@ -650,14 +646,8 @@ impl Estimate {
         let centre = (sampled.and_then(|s| s.centre_cpu.per_unit())).map(|c| c / fin);
         let (fixed, probes) = match (sampled, centre) {
             (Some(s), Some(c)) => {
-                let sigma = match &s.supersampled {
-                    Some(ss) => {
-                        let rects = self.block_cover(ss);
-                        rects.iter().map(Window::pixels).sum::<u64>() as f64
-                            / self.window.pixels() as f64
-                    }
-                    None => 1.0,
-                };
+                let sigma =
+                    (s.supersampled.as_ref()).map_or(1.0, |ss| self.share(&self.block_cover(ss)));
                 (
                     2.0 + c + 2.0 * (c + q * sigma),
                     format!(
@@ -682,6 +672,11 @@ impl Estimate {
                 100.0 * AUTO_MARGIN
             ),
         })
+    }
+
+    /// The share of the window that `rects` (disjoint) cover.
+    fn share(&self, rects: &[Window]) -> f64 {
+        rects.iter().map(Window::pixels).sum::<u64>() as f64 / self.window.pixels() as f64
     }
 
     /// The rectangles covering the render blocks that `low`, a low-resolution mask of the

@@ -76,8 +76,8 @@ pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
 /// The frames after the estimate's first ones that incremental rendering needs, at the least,
 /// to pay back what it costs before it renders a window, with antialiasing: the reference
 /// (a final frame of the static scene) and the two sample renders (another final frame and
-/// one without antialiasing, ~1.4 frames) are ~2.4 frames; below `AUTO_MARGIN` (0.7) of the
-/// frames left that takes 4 frames even if nothing were marked. Below it, `auto` renders
+/// one without antialiasing, ~1.4 frames) are ~2.4 frames; below `AUTO_MARGIN` (0.8) of the
+/// frames left that takes more than 3 frames even if nothing were marked. Below it, `auto` renders
 /// completely without estimating; above it, the estimate decides (docs/INCREMENTAL.md).
 pub const AUTO_MIN_LEFT_AA: usize = 4;
 /// The same without antialiasing: the reference alone, one frame.

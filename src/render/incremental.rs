@@ -347,49 +347,26 @@ impl Run<'_> {
                     }
                     Ok(())
                 }
-                Output::Estimate { .. } | Output::EstimateSamples { .. } => {
-                    match outputs[&task.id] {
-                        Output::Estimate { probe } => {
-                            planner.probe_done(task, output.cpu_seconds());
-                            low.insert(probe, only_image(&mut output)?);
-                        }
-                        Output::EstimateSamples { antialiased } => {
-                            planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
-                            low_samples.insert(antialiased, only_image(&mut output)?);
-                            if let (Some(centres), Some(finals)) =
-                                (low_samples.get(&false), low_samples.get(&true))
-                            {
-                                let (centres, finals) = (
-                                    decode(centres).map_err(PassError::from)?,
-                                    decode(finals).map_err(PassError::from)?,
-                                );
-                                planner.estimate_samples(centres.samples(), finals.samples());
-                            }
-                        }
-                        _ => unreachable!("an estimate's output"),
+                Output::Estimate { probe } => {
+                    planner.probe_done(task, output.cpu_seconds());
+                    low.insert(probe, only_image(&mut output)?);
+                    let samples_in = low_samples.len() == low_samples_expected;
+                    choose_when_ready(planner, &low, samples_in, assembler, &drop, frames, ev)
+                }
+                Output::EstimateSamples { antialiased } => {
+                    planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
+                    low_samples.insert(antialiased, only_image(&mut output)?);
+                    if let (Some(centres), Some(finals)) =
+                        (low_samples.get(&false), low_samples.get(&true))
+                    {
+                        let (centres, finals) = (
+                            decode(centres).map_err(PassError::from)?,
+                            decode(finals).map_err(PassError::from)?,
+                        );
+                        planner.estimate_samples(centres.samples(), finals.samples());
                     }
-                    if let (Some(dark), Some(bright), true) = (
-                        low.get(&Probe::Dark),
-                        low.get(&Probe::Bright),
-                        low_samples.len() == low_samples_expected,
-                    ) {
-                        let difference = low_difference(dark, bright)?;
-                        let a = assembler.as_ref().expect("the estimate's assembler");
-                        let announce = planner.choose(&difference, &|f| a.frames_left(f));
-                        drop.set(announce.drop);
-                        ev(RenderEvent::Planned {
-                            phase: "auto",
-                            mode: match announce.incremental {
-                                true => Mode::Incremental,
-                                false => Mode::Complete,
-                            },
-                            frames,
-                            tasks: &[],
-                            jobs: announce.jobs,
-                            notes: &[announce.note],
-                        });
-                    }
-                    Ok(())
+                    let samples_in = low_samples.len() == low_samples_expected;
+                    choose_when_ready(planner, &low, samples_in, assembler, &drop, frames, ev)
                 }
                 Output::Frames => {
                     planner.frame_done(task, output.cpu_seconds());
@@ -483,6 +460,41 @@ impl Run<'_> {
             changed_blocks: a.changed.blocks,
         }
     }
+}
+
+/// Once the estimate's two low-resolution probes (`low`) and, if it renders them, its renders of
+/// the static scene (`samples_in`) are in: `auto`'s choice from the probes' difference, set to
+/// drop the queued frames or not, and announced.
+fn choose_when_ready(
+    planner: &mut Planner,
+    low: &BTreeMap<Probe, ImageFile>,
+    samples_in: bool,
+    assembler: &Option<Assembler>,
+    drop: &Cell<bool>,
+    frames: usize,
+    ev: &mut dyn FnMut(RenderEvent),
+) -> Result<(), RenderError> {
+    let (Some(dark), Some(bright), true) =
+        (low.get(&Probe::Dark), low.get(&Probe::Bright), samples_in)
+    else {
+        return Ok(());
+    };
+    let difference = low_difference(dark, bright)?;
+    let a = assembler.as_ref().expect("the estimate's assembler");
+    let announce = planner.choose(&difference, &|f| a.frames_left(f));
+    drop.set(announce.drop);
+    ev(RenderEvent::Planned {
+        phase: "auto",
+        mode: match announce.incremental {
+            true => Mode::Incremental,
+            false => Mode::Complete,
+        },
+        frames,
+        tasks: &[],
+        jobs: announce.jobs,
+        notes: &[announce.note],
+    });
+    Ok(())
 }
 
 /// The user's sampling method 1 settings if pipov may predict where the reference is

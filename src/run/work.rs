@@ -183,20 +183,25 @@ pub fn collect(dir: &Path, expect: &Expect, succeeded: bool) -> (WorkOutput, Res
         p.file_name()
             .map_or(String::new(), |n| n.to_string_lossy().into())
     };
-    let one_image = |out: &mut WorkOutput| -> Result<(), String> {
+    // Exactly `n` image files, in the order of their names.
+    let images = |out: &mut WorkOutput, n: usize| -> Result<(), String> {
         let files = image_files(dir)?;
-        match files.as_slice() {
-            [one] => {
-                let bytes = std::fs::read(one).map_err(|e| format!("{}: {e}", one.display()))?;
-                out.images.push(ImageFile {
-                    name: named(one),
-                    frame: None,
-                    bytes,
-                });
-                Ok(())
-            }
-            _ => Err(format!("{}: expected exactly one image", dir.display())),
+        if files.len() != n {
+            return Err(format!(
+                "{}: expected {n} image(s), found {}",
+                dir.display(),
+                files.len()
+            ));
         }
+        for f in &files {
+            let bytes = std::fs::read(f).map_err(|e| format!("{}: {e}", f.display()))?;
+            out.images.push(ImageFile {
+                name: named(f),
+                frame: None,
+                bytes,
+            });
+        }
+        Ok(())
     };
     let checked = match expect {
         Expect::Exit => Ok(()),
@@ -206,36 +211,9 @@ pub fn collect(dir: &Path, expect: &Expect, succeeded: bool) -> (WorkOutput, Res
             false => Err("no debug stream".into()),
         },
         Expect::OneImage if !succeeded => Ok(()),
-        Expect::OneImage => one_image(&mut out),
+        Expect::OneImage => images(&mut out, 1),
         Expect::Images(_) if !succeeded => Ok(()),
-        Expect::Images(n) => {
-            let files = image_files(dir);
-            match files {
-                Ok(files) if files.len() == *n => {
-                    let mut result = Ok(());
-                    for f in &files {
-                        match std::fs::read(f) {
-                            Ok(bytes) => out.images.push(ImageFile {
-                                name: named(f),
-                                frame: None,
-                                bytes,
-                            }),
-                            Err(e) => {
-                                result = Err(format!("{}: {e}", f.display()));
-                                break;
-                            }
-                        }
-                    }
-                    result
-                }
-                Ok(files) => Err(format!(
-                    "{}: expected {n} images, found {}",
-                    dir.display(),
-                    files.len()
-                )),
-                Err(e) => Err(e),
-            }
-        }
+        Expect::Images(n) => images(&mut out, *n),
         Expect::Frames {
             files,
             width,
