@@ -4,7 +4,7 @@
 //! probes' differences, the tasks' times). Never runs POV-Ray, writes a file nor reads an
 //! image: the driver writes the scenes a phase names and runs its tasks.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use super::cost::{CostModel, Took};
@@ -19,6 +19,7 @@ use super::{PlanNote, Task, list};
 use crate::error::PassError;
 use crate::image::{Mask, Samples};
 use crate::passes::{Aabb, Extents};
+use crate::scene::camera::light::Light;
 use crate::scene::camera::{Projection, View};
 
 /// What the incremental planner plans from.
@@ -41,6 +42,13 @@ pub struct IncrementalInput {
     /// reference supersamples (`supersampling`: method 1 with a positive threshold and gamma,
     /// no alpha channel, cameras that trace every pixel); None otherwise.
     pub supersampling: Option<Method1>,
+    /// The scene's light statements at the image's size, by statement id, or why one is not
+    /// modelled; Err: why the scene's lights are not (a light inside an object, say). For the
+    /// shadow-volume model of the exact marks.
+    pub lights: Result<BTreeMap<usize, Result<Light, String>>, String>,
+    /// The dynamic object statements that cast no shadow (`no_shadow` among their own
+    /// modifiers).
+    pub no_shadow: BTreeSet<usize>,
 }
 
 /// Which samples the exact marks' probes trace (docs/INCREMENTAL.md, "Cheap probes, exact
@@ -132,6 +140,13 @@ pub struct IncrementalPlanner {
     /// Extents measured before this mode started (by `auto`'s estimate): its first phase
     /// renders the reference without an extents pass.
     known: Option<Extents>,
+    /// The deepest trace level of each run of the reference (POV-Ray's statistics, "Max
+    /// Level"; None where it printed none).
+    traced: Vec<Option<u32>>,
+    /// Whether the paths the exact marks follow are decided (at the first probe level), and
+    /// the note saying how, for the next phase.
+    paths_decided: bool,
+    paths_note: Option<PlanNote>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -175,6 +190,9 @@ impl IncrementalPlanner {
             marked_pixels: 0,
             rendered_pixels: 0,
             known: None,
+            traced: Vec::new(),
+            paths_decided: false,
+            paths_note: None,
         }
     }
 
@@ -281,6 +299,11 @@ impl IncrementalPlanner {
                     on_failure: OnFailure::Propagate,
                 }))
             }
+            Stage::Probes if !self.paths_decided => {
+                self.paths_decided = true;
+                self.decide_paths();
+                self.next(id)
+            }
             Stage::Probes if !self.probing.is_done() => self.probe_level(id).map(Step::Run),
             Stage::Probes => {
                 let probing = std::mem::replace(
@@ -315,7 +338,9 @@ impl IncrementalPlanner {
                     jobs: i.pass_jobs,
                     tasks,
                     scenes: Vec::new(),
-                    notes: std::mem::take(&mut self.notes),
+                    notes: (self.paths_note.take().into_iter())
+                        .chain(std::mem::take(&mut self.notes))
+                        .collect(),
                     nodes: 0,
                     assembly: Assembly::OnReference {
                         frames: i.frames.clone(),
@@ -486,6 +511,7 @@ impl IncrementalPlanner {
             BTreeMap::from([(Kind::Probe, probe_tasks), (Kind::ProbeExtra, extra_tasks)]);
         let mut notes = Vec::new();
         if depth == 0 {
+            notes.extend(self.paths_note.take());
             notes.extend(self.model_note());
         }
         let nodes = nodes + self.supersampled_nodes.len();
@@ -559,8 +585,48 @@ impl IncrementalPlanner {
     /// camera (the last camera statement it executed), dilated by a pixel; consecutive frames
     /// with the same windows share a leaf. Err: why a frame's camera is not modelled.
     fn box_leaves(&self, frames: &[i64], extents: &Extents) -> Result<Vec<Leaf>, String> {
-        let (a, (w, h)) = (&self.input.animation, self.input.size);
+        let marks = self.projected(frames, extents, false)?;
+        Ok(self.leaves_of(marks))
+    }
+
+    /// Consecutive frames whose marks need the same windows share a leaf.
+    fn leaves_of(&self, marks: Vec<(i64, Mask)>) -> Vec<Leaf> {
+        let a = &self.input.animation;
         let mut leaves: Vec<Leaf> = Vec::new();
+        for (f, marks) in marks {
+            let windows = super::cover(&marks.blocks(a.block_size), a.window);
+            match leaves.last_mut() {
+                Some(leaf) if leaf.windows == windows => {
+                    leaf.frames.push(f);
+                    leaf.marks.union_with(&marks);
+                }
+                _ => leaves.push(Leaf {
+                    frames: vec![f],
+                    marks,
+                    windows,
+                }),
+            }
+        }
+        leaves
+    }
+
+    /// Each frame's pixels that can see its boxes (through its camera, the last camera
+    /// statement it executed) and, with `shadows`, their shadow volumes for each light the
+    /// frame executed that casts shadows, dilated by a pixel. Err: why a frame's camera or
+    /// one of its lights is not modelled.
+    fn projected(
+        &self,
+        frames: &[i64],
+        extents: &Extents,
+        shadows: bool,
+    ) -> Result<Vec<(i64, Mask)>, String> {
+        let (w, h) = self.input.size;
+        let lights = match (&self.input.lights, shadows) {
+            (Ok(lights), true) => Some(lights),
+            (Err(why), true) => return Err(why.clone()),
+            (_, false) => None,
+        };
+        let mut out = Vec::new();
         for f in frames {
             let e = &extents[f];
             let view = (e.views.iter().rev())
@@ -568,39 +634,132 @@ impl IncrementalPlanner {
                 .ok_or_else(|| "no camera statement (POV-Ray's default camera)".to_string())?
                 .as_ref()
                 .map_err(String::clone)?;
+            let casting: Vec<&Light> = match lights {
+                None => Vec::new(),
+                Some(lights) => {
+                    let mut casting = Vec::new();
+                    for l in e.views.iter().filter_map(|id| lights.get(id)) {
+                        let l = l.as_ref().map_err(String::clone)?;
+                        if !l.shadowless {
+                            casting.push(l);
+                        }
+                    }
+                    casting
+                }
+            };
             let mut marks = Mask::new(w, h);
-            for (_, b) in &e.boxes {
-                let (x, y) = match view.project(&b.padded(), w, h) {
-                    Projection::Outside => continue,
-                    Projection::Everywhere => (0..w, 0..h),
+            let mut set = |x: std::ops::Range<u32>, y: u32| {
+                for xx in x {
+                    marks.set(xx, y);
+                }
+            };
+            for (statement, b) in &e.boxes {
+                let b = b.padded();
+                match view.project(&b, w, h) {
+                    Projection::Outside => {}
+                    Projection::Everywhere => (0..h).for_each(|y| set(0..w, y)),
                     Projection::Rect {
                         start_col,
                         end_col,
                         start_row,
                         end_row,
-                    } => (start_col - 1..end_col.min(w), start_row - 1..end_row.min(h)),
-                };
-                for yy in y {
-                    for xx in x.clone() {
-                        marks.set(xx, yy);
+                    } => (start_row - 1..end_row.min(h))
+                        .for_each(|y| set(start_col - 1..end_col.min(w), y)),
+                }
+                if self.input.no_shadow.contains(statement) {
+                    continue;
+                }
+                for l in &casting {
+                    match view.shadow_rows(&b, &l.points, w, h) {
+                        None => (0..h).for_each(|y| set(0..w, y)),
+                        Some(rows) => {
+                            for (y, x0, x1) in rows.into_iter().filter(|r| r.0 < h) {
+                                set(x0..(x1 + 1).min(w), y);
+                            }
+                        }
                     }
                 }
             }
-            let marks = marks.dilate(1);
-            let windows = super::cover(&marks.blocks(a.block_size), a.window);
-            match leaves.last_mut() {
-                Some(leaf) if leaf.windows == windows => {
-                    leaf.frames.push(*f);
-                    leaf.marks.union_with(&marks);
-                }
-                _ => leaves.push(Leaf {
-                    frames: vec![*f],
-                    marks,
-                    windows,
-                }),
+            out.push((*f, marks.dilate(1)));
+        }
+        Ok(out)
+    }
+
+    /// The deepest trace level of a run of the reference (None: its statistics did not say).
+    pub fn reference_traced(&mut self, level: Option<u32>) {
+        self.traced.push(level);
+    }
+
+    /// Which paths the exact marks follow (docs/INCREMENTAL.md, "The shadow-volume model"):
+    /// where no sample of the reference spawned a reflected, refracted or transmitted ray, a
+    /// dynamic object changes only the pixels whose camera rays meet its box or its shadow
+    /// volume for a light that casts shadows, and those bound the probes (the root is probed
+    /// there only) or, where probing that region would cost more than it could save, are the
+    /// marks themselves.
+    fn decide_paths(&mut self) {
+        if !self.marks.is_exact() || self.probing.is_done() {
+            return;
+        }
+        let frames = self.probing.level()[0].frames.clone();
+        let why_not = match self.traced.iter().copied().max() {
+            _ if self.traced.is_empty() => Some("the reference's statistics are not in".into()),
+            _ if self.traced.contains(&None) => {
+                Some("POV-Ray printed no statistics for the reference (-GS?)".into())
+            }
+            Some(Some(1)) => None,
+            Some(Some(n)) => Some(format!(
+                "the static scene reflects, refracts or transmits light (trace level {n})"
+            )),
+            _ => Some("no reference".into()),
+        };
+        let projected = match why_not {
+            Some(why) => Err(why),
+            None => self.projected(&frames, &self.extents, true),
+        };
+        let marks = match projected {
+            Ok(m) => m,
+            Err(why) => {
+                self.paths_note = Some(PlanNote::Paths {
+                    why: format!("every path is probed: {why}"),
+                });
+                return;
+            }
+        };
+        let a = &self.input.animation;
+        let mut union = Mask::new(self.input.size.0, self.input.size.1);
+        let mut sum = 0u64;
+        for (_, m) in &marks {
+            union.union_with(m);
+            sum += (super::cover(&m.blocks(a.block_size), a.window).iter())
+                .map(super::Window::pixels)
+                .sum::<u64>();
+        }
+        let windows = super::cover(&union.blocks(a.block_size), a.window);
+        let area: u64 = windows.iter().map(super::Window::pixels).sum();
+        let share = |px: u64| 100.0 * px as f64 / a.window.pixels().max(1) as f64 / 1.0;
+        let per_frame = share(sum) / frames.len().max(1) as f64;
+        // Probing the region (two probes of it) pays when rendering what it would leave out
+        // costs more: half of the marked pixels saved, a probe pixel as dear as a final one.
+        let probe = sum as f64 * 0.5 > 2.0 * area as f64;
+        let why = format!(
+            "no static surface reflects, refracts or transmits (the reference traced no ray \
+             beyond the first hit), so a moving object changes only the pixels that see it or \
+             its shadow volumes: {:.1}% of the image per frame, {:.1}% in all; {}",
+            per_frame,
+            share(area),
+            match probe {
+                true => "probing only there",
+                false => "marking them without probes",
+            }
+        );
+        self.paths_note = Some(PlanNote::Paths { why });
+        match probe {
+            true => self.probing.restrict_root(windows),
+            false => {
+                let leaves = self.leaves_of(marks);
+                self.probing = ProbeHierarchy::finished(leaves, a.window, a.block_size);
             }
         }
-        Ok(leaves)
     }
 
     /// The marking strategy.
@@ -724,6 +883,8 @@ mod tests {
             cameras: BTreeMap::new(),
             static_main: PathBuf::from("/s/static/main.pov"),
             supersampling: None,
+            lights: Err("no lights in these tests".into()),
+            no_shadow: BTreeSet::new(),
         }
     }
 
@@ -1025,6 +1186,101 @@ mod tests {
         // The 2x2 pixels, padded and dilated by a pixel or two each way, in each frame.
         let (marked, _) = planner.pixels();
         assert!((3 * 4 * 4..=3 * 10 * 10).contains(&marked), "{marked}");
+    }
+
+    /// Frames `frames` with the box `boxed`, seen by camera 0 and lit by light 1 from above,
+    /// planned up to the phase after the first, the reference having traced to `traced`.
+    fn lit(frames: &[i64], traced: u32, boxed: Aabb) -> (IncrementalPlanner, PhaseSpec) {
+        let mut input = input(frames, 0);
+        input.cameras = BTreeMap::from([(0, Ok(orthographic()))]);
+        input.lights = Ok(BTreeMap::from([(
+            1,
+            Ok(Light {
+                points: vec![[0.0, 100.0, 0.0]],
+                shadowless: false,
+                place: "s.pov:2".into(),
+            }),
+        )]));
+        let mut planner = IncrementalPlanner::new(input);
+        let mut id = counter();
+        run(planner.next(&mut id).unwrap());
+        for _ in 0..2 {
+            planner.reference_traced(Some(traced));
+        }
+        let mut e = extents(frames, |_| 0, -1.0);
+        for f in e.values_mut() {
+            f.views.push(1);
+            f.boxes[0].1 = boxed;
+        }
+        planner.extents(e).unwrap();
+        let next = run(planner.next(&mut id).unwrap());
+        (planner, next)
+    }
+
+    fn centred() -> Aabb {
+        Aabb {
+            min: [-1.0; 3],
+            max: [1.0; 3],
+        }
+    }
+
+    fn paths_note(spec: &PhaseSpec) -> String {
+        (spec.notes.iter())
+            .find_map(|n| match n {
+                PlanNote::Paths { why } => Some(why.clone()),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no Paths note in {:?}", spec.notes))
+    }
+
+    #[test]
+    fn shadow_volumes_mark_without_probes_where_nothing_reflects() {
+        let (planner, windows) = lit(&[1, 2, 3], 1, centred());
+        assert_eq!(windows.name, "windows", "no probe phase");
+        assert!(paths_note(&windows).contains("without probes"));
+        assert_eq!(planner.marks(), Marks::Exact);
+        // The box (pixels 31-32 each way) and its shadow straight down to the bottom edge,
+        // padded: the blocks of columns 0-31 and 32-63 from the centre rows down, never the
+        // top row of blocks but for the dilation reaching it.
+        let rows: Vec<(u32, u32)> = (windows.tasks.iter())
+            .map(|t| t.task.window.unwrap())
+            .map(|w| (w.start_row, w.end_row))
+            .collect();
+        assert!(rows.iter().any(|r| r.1 == 64), "{rows:?}");
+        let (marked, _) = planner.pixels();
+        // Each frame: a strip at least the box wide from its top to the bottom.
+        assert!(marked >= 3 * 2 * 32, "{marked}");
+        assert!(marked < 3 * 64 * 40, "{marked}");
+    }
+
+    #[test]
+    fn shadow_volumes_bound_the_probes_where_many_frames_share_them() {
+        let frames: Vec<i64> = (1..=10).collect();
+        // In the top right block: the region is the right half (two blocks of four).
+        let corner = Aabb {
+            min: [20.0, 20.0, -1.0],
+            max: [25.0, 25.0, 1.0],
+        };
+        let (_, probes) = lit(&frames, 1, corner);
+        assert_eq!(probes.name, "probes");
+        assert!(paths_note(&probes).contains("probing only there"));
+        let area: u64 = (probes.tasks.iter())
+            .map(|t| t.task.window.map_or(64 * 64, |w| w.pixels()))
+            .sum();
+        // Two probes (one run of both) over the region.
+        assert_eq!(area, 64 * 32, "{:?}", probes.tasks);
+    }
+
+    #[test]
+    fn a_static_scene_that_reflects_probes_every_path() {
+        let (_, probes) = lit(&[1, 2, 3], 2, centred());
+        assert_eq!(probes.name, "probes");
+        let why = paths_note(&probes);
+        assert!(
+            why.contains("every path") && why.contains("level 2"),
+            "{why}"
+        );
+        assert!(probes.tasks.iter().all(|t| t.task.window.is_none()));
     }
 
     #[test]

@@ -102,6 +102,9 @@ pub enum PlanNote {
     /// Which samples the exact marks' probes trace in this scene, and why
     /// (docs/INCREMENTAL.md, "Cheap probes, exact under antialiasing").
     Probes { why: String },
+    /// Which paths the exact marks follow in this scene (the shadow-volume model or the
+    /// probes of every path), and why (docs/INCREMENTAL.md, "The shadow-volume model").
+    Paths { why: String },
     /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
     FewerWorkers { why: String },
     /// The reach probe asked POV-Ray whether statements that would render the frames in order

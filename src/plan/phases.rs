@@ -297,6 +297,13 @@ impl Planner {
         }
     }
 
+    /// The deepest trace level a run of the reference reached (`Output::Reference`).
+    pub fn reference_traced(&mut self, level: Option<u32>) {
+        if let Planner::Incremental(p) = self {
+            p.reference_traced(level);
+        }
+    }
+
     /// A probe level's differences, one per node in order.
     pub fn marked(&mut self, differences: Vec<Mask>) {
         if let Planner::Incremental(p) = self {

@@ -94,6 +94,15 @@ impl ProbeHierarchy {
         }
     }
 
+    /// The root probed only in `windows`: where a model of the scene says its dynamic objects
+    /// can change pixels at all (before any level is probed).
+    pub fn restrict_root(&mut self, windows: Vec<Window>) {
+        assert_eq!(self.depth, 0, "the root, before it is probed");
+        if let Some(root) = self.level.first_mut() {
+            root.windows = windows;
+        }
+    }
+
     /// The nodes to probe next; empty when the hierarchy is complete.
     pub fn level(&self) -> &[ProbeNode] {
         &self.level

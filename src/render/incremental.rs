@@ -101,6 +101,12 @@ pub fn render_planned(
         .filter(|s| s.kind == Kind::Camera)
         .map(|s| (s.id, camera_view(p, s)))
         .collect();
+    let lights = camera::light::every_light_read(&p.scene, &analysis.statements).map(|()| {
+        (analysis.statements.iter())
+            .filter(|s| matches!(s.kind, Kind::Light { .. }))
+            .map(|s| (s.id, camera::light::light(&p.scene, s, o.width, o.height)))
+            .collect()
+    });
     let input = IncrementalInput {
         animation: Animation {
             frames: frames.to_vec(),
@@ -118,6 +124,12 @@ pub fn render_planned(
         cameras: cameras.clone(),
         static_main,
         supersampling: supersampling(p, &cameras),
+        lights,
+        no_shadow: (analysis.statements.iter())
+            .filter(|s| s.dynamic.is_some() && matches!(s.kind, Kind::Object { .. }))
+            .filter(|s| camera::light::casts_no_shadow(&p.scene, s))
+            .map(|s| s.id)
+            .collect(),
     };
     let mut planner = match mode {
         Mode::Auto => Planner::auto(
@@ -312,6 +324,7 @@ impl Run<'_> {
                     Ok(())
                 }
                 Output::Reference => {
+                    planner.reference_traced(max_trace_level(&output.stderr));
                     let img = only_image(&mut output)?;
                     reference_parts.push((img, task.window.expect("reference windows")));
                     Ok(())
@@ -518,6 +531,15 @@ fn supersampling(
         gamma: aa.gamma,
         block: o.render_block_size,
     })
+}
+
+/// The deepest trace level POV-Ray's statistics report ("Max Level: N/M", once per frame of
+/// a run); None if it printed none.
+fn max_trace_level(stderr: &str) -> Option<u32> {
+    (stderr.lines())
+        .filter_map(|l| l.split("Max Level:").nth(1))
+        .filter_map(|v| v.trim().split('/').next()?.trim().parse::<u32>().ok())
+        .max()
 }
 
 /// The camera of statement `s` at the image's size, or why it is not modelled.

@@ -171,6 +171,7 @@ impl Reporter {
                              stock's where it misses {why}"
                         )),
                         PlanNote::Probes { why } => self.say(&format!("exact marks: {why}")),
+                        PlanNote::Paths { why } => self.say(&format!("exact marks, paths: {why}")),
                         PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => {
                             self.say(why)
                         }

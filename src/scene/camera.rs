@@ -13,8 +13,10 @@
 //! leaves the camera in doubt this refuses rather than guesses. It never runs POV-Ray.
 
 mod expr;
+pub mod light;
 mod project;
 mod read;
+mod shadow;
 mod v3;
 
 use std::fmt;

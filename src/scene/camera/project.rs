@@ -71,20 +71,38 @@ impl View {
             (x_lo, x_hi) = (x_lo.min(x), x_hi.max(x));
             (y_lo, y_hi) = (y_lo.min(y), y_hi.max(y));
         }
-        // In pixels: column c spans [c, c + 1) from the left edge, row r [r, r + 1) from the
-        // top (`CreateCameraRay`: x0 = (col + 0.5) / width - 0.5, y0 = 0.5 - (row + 0.5) /
-        // height for a pixel's centre).
-        let cols = span((x_lo + 0.5) * w, (x_hi + 0.5) * w, width);
-        let rows = span((0.5 - y_hi) * h, (0.5 - y_lo) * h, height);
-        match (cols, rows) {
-            (Some((start_col, end_col)), Some((start_row, end_row))) => Projection::Rect {
-                start_col,
-                end_col,
-                start_row,
-                end_row,
-            },
-            _ => Projection::Outside,
-        }
+        pixels((x_lo, x_hi), (y_lo, y_hi), width, height)
+    }
+}
+
+/// The pixels of an image of `width` x `height` whose rays can land within `x` and `y` on the
+/// image plane (x0, y0 in -0.5..0.5 across the image; infinite bounds reach the edges).
+pub(super) fn pixels(x: (f64, f64), y: (f64, f64), width: u32, height: u32) -> Projection {
+    let (w, h) = (f64::from(width), f64::from(height));
+    // In pixels: column c spans [c, c + 1) from the left edge, row r [r, r + 1) from the
+    // top (`CreateCameraRay`: x0 = (col + 0.5) / width - 0.5, y0 = 0.5 - (row + 0.5) /
+    // height for a pixel's centre).
+    let (x0, x1, y0, y1) = (
+        (x.0 + 0.5) * w,
+        (x.1 + 0.5) * w,
+        (0.5 - y.1) * h,
+        (0.5 - y.0) * h,
+    );
+    if [x0, x1, y0, y1].iter().any(|v| v.is_nan()) {
+        return Projection::Everywhere;
+    }
+    // Far outside is as good as at infinity (and keeps the slack of `span` small).
+    let (fw, fh) = (w + 2.0, h + 2.0);
+    let cols = span(x0.clamp(-fw, 2.0 * fw), x1.clamp(-fw, 2.0 * fw), width);
+    let rows = span(y0.clamp(-fh, 2.0 * fh), y1.clamp(-fh, 2.0 * fh), height);
+    match (cols, rows) {
+        (Some((start_col, end_col)), Some((start_row, end_row))) => Projection::Rect {
+            start_col,
+            end_col,
+            start_row,
+            end_row,
+        },
+        _ => Projection::Outside,
     }
 }
 
@@ -183,7 +201,7 @@ fn vertices(planes: &[Half]) -> Vec<V3> {
 /// The 1-based pixels of `n` that can see [lo, hi] (in pixels from the image's edge): those
 /// whose area meets it, and one more each side (antialiasing samples, jittered, reach into
 /// the neighbouring pixel); None if none.
-fn span(lo: f64, hi: f64, n: u32) -> Option<(u32, u32)> {
+pub(super) fn span(lo: f64, hi: f64, n: u32) -> Option<(u32, u32)> {
     let slack = 1e-6 * (1.0 + lo.abs().max(hi.abs()));
     let n = f64::from(n);
     let first = ((lo - slack).floor() - 1.0).max(0.0);
