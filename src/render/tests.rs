@@ -368,9 +368,9 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
         RenderEvent::FrameWritten { .. } => written += 1,
         RenderEvent::Incremental { stats } => rendered = Some(stats.rendered_pixels),
         RenderEvent::Planned { notes, .. } => {
-            // Only the exact marks' model.
+            // Only the exact marks' models (samples and paths).
             let others: Vec<_> = (notes.iter())
-                .filter(|n| !matches!(n, PlanNote::Probes { .. }))
+                .filter(|n| !matches!(n, PlanNote::Probes { .. } | PlanNote::Paths { .. }))
                 .collect();
             assert!(others.is_empty(), "{notes:?}");
         }
