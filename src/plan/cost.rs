@@ -156,6 +156,17 @@ impl CostModel {
         saving > cost
     }
 
+    /// Whether rendering `pixels` more in a frame costs less than the frame of a run of one
+    /// more window: POV-Ray parses the scene and sets the frame up once per frame of each
+    /// run (its CPU share of the wall time between frames, the idle rest overlapped by the
+    /// other processes of these latency-bound passes). False before anything was measured.
+    pub fn more_pixels_pay(&self, pixels: u64) -> bool {
+        let (Some(px), Some(frame)) = (self.final_px.per_unit(), self.frame_wall.per_unit()) else {
+            return false;
+        };
+        pixels as f64 * px < frame / WINDOW_JOBS_PER_CORE as f64
+    }
+
     /// The estimated wall time of one POV-Ray run rendering a window of `pixels` pixels in
     /// `frames` frames: each frame costs POV-Ray's idle time between frames besides the tracing
     /// (0 before anything was measured).

@@ -62,6 +62,58 @@ pub fn cover(blocks: &BlockMask, window: Window) -> Vec<Window> {
         .collect()
 }
 
+/// `windows` (on the block grid, disjoint) with pairs merged into their bounding rectangle
+/// where the pixels it adds cost less than the runs' frames it saves (`more_pixels_pay`, per
+/// window merged away); a merge whose rectangle would overlap a window it does not hold is
+/// not made (no pixel is rendered twice). The bounding rectangle of block-aligned windows is
+/// block-aligned.
+pub fn merge_windows(windows: &[Window], cost: &CostModel) -> Vec<Window> {
+    let mut out = windows.to_vec();
+    let bound = |a: &Window, b: &Window| Window {
+        start_row: a.start_row.min(b.start_row),
+        end_row: a.end_row.max(b.end_row),
+        start_col: a.start_col.min(b.start_col),
+        end_col: a.end_col.max(b.end_col),
+    };
+    let inside = |w: &Window, b: &Window| {
+        b.start_row <= w.start_row
+            && w.end_row <= b.end_row
+            && b.start_col <= w.start_col
+            && w.end_col <= b.end_col
+    };
+    let meets = |w: &Window, b: &Window| {
+        w.start_row <= b.end_row
+            && b.start_row <= w.end_row
+            && w.start_col <= b.end_col
+            && b.start_col <= w.end_col
+    };
+    loop {
+        // The merge that adds the fewest pixels per window it saves, among those that pay.
+        let mut best: Option<(f64, Window)> = None;
+        for (i, a) in out.iter().enumerate() {
+            for b in &out[i + 1..] {
+                let m = bound(a, b);
+                if out.iter().any(|w| meets(w, &m) && !inside(w, &m)) {
+                    continue;
+                }
+                let held: Vec<&Window> = out.iter().filter(|w| inside(w, &m)).collect();
+                let added = m.pixels() - held.iter().map(|w| w.pixels()).sum::<u64>();
+                let saved = held.len() as u64 - 1;
+                let per = added as f64 / saved as f64;
+                if cost.more_pixels_pay(added.div_ceil(saved))
+                    && best.as_ref().is_none_or(|(p, _)| per < *p)
+                {
+                    best = Some((per, m));
+                }
+            }
+        }
+        let Some((_, m)) = best else { return out };
+        out.retain(|w| !inside(w, &m));
+        out.push(m);
+        out.sort_by_key(|w| (w.start_row, w.start_col));
+    }
+}
+
 /// A pass task: the task, and the pass's own POV-Ray arguments (its scene file, its image
 /// settings), appended to the worker's command line.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -187,11 +239,14 @@ pub fn window_tasks(
     id: &mut dyn FnMut() -> usize,
 ) -> WindowPlan {
     let estimate = |frames: usize, px: u64| cost.window_seconds(frames, px);
+    let merged: Vec<Vec<Window>> = (leaves.iter())
+        .map(|leaf| merge_windows(&leaf.windows, cost))
+        .collect();
     let total: f64 = leaves
         .iter()
-        .map(|leaf| {
-            leaf.windows
-                .iter()
+        .zip(&merged)
+        .map(|(leaf, windows)| {
+            (windows.iter())
                 .map(|r| estimate(leaf.frames.len(), r.pixels()))
                 .sum::<f64>()
         })
@@ -202,10 +257,10 @@ pub fn window_tasks(
     // The estimated time of each task, to start the longest first.
     let mut order_by: Vec<f64> = Vec::new();
     let (mut marked_pixels, mut rendered_pixels) = (0, 0);
-    for leaf in leaves {
+    for (leaf, windows) in leaves.iter().zip(&merged) {
         let n = leaf.frames.len() as u64;
         marked_pixels += leaf.marks.count() * n;
-        for r in &leaf.windows {
+        for r in windows {
             rendered_pixels += r.pixels() * n;
             for run in contiguous(&leaf.frames, frames).into_iter().flat_map(|c| {
                 let parts = if share > 0.0 {
@@ -267,6 +322,40 @@ mod tests {
     use super::super::testing::{counter, image, measured};
     use super::*;
     use crate::image::Mask;
+
+    fn win(start_col: u32, end_col: u32, start_row: u32, end_row: u32) -> Window {
+        Window {
+            start_row,
+            end_row,
+            start_col,
+            end_col,
+        }
+    }
+
+    /// A pixel costs 1e-5 core seconds, a frame of a run 0.28 s of wall time (0.07 of it
+    /// the CPU's, at four processes a core): a window merged away pays for 7,000 pixels.
+    fn priced() -> CostModel {
+        let mut cost = CostModel::default();
+        cost.final_px.add(1.0, 100_000);
+        cost.frame_wall.add(2.8, 10);
+        cost
+    }
+
+    #[test]
+    fn a_staircase_of_windows_merges_where_the_pixels_cost_less_than_the_runs() {
+        // Two blocks of 32 rows, the lower a block wider: 1,024 pixels added, one window saved.
+        let stairs = [win(1, 64, 1, 32), win(1, 96, 33, 64)];
+        assert_eq!(merge_windows(&stairs, &priced()), [win(1, 96, 1, 64)]);
+        // Far apart, the box between them costs more than a run's frame.
+        let apart = [win(1, 32, 1, 32), win(289, 320, 289, 320)];
+        assert_eq!(merge_windows(&apart, &priced()), apart);
+        // A merge over a window it would not hold whole is not made.
+        let across = [win(1, 32, 1, 32), win(33, 64, 33, 64), win(40, 200, 10, 20)];
+        let merged = merge_windows(&across, &priced());
+        assert!(!merged.contains(&win(1, 64, 1, 64)), "{merged:?}");
+        // Nothing measured, nothing merged.
+        assert_eq!(merge_windows(&stairs, &CostModel::default()), stairs);
+    }
 
     fn mask(cols: u32, rows: u32, marked: &[(u32, u32)]) -> BlockMask {
         let mut cells = vec![false; (cols * rows) as usize];
