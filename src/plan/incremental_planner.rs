@@ -701,16 +701,14 @@ impl IncrementalPlanner {
             return;
         }
         let frames = self.probing.level()[0].frames.clone();
-        let why_not = match self.traced.iter().copied().max() {
+        let deepest = self.traced.iter().copied().collect::<Option<Vec<u32>>>();
+        let why_not = match deepest.as_ref().and_then(|d| d.iter().max()) {
             _ if self.traced.is_empty() => Some("the reference's statistics are not in".into()),
-            _ if self.traced.contains(&None) => {
-                Some("POV-Ray printed no statistics for the reference (-GS?)".into())
-            }
-            Some(Some(1)) => None,
-            Some(Some(n)) => Some(format!(
+            None => Some("POV-Ray printed no statistics for the reference (-GS?)".into()),
+            Some(1) => None,
+            Some(n) => Some(format!(
                 "the static scene reflects, refracts or transmits light (trace level {n})"
             )),
-            _ => Some("no reference".into()),
         };
         let projected = match why_not {
             Some(why) => Err(why),
@@ -736,7 +734,7 @@ impl IncrementalPlanner {
         }
         let windows = super::cover(&union.blocks(a.block_size), a.window);
         let area: u64 = windows.iter().map(super::Window::pixels).sum();
-        let share = |px: u64| 100.0 * px as f64 / a.window.pixels().max(1) as f64 / 1.0;
+        let share = |px: u64| 100.0 * px as f64 / a.window.pixels().max(1) as f64;
         let per_frame = share(sum) / frames.len().max(1) as f64;
         // Probing the region (two probes of it) pays when rendering what it would leave out
         // costs more: half of the marked pixels saved, a probe pixel as dear as a final one.
@@ -1190,7 +1188,7 @@ mod tests {
 
     /// Frames `frames` with the box `boxed`, seen by camera 0 and lit by light 1 from above,
     /// planned up to the phase after the first, the reference having traced to `traced`.
-    fn lit(frames: &[i64], traced: u32, boxed: Aabb) -> (IncrementalPlanner, PhaseSpec) {
+    fn lit(frames: &[i64], traced: Option<u32>, boxed: Aabb) -> (IncrementalPlanner, PhaseSpec) {
         let mut input = input(frames, 0);
         input.cameras = BTreeMap::from([(0, Ok(orthographic()))]);
         input.lights = Ok(BTreeMap::from([(
@@ -1205,7 +1203,7 @@ mod tests {
         let mut id = counter();
         run(planner.next(&mut id).unwrap());
         for _ in 0..2 {
-            planner.reference_traced(Some(traced));
+            planner.reference_traced(traced);
         }
         let mut e = extents(frames, |_| 0, -1.0);
         for f in e.values_mut() {
@@ -1235,7 +1233,7 @@ mod tests {
 
     #[test]
     fn shadow_volumes_mark_without_probes_where_nothing_reflects() {
-        let (planner, windows) = lit(&[1, 2, 3], 1, centred());
+        let (planner, windows) = lit(&[1, 2, 3], Some(1), centred());
         assert_eq!(windows.name, "windows", "no probe phase");
         assert!(paths_note(&windows).contains("without probes"));
         assert_eq!(planner.marks(), Marks::Exact);
@@ -1261,7 +1259,7 @@ mod tests {
             min: [20.0, 20.0, -1.0],
             max: [25.0, 25.0, 1.0],
         };
-        let (_, probes) = lit(&frames, 1, corner);
+        let (_, probes) = lit(&frames, Some(1), corner);
         assert_eq!(probes.name, "probes");
         assert!(paths_note(&probes).contains("probing only there"));
         let area: u64 = (probes.tasks.iter())
@@ -1272,8 +1270,18 @@ mod tests {
     }
 
     #[test]
+    fn without_statistics_every_path_is_probed() {
+        let (_, probes) = lit(&[1, 2, 3], None, centred());
+        let why = paths_note(&probes);
+        assert!(
+            why.contains("every path") && why.contains("no statistics"),
+            "{why}"
+        );
+    }
+
+    #[test]
     fn a_static_scene_that_reflects_probes_every_path() {
-        let (_, probes) = lit(&[1, 2, 3], 2, centred());
+        let (_, probes) = lit(&[1, 2, 3], Some(2), centred());
         assert_eq!(probes.name, "probes");
         let why = paths_note(&probes);
         assert!(
