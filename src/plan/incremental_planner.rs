@@ -70,6 +70,9 @@ enum Sampling {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Stage {
     Extents,
+    /// The extents are in; the paths the exact marks follow are decided before the first
+    /// probe level, once the reference's statistics are in too.
+    Paths,
     Probes,
     Done,
 }
@@ -143,9 +146,7 @@ pub struct IncrementalPlanner {
     /// The deepest trace level of each run of the reference (POV-Ray's statistics, "Max
     /// Level"; None where it printed none).
     traced: Vec<Option<u32>>,
-    /// Whether the paths the exact marks follow are decided (at the first probe level), and
-    /// the note saying how, for the next phase.
-    paths_decided: bool,
+    /// How the paths the exact marks follow were decided, for the next phase's notes.
     paths_note: Option<PlanNote>,
 }
 
@@ -191,7 +192,6 @@ impl IncrementalPlanner {
             rendered_pixels: 0,
             known: None,
             traced: Vec::new(),
-            paths_decided: false,
             paths_note: None,
         }
     }
@@ -299,9 +299,9 @@ impl IncrementalPlanner {
                     on_failure: OnFailure::Propagate,
                 }))
             }
-            Stage::Probes if !self.paths_decided => {
-                self.paths_decided = true;
+            Stage::Paths => {
                 self.decide_paths();
+                self.stage = Stage::Probes;
                 self.next(id)
             }
             Stage::Probes if !self.probing.is_done() => self.probe_level(id).map(Step::Run),
@@ -577,7 +577,7 @@ impl IncrementalPlanner {
         };
         self.extents = extents;
         self.whole = whole;
-        self.stage = Stage::Probes;
+        self.stage = Stage::Paths;
         Ok(())
     }
 
@@ -634,19 +634,13 @@ impl IncrementalPlanner {
                 .ok_or_else(|| "no camera statement (POV-Ray's default camera)".to_string())?
                 .as_ref()
                 .map_err(String::clone)?;
-            let casting: Vec<&Light> = match lights {
-                None => Vec::new(),
-                Some(lights) => {
-                    let mut casting = Vec::new();
-                    for l in e.views.iter().filter_map(|id| lights.get(id)) {
-                        let l = l.as_ref().map_err(String::clone)?;
-                        if !l.shadowless {
-                            casting.push(l);
-                        }
-                    }
-                    casting
+            let mut casting: Vec<&Light> = Vec::new();
+            for l in (e.views.iter()).filter_map(|id| lights.and_then(|ls| ls.get(id))) {
+                let l = l.as_ref().map_err(String::clone)?;
+                if !l.shadowless {
+                    casting.push(l);
                 }
-            };
+            }
             let mut marks = Mask::new(w, h);
             let mut set = |x: std::ops::Range<u32>, y: u32| {
                 for xx in x {

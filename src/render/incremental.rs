@@ -324,7 +324,7 @@ impl Run<'_> {
                     Ok(())
                 }
                 Output::Reference => {
-                    planner.reference_traced(max_trace_level(&output.stderr));
+                    planner.reference_traced(output.max_trace_level());
                     let img = only_image(&mut output)?;
                     reference_parts.push((img, task.window.expect("reference windows")));
                     Ok(())
@@ -531,15 +531,6 @@ fn supersampling(
         gamma: aa.gamma,
         block: o.render_block_size,
     })
-}
-
-/// The deepest trace level POV-Ray's statistics report ("Max Level: N/M", once per frame of
-/// a run); None if it printed none.
-fn max_trace_level(stderr: &str) -> Option<u32> {
-    (stderr.lines())
-        .filter_map(|l| l.split("Max Level:").nth(1))
-        .filter_map(|v| v.trim().split('/').next()?.trim().parse::<u32>().ok())
-        .max()
 }
 
 /// The camera of statement `s` at the image's size, or why it is not modelled.

@@ -131,6 +131,15 @@ impl WorkOutput {
         }
         total
     }
+
+    /// The deepest trace level POV-Ray's statistics report ("Max Level: N/M", once per
+    /// frame); None if it printed none (`-GS`).
+    pub fn max_trace_level(&self) -> Option<u32> {
+        (self.stderr.lines())
+            .filter_map(|l| l.split("Max Level:").nth(1))
+            .filter_map(|v| v.trim().split('/').next()?.trim().parse::<u32>().ok())
+            .max()
+    }
 }
 
 fn read_text(path: &Path) -> String {
@@ -259,6 +268,10 @@ mod tests {
         .unwrap();
         assert!((cpu - 3.318).abs() < 1e-9, "{cpu}");
         assert_eq!(out("no statistics\n").cpu_seconds(), None);
+        let levels =
+            "Rays:  3769   Saved:  0   Max Level: 1/5\nRays: 9   Saved: 0   Max Level: 2/5\n";
+        assert_eq!(out(levels).max_trace_level(), Some(2));
+        assert_eq!(out("no statistics\n").max_trace_level(), None);
     }
 
     #[test]

@@ -128,16 +128,7 @@ pub fn camera(model: &SceneModel, statement: &SceneStatement) -> Result<Camera, 
         return Err(format!("the scene has files pipov cannot follow: {f}"));
     }
     let files: Vec<&SourceFile> = model.files().iter().map(|f| &*f.source).collect();
-    let file = model
-        .index_of(&statement.file)
-        .ok_or_else(|| format!("the camera's file {} is not the scene's", place))?;
-    let src = files[file];
-    let k = src
-        .toks
-        .iter()
-        .position(|t| t.bytes.start == statement.bytes.start)
-        .filter(|&k| src.is_word(k) && src.toks[k].text == "camera")
-        .ok_or_else(|| format!("no camera statement at {place}"))?;
+    let (file, k) = keyword_of(model, statement, "camera")?;
     let bindings = Bindings::new(&files, &model.declared);
     let reader = Reader {
         files: &files,
@@ -149,6 +140,31 @@ pub fn camera(model: &SceneModel, statement: &SceneStatement) -> Result<Camera, 
     // the image size: find it out now, not when projecting.
     cam.view(640, 480)?;
     Ok(cam)
+}
+
+/// Where `statement`'s first token is in the model's files, as (file, token); None if it is in
+/// none of them.
+fn token_of(model: &SceneModel, statement: &SceneStatement) -> Option<(usize, usize)> {
+    let file = model.index_of(&statement.file)?;
+    let src = &model.files()[file].source;
+    let k = (src.toks.iter()).position(|t| t.bytes.start == statement.bytes.start)?;
+    Some((file, k))
+}
+
+/// [`token_of`] a statement that starts with `keyword`; Err names what is not there.
+fn keyword_of(
+    model: &SceneModel,
+    statement: &SceneStatement,
+    keyword: &str,
+) -> Result<(usize, usize), String> {
+    let place = format!("{}:{}", statement.file.display(), statement.line);
+    let (file, k) = token_of(model, statement)
+        .ok_or_else(|| format!("the {keyword} statement at {place} is not in the scene's files"))?;
+    let src = &model.files()[file].source;
+    match src.is_word(k) && src.toks[k].text == keyword {
+        true => Ok((file, k)),
+        false => Err(format!("no {keyword} statement at {place}")),
+    }
 }
 
 /// A transformation: `translate`, `rotate` or `scale` by a vector.

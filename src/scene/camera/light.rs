@@ -16,6 +16,7 @@ use super::super::analysis::{Kind, SceneStatement};
 use super::super::fold::Bindings;
 use super::expr::{Expr, Reader};
 use super::v3::{V3, add, length, rotate, scale};
+use super::{keyword_of, token_of};
 
 /// One light source statement: the points its shadow rays may aim at (their convex hull holds
 /// every one), and whether it casts shadows.
@@ -106,12 +107,10 @@ pub fn every_light_read(model: &SceneModel, statements: &[SceneStatement]) -> Re
 /// Whether object statement `statement` casts no shadow in any frame: `no_shadow` among its
 /// own modifiers (not a part's), with no directive inside it that could make it conditional.
 pub fn casts_no_shadow(model: &SceneModel, statement: &SceneStatement) -> bool {
-    let Some(src) = (model.index_of(&statement.file)).map(|f| &*model.files()[f].source) else {
+    let Some((file, k)) = token_of(model, statement) else {
         return false;
     };
-    let Some(k) = (src.toks.iter()).position(|t| t.bytes.start == statement.bytes.start) else {
-        return false;
-    };
+    let src = &model.files()[file].source;
     if !src.is_punct(k + 1, "{") {
         return false;
     }
@@ -146,16 +145,7 @@ pub fn light(
         return Err(format!("the light at {place} is inside macro {m}"));
     }
     let files: Vec<&SourceFile> = model.files().iter().map(|f| &*f.source).collect();
-    let file = model
-        .index_of(&statement.file)
-        .ok_or_else(|| format!("the light's file {place} is not the scene's"))?;
-    let src = files[file];
-    let k = src
-        .toks
-        .iter()
-        .position(|t| t.bytes.start == statement.bytes.start)
-        .filter(|&k| src.is_word(k) && src.toks[k].text == "light_source")
-        .ok_or_else(|| format!("no light statement at {place}"))?;
+    let (file, k) = keyword_of(model, statement, "light_source")?;
     let bindings = Bindings::new(&files, &model.declared);
     let reader = Reader {
         files: &files,

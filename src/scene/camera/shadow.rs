@@ -207,6 +207,7 @@ fn front_part(points: &[V3], directions: &[V3]) -> (Vec<V3>, Vec<V3>) {
 #[cfg(test)]
 mod tests {
     use super::super::CameraKind;
+    use super::super::tests::{cube, rect};
     use super::*;
 
     /// A perspective camera at `<0, 0, -10>` looking along +z, 90 degrees wide and high.
@@ -224,22 +225,7 @@ mod tests {
     }
 
     fn unit_box() -> Aabb {
-        Aabb {
-            min: [-0.5, -0.5, -0.5],
-            max: [0.5, 0.5, 0.5],
-        }
-    }
-
-    fn rect(p: Projection) -> (u32, u32, u32, u32) {
-        match p {
-            Projection::Rect {
-                start_col,
-                end_col,
-                start_row,
-                end_row,
-            } => (start_col, end_col, start_row, end_row),
-            other => panic!("{other:?}"),
-        }
+        cube([0.0; 3], 0.5)
     }
 
     #[test]

@@ -28,14 +28,14 @@ fn near(a: V3, b: V3) -> bool {
     (0..3).all(|i| (a[i] - b[i]).abs() < 1e-9)
 }
 
-fn cube(centre: V3, half: f64) -> Aabb {
+pub(super) fn cube(centre: V3, half: f64) -> Aabb {
     Aabb {
         min: centre.map(|c| c - half),
         max: centre.map(|c| c + half),
     }
 }
 
-fn rect(p: Projection) -> (u32, u32, u32, u32) {
+pub(super) fn rect(p: Projection) -> (u32, u32, u32, u32) {
     match p {
         Projection::Rect {
             start_col,
