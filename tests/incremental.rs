@@ -379,12 +379,15 @@ fn auto_estimates_then_chooses_and_stays_exact_far_shadow_point() {
 }
 
 /// Where the moving part is small and cheap and the static part costly (bounce: a ball beside
-/// glass), `auto` estimates, chooses incremental rendering, leaves the frames not yet started
-/// to it, and every frame is stock's.
+/// glass, every pixel supersampled), `auto` estimates, chooses incremental rendering, leaves the
+/// frames it did not write to it, and every frame is stock's. (With the ini's threshold 0.3,
+/// bounce at 160x120 is estimated at 75-84% of complete's time, where the margin is 80%, and
+/// takes 0.85x: too close to tell; with threshold 0, ~49%, and it takes 0.70x.)
 #[test]
 fn auto_renders_incrementally_where_it_pays() {
     let done = Case::scene("scenes/bounce")
         .ini("bounce-small.ini")
+        .args(&["+A0.0"])
         .stock_one_thread()
         .same_as_stock();
     let rep = done.report();

@@ -26,12 +26,21 @@ use crate::passes::{Aabb, Extents};
 /// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
 /// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the
 /// marked blocks, and counts the every-sample probes over the blocks predicted at low
-/// resolution (more than at full resolution: bounce 54% against 41%). Measured with the cheap
-/// probes (issue 14), incremental rendering took 0.83-1.03 times its estimate (balls: estimated
-/// 88%, took 91% of complete; bounce, 24 frames: 80%, took 66%), so what is chosen below 80%
-/// runs at most at ~0.83 of complete's time. (With the threshold-0 probes of before, it took
-/// 1.2-1.3 times its estimate, and the margin was 70%.)
+/// resolution (more than at full resolution: bounce 54% against 41%) and the frames of the
+/// runs ([`RUNS_PER_FRAME`]). Measured with the cheap probes (issue 14), incremental rendering
+/// took 0.96-1.2 times that estimate (bounce, 24 frames: estimated 64%, took 77% of complete;
+/// balls: 89%, took 91%; the shadows: 49%, took 47%; bounce-small, 160x120: 75%, took 85%),
+/// so what is chosen below 80% runs at most at ~0.96 of complete's time.
 pub const AUTO_MARGIN: f64 = 0.8;
+/// The frames of POV-Ray runs that each frame left to the incremental mode costs besides its
+/// tracing, counted in frames of a complete render's run (which pays one): the probes of the
+/// centres and of every sample, dark and bright, and the windows, less what their runs share
+/// (a run of many probe frames, windows merged). Fit on the small scenes where it decides: a
+/// frame of a run ([`CostModel::run_frame_cpu`]) costs 0.29 of a frame's tracing at 160x120 in
+/// `scenes/shadows/shadows-small.ini` (incremental 1.05x complete; without this term the
+/// estimate said 70%) and 0.10 in `scenes/bounce/bounce-small.ini` (0.85x); 0.01-0.02 at full
+/// size.
+pub const RUNS_PER_FRAME: f64 = 2.5;
 /// Within a band, marked blocks still cost more than the band's average (they hold the moving
 /// objects, their shadows and reflections).
 pub const MARKED_COST: f64 = 1.25;
@@ -516,14 +525,19 @@ impl AutoPlanner {
     /// yet written: the choice ([`Estimate::choose`], from the times handed back so far), to
     /// announce.
     pub fn choose(&mut self, difference: &Mask, left: &dyn Fn(&[i64]) -> usize) -> Announce {
-        // The frames that complete rendering's workers are rendering now are written whatever
-        // the choice (only queued tasks are dropped): about one a worker.
-        let left = left(&self.frames[self.plan.early..]);
-        let left = left.saturating_sub(self.frame_jobs.min(left)).max(1);
+        // The frames complete rendering's workers are rendering now are stopped if the
+        // incremental mode is chosen ([`Announce::drop`]), and left to it.
+        let left = left(&self.frames[self.plan.early..]).max(1);
         let sampled = self.low_samples.is_some().then_some(&self.low_sampled);
-        let choice = self
-            .estimate
-            .choose(difference, &self.times, self.probe_cpu, left, sampled);
+        let run_frame = self.cost.run_frame_cpu();
+        let choice = (self.estimate).choose(
+            difference,
+            &self.times,
+            self.probe_cpu,
+            left,
+            sampled,
+            run_frame,
+        );
         let announce = match &choice {
             Ok(Choice {
                 incremental: true,
@@ -600,6 +614,8 @@ impl Estimate {
     /// estimate measured of them; its probes then cost a probe of the centres over the image and
     /// a threshold-0 probe over the blocks that can be supersampled, each dark and bright, after
     /// the reference and the two sample renders (docs/INCREMENTAL.md, "`--mode auto`").
+    /// `run_frame`: the CPU seconds a frame of a POV-Ray run costs besides its pixels, which
+    /// each frame pays in [`RUNS_PER_FRAME`] runs (None: not measured, counted as nothing).
     pub fn choose(
         &self,
         low: &Mask,
@@ -607,6 +623,7 @@ impl Estimate {
         probe_cpu: Rate,
         left: usize,
         sampled: Option<&LowSampled>,
+        run_frame: Option<f64>,
     ) -> Result<Choice, String> {
         let rects = self.block_cover(&low.dilate(1));
         let m = self.share(&rects);
@@ -659,14 +676,20 @@ impl Estimate {
             }
             _ => (1.0 + 2.0 * q, format!("a probe costs {q:.1} frames")),
         };
-        let incremental_cost = fixed + left * (m_cost * MARKED_COST).min(1.0);
-        let incremental = incremental_cost < AUTO_MARGIN * left;
+        // A frame of a run, in frames (a frame's tracing costs `fin` per pixel): complete
+        // rendering pays one a frame, the incremental mode RUNS_PER_FRAME.
+        let run = run_frame.map_or(0.0, |r| r / (fin * self.window.pixels() as f64));
+        let incremental_cost =
+            fixed + left * ((m_cost * MARKED_COST).min(1.0) + RUNS_PER_FRAME * run);
+        let complete_cost = left * (1.0 + run);
+        let incremental = incremental_cost < AUTO_MARGIN * complete_cost;
         Ok(Choice {
             incremental,
             why: format!(
                 "estimated at {:.0}% of complete rendering's time (blocks marked: {:.0}% of the \
-                 image, {:.0}% of its cost; {probes}; incremental below {:.0}%)",
-                100.0 * incremental_cost / left,
+                 image, {:.0}% of its cost; {probes}; a frame of a run costs {run:.2} frames; \
+                 incremental below {:.0}%)",
+                100.0 * incremental_cost / complete_cost,
                 100.0 * m,
                 100.0 * m_cost,
                 100.0 * AUTO_MARGIN
@@ -761,7 +784,7 @@ mod tests {
         // One low pixel, dilated to 3x3, scaled up: 12x12 pixels in one block of the second
         // band (1/8 of the time).
         let choice = estimate
-            .choose(&low_marks(9..10, 9..10), &times, probe_cpu, 100, None)
+            .choose(&low_marks(9..10, 9..10), &times, probe_cpu, 100, None, None)
             .unwrap();
         assert!(choice.incremental, "{}", choice.why);
         // 1 + 2 x 4 + 100 x 1.25 x (1/8 of the band's time, 1/8 of the frame's).
@@ -780,7 +803,7 @@ mod tests {
         sampled.supersampled = Some(low_marks(0..1, 0..1));
         // 2 + 0.5 (the reference and the two sample renders) + 2 x (0.5 + 4/64) + 1.95 (the
         // marked blocks, as without the prediction).
-        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled))).unwrap();
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled), None)).unwrap();
         assert!(c.why.starts_with("estimated at 6%"), "{}", c.why);
         assert!(
             c.why.contains(
@@ -792,11 +815,18 @@ mod tests {
         );
         // A failed prediction counts every sample of every block: 2.5 + 2 x 4.5 + 1.95.
         sampled.supersampled = None;
-        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled))).unwrap();
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&sampled), None)).unwrap();
         assert!(c.why.starts_with("estimated at 13%"), "{}", c.why);
         // Without a time for the centres, the threshold-0 probes are counted, as before.
-        let c = (estimate.choose(&small, &times, probe_cpu, 100, Some(&LowSampled::default())))
-            .unwrap();
+        let c = (estimate.choose(
+            &small,
+            &times,
+            probe_cpu,
+            100,
+            Some(&LowSampled::default()),
+            None,
+        ))
+        .unwrap();
         assert!(c.why.starts_with("estimated at 11%"), "{}", c.why);
     }
 
@@ -808,24 +838,43 @@ mod tests {
         // 24.6% of complete, incremental.
         let (estimate, times, probe_cpu) = measured(1.0, 4.0);
         let c = estimate
-            .choose(&marked, &times, probe_cpu, 100, None)
+            .choose(&marked, &times, probe_cpu, 100, None, None)
             .unwrap();
         assert!(c.incremental, "{}", c.why);
         // The first band holds nearly all the cost: the marked share of the cost is 0.9 of
         // the frame's (x 1.25 caps at 1): above the margin, complete.
         let (estimate, times, probe_cpu) = measured(63.0, 4.0);
         let c = estimate
-            .choose(&marked, &times, probe_cpu, 100, None)
+            .choose(&marked, &times, probe_cpu, 100, None, None)
             .unwrap();
         assert!(!c.incremental, "{}", c.why);
         // Just below and just above 80%: 1 + 2q + 100 x 0.15625 = 80 -/+ 0.5.
         for (q, incremental) in [(31.6875 - 0.25, true), (31.6875 + 0.25, false)] {
             let (estimate, times, probe_cpu) = measured(1.0, q);
             let c = estimate
-                .choose(&marked, &times, probe_cpu, 100, None)
+                .choose(&marked, &times, probe_cpu, 100, None, None)
                 .unwrap();
             assert_eq!(c.incremental, incremental, "q = {q}: {}", c.why);
         }
+    }
+
+    #[test]
+    fn each_frame_pays_its_runs_frames() {
+        let (estimate, times, probe_cpu) = measured(1.0, 4.0);
+        let small = low_marks(9..10, 9..10);
+        // A frame traces in 8 CPU seconds; a frame of a run costs 2 s, a quarter of a frame:
+        // (11 + 100 x 2.5 x 0.25) / (100 x 1.25) = 59%.
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, None, Some(2.0))).unwrap();
+        assert!(c.why.starts_with("estimated at 59%"), "{}", c.why);
+        assert!(
+            c.why.contains("a frame of a run costs 0.25 frames"),
+            "{}",
+            c.why
+        );
+        assert!(c.incremental, "{}", c.why);
+        // Where a frame's runs cost more than its tracing saves, complete rendering.
+        let c = (estimate.choose(&small, &times, probe_cpu, 100, None, Some(4.0))).unwrap();
+        assert!(!c.incremental, "{}", c.why);
     }
 
     #[test]
@@ -837,6 +886,7 @@ mod tests {
                 &FrameTimes::default(),
                 probe_cpu,
                 10,
+                None,
                 None,
             )
             .unwrap_err();
@@ -1056,8 +1106,9 @@ mod tests {
         };
         let marked = low_marks(0..64, 2..5);
         let want = estimate
-            // 48 frames left, 6 of them being rendered by complete rendering's workers.
-            .choose(&marked, &times, probe_cpu, 48 - 6, None)
+            // 48 frames left: those being rendered by complete rendering's workers too, which
+            // the choice stops.
+            .choose(&marked, &times, probe_cpu, 48, None, None)
             .expect("an estimate");
         assert!(want.incremental, "{want:?}");
         let announce = planner.choose(&marked, &left);

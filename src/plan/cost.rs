@@ -161,10 +161,17 @@ impl CostModel {
     /// run (its CPU share of the wall time between frames, the idle rest overlapped by the
     /// other processes of these latency-bound passes). False before anything was measured.
     pub fn more_pixels_pay(&self, pixels: u64) -> bool {
-        let (Some(px), Some(frame)) = (self.final_px.per_unit(), self.frame_wall.per_unit()) else {
+        let (Some(px), Some(frame)) = (self.final_px.per_unit(), self.run_frame_cpu()) else {
             return false;
         };
-        pixels as f64 * px < frame / WINDOW_JOBS_PER_CORE as f64
+        pixels as f64 * px < frame
+    }
+
+    /// The CPU seconds a frame of a POV-Ray run costs besides its pixels: its share of the wall
+    /// time between frames (parse, set-up), the idle rest overlapped by the other processes of
+    /// these latency-bound passes (measured: 0.063 of 0.28 s). None before the extents runs.
+    pub fn run_frame_cpu(&self) -> Option<f64> {
+        (self.frame_wall.per_unit()).map(|f| f / WINDOW_JOBS_PER_CORE as f64)
     }
 
     /// The estimated wall time of one POV-Ray run rendering a window of `pixels` pixels in

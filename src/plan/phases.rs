@@ -171,8 +171,8 @@ pub struct PhaseSpec {
     pub nodes: usize,
     pub assembly: Assembly,
     pub finish: Finish,
-    /// Tasks dropped from the queue once the planner has chosen, mid-phase, to leave them to
-    /// another mode ([`Announce::drop`]).
+    /// Tasks cancelled (dropped from the queue, stopped where they run) once the planner has
+    /// chosen, mid-phase, to leave them to another mode ([`Announce::drop`]).
     pub droppable: Vec<usize>,
     pub on_failure: OnFailure,
 }
@@ -194,7 +194,8 @@ pub struct Announce {
     pub incremental: bool,
     pub note: PlanNote,
     pub jobs: usize,
-    /// Drop the phase's droppable tasks not started yet.
+    /// Cancel the phase's droppable tasks: those queued, and those running (their frames are
+    /// left to the mode chosen).
     pub drop: bool,
 }
 

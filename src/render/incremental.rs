@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use super::assemble::{self, Assembler};
 use super::in_order_reason;
-use super::phase::{DropQueued, Phase, run_phase};
+use super::phase::{Droppable, Phase, run_phase};
 use crate::error::{PassError, RenderError};
 use crate::event::{IncrementalStats, RenderEvent};
 use crate::image::{self, FrameImage, Mask};
@@ -245,6 +245,7 @@ impl Run<'_> {
         let runs: Vec<Vec<(usize, Probe)>> = (spec.scenes.iter())
             .map(|sc| sc.run.iter().map(|(n, p, _)| (*n, *p)).collect())
             .collect();
+        let droppable = spec.droppable;
         let work: Vec<WorkTask> = (spec.tasks.into_iter())
             .map(|t| {
                 let expect = match t.output {
@@ -263,6 +264,9 @@ impl Run<'_> {
                     .collect();
                 pass_args.extend(t.args);
                 WorkTask {
+                    // Frames the choice may leave to the incremental mode yield the cores to
+                    // the probes it is made from.
+                    idle: droppable.contains(&t.task.id),
                     task: t.task,
                     pass_args,
                     expect,
@@ -298,10 +302,9 @@ impl Run<'_> {
         let low_samples_expected = (outputs.values())
             .filter(|o| matches!(o, Output::EstimateSamples { .. }))
             .count();
-        let drop = Rc::new(Cell::new(false));
-        let droppable = spec.droppable;
-        let drop_queued = (!droppable.is_empty()).then(|| DropQueued {
-            when: drop.clone(),
+        let chosen = Rc::new(Cell::new(None));
+        let droppable = (!droppable.is_empty()).then(|| Droppable {
+            chosen: chosen.clone(),
             which: Box::new(move |t| droppable.contains(&t.id)),
         });
         let window = passes.window;
@@ -313,7 +316,7 @@ impl Run<'_> {
             frames,
             Phase {
                 notes: spec.notes,
-                drop_queued,
+                droppable,
                 ..passes.phase(spec.name, work)
             },
             passes.dir(),
@@ -364,7 +367,7 @@ impl Run<'_> {
                     planner.probe_done(task, output.cpu_seconds());
                     low.insert(probe, only_image(&mut output)?);
                     let samples_in = low_samples.len() == low_samples_expected;
-                    choose_when_ready(planner, &low, samples_in, assembler, &drop, frames, ev)
+                    choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
                 }
                 Output::EstimateSamples { antialiased } => {
                     planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
@@ -379,7 +382,7 @@ impl Run<'_> {
                         planner.estimate_samples(centres.samples(), finals.samples());
                     }
                     let samples_in = low_samples.len() == low_samples_expected;
-                    choose_when_ready(planner, &low, samples_in, assembler, &drop, frames, ev)
+                    choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
                 }
                 Output::Frames => {
                     planner.frame_done(task, output.cpu_seconds());
@@ -477,13 +480,13 @@ impl Run<'_> {
 
 /// Once the estimate's two low-resolution probes (`low`) and, if it renders them, its renders of
 /// the static scene (`samples_in`) are in: `auto`'s choice from the probes' difference, set to
-/// drop the queued frames or not, and announced.
+/// cancel the droppable frames or keep them (`chosen`), and announced.
 fn choose_when_ready(
     planner: &mut Planner,
     low: &BTreeMap<Probe, ImageFile>,
     samples_in: bool,
     assembler: &Option<Assembler>,
-    drop: &Cell<bool>,
+    chosen: &Cell<Option<bool>>,
     frames: usize,
     ev: &mut dyn FnMut(RenderEvent),
 ) -> Result<(), RenderError> {
@@ -495,7 +498,7 @@ fn choose_when_ready(
     let difference = low_difference(dark, bright)?;
     let a = assembler.as_ref().expect("the estimate's assembler");
     let announce = planner.choose(&difference, &|f| a.frames_left(f));
-    drop.set(announce.drop);
+    chosen.set(Some(announce.drop));
     ev(RenderEvent::Planned {
         phase: "auto",
         mode: match announce.incremental {
@@ -632,7 +635,7 @@ impl Passes {
             tasks,
             notes: Vec::new(),
             worker: self.worker.clone(),
-            drop_queued: None,
+            droppable: None,
         }
     }
 }
@@ -795,6 +798,7 @@ pub(super) fn pass_work(
             pass_args: specs.get(&task.id).cloned().unwrap_or_default(),
             expect: expect(&task),
             task,
+            idle: false,
         })
         .collect()
 }

@@ -293,7 +293,7 @@ pub fn render(
         tasks,
         notes: plan.notes,
         worker,
-        drop_queued: None,
+        droppable: None,
     };
     let assembler = RefCell::new(Assembler::new(prepared, &frames, &plan.tasks));
     let result = run_phase(

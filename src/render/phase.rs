@@ -27,13 +27,15 @@ pub(super) struct Phase {
     pub(super) tasks: Vec<WorkTask>,
     pub(super) notes: Vec<plan::PlanNote>,
     pub(super) worker: WorkerArgs,
-    /// Once the flag is set (by the phase's `done`), queued tasks the predicate picks are dropped.
-    pub(super) drop_queued: Option<DropQueued>,
+    /// Tasks left to what the phase's `done` chooses mid-phase.
+    pub(super) droppable: Option<Droppable>,
 }
 
-/// A request to drop queued tasks, raised from inside a phase.
-pub(super) struct DropQueued {
-    pub(super) when: Rc<Cell<bool>>,
+/// Tasks that a choice made inside a phase leaves to another mode, or keeps.
+pub(super) struct Droppable {
+    /// Set by the phase's `done`: Some(true) cancels them (dropped from the queue, stopped where
+    /// they run), Some(false) keeps them, at the usual priority from then on.
+    pub(super) chosen: Rc<Cell<Option<bool>>>,
     pub(super) which: Box<dyn Fn(&Task) -> bool + Send>,
 }
 
@@ -117,7 +119,7 @@ pub(super) fn run_phase(
     };
     let pool = cfg.executor.start(phase.tasks, config);
     let control_tx = pool.control.clone();
-    let mut drop_queued = phase.drop_queued;
+    let mut droppable = phase.droppable;
     let mut error: Option<RenderError> = None;
     // Frames from this one on are not assembled any more (a failure there, or everything
     // after an assembly error).
@@ -166,8 +168,11 @@ pub(super) fn run_phase(
                 let task = phase_task(&tasks, task);
                 if let Err(e) = done(task, output, on_event) {
                     stop(e, &mut error, &mut stop_from);
-                } else if let Some(d) = drop_queued.take_if(|d| d.when.get()) {
-                    let _ = control_tx.send(Control::Drop(d.which));
+                } else if let Some(d) = droppable.take_if(|d| d.chosen.get().is_some()) {
+                    let _ = control_tx.send(match d.chosen.get() {
+                        Some(true) => Control::Cancel(d.which),
+                        _ => Control::Unidle(d.which),
+                    });
                 }
             }
             Event::Failed {

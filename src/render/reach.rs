@@ -281,7 +281,7 @@ fn probe(
             tasks: pass_work(tasks, &specs, |_| Expect::DebugStream),
             notes: Vec::new(),
             worker,
-            drop_queued: None,
+            droppable: None,
         },
         s,
         &mut |e| {

@@ -122,6 +122,9 @@ pub enum Control {
     /// Drop queued tasks not yet attempted for which the predicate holds; running tasks, and
     /// tasks waiting for a retry, go on.
     Drop(Box<dyn Fn(&Task) -> bool + Send>),
+    /// Queued tasks for which the predicate holds run at the usual priority after all
+    /// ([`WorkTask::idle`]); running ones keep theirs (a process may not take it back).
+    Unidle(Box<dyn Fn(&Task) -> bool + Send>),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -266,6 +269,11 @@ async fn run_pool(
                     Some(Control::Drop(pred)) => {
                         agenda.retain(|(t, attempt)| *attempt > 1 || !pred(&t.task));
                     }
+                    Some(Control::Unidle(pred)) => {
+                        for (t, _) in agenda.iter_mut().filter(|(t, _)| pred(&t.task)) {
+                            t.idle = false;
+                        }
+                    }
                     None => control_open = false,
                 }
             }
@@ -325,7 +333,7 @@ impl Attempter for Processes {
                 kill,
                 ..
             } = a;
-            let exited = run_child(&dir, invocation, timeout, kill).await;
+            let exited = run_child(&dir, invocation, timeout, kill, work.idle).await;
             let succeeded = exited.is_ok();
             // Nothing finished is wanted from a cancelled attempt but its streams.
             let expect = match exited {
@@ -360,11 +368,13 @@ fn discard_images(dir: &std::path::Path, output: &WorkOutput) {
 }
 
 /// Run one POV-Ray child to its end, its time-out or a kill request; Ok if it exited 0.
+/// `idle`: at the lowest CPU priority.
 async fn run_child(
     dir: &std::path::Path,
     inv: Invocation,
     timeout: Option<Duration>,
     kill: oneshot::Receiver<()>,
+    idle: bool,
 ) -> Result<(), Failure> {
     // Every I/O error here is about the attempt's directory.
     let spawn_error = |e: std::io::Error| Failure::Spawn {
@@ -388,11 +398,15 @@ async fn run_child(
         .kill_on_drop(true)
         // Its own process group: a terminal's Ctrl-C reaches pipov, which stops the children.
         .process_group(0);
-    // SAFETY: prctl is async-signal-safe; it only asks the kernel to kill the child if the
-    // thread that started it dies, so no POV-Ray outlives a killed pipov.
+    // SAFETY: prctl and setpriority are async-signal-safe system calls on the child alone:
+    // the first asks the kernel to kill the child if the thread that started it dies, so no
+    // POV-Ray outlives a killed pipov; the second lowers its priority (its threads inherit it).
     unsafe {
-        cmd.pre_exec(|| {
+        cmd.pre_exec(move || {
             libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            if idle {
+                libc::setpriority(libc::PRIO_PROCESS, 0, 19);
+            }
             Ok(())
         });
     }
@@ -578,5 +592,56 @@ mod tests {
         // The request arrives while task 0's retry sleeps: 1, 3, 4 and 5 never run.
         assert_eq!(succeeded, vec![0, 2]);
         assert_eq!(started, vec![0, 0, 2]);
+    }
+
+    #[test]
+    fn idle_tasks_run_at_the_lowest_priority_until_lifted_from_the_queue() {
+        let scratch = tempfile::tempdir().expect("a temp dir");
+        // Each attempt prints its niceness, after task 0 has waited for the request below.
+        let build: Builder = Arc::new(|w: &WorkTask, _: &std::path::Path| Invocation {
+            program: "sh".into(),
+            args: vec![
+                "-c".into(),
+                format!("sleep {}; nice", if w.task.id == 0 { "0.5" } else { "0" }),
+            ],
+            cwd: std::env::temp_dir(),
+        });
+        let config = PoolConfig {
+            jobs: 1,
+            max_attempts: 1,
+            task_timeout: None,
+            scratch: scratch.path().to_path_buf(),
+            stagger: Duration::ZERO,
+            worker: WorkerArgs {
+                povray: "sh".into(),
+                cwd: std::env::temp_dir(),
+                user_args: Vec::new(),
+                animation: false,
+            },
+        };
+        let tasks = (0..3)
+            .map(|k| WorkTask {
+                idle: true,
+                ..WorkTask::frames(task(k), super::super::Expect::Exit)
+            })
+            .collect();
+        let pool = Pool::start(tasks, config, build, Arc::new(Processes));
+        let _ = pool.control.send(Control::Unidle(Box::new(|t| t.id == 2)));
+        let succeeded = pool
+            .events
+            .iter()
+            .filter(|e| matches!(e, Event::Succeeded { .. }))
+            .count();
+        assert_eq!((pool.join(), succeeded), (PoolOutcome::Finished, 3));
+        let nice = |k: usize| {
+            let out = std::fs::read_to_string(scratch.path().join(format!("t{k}-a1/stdout.txt")));
+            out.expect("the attempt's stdout").trim().to_string()
+        };
+        // SAFETY: getpriority only reads this process's niceness.
+        let own = unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) };
+        assert_eq!(
+            [nice(0), nice(1), nice(2)],
+            ["19".to_string(), "19".into(), own.to_string()]
+        );
     }
 }

@@ -19,6 +19,11 @@ pub struct WorkTask {
     /// Arguments after the worker's (a pass's input file and settings); empty for frames.
     pub pass_args: Vec<String>,
     pub expect: Expect,
+    /// Run at the lowest CPU priority (nice 19), on what the tasks beside it leave of the
+    /// cores: frames rendered while `auto`'s probes run, which are stopped if the incremental
+    /// mode is chosen ([`Control::Unidle`](super::Control::Unidle) lifts it from those queued).
+    #[serde(default)]
+    pub idle: bool,
 }
 
 impl WorkTask {
@@ -28,6 +33,7 @@ impl WorkTask {
             task,
             pass_args: Vec::new(),
             expect,
+            idle: false,
         }
     }
 }
@@ -284,6 +290,7 @@ mod tests {
                 weight: 2,
             },
             pass_args: vec!["+Ip.pov".into()],
+            idle: true,
             expect: Expect::Frames {
                 files: vec![FrameFile {
                     frame: Some(2),

@@ -251,6 +251,7 @@ pub fn measure(
                 false => Vec::new(),
             },
             expect: Expect::OneImage,
+            idle: false,
         })
         .collect();
     let mut cpu: BTreeMap<usize, f64> = BTreeMap::new();
