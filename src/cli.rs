@@ -487,6 +487,56 @@ pub fn main_with_args(args: Vec<OsString>) -> i32 {
     }
 }
 
+/// `pipov` started by an MPI launcher (`mpirun`, `srun`): rank 0 runs the command as
+/// [`main_with_args`] does, its tasks carried out by the other ranks, which run them until it
+/// is done (docs/CLUSTER.md). The user's `--jobs` counts POV-Ray processes per worker rank.
+#[cfg(feature = "mpi")]
+pub fn main_mpi(args: Vec<OsString>) -> i32 {
+    let mut cluster = match run::mpi::Cluster::init() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = writeln!(std::io::stderr(), "pipov: error: MPI: {e}");
+            return 1;
+        }
+    };
+    if cluster.rank != 0 {
+        let jobs = jobs_arg(&args);
+        return run::mpi::worker(cluster, jobs);
+    }
+    let code = match cluster.manager() {
+        Ok(exec) => {
+            run::set_default_executor(std::sync::Arc::new(exec));
+            main_with_args(args)
+        }
+        Err(e) => {
+            let _ = writeln!(std::io::stderr(), "pipov: error: MPI: {e}");
+            1
+        }
+    };
+    cluster.finish();
+    code
+}
+
+/// The value of `--jobs N` or `--jobs=N` among pipov's arguments, for a worker rank, which does
+/// not read the rest.
+#[cfg(feature = "mpi")]
+fn jobs_arg(args: &[OsString]) -> Option<usize> {
+    let args: Vec<&str> = args.iter().filter_map(|a| a.to_str()).collect();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if let Some(v) = a.strip_prefix("--jobs=") {
+            return v.parse().ok();
+        }
+        if *a == "--jobs" {
+            return it.next().and_then(|v| v.parse().ok());
+        }
+        if *a == "--" {
+            break;
+        }
+    }
+    None
+}
+
 /// Write `text` to standard output. pipov ignores SIGPIPE (as every Rust program does), so a
 /// closed pipe is an error here, which ends the program quietly ([`Error::BrokenPipe`]).
 fn out(text: &str) -> Result<(), Error> {
@@ -596,7 +646,7 @@ fn bound(b: &BoundArgs) -> Result<(), Error> {
         povray: b.povray.clone(),
         step: b.step,
         jobs: b.jobs.unwrap_or(4 * run::cores()),
-        executor: run::local(),
+        executor: run::default_executor(),
     };
     let mut reporter = Reporter::new(b.quiet || b.json);
     let bound = verify::bound::measure(&job, &cfg, &mut |e| reporter.event(&e))?;

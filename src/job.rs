@@ -214,7 +214,7 @@ impl RenderConfig {
             probe_levels: 0,
             marks: crate::plan::marks::Marks::Exact,
             worker_cap: None,
-            executor: crate::run::local(),
+            executor: crate::run::default_executor(),
         }
     }
 }

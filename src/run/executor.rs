@@ -41,9 +41,22 @@ pub(super) fn worker_builder(config: &PoolConfig) -> Builder {
     })
 }
 
-/// The default executor.
+/// The local executor.
 pub fn local() -> Arc<dyn Executor> {
     Arc::new(Local)
+}
+
+static DEFAULT: std::sync::OnceLock<Arc<dyn Executor>> = std::sync::OnceLock::new();
+
+/// What pipov's commands carry their tasks out with: the local executor, unless the process
+/// set another at its start ([`set_default_executor`]: the MPI manager's).
+pub fn default_executor() -> Arc<dyn Executor> {
+    DEFAULT.get().cloned().unwrap_or_else(local)
+}
+
+/// Make `executor` the default for the rest of the process (once; false if one was set).
+pub fn set_default_executor(executor: Arc<dyn Executor>) -> bool {
+    DEFAULT.set(executor).is_ok()
 }
 
 /// Run one given command line (a stock reference run) as the one task of a local pool, so that

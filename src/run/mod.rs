@@ -11,6 +11,8 @@ mod console;
 mod executor;
 mod failure;
 pub mod fake;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 mod one;
 pub(crate) mod owner;
 pub mod pool;
@@ -22,7 +24,9 @@ pub use buffer::{CHILDREN_FILE, remove_image_buffer};
 pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };
-pub use executor::{Executor, Local, local, run_invocation};
+pub use executor::{
+    Executor, Local, default_executor, local, run_invocation, set_default_executor,
+};
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
 pub use one::run_one;
 pub use pool::{Control, Event, Pool, PoolConfig, PoolOutcome};

@@ -35,6 +35,8 @@ pub(super) struct Attempt {
     pub(super) work: WorkTask,
     /// Counted from 1.
     pub(super) number: u32,
+    /// The pool's worker that took it.
+    pub(super) worker: usize,
     /// The attempt's own directory (created by the attempter).
     pub(super) dir: PathBuf,
     pub(super) invocation: Invocation,
@@ -189,6 +191,7 @@ async fn run_pool(
             let attempt_at = attempter.attempt(Attempt {
                 work: work.clone(),
                 number: attempt,
+                worker,
                 dir,
                 invocation,
                 timeout: config.task_timeout,

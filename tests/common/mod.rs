@@ -321,6 +321,8 @@ pub struct Case {
     marks: Option<String>,
     /// The strategy is known to miss changed pixels here: the frames must differ from stock's.
     misses: bool,
+    /// The command pipov runs under (`mpirun -n 3 ...`), if any.
+    launcher: Vec<String>,
 }
 
 /// One pipov run of a case.
@@ -362,6 +364,7 @@ impl Case {
             stock_one_thread: false,
             marks: None,
             misses: false,
+            launcher: Vec::new(),
         }
     }
 
@@ -426,6 +429,13 @@ impl Case {
 
     /// Compare with stock `+WT1`: with several threads stock is not repeatable on some scenes
     /// (radiosity, jitter, some of the paper's scenes).
+    /// Run pipov under `launcher` (its program and arguments, pipov's path and arguments
+    /// after them): `mpirun -n 3`.
+    pub fn under(mut self, launcher: &[&str]) -> Case {
+        self.launcher = launcher.iter().map(|a| a.to_string()).collect();
+        self
+    }
+
     pub fn stock_one_thread(mut self) -> Case {
         self.stock_one_thread = true;
         self
@@ -502,7 +512,16 @@ impl Case {
                 ours.extend(["--jobs", j]);
             }
             ours.extend(self.ours.iter().map(String::as_str));
-            let r = pipov(d, &ours);
+            let r = match self.launcher.split_first() {
+                None => pipov(d, &ours),
+                Some((program, launcher_args)) => Command::new(program)
+                    .args(launcher_args)
+                    .arg(pipov_bin())
+                    .args(&ours)
+                    .current_dir(d)
+                    .output()
+                    .unwrap(),
+            };
             assert!(r.status.success(), "{label}: pipov failed: {}", stderr(&r));
             match frames_differ(&out, &stock_out) {
                 Some(diff) if !self.misses => panic!("{label}: {diff}"),

@@ -1,0 +1,491 @@
+//! Across machines over MPI (cargo feature `mpi`): under `mpirun` or `srun`, rank 0 is the
+//! manager and runs pipov as on one machine, with an executor whose attempts are carried out
+//! by the other ranks; each worker rank runs them as the local executor does (a stock POV-Ray
+//! process, its output read back and checked) and sends the output back over MPI, images
+//! included, so that no output directory need be shared. The pool on the manager keeps its
+//! rules (largest first, workers ask for more as they finish, retries, cancels, time-outs,
+//! SIGINT), each of its workers being a slot on some rank.
+//!
+//! Every rank must read the scene, the user's files and the manager's scratch directory (the
+//! scene copies that the passes write) at the same paths: on one host they are, across hosts
+//! the working directory and `TMPDIR` must be on a file system they share (docs/CLUSTER.md).
+
+use std::collections::{BTreeMap, HashMap};
+use std::future::Future;
+use std::path::PathBuf;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::Duration;
+
+use mpi::Threading;
+use mpi::environment::Universe;
+use mpi::point_to_point::{Destination, MatchedReceiveVec, Source};
+use mpi::topology::{Communicator, SimpleCommunicator};
+use serde::{Deserialize, Serialize};
+use tokio::sync::oneshot;
+
+use super::command::Invocation;
+use super::executor::{Executor, worker_builder};
+use super::failure::Failure;
+use super::pool::{Attempt, Attempted, Attempter, Pool, PoolConfig, Processes};
+use super::work::{WorkOutput, WorkTask};
+
+const TAG_HELLO: i32 = 1;
+const TAG_ATTEMPT: i32 = 2;
+const TAG_CANCEL: i32 = 3;
+const TAG_RESULT: i32 = 4;
+const TAG_IMAGE: i32 = 5;
+const TAG_STOP: i32 = 6;
+
+/// Whether this process was started by an MPI launcher (`mpirun`, `srun --mpi=pmix`): only
+/// then is MPI initialised, so that a plain `pipov` never starts it.
+pub fn launched() -> bool {
+    ["OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some())
+}
+
+/// What a worker rank tells the manager when it starts.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Hello {
+    pub host: String,
+    pub cores: usize,
+    /// The user's `--jobs`, per worker rank; None: from the rank's cores.
+    pub jobs: Option<usize>,
+}
+
+/// One worker rank as the manager sees it.
+#[derive(Debug, Clone)]
+pub struct Rank {
+    pub rank: i32,
+    pub hello: Hello,
+}
+
+#[derive(Serialize, Deserialize)]
+struct AttemptMsg {
+    key: u64,
+    work: WorkTask,
+    number: u32,
+    dir: PathBuf,
+    invocation: Invocation,
+    timeout: Option<Duration>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ResultMsg {
+    key: u64,
+    result: Result<(), Failure>,
+    /// The output with the images' bytes taken out: they follow, one message each.
+    output: WorkOutput,
+}
+
+enum Out {
+    Attempt { rank: i32, bytes: Vec<u8> },
+    Cancel { rank: i32, key: u64 },
+    Stop,
+}
+
+type Pending = Arc<Mutex<HashMap<u64, oneshot::Sender<Attempted>>>>;
+
+/// MPI on this process, initialised; `finish` (or drop) ends it.
+pub struct Cluster {
+    universe: Option<Universe>,
+    comm: Option<std::thread::JoinHandle<()>>,
+    out: Option<mpsc::Sender<Out>>,
+    pub rank: i32,
+    pub size: i32,
+}
+
+impl Cluster {
+    /// Initialise MPI (only the thread that talks to the other ranks calls it after this).
+    pub fn init() -> Result<Cluster, String> {
+        let (universe, threading) = mpi::initialize_with_threading(Threading::Serialized)
+            .ok_or("MPI was initialised already")?;
+        if threading < Threading::Serialized {
+            return Err(format!(
+                "this MPI offers thread support {threading:?}; pipov needs Serialized"
+            ));
+        }
+        let world = universe.world();
+        Ok(Cluster {
+            rank: world.rank(),
+            size: world.size(),
+            universe: Some(universe),
+            comm: None,
+            out: None,
+        })
+    }
+
+    /// The manager's side: every worker's hello, then the executor that hands attempts to
+    /// them. An error when there is no worker rank.
+    pub fn manager(&mut self) -> Result<MpiExecutor, String> {
+        if self.size < 2 {
+            return Err("under MPI pipov needs at least 2 ranks: a manager and a worker".into());
+        }
+        let world = SimpleCommunicator::world();
+        let mut ranks = Vec::new();
+        for r in 1..self.size {
+            let (bytes, _) = (world.process_at_rank(r))
+                .matched_probe_with_tag(TAG_HELLO)
+                .matched_receive_vec::<u8>();
+            let hello: Hello = serde_json::from_slice(&bytes)
+                .map_err(|e| format!("rank {r} sent a garbled hello: {e}"))?;
+            ranks.push(Rank { rank: r, hello });
+        }
+        let pending: Pending = Arc::default();
+        let (tx, rx) = mpsc::channel();
+        let p = pending.clone();
+        let size = self.size;
+        self.comm = Some(std::thread::spawn(move || manager_comm(rx, p, size)));
+        self.out = Some(tx.clone());
+        Ok(MpiExecutor(Arc::new(Shared {
+            ranks,
+            out: Mutex::new(tx),
+            pending,
+            next: AtomicU64::new(0),
+        })))
+    }
+
+    /// Stop the workers (manager) and end MPI.
+    pub fn finish(mut self) {
+        self.stop();
+    }
+
+    fn stop(&mut self) {
+        if let Some(out) = self.out.take() {
+            let _ = out.send(Out::Stop);
+        }
+        if let Some(comm) = self.comm.take() {
+            let _ = comm.join();
+        }
+        drop(self.universe.take());
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+/// The manager's thread that talks to the workers: sends what the pools queue and hands each
+/// result to the attempt waiting for it.
+fn manager_comm(rx: mpsc::Receiver<Out>, pending: Pending, size: i32) {
+    let world = SimpleCommunicator::world();
+    loop {
+        let mut busy = false;
+        loop {
+            match rx.try_recv() {
+                Ok(Out::Attempt { rank, bytes }) => {
+                    world
+                        .process_at_rank(rank)
+                        .send_with_tag(&bytes[..], TAG_ATTEMPT);
+                }
+                Ok(Out::Cancel { rank, key }) => {
+                    (world.process_at_rank(rank)).send_with_tag(&key.to_le_bytes()[..], TAG_CANCEL);
+                }
+                Ok(Out::Stop) | Err(mpsc::TryRecvError::Disconnected) => {
+                    for r in 1..size {
+                        world.process_at_rank(r).send_with_tag(&[0u8][..], TAG_STOP);
+                    }
+                    return;
+                }
+                Err(mpsc::TryRecvError::Empty) => break,
+            }
+            busy = true;
+        }
+        while let Some(m) = world
+            .any_process()
+            .immediate_matched_probe_with_tag(TAG_RESULT)
+        {
+            busy = true;
+            let (bytes, status) = m.matched_receive_vec::<u8>();
+            let from = world.process_at_rank(status.source_rank());
+            let attempted = match serde_json::from_slice::<ResultMsg>(&bytes) {
+                Ok(mut msg) => {
+                    // The images follow from the same rank, in order (MPI does not reorder
+                    // messages between two ranks).
+                    for image in &mut msg.output.images {
+                        image.bytes = from
+                            .matched_probe_with_tag(TAG_IMAGE)
+                            .matched_receive_vec()
+                            .0;
+                    }
+                    Some((
+                        msg.key,
+                        Attempted {
+                            output: msg.output,
+                            result: msg.result,
+                        },
+                    ))
+                }
+                Err(_) => None,
+            };
+            if let Some((key, attempted)) = attempted {
+                let waiting = pending.lock().expect("not poisoned").remove(&key);
+                if let Some(tx) = waiting {
+                    let _ = tx.send(attempted);
+                }
+            }
+        }
+        if !busy {
+            std::thread::sleep(Duration::from_micros(500));
+        }
+    }
+}
+
+/// The manager's executor: a pool whose workers are slots on the worker ranks.
+#[derive(Clone)]
+pub struct MpiExecutor(Arc<Shared>);
+
+struct Shared {
+    ranks: Vec<Rank>,
+    out: Mutex<mpsc::Sender<Out>>,
+    pending: Pending,
+    next: AtomicU64,
+}
+
+impl std::fmt::Debug for MpiExecutor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MpiExecutor")
+            .field("ranks", &self.0.ranks)
+            .finish()
+    }
+}
+
+impl MpiExecutor {
+    /// The worker ranks, as they said hello.
+    pub fn ranks(&self) -> &[Rank] {
+        &self.0.ranks
+    }
+
+    /// Each rank's slots for a phase that asks for `jobs` POV-Ray processes on this machine:
+    /// the user's `--jobs` per rank, or as many per core of the rank's machine as the phase
+    /// asks per core here.
+    pub fn slots(&self, jobs: usize) -> Vec<(i32, usize)> {
+        let here = super::cores().max(1);
+        (self.0.ranks.iter())
+            .map(|r| {
+                let n = r
+                    .hello
+                    .jobs
+                    .unwrap_or_else(|| (jobs * r.hello.cores).div_ceil(here));
+                (r.rank, n.max(1))
+            })
+            .collect()
+    }
+}
+
+impl Executor for MpiExecutor {
+    fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
+        let slots = self.slots(config.jobs);
+        let ranks: Vec<i32> = (slots.iter())
+            .flat_map(|&(r, n)| std::iter::repeat_n(r, n))
+            .collect();
+        let config = PoolConfig {
+            jobs: ranks.len(),
+            ..config
+        };
+        let attempter = Arc::new(Remote {
+            exec: self.0.clone(),
+            ranks,
+        });
+        Pool::start(tasks, config.clone(), worker_builder(&config), attempter)
+    }
+}
+
+/// The attempts of one pool, each sent to the rank of the pool's worker that took it.
+struct Remote {
+    exec: Arc<Shared>,
+    /// The rank of each of the pool's workers.
+    ranks: Vec<i32>,
+}
+
+impl Attempter for Remote {
+    fn attempt(&self, a: Attempt) -> Pin<Box<dyn Future<Output = Attempted> + Send>> {
+        let exec = self.exec.clone();
+        let rank = self.ranks[a.worker % self.ranks.len()];
+        Box::pin(async move {
+            let key = exec.next.fetch_add(1, Ordering::Relaxed);
+            let (tx, rx) = oneshot::channel();
+            exec.pending.lock().expect("not poisoned").insert(key, tx);
+            let msg = AttemptMsg {
+                key,
+                work: a.work,
+                number: a.number,
+                dir: a.dir,
+                invocation: a.invocation,
+                timeout: a.timeout,
+            };
+            let bytes = serde_json::to_vec(&msg).expect("an attempt serialises");
+            let out = exec.out.lock().expect("not poisoned").clone();
+            if out.send(Out::Attempt { rank, bytes }).is_err() {
+                return Attempted::failed(Failure::Spawn {
+                    error: format!("rank {rank}: the manager stopped talking to it"),
+                });
+            }
+            let mut kill = a.kill;
+            let mut rx = rx;
+            tokio::select! {
+                got = &mut rx => got.unwrap_or_else(|_| lost(rank)),
+                _ = &mut kill => {
+                    let _ = out.send(Out::Cancel { rank, key });
+                    // The worker stops its POV-Ray and answers.
+                    rx.await.unwrap_or_else(|_| lost(rank))
+                }
+            }
+        })
+    }
+}
+
+fn lost(rank: i32) -> Attempted {
+    Attempted::failed(Failure::Spawn {
+        error: format!("rank {rank} sent no result"),
+    })
+}
+
+/// A worker rank's life: say hello, then run the manager's attempts (several at once, as
+/// they come) until it says stop. Returns the process's exit code.
+pub fn worker(cluster: Cluster, jobs: Option<usize>) -> i32 {
+    let world = SimpleCommunicator::world();
+    let hello = Hello {
+        host: mpi::environment::processor_name().unwrap_or_default(),
+        cores: super::cores(),
+        jobs,
+    };
+    let bytes = serde_json::to_vec(&hello).expect("a hello serialises");
+    world
+        .process_at_rank(0)
+        .send_with_tag(&bytes[..], TAG_HELLO);
+    let (cmd_tx, cmd_rx) = tokio::sync::mpsc::unbounded_channel::<Cmd>();
+    let (res_tx, res_rx) = mpsc::channel::<(u64, Attempted)>();
+    let runner = std::thread::spawn(move || run_attempts(cmd_rx, res_tx));
+    let manager = world.process_at_rank(0);
+    loop {
+        let mut busy = false;
+        if let Some(m) = manager.immediate_matched_probe() {
+            busy = true;
+            let (bytes, status) = m.matched_receive_vec::<u8>();
+            match status.tag() {
+                TAG_ATTEMPT => match serde_json::from_slice::<AttemptMsg>(&bytes) {
+                    Ok(msg) => {
+                        let _ = cmd_tx.send(Cmd::Attempt(Box::new(msg)));
+                    }
+                    Err(e) => eprintln!("pipov: rank {}: a garbled attempt: {e}", cluster.rank),
+                },
+                TAG_CANCEL => {
+                    if let Ok(key) = <[u8; 8]>::try_from(&bytes[..]) {
+                        let _ = cmd_tx.send(Cmd::Cancel(u64::from_le_bytes(key)));
+                    }
+                }
+                _ => {
+                    let _ = cmd_tx.send(Cmd::Stop);
+                    break;
+                }
+            }
+        }
+        while let Ok((key, attempted)) = res_rx.try_recv() {
+            busy = true;
+            send_result(&world, key, attempted);
+        }
+        if !busy {
+            std::thread::sleep(Duration::from_micros(500));
+        }
+    }
+    let _ = runner.join();
+    // Results of attempts stopped by the stop are not wanted any more.
+    drop(cluster);
+    0
+}
+
+fn send_result(world: &SimpleCommunicator, key: u64, attempted: Attempted) {
+    let mut output = attempted.output;
+    let images: Vec<Vec<u8>> = (output.images.iter_mut())
+        .map(|i| std::mem::take(&mut i.bytes))
+        .collect();
+    let msg = ResultMsg {
+        key,
+        result: attempted.result,
+        output,
+    };
+    let bytes = serde_json::to_vec(&msg).expect("a result serialises");
+    let manager = world.process_at_rank(0);
+    manager.send_with_tag(&bytes[..], TAG_RESULT);
+    for image in images {
+        manager.send_with_tag(&image[..], TAG_IMAGE);
+    }
+}
+
+enum Cmd {
+    Attempt(Box<AttemptMsg>),
+    Cancel(u64),
+    Stop,
+}
+
+/// The worker's attempts, on a runtime of their own: each as the local executor runs it.
+fn run_attempts(
+    mut rx: tokio::sync::mpsc::UnboundedReceiver<Cmd>,
+    results: mpsc::Sender<(u64, Attempted)>,
+) {
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("a tokio runtime");
+    rt.block_on(async move {
+        let mut kills: BTreeMap<u64, oneshot::Sender<()>> = BTreeMap::new();
+        let mut running = tokio::task::JoinSet::new();
+        loop {
+            tokio::select! {
+                cmd = rx.recv() => match cmd {
+                    Some(Cmd::Attempt(msg)) => {
+                        let (kill_tx, kill) = oneshot::channel();
+                        kills.insert(msg.key, kill_tx);
+                        let results = results.clone();
+                        let AttemptMsg { key, work, number, dir, invocation, timeout } = *msg;
+                        running.spawn(async move {
+                            let attempted = match dir.parent().is_some_and(|p| p.is_dir()) {
+                                true => {
+                                    Processes.attempt(Attempt {
+                                        work,
+                                        number,
+                                        worker: 0,
+                                        dir,
+                                        invocation,
+                                        timeout,
+                                        kill,
+                                    })
+                                    .await
+                                }
+                                false => Attempted::failed(Failure::Spawn {
+                                    error: format!(
+                                        "{}: the manager's scratch directory is not on this \
+                                         host (set TMPDIR to a directory every host shares)",
+                                        dir.display()
+                                    ),
+                                }),
+                            };
+                            let _ = results.send((key, attempted));
+                            key
+                        });
+                    }
+                    Some(Cmd::Cancel(key)) => {
+                        if let Some(kill) = kills.remove(&key) {
+                            let _ = kill.send(());
+                        }
+                    }
+                    Some(Cmd::Stop) | None => {
+                        for (_, kill) in std::mem::take(&mut kills) {
+                            let _ = kill.send(());
+                        }
+                        while running.join_next().await.is_some() {}
+                        return;
+                    }
+                },
+                Some(Ok(key)) = running.join_next() => {
+                    kills.remove(&key);
+                }
+            }
+        }
+    });
+}
