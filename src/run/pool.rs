@@ -35,7 +35,8 @@ pub(super) struct Attempt {
     pub(super) work: WorkTask,
     /// Counted from 1.
     pub(super) number: u32,
-    /// The pool's worker that took it.
+    /// The pool's worker that took it (the MPI executor's attempts go to its rank).
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
     pub(super) worker: usize,
     /// The attempt's own directory (created by the attempter).
     pub(super) dir: PathBuf,
