@@ -115,3 +115,54 @@ fn a_worker_that_keeps_crashing_fails_the_run_cleanly_across_ranks() {
     );
     assert!(leftovers(d).is_empty(), "{:?}", leftovers(d));
 }
+
+/// Heterogeneous workers: POV-Ray on rank 2 starts 1.5 s late (a slower machine); the ranks
+/// ask for tasks as they finish, so rank 1 carries out more of them, and the frames are stock's.
+#[test]
+fn a_slower_rank_takes_fewer_tasks() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let slow = repo().join("tests/support/slow-rank-povray");
+    let povray = format!("--povray={}", slow.display());
+    let report = d.join("report.json");
+    let report_arg = format!("--report={}", report.display());
+    let launcher = mpirun("3");
+    let r = Command::new(launcher[0])
+        .args(&launcher[1..])
+        .arg(pipov_bin())
+        .args([
+            "render",
+            "orbit.ini",
+            "+KFF12",
+            "--mode",
+            "complete",
+            "--jobs",
+            "1",
+        ])
+        .args([povray.as_str(), report_arg.as_str()])
+        .current_dir(d)
+        .env("SLOW_RANK", "2")
+        .env("SLOW_SECONDS", "1.5")
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let s = stock(d, &["orbit.ini", "+KFF12"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
+    // One slot on each worker rank: worker 0 is rank 1's, worker 1 rank 2's.
+    let rep = read_report(&report);
+    let tasks = rep["tasks"].as_array().unwrap();
+    let on = |w: u64| {
+        tasks
+            .iter()
+            .filter(|t| t["worker"].as_u64() == Some(w))
+            .count()
+    };
+    assert!(
+        on(0) > on(1),
+        "rank 1 {} tasks, rank 2 {}: {rep}",
+        on(0),
+        on(1)
+    );
+    assert!(on(1) > 0, "the slower rank took no task: {rep}");
+}
