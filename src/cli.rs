@@ -499,11 +499,12 @@ pub fn main_mpi(args: Vec<OsString>) -> i32 {
             return 1;
         }
     };
+    let povray = std::path::PathBuf::from(long_arg(&args, "--povray").unwrap_or("povray".into()));
     if cluster.rank != 0 {
-        let jobs = jobs_arg(&args);
-        return run::mpi::worker(cluster, jobs);
+        let jobs = long_arg(&args, "--jobs").and_then(|j| j.parse().ok());
+        return run::mpi::worker(cluster, jobs, &povray);
     }
-    let code = match cluster.manager() {
+    let code = match cluster.manager(&povray) {
         Ok(exec) => {
             run::set_default_executor(std::sync::Arc::new(exec));
             main_with_args(args)
@@ -517,18 +518,18 @@ pub fn main_mpi(args: Vec<OsString>) -> i32 {
     code
 }
 
-/// The value of `--jobs N` or `--jobs=N` among pipov's arguments, for a worker rank, which does
-/// not read the rest.
+/// The value of pipov's long option `name` (`--jobs N` or `--jobs=N`) among the arguments, for
+/// a worker rank, which does not read the rest.
 #[cfg(feature = "mpi")]
-fn jobs_arg(args: &[OsString]) -> Option<usize> {
+fn long_arg(args: &[OsString], name: &str) -> Option<String> {
     let args: Vec<&str> = args.iter().filter_map(|a| a.to_str()).collect();
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        if let Some(v) = a.strip_prefix("--jobs=") {
-            return v.parse().ok();
+        if let Some(v) = a.strip_prefix(name).and_then(|v| v.strip_prefix('=')) {
+            return Some(v.to_string());
         }
-        if *a == "--jobs" {
-            return it.next().and_then(|v| v.parse().ok());
+        if *a == name {
+            return it.next().map(|v| v.to_string());
         }
         if *a == "--" {
             break;

@@ -166,3 +166,37 @@ fn a_slower_rank_takes_fewer_tasks() {
     );
     assert!(on(1) > 0, "the slower rank took no task: {rep}");
 }
+
+/// A worker rank whose POV-Ray is another version is refused before anything renders, naming
+/// the rank, its host and both versions; no frame is written.
+#[test]
+fn a_rank_with_another_povray_is_refused() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let other = repo().join("tests/support/other-version-povray");
+    let povray = format!("--povray={}", other.display());
+    let launcher = mpirun("3");
+    let r = Command::new(launcher[0])
+        .args(&launcher[1..])
+        .arg(pipov_bin())
+        .args([
+            "render",
+            "orbit.ini",
+            "+KFF4",
+            "--jobs",
+            "1",
+            povray.as_str(),
+        ])
+        .current_dir(d)
+        .env("OTHER_RANK", "2")
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    let text = stderr(&r);
+    assert!(text.contains("rank 2 on "), "{text}");
+    assert!(
+        text.contains("POV-Ray 3.8.0") && text.contains("POV-Ray 3.7"),
+        "{text}"
+    );
+    assert!(images(d).is_empty(), "{:?}", images(d));
+}

@@ -53,6 +53,51 @@ pub struct Hello {
     pub cores: usize,
     /// The user's `--jobs`, per worker rank; None: from the rank's cores.
     pub jobs: Option<usize>,
+    /// What its POV-Ray says it is (`povray --version`), or why it could not tell.
+    pub povray: Result<String, String>,
+}
+
+/// The first line of `program --version` that names POV-Ray (POV-Ray's version, its build).
+pub fn povray_version(program: &std::path::Path) -> Result<String, String> {
+    let out = std::process::Command::new(program)
+        .arg("--version")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .map_err(|e| format!("{}: {e}", program.display()))?;
+    let text = [out.stdout, out.stderr].concat();
+    (String::from_utf8_lossy(&text).lines())
+        .find(|l| l.contains("POV-Ray"))
+        .map(|l| l.trim().to_string())
+        .ok_or_else(|| format!("{} --version names no POV-Ray", program.display()))
+}
+
+/// Every worker rank's POV-Ray against the manager's (or, where the manager's cannot tell,
+/// rank 1's): a different version or build may change pixels, so it is an error naming the
+/// rank and its host.
+pub fn check_versions(manager: &Result<String, String>, ranks: &[Rank]) -> Result<(), String> {
+    let reference = match manager {
+        Ok(v) => Some(("the manager", v.as_str())),
+        Err(_) => {
+            (ranks.first()).and_then(|r| r.hello.povray.as_deref().ok().map(|v| ("rank 1", v)))
+        }
+    };
+    for r in ranks {
+        let host = &r.hello.host;
+        match (&r.hello.povray, reference) {
+            (Err(e), _) => {
+                return Err(format!("rank {} on {host}: no POV-Ray to run: {e}", r.rank));
+            }
+            (Ok(v), Some((who, want))) if v != want => {
+                return Err(format!(
+                    "rank {} on {host} runs {v:?}, {who} {want:?}: every host must run the same \
+                     POV-Ray, or frames may differ",
+                    r.rank
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// One worker rank as the manager sees it.
@@ -118,8 +163,9 @@ impl Cluster {
     }
 
     /// The manager's side: every worker's hello, then the executor that hands attempts to
-    /// them. An error when there is no worker rank.
-    pub fn manager(&mut self) -> Result<MpiExecutor, String> {
+    /// them. An error when there is no worker rank, or when a worker's POV-Ray is not the one
+    /// `povray` names here ([`check_versions`]).
+    pub fn manager(&mut self, povray: &std::path::Path) -> Result<MpiExecutor, String> {
         if self.size < 2 {
             return Err("under MPI pipov needs at least 2 ranks: a manager and a worker".into());
         }
@@ -133,12 +179,14 @@ impl Cluster {
                 .map_err(|e| format!("rank {r} sent a garbled hello: {e}"))?;
             ranks.push(Rank { rank: r, hello });
         }
+        let checked = check_versions(&povray_version(povray), &ranks);
         let pending: Pending = Arc::default();
         let (tx, rx) = mpsc::channel();
         let p = pending.clone();
         let size = self.size;
         self.comm = Some(std::thread::spawn(move || manager_comm(rx, p, size)));
         self.out = Some(tx.clone());
+        checked?;
         Ok(MpiExecutor(Arc::new(Shared {
             ranks,
             out: Mutex::new(tx),
@@ -345,14 +393,15 @@ fn lost(rank: i32) -> Attempted {
     })
 }
 
-/// A worker rank's life: say hello, then run the manager's attempts (several at once, as
+/// A worker rank's life: say hello (with what `povray` says it is), then run the manager's attempts (several at once, as
 /// they come) until it says stop. Returns the process's exit code.
-pub fn worker(cluster: Cluster, jobs: Option<usize>) -> i32 {
+pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -> i32 {
     let world = SimpleCommunicator::world();
     let hello = Hello {
         host: mpi::environment::processor_name().unwrap_or_default(),
         cores: super::cores(),
         jobs,
+        povray: povray_version(povray),
     };
     let bytes = serde_json::to_vec(&hello).expect("a hello serialises");
     world
@@ -488,4 +537,39 @@ fn run_attempts(
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rank(rank: i32, povray: Result<&str, &str>) -> Rank {
+        Rank {
+            rank,
+            hello: Hello {
+                host: format!("host{rank}"),
+                cores: 2,
+                jobs: None,
+                povray: povray.map(String::from).map_err(String::from),
+            },
+        }
+    }
+
+    #[test]
+    fn every_rank_must_run_the_managers_povray() {
+        let v37 = "POV-Ray 3.7.0.10.unofficial";
+        let same = [rank(1, Ok(v37)), rank(2, Ok(v37))];
+        assert_eq!(check_versions(&Ok(v37.into()), &same), Ok(()));
+        let other = [rank(1, Ok(v37)), rank(2, Ok("POV-Ray 3.8.0"))];
+        let e = check_versions(&Ok(v37.into()), &other).unwrap_err();
+        assert!(e.contains("rank 2 on host2") && e.contains("3.8.0"), "{e}");
+        // No POV-Ray on the manager's host: the workers must agree with rank 1's.
+        let e = check_versions(&Err("not found".into()), &other).unwrap_err();
+        assert!(e.contains("rank 2") && e.contains("rank 1"), "{e}");
+        assert_eq!(check_versions(&Err("not found".into()), &same), Ok(()));
+        // A worker without POV-Ray.
+        let none = [rank(1, Ok(v37)), rank(2, Err("povray: not found"))];
+        let e = check_versions(&Ok(v37.into()), &none).unwrap_err();
+        assert!(e.contains("rank 2 on host2: no POV-Ray"), "{e}");
+    }
 }
