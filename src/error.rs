@@ -122,6 +122,9 @@ pub enum RenderError {
     PassOutput { what: &'static str, why: String },
     #[error("{0}")]
     TooLarge(String),
+    /// The machines of a distributed run disagree (their POV-Ray, the files they read).
+    #[error("across machines: {0}")]
+    Machines(String),
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
     #[error("interrupted")]

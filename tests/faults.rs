@@ -9,24 +9,6 @@ use std::time::{Duration, Instant};
 
 use common::*;
 
-fn fault_run(d: &Path, fault: &str, times: u32, extra: &[&str]) -> std::process::Output {
-    let state = d.join(format!("state-{fault}-{times}"));
-    std::fs::create_dir_all(&state).unwrap();
-    let fake = repo().join("tests/support/fault-povray");
-    let mut args = vec!["render", "orbit.ini", "+KFF4", "--jobs", "2"];
-    args.extend_from_slice(extra);
-    let povray = format!("--povray={}", fake.display());
-    args.push(&povray);
-    Command::new(pipov_bin())
-        .args(&args)
-        .current_dir(d)
-        .env("FAULT", fault)
-        .env("FAULT_TIMES", times.to_string())
-        .env("FAULT_STATE", &state)
-        .output()
-        .unwrap()
-}
-
 fn stock_orbit(d: &Path) {
     let s = stock(d, &["orbit.ini", "+KFF4"], &d.join("stock"), false);
     assert!(s.status.success());
@@ -36,7 +18,7 @@ fn stock_orbit(d: &Path) {
 fn a_crashed_worker_is_retried() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let r = fault_run(d, "crash", 1, &[]);
+    let r = fault_run(&[], d, "crash", 1, &[]);
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(stderr(&r).contains("retrying"), "{}", stderr(&r));
     stock_orbit(d);
@@ -48,7 +30,7 @@ fn a_worker_that_keeps_crashing_fails_the_run_cleanly() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
     std::fs::write(d.join("orbit2.png"), b"an earlier frame").unwrap();
-    let r = fault_run(d, "crash", 1000, &["--attempts", "2"]);
+    let r = fault_run(&[], d, "crash", 1000, &["--attempts", "2"]);
     assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
     let text = stderr(&r);
     assert!(text.contains("frame 1"), "{text}");
@@ -65,7 +47,7 @@ fn a_hung_worker_is_killed_and_retried() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
     let started = Instant::now();
-    let r = fault_run(d, "hang", 1, &["--task-timeout", "4"]);
+    let r = fault_run(&[], d, "hang", 1, &["--task-timeout", "4"]);
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(started.elapsed() < Duration::from_secs(60));
     assert!(stderr(&r).contains("killed"), "{}", stderr(&r));
@@ -77,14 +59,14 @@ fn a_hung_worker_is_killed_and_retried() {
 fn garbage_output_is_retried_then_fails() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let r = fault_run(d, "garbage", 2, &[]);
+    let r = fault_run(&[], d, "garbage", 2, &[]);
     assert!(r.status.success(), "{}", stderr(&r));
     stock_orbit(d);
     assert_same_frames(d, &d.join("stock"));
 
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let r = fault_run(d, "garbage", 1000, &[]);
+    let r = fault_run(&[], d, "garbage", 1000, &[]);
     assert_eq!(r.status.code(), Some(1));
     assert!(stderr(&r).contains("unusable"), "{}", stderr(&r));
     assert!(
@@ -116,19 +98,6 @@ fn unknown_option_is_rejected_by_name() {
     assert_ne!(r.status.code(), Some(0));
     assert!(stderr(&r).contains("--frobnicate"), "{}", stderr(&r));
     assert!(images(dir.path()).is_empty());
-}
-
-/// Processes whose working directory is `dir`.
-fn processes_in(dir: &Path) -> Vec<String> {
-    let mut found = Vec::new();
-    for e in std::fs::read_dir("/proc").unwrap().flatten() {
-        if let Ok(cwd) = std::fs::read_link(e.path().join("cwd"))
-            && cwd == dir
-        {
-            found.push(e.file_name().to_string_lossy().into_owned());
-        }
-    }
-    found
 }
 
 #[test]

@@ -7,7 +7,8 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
 
 use common::*;
 
@@ -63,35 +64,27 @@ fn both_worker_ranks_render() {
     assert!(workers.iter().all(|&w| w < 4), "{workers:?}");
     assert!(workers.iter().any(|&w| w < 2), "{workers:?}");
     assert!(workers.iter().any(|&w| w >= 2), "{workers:?}");
-}
-
-/// `pipov render orbit.ini +KFF4` under `mpirun -n 3`, its POV-Ray the stand-in that injects
-/// `fault` the first `times` attempts (tests/faults.rs).
-fn fault_run(d: &Path, fault: &str, times: u32, extra: &[&str]) -> std::process::Output {
-    let state = d.join(format!("state-{fault}-{times}"));
-    std::fs::create_dir_all(&state).unwrap();
-    let fake = repo().join("tests/support/fault-povray");
-    let povray = format!("--povray={}", fake.display());
-    let mut args = vec!["render", "orbit.ini", "+KFF4", "--jobs", "2", &povray];
-    args.extend_from_slice(extra);
-    let launcher = mpirun("3");
-    Command::new(launcher[0])
-        .args(&launcher[1..])
-        .arg(pipov_bin())
-        .args(&args)
-        .current_dir(d)
-        .env("FAULT", fault)
-        .env("FAULT_TIMES", times.to_string())
-        .env("FAULT_STATE", &state)
-        .output()
-        .unwrap()
+    // Per worker rank and per host: every attempt ran on rank 1 or 2, on this one host.
+    let report = done.report();
+    let per_rank: Vec<(i64, u64)> = (report["workers"].as_array().unwrap().iter())
+        .map(|w| (w["rank"].as_i64().unwrap(), w["tasks"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(per_rank.len(), 2, "{per_rank:?}");
+    assert_eq!((per_rank[0].0, per_rank[1].0), (1, 2), "{per_rank:?}");
+    assert!(per_rank.iter().all(|&(_, n)| n > 0), "{per_rank:?}");
+    let total: u64 = per_rank.iter().map(|&(_, n)| n).sum();
+    assert_eq!(total as usize, tasks.len());
+    let hosts = report["hosts"].as_array().unwrap();
+    assert_eq!(hosts.len(), 1, "{hosts:?}");
+    assert_eq!(hosts[0]["workers"], 2);
+    assert!(hosts[0]["busy_seconds"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
 fn a_crashed_worker_is_retried_across_ranks() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
-    let r = fault_run(d, "crash", 1, &[]);
+    let r = fault_run(&mpirun("3"), d, "crash", 1, &[]);
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(stderr(&r).contains("retrying"), "{}", stderr(&r));
     let s = stock(d, &["orbit.ini", "+KFF4"], &d.join("stock"), true);
@@ -104,7 +97,7 @@ fn a_worker_that_keeps_crashing_fails_the_run_cleanly_across_ranks() {
     let dir = copy_scene("scenes/test/orbit");
     let d = dir.path();
     std::fs::write(d.join("orbit2.png"), b"an earlier frame").unwrap();
-    let r = fault_run(d, "crash", 1000, &["--attempts", "2"]);
+    let r = fault_run(&mpirun("3"), d, "crash", 1000, &["--attempts", "2"]);
     assert!(!r.status.success(), "{}", stderr(&r));
     let text = stderr(&r);
     assert!(text.contains("frame 1"), "{text}");
@@ -126,11 +119,10 @@ fn a_slower_rank_takes_fewer_tasks() {
     let povray = format!("--povray={}", slow.display());
     let report = d.join("report.json");
     let report_arg = format!("--report={}", report.display());
-    let launcher = mpirun("3");
-    let r = Command::new(launcher[0])
-        .args(&launcher[1..])
-        .arg(pipov_bin())
-        .args([
+    let r = pipov_under(
+        &mpirun("3"),
+        d,
+        &[
             "render",
             "orbit.ini",
             "+KFF12",
@@ -138,13 +130,11 @@ fn a_slower_rank_takes_fewer_tasks() {
             "complete",
             "--jobs",
             "1",
-        ])
-        .args([povray.as_str(), report_arg.as_str()])
-        .current_dir(d)
-        .env("SLOW_RANK", "2")
-        .env("SLOW_SECONDS", "1.5")
-        .output()
-        .unwrap();
+            &povray,
+            &report_arg,
+        ],
+        &[("SLOW_RANK", "2"), ("SLOW_SECONDS", "1.5")],
+    );
     assert!(r.status.success(), "{}", stderr(&r));
     let s = stock(d, &["orbit.ini", "+KFF12"], &d.join("stock"), true);
     assert!(s.status.success());
@@ -175,22 +165,12 @@ fn a_rank_with_another_povray_is_refused() {
     let d = dir.path();
     let other = repo().join("tests/support/other-version-povray");
     let povray = format!("--povray={}", other.display());
-    let launcher = mpirun("3");
-    let r = Command::new(launcher[0])
-        .args(&launcher[1..])
-        .arg(pipov_bin())
-        .args([
-            "render",
-            "orbit.ini",
-            "+KFF4",
-            "--jobs",
-            "1",
-            povray.as_str(),
-        ])
-        .current_dir(d)
-        .env("OTHER_RANK", "2")
-        .output()
-        .unwrap();
+    let r = pipov_under(
+        &mpirun("3"),
+        d,
+        &["render", "orbit.ini", "+KFF4", "--jobs", "1", &povray],
+        &[("OTHER_RANK", "2")],
+    );
     assert!(!r.status.success());
     let text = stderr(&r);
     assert!(text.contains("rank 2 on "), "{text}");
@@ -199,4 +179,143 @@ fn a_rank_with_another_povray_is_refused() {
         "{text}"
     );
     assert!(images(d).is_empty(), "{:?}", images(d));
+}
+
+/// Rank 2 reads another copy of the scene file (a bind mount in a mount namespace of its own,
+/// as another host would): refused before anything renders, naming the file, the rank and its
+/// host. Needs root for the mount, as in CI.
+#[test]
+fn a_rank_that_reads_other_scene_files_is_refused() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path().canonicalize().unwrap();
+    let scene = d.join("orbit.pov");
+    let other = d.join("other.pov");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&other, format!("{text}\n// edited on another host\n")).unwrap();
+    let pipov = pipov_bin();
+    let args = ["render", "orbit.ini", "+KFF4", "--jobs", "1"];
+    let r = Command::new("mpirun")
+        .args(&mpirun("2")[1..])
+        .arg(&pipov)
+        .args(args)
+        .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
+        .arg("mount --bind \"$1\" \"$2\" && shift 2 && exec \"$@\"")
+        .args([Path::new("sh"), &other, &scene, &pipov])
+        .args(args)
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    let text = stderr(&r);
+    let want = format!("rank 2 on {} reads another {}", hostname(), scene.display());
+    assert!(text.contains(&want), "{want}: {text}");
+    assert!(images(&d).is_empty(), "{:?}", images(&d));
+}
+
+fn hostname() -> String {
+    let out = Command::new("hostname").output().unwrap();
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// `mpirun -n 3 pipov render demo.ini +W160 +H120 +KFF24 --mode complete --jobs 1` in `d`,
+/// started; returns once `frames` frames are on disk.
+fn demo_under_way(d: &Path, frames: usize) -> Child {
+    let launcher = mpirun("3");
+    let child = Command::new(launcher[0])
+        .args(&launcher[1..])
+        .arg(pipov_bin())
+        .args(["render", "demo.ini", "+W160", "+H120", "+KFF24"])
+        .args(["--mode", "complete", "--jobs", "1", "--quiet"])
+        .current_dir(d)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while images(d).len() < frames && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
+/// The frames in `d` equal stock's of the same name (rendered into `d/stock`), and there are
+/// `at_least` of them and not every one of the 24.
+fn frames_so_far_are_stocks(d: &Path, at_least: usize) {
+    let kept = images(d);
+    assert!(kept.len() >= at_least && kept.len() < 24, "{kept:?}");
+    let s = stock(
+        d,
+        &["demo.ini", "+W160", "+H120", "+KFF24"],
+        &d.join("stock"),
+        true,
+    );
+    assert!(s.status.success());
+    for name in &kept {
+        let c = pipov::image::compare(&d.join(name), &d.join("stock").join(name)).unwrap();
+        assert_eq!(c.differing_pixels, 0, "{name}: {c:?}");
+        assert!(c.chunk_differences.is_empty(), "{name}: {c:?}");
+    }
+}
+
+/// The pipov process of MPI rank `rank` among the processes in `d`.
+fn rank_process(d: &Path, rank: u32) -> Option<i32> {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    processes_in(d).into_iter().find_map(|pid| {
+        let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).ok()?;
+        let env = std::fs::read(format!("/proc/{pid}/environ")).ok()?;
+        let has = env.split(|&b| b == 0).any(|v| v == want.as_bytes());
+        (comm.trim() == "pipov" && has).then(|| pid.parse().ok())?
+    })
+}
+
+/// A worker rank killed in the middle (its host lost): OpenMPI ends the job, the run fails
+/// saying which rank, every POV-Ray stops, and the frames committed before stay, whole and
+/// stock's.
+#[test]
+fn a_lost_rank_ends_the_run_and_the_committed_frames_stay() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let child = demo_under_way(&d, 3);
+    let rank2 = rank_process(&d, 2).expect("rank 2 runs");
+    unsafe {
+        libc::kill(rank2, libc::SIGKILL);
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    let text = stderr(&out);
+    assert!(text.contains("rank 2"), "{text}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
+    frames_so_far_are_stocks(&d, 3);
+    a_later_run_goes_on(&d);
+}
+
+/// After mpirun ended the job, as after `kill -9` of pipov: no temporary under a frame's
+/// name, at most the state directory, which the next run reads; with `+C` it renders the
+/// rest, all of it stock's, and leaves nothing behind.
+fn a_later_run_goes_on(d: &Path) {
+    let left = leftovers(d);
+    assert!(left.iter().all(|n| n == ".pipov"), "{left:?}");
+    let r = pipov(d, &["render", "demo.ini", "+W160", "+H120", "+KFF24", "+C"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(leftovers(d).is_empty(), "{:?}", leftovers(d));
+    assert_same_frames(d, &d.join("stock"));
+}
+
+/// Ctrl-C on `mpirun`: every rank and every POV-Ray stops, and the frames finished before it
+/// stay, whole and stock's. OpenMPI 4.1 kills the ranks a few milliseconds after it stops
+/// them (measured), so pipov cannot clean up: the next run does, as after `kill -9`.
+#[test]
+fn ctrl_c_on_mpirun_stops_every_povray() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let child = demo_under_way(&d, 3);
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
+    frames_so_far_are_stocks(&d, 3);
+    a_later_run_goes_on(&d);
 }

@@ -204,6 +204,10 @@ pub struct Options {
     pub version: Option<f32>,
     /// `Declare=NAME=VALUE` constants, in order.
     pub declares: Vec<(String, String)>,
+    /// The INI files POV-Ray reads for these options (povray.ini first, if one is found), as
+    /// paths it opens.
+    #[serde(default)]
+    pub ini_files: Vec<PathBuf>,
 }
 
 impl Options {
@@ -443,6 +447,11 @@ fn povray_ini(env: &Environment) -> Option<String> {
     candidates.into_iter().find(|c| exists(c))
 }
 
+/// The povray.ini POV-Ray started in `env` reads, if any, as the path it opens.
+pub fn povray_ini_file(env: &Environment) -> Option<PathBuf> {
+    povray_ini(env).map(|p| env.cwd.join(p))
+}
+
 /// Where Debian's POV-Ray keeps its include files; added when no povray.ini is found.
 const DEFAULT_LIBRARY_PATH: &str = "/usr/share/povray-3.7/include";
 
@@ -466,6 +475,7 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
             .parse_command(a)
             .map_err(|e| e.into_options_error(a))?;
     }
+    let ini_files = parser.ini_files;
     let st = parser.store;
 
     for (attr, switch, why) in REFUSED_STRINGS {
@@ -593,6 +603,7 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
             .map(str::to_string),
         declares: st.declares.clone(),
         version: st.float("Version"),
+        ini_files,
     })
 }
 

@@ -223,6 +223,8 @@ pub(crate) struct Parser<'a> {
     pub store: Store,
     cwd: &'a Path,
     depth: usize,
+    /// Every INI file read, in the order read (a file read twice is listed once).
+    pub ini_files: Vec<PathBuf>,
 }
 
 /// A byte cursor with POV-Ray's `getchar`/`ungetchar` semantics.
@@ -262,6 +264,7 @@ impl<'a> Parser<'a> {
             store: Store::default(),
             cwd,
             depth: 0,
+            ini_files: Vec::new(),
         }
     }
 
@@ -325,6 +328,9 @@ impl<'a> Parser<'a> {
         })?;
         if self.depth > 40 {
             return Err(bad(spec, spec, "INI files include each other too deeply"));
+        }
+        if !self.ini_files.contains(&path) {
+            self.ini_files.push(path.clone());
         }
         self.depth += 1;
         let r = self.parse_ini_bytes(bytes, section.as_deref(), &filename);

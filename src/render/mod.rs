@@ -108,6 +108,11 @@ pub fn render(
     let started = Instant::now();
     let povray = povray_program(cfg)?;
     let o = &prepared.options;
+    // Across machines, every one must read the scene's files as this one does.
+    let inputs: Vec<_> = (o.ini_files.iter().cloned())
+        .chain(prepared.scene.paths())
+        .collect();
+    (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
     let _locks = state::begin_run(prepared, on_event)?;
     // `auto`: single-image mode for a still; for an animation, incremental rendering where
@@ -243,11 +248,13 @@ pub fn render(
         start_col: o.window.start_col,
         end_col: o.window.end_col,
     };
+    // Over every machine the executor runs on (the worker ranks' under MPI).
+    let capacity = cfg.executor.capacity(jobs);
     let input = plan::PlanInput {
         frames: frames.clone(),
         window,
         block_size: o.render_block_size,
-        workers: jobs,
+        workers: capacity.workers,
         split,
         in_order,
     };
@@ -255,12 +262,12 @@ pub fn render(
         // The paper's adaptive recursive subdivision, down to half an equal share.
         Mode::Single => plan::plan_single(
             &input,
-            (window.end_row + 1 - window.start_row) / (2 * jobs as u32),
+            (window.end_row + 1 - window.start_row) / (2 * capacity.workers as u32),
         ),
         // The paper's `w` is the number of processors: halving the last frames pays only when
         // fewer frames than cores are left (more processes than cores already share them).
         _ => plan::plan_complete(&plan::PlanInput {
-            workers: jobs.min(cores()),
+            workers: capacity.workers.min(capacity.cores),
             ..input
         }),
     };

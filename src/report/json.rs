@@ -11,7 +11,7 @@ use crate::event::{IncrementalStats, RenderEvent};
 use crate::job::Mode;
 use crate::options::Options;
 use crate::plan::{FrameRange, PlanNote, Window};
-use crate::run::Event;
+use crate::run::{Event, Place};
 
 /// Bumped whenever a field changes meaning or goes away (adding fields keeps the version).
 pub const REPORT_VERSION: u32 = 1;
@@ -59,6 +59,9 @@ pub struct AttemptRecord {
     /// POV-Ray's arguments for this attempt (the user's, then pipov's overrides).
     #[serde(default)]
     pub args: Vec<String>,
+    /// The MPI worker rank and host that ran it; absent when it ran on this machine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place: Option<Place>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -101,6 +104,30 @@ pub struct Totals {
     pub retries: usize,
 }
 
+/// What one worker carried out: an MPI worker rank, or this machine's POV-Ray processes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorkerRecord {
+    pub host: String,
+    /// The MPI rank; None for this machine's own processes.
+    pub rank: Option<i32>,
+    /// Attempts that succeeded.
+    pub tasks: usize,
+    pub attempts: usize,
+    /// Seconds its attempts ran, added up (several at once count each).
+    pub busy_seconds: f64,
+}
+
+/// What the workers on one host carried out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HostRecord {
+    pub host: String,
+    /// Its workers (MPI ranks, or this machine's processes as one).
+    pub workers: usize,
+    pub tasks: usize,
+    pub attempts: usize,
+    pub busy_seconds: f64,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunReport {
     pub schema: String,
@@ -115,6 +142,11 @@ pub struct RunReport {
     pub frames: Vec<FrameRecord>,
     pub warnings: Vec<String>,
     pub totals: Totals,
+    /// Tasks and busy time per worker (MPI rank) and per host, from the attempts.
+    #[serde(default)]
+    pub workers: Vec<WorkerRecord>,
+    #[serde(default)]
+    pub hosts: Vec<HostRecord>,
     /// What an incremental run measured: marked against truly changed pixels, per phase times.
     pub incremental: Option<IncrementalStats>,
     pub outcome: Outcome,
@@ -157,6 +189,8 @@ impl ReportBuilder {
                 frames: Vec::new(),
                 warnings: Vec::new(),
                 totals: Totals::default(),
+                workers: Vec::new(),
+                hosts: Vec::new(),
                 incremental: None,
                 outcome: Outcome::Running,
                 error: None,
@@ -210,6 +244,7 @@ impl ReportBuilder {
                 attempt,
                 at,
                 args,
+                place,
             }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.worker = Some(*worker);
@@ -223,6 +258,7 @@ impl ReportBuilder {
                         status: AttemptStatus::Running,
                         failure: None,
                         args: args.clone(),
+                        place: place.clone(),
                     });
                 }
             }
@@ -298,8 +334,70 @@ impl ReportBuilder {
             // A task's weight is the pixels it renders, times its frames.
             .map(|t| t.weight)
             .sum();
+        (r.workers, r.hosts) = per_worker(&r.tasks, &local_host());
         &self.report
     }
+}
+
+/// This machine's name.
+fn local_host() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: gethostname writes at most `len` bytes into the buffer it is given.
+    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    match ok {
+        true => String::from_utf8_lossy(&buf[..end]).into_owned(),
+        false => "localhost".into(),
+    }
+}
+
+/// Every attempt's worker (its MPI rank and host, or this machine, `here`), with the attempts it
+/// ran, the ones that succeeded and their seconds; then the same per host. In order of rank,
+/// this machine's own first.
+fn per_worker(tasks: &[TaskRecord], here: &str) -> (Vec<WorkerRecord>, Vec<HostRecord>) {
+    let mut workers: std::collections::BTreeMap<(Option<i32>, String), WorkerRecord> =
+        Default::default();
+    for a in tasks.iter().flat_map(|t| &t.attempts) {
+        let (rank, host) = match &a.place {
+            Some(p) => (Some(p.rank), p.host.clone()),
+            None => (None, here.to_string()),
+        };
+        let w = workers
+            .entry((rank, host.clone()))
+            .or_insert_with(|| WorkerRecord {
+                host,
+                rank,
+                tasks: 0,
+                attempts: 0,
+                busy_seconds: 0.0,
+            });
+        w.attempts += 1;
+        w.tasks += usize::from(a.status == AttemptStatus::Ok);
+        w.busy_seconds += a.seconds.unwrap_or(0.0);
+    }
+    let workers: Vec<WorkerRecord> = workers.into_values().collect();
+    let mut hosts: Vec<HostRecord> = Vec::new();
+    for w in &workers {
+        let i = match hosts.iter().position(|h| h.host == w.host) {
+            Some(i) => i,
+            None => {
+                hosts.push(HostRecord {
+                    host: w.host.clone(),
+                    workers: 0,
+                    tasks: 0,
+                    attempts: 0,
+                    busy_seconds: 0.0,
+                });
+                hosts.len() - 1
+            }
+        };
+        let h = &mut hosts[i];
+        h.workers += 1;
+        h.tasks += w.tasks;
+        h.attempts += w.attempts;
+        h.busy_seconds += w.busy_seconds;
+    }
+    (workers, hosts)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -372,6 +470,73 @@ mod tests {
     use super::*;
 
     #[test]
+    fn workers_and_hosts_add_up_their_attempts() {
+        let attempt = |place: Option<(i32, &str)>, seconds, status| AttemptRecord {
+            attempt: 1,
+            worker: 0,
+            start: 0.0,
+            seconds: Some(seconds),
+            status,
+            failure: None,
+            args: Vec::new(),
+            place: place.map(|(rank, host)| Place {
+                rank,
+                host: host.into(),
+            }),
+        };
+        let task = |attempts| TaskRecord {
+            id: 0,
+            phase: "complete".into(),
+            kind: "frames".into(),
+            frames: None,
+            window: None,
+            weight: 1,
+            worker: None,
+            start: None,
+            seconds: None,
+            exit_status: TaskStatus::Ok,
+            retries: 0,
+            attempts,
+        };
+        let (ok, failed) = (AttemptStatus::Ok, AttemptStatus::Failed);
+        let tasks = [
+            task(vec![
+                attempt(Some((2, "b")), 1.0, failed),
+                attempt(Some((1, "a")), 2.0, ok),
+            ]),
+            task(vec![attempt(Some((3, "a")), 4.0, ok)]),
+            task(vec![attempt(Some((2, "b")), 8.0, ok)]),
+        ];
+        let (workers, hosts) = per_worker(&tasks, "here");
+        let w: Vec<_> = (workers.iter())
+            .map(|w| (w.rank, w.host.as_str(), w.tasks, w.attempts, w.busy_seconds))
+            .collect();
+        assert_eq!(
+            w,
+            [
+                (Some(1), "a", 1, 1, 2.0),
+                (Some(2), "b", 1, 2, 9.0),
+                (Some(3), "a", 1, 1, 4.0)
+            ]
+        );
+        let h: Vec<_> = (hosts.iter())
+            .map(|h| {
+                (
+                    h.host.as_str(),
+                    h.workers,
+                    h.tasks,
+                    h.attempts,
+                    h.busy_seconds,
+                )
+            })
+            .collect();
+        assert_eq!(h, [("a", 2, 2, 2, 6.0), ("b", 1, 1, 2, 9.0)]);
+        // This machine's own processes are one worker without a rank.
+        let (workers, _) = per_worker(&[task(vec![attempt(None, 3.0, ok)])], "here");
+        assert_eq!((workers[0].rank, workers[0].host.as_str()), (None, "here"));
+    }
+
+    #[test]
     fn a_report_in_a_missing_directory_fails_at_once_naming_it() {
         let e = ReportFile::create(Path::new("/nonexistent/r.json"))
             .err()
@@ -429,6 +594,7 @@ mod tests {
             attempt: 1,
             at: 0.0,
             args: vec!["x.ini".into()],
+            place: None,
         };
         let failed = |task, failure| Event::Failed {
             task,

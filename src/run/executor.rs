@@ -15,6 +15,29 @@ use super::work::WorkTask;
 /// worker on SIGINT or SIGTERM.
 pub trait Executor: Send + Sync + std::fmt::Debug {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool;
+
+    /// What a phase that asks for `jobs` POV-Ray processes has to run on: what the planner
+    /// plans for (complete mode's split tail frames, single-image mode's equal chunks).
+    fn capacity(&self, jobs: usize) -> Capacity {
+        Capacity {
+            workers: jobs,
+            cores: super::cores(),
+        }
+    }
+
+    /// Whether every machine that renders reads `files` (the scene's inputs, its INI files)
+    /// as this one does: an error naming the file and the machine where one differs. Called
+    /// once a job is read, before anything renders.
+    fn check_inputs(&self, _files: &[std::path::PathBuf]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// The POV-Ray processes a phase runs at once, and the cores they share, over every machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capacity {
+    pub workers: usize,
+    pub cores: usize,
 }
 
 /// The local executor: each attempt is a stock POV-Ray process on this machine, started with

@@ -8,6 +8,7 @@
 mod buffer;
 mod command;
 mod console;
+pub mod digest;
 mod executor;
 mod failure;
 pub mod fake;
@@ -25,11 +26,11 @@ pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };
 pub use executor::{
-    Executor, Local, default_executor, local, run_invocation, set_default_executor,
+    Capacity, Executor, Local, default_executor, local, run_invocation, set_default_executor,
 };
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
 pub use one::run_one;
-pub use pool::{Control, Event, Pool, PoolConfig, PoolOutcome};
+pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome};
 pub use program::{POVRAY_STARTUP, cores, find_program, povray_program};
 pub use scratch::scratch_dir;
 pub use work::{Expect, FrameFile, ImageFile, WorkOutput, WorkTask, collect};

@@ -26,9 +26,10 @@ use serde::{Deserialize, Serialize};
 use tokio::sync::oneshot;
 
 use super::command::Invocation;
-use super::executor::{Executor, worker_builder};
+use super::digest::file_sha256;
+use super::executor::{Capacity, Executor, worker_builder};
 use super::failure::Failure;
-use super::pool::{Attempt, Attempted, Attempter, Pool, PoolConfig, Processes};
+use super::pool::{Attempt, Attempted, Attempter, Place, Pool, PoolConfig, Processes};
 use super::work::{WorkOutput, WorkTask};
 
 const TAG_HELLO: i32 = 1;
@@ -37,6 +38,11 @@ const TAG_CANCEL: i32 = 3;
 const TAG_RESULT: i32 = 4;
 const TAG_IMAGE: i32 = 5;
 const TAG_STOP: i32 = 6;
+/// How long a cancelled attempt waits for its worker rank's answer (mpirun kills what is left
+/// of a job a second after it stops it).
+const CANCEL_ANSWER: Duration = Duration::from_millis(250);
+const TAG_CHECK: i32 = 7;
+const TAG_CHECKED: i32 = 8;
 
 /// Whether this process was started by an MPI launcher (`mpirun`, `srun --mpi=pmix`): only
 /// then is MPI initialised, so that a plain `pipov` never starts it.
@@ -55,6 +61,90 @@ pub struct Hello {
     pub jobs: Option<usize>,
     /// What its POV-Ray says it is (`povray --version`), or why it could not tell.
     pub povray: Result<String, String>,
+    /// The povray.ini its POV-Ray reads (found from the rank's own environment), and its
+    /// digest.
+    pub povray_ini: Option<(PathBuf, FileDigest)>,
+}
+
+/// A file's SHA-256 on one machine, or why it could not be read there.
+pub type FileDigest = Result<String, String>;
+
+fn digests(files: &[PathBuf]) -> Vec<FileDigest> {
+    (files.iter())
+        .map(|f| file_sha256(f).map_err(|e| e.to_string()))
+        .collect()
+}
+
+/// The povray.ini a POV-Ray started here would read, and its digest.
+fn own_povray_ini() -> Option<(PathBuf, FileDigest)> {
+    let env = crate::options::Environment::from_process().ok()?;
+    let path = crate::options::povray_ini_file(&env)?;
+    let digest = digests(std::slice::from_ref(&path)).remove(0);
+    Some((path, digest))
+}
+
+/// Every worker rank's povray.ini against the manager's: the same bytes, or neither reads one.
+/// Another povray.ini may set other options, and so change pixels.
+pub fn check_povray_ini(
+    manager: &Option<(PathBuf, FileDigest)>,
+    ranks: &[Rank],
+) -> Result<(), String> {
+    let show = |i: &Option<(PathBuf, FileDigest)>| match i {
+        None => "none".to_string(),
+        Some((p, _)) => p.display().to_string(),
+    };
+    for r in ranks {
+        let theirs = &r.hello.povray_ini;
+        let same = match (manager, theirs) {
+            (None, None) => true,
+            (Some((_, Ok(a))), Some((_, Ok(b)))) => a == b,
+            _ => false,
+        };
+        if !same {
+            return Err(format!(
+                "rank {} on {}: its POV-Ray reads the povray.ini {} and the manager's {}, which \
+                 differ: every host must read the same povray.ini, or frames may differ",
+                r.rank,
+                r.hello.host,
+                show(theirs),
+                show(manager)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The digests of `files` on each worker rank against the manager's (`mine`): a file a rank
+/// cannot read, or reads with other bytes, is an error naming the file, the rank and its host.
+/// Files the manager cannot read itself are left to the run to report.
+pub fn check_files(
+    files: &[PathBuf],
+    mine: &[FileDigest],
+    ranks: &[(&Rank, Vec<FileDigest>)],
+) -> Result<(), String> {
+    for (k, (file, digest)) in files.iter().zip(mine).enumerate() {
+        let Ok(want) = digest else { continue };
+        for (r, theirs) in ranks {
+            let at = format!("rank {} on {}", r.rank, r.hello.host);
+            match theirs.get(k) {
+                Some(Ok(got)) if got == want => {}
+                Some(Ok(got)) => {
+                    return Err(format!(
+                        "{at} reads another {} (SHA-256 {}..., the manager's {}...): every \
+                         host must read the same files, or frames may differ",
+                        file.display(),
+                        &got[..12.min(got.len())],
+                        &want[..12.min(want.len())]
+                    ));
+                }
+                Some(Err(e)) => {
+                    return Err(format!("{at} cannot read {}: {e}", file.display()));
+                }
+                None => return Err(format!("{at} did not check {}", file.display())),
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The first line of `program --version` that names POV-Ray (POV-Ray's version, its build).
@@ -126,8 +216,19 @@ struct ResultMsg {
 }
 
 enum Out {
-    Attempt { rank: i32, bytes: Vec<u8> },
-    Cancel { rank: i32, key: u64 },
+    Attempt {
+        rank: i32,
+        bytes: Vec<u8>,
+    },
+    Cancel {
+        rank: i32,
+        key: u64,
+    },
+    /// Ask every worker rank for the digests of these files.
+    Check {
+        files: Vec<PathBuf>,
+        reply: mpsc::Sender<Vec<(i32, Vec<FileDigest>)>>,
+    },
     Stop,
 }
 
@@ -179,7 +280,8 @@ impl Cluster {
                 .map_err(|e| format!("rank {r} sent a garbled hello: {e}"))?;
             ranks.push(Rank { rank: r, hello });
         }
-        let checked = check_versions(&povray_version(povray), &ranks);
+        let checked = check_versions(&povray_version(povray), &ranks)
+            .and_then(|()| check_povray_ini(&own_povray_ini(), &ranks));
         let pending: Pending = Arc::default();
         let (tx, rx) = mpsc::channel();
         let p = pending.clone();
@@ -232,6 +334,25 @@ fn manager_comm(rx: mpsc::Receiver<Out>, pending: Pending, size: i32) {
                 }
                 Ok(Out::Cancel { rank, key }) => {
                     (world.process_at_rank(rank)).send_with_tag(&key.to_le_bytes()[..], TAG_CANCEL);
+                }
+                Ok(Out::Check { files, reply }) => {
+                    let bytes = serde_json::to_vec(&files).expect("paths serialise");
+                    for r in 1..size {
+                        world
+                            .process_at_rank(r)
+                            .send_with_tag(&bytes[..], TAG_CHECK);
+                    }
+                    let answers = (1..size)
+                        .map(|r| {
+                            let (bytes, _) = (world.process_at_rank(r))
+                                .matched_probe_with_tag(TAG_CHECKED)
+                                .matched_receive_vec::<u8>();
+                            let digests = serde_json::from_slice(&bytes)
+                                .unwrap_or_else(|e| vec![Err(format!("a garbled answer: {e}"))]);
+                            (r, digests)
+                        })
+                        .collect();
+                    let _ = reply.send(answers);
                 }
                 Ok(Out::Stop) | Err(mpsc::TryRecvError::Disconnected) => {
                     for r in 1..size {
@@ -326,6 +447,35 @@ impl MpiExecutor {
 }
 
 impl Executor for MpiExecutor {
+    /// Every worker rank's slots; the cores of every worker host, each host once.
+    fn capacity(&self, jobs: usize) -> Capacity {
+        let hosts: BTreeMap<&str, usize> = (self.0.ranks.iter())
+            .map(|r| (r.hello.host.as_str(), r.hello.cores))
+            .collect();
+        Capacity {
+            workers: self.slots(jobs).iter().map(|&(_, n)| n).sum(),
+            cores: hosts.values().sum::<usize>().max(1),
+        }
+    }
+
+    fn check_inputs(&self, files: &[PathBuf]) -> Result<(), String> {
+        let (reply, answers) = mpsc::channel();
+        let out = self.0.out.lock().expect("not poisoned").clone();
+        let sent = out.send(Out::Check {
+            files: files.to_vec(),
+            reply,
+        });
+        let lost = || "the worker ranks did not answer the check of the scene's files".to_string();
+        let answers = sent
+            .ok()
+            .and_then(|()| answers.recv().ok())
+            .ok_or_else(lost)?;
+        let ranks: Vec<(&Rank, Vec<FileDigest>)> = (answers.into_iter())
+            .filter_map(|(r, d)| Some((self.0.ranks.iter().find(|k| k.rank == r)?, d)))
+            .collect();
+        check_files(files, &digests(files), &ranks)
+    }
+
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
         let slots = self.slots(config.jobs);
         let ranks: Vec<i32> = (slots.iter())
@@ -335,9 +485,18 @@ impl Executor for MpiExecutor {
             jobs: ranks.len(),
             ..config
         };
+        let places = (ranks.iter())
+            .map(|&rank| Place {
+                rank,
+                host: (self.0.ranks.iter())
+                    .find(|r| r.rank == rank)
+                    .map_or_else(String::new, |r| r.hello.host.clone()),
+            })
+            .collect();
         let attempter = Arc::new(Remote {
             exec: self.0.clone(),
             ranks,
+            places,
         });
         Pool::start(tasks, config.clone(), worker_builder(&config), attempter)
     }
@@ -348,9 +507,15 @@ struct Remote {
     exec: Arc<Shared>,
     /// The rank of each of the pool's workers.
     ranks: Vec<i32>,
+    /// And its host.
+    places: Vec<Place>,
 }
 
 impl Attempter for Remote {
+    fn place(&self, worker: usize) -> Option<Place> {
+        self.places.get(worker % self.places.len().max(1)).cloned()
+    }
+
     fn attempt(&self, a: Attempt) -> Pin<Box<dyn Future<Output = Attempted> + Send>> {
         let exec = self.exec.clone();
         let rank = self.ranks[a.worker % self.ranks.len()];
@@ -379,8 +544,13 @@ impl Attempter for Remote {
                 got = &mut rx => got.unwrap_or_else(|_| lost(rank)),
                 _ = &mut kill => {
                     let _ = out.send(Out::Cancel { rank, key });
-                    // The worker stops its POV-Ray and answers.
-                    rx.await.unwrap_or_else(|_| lost(rank))
+                    // The worker stops its POV-Ray and answers, unless it is gone too: Ctrl-C
+                    // on mpirun stops every rank at once, and kills those still there a second
+                    // later, so the manager does not wait long to clean up.
+                    match tokio::time::timeout(CANCEL_ANSWER, rx).await {
+                        Ok(got) => got.unwrap_or_else(|_| lost(rank)),
+                        Err(_) => Attempted::failed(Failure::Cancelled),
+                    }
                 }
             }
         })
@@ -402,6 +572,7 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
         cores: super::cores(),
         jobs,
         povray: povray_version(povray),
+        povray_ini: own_povray_ini(),
     };
     let bytes = serde_json::to_vec(&hello).expect("a hello serialises");
     world
@@ -427,6 +598,14 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
                     if let Ok(key) = <[u8; 8]>::try_from(&bytes[..]) {
                         let _ = cmd_tx.send(Cmd::Cancel(u64::from_le_bytes(key)));
                     }
+                }
+                TAG_CHECK => {
+                    let answer = match serde_json::from_slice::<Vec<PathBuf>>(&bytes) {
+                        Ok(files) => digests(&files),
+                        Err(e) => vec![Err(format!("a garbled list of files: {e}"))],
+                    };
+                    let bytes = serde_json::to_vec(&answer).expect("digests serialise");
+                    manager.send_with_tag(&bytes[..], TAG_CHECKED);
                 }
                 _ => {
                     let _ = cmd_tx.send(Cmd::Stop);
@@ -551,6 +730,7 @@ mod tests {
                 cores: 2,
                 jobs: None,
                 povray: povray.map(String::from).map_err(String::from),
+                povray_ini: Some(("/etc/povray/3.7/povray.ini".into(), Ok("ab12".into()))),
             },
         }
     }
@@ -571,5 +751,90 @@ mod tests {
         let none = [rank(1, Ok(v37)), rank(2, Err("povray: not found"))];
         let e = check_versions(&Ok(v37.into()), &none).unwrap_err();
         assert!(e.contains("rank 2 on host2: no POV-Ray"), "{e}");
+    }
+
+    #[test]
+    fn every_rank_must_read_the_managers_files() {
+        let ranks = [rank(1, Ok("v")), rank(2, Ok("v"))];
+        let files: Vec<PathBuf> = vec!["/s/scene.pov".into(), "/inc/colors.inc".into()];
+        let mine: Vec<FileDigest> = vec![Ok("aaaa".into()), Ok("bbbb".into())];
+        let same = |r| (r, mine.clone());
+        let both = [same(&ranks[0]), same(&ranks[1])];
+        assert_eq!(check_files(&files, &mine, &both), Ok(()));
+        let other = [
+            same(&ranks[0]),
+            (&ranks[1], vec![Ok("aaaa".into()), Ok("cccc".into())]),
+        ];
+        let e = check_files(&files, &mine, &other).unwrap_err();
+        assert!(
+            e.contains("rank 2 on host2 reads another /inc/colors.inc"),
+            "{e}"
+        );
+        assert!(e.contains("cccc") && e.contains("bbbb"), "{e}");
+        let unreadable = [(
+            &ranks[0],
+            vec![Err("No such file".into()), Ok("bbbb".into())],
+        )];
+        let e = check_files(&files, &mine, &unreadable).unwrap_err();
+        assert!(
+            e.contains("rank 1 on host1 cannot read /s/scene.pov: No such file"),
+            "{e}"
+        );
+        // What the manager cannot read itself is the run's to report.
+        let none: Vec<FileDigest> = vec![Err("gone".into()), Ok("bbbb".into())];
+        assert_eq!(check_files(&files, &none, &unreadable), Ok(()));
+    }
+
+    #[test]
+    fn the_planner_is_told_every_rank_s_slots_and_every_host_s_cores() {
+        let on = |r: i32, host: &str, cores, jobs| Rank {
+            rank: r,
+            hello: Hello {
+                host: host.into(),
+                cores,
+                jobs,
+                ..rank(r, Ok("v")).hello
+            },
+        };
+        let exec = |ranks| {
+            MpiExecutor(Arc::new(Shared {
+                ranks,
+                out: Mutex::new(mpsc::channel().0),
+                pending: Pending::default(),
+                next: AtomicU64::new(0),
+            }))
+        };
+        // Two ranks on one 2-core host with --jobs 2 each, one on a 4-core host.
+        let e = exec(vec![
+            on(1, "a", 2, Some(2)),
+            on(2, "a", 2, Some(2)),
+            on(3, "b", 4, Some(3)),
+        ]);
+        let c = e.capacity(1);
+        assert_eq!((c.workers, c.cores), (7, 6));
+        // Without --jobs, each rank runs as many per core of its host as asked for here.
+        let e = exec(vec![on(1, "a", 2, None), on(2, "b", 8, None)]);
+        let here = crate::run::cores();
+        let per = |cores: usize| (4 * cores).div_ceil(here).max(1);
+        assert_eq!(e.capacity(4).workers, per(2) + per(8));
+        assert_eq!(e.capacity(4).cores, 10);
+    }
+
+    #[test]
+    fn every_rank_must_read_the_managers_povray_ini() {
+        let ranks = [rank(1, Ok("v")), rank(2, Ok("v"))];
+        let ini = |p: &str, d: &str| Some((PathBuf::from(p), Ok(d.to_string())));
+        // The same bytes, wherever they are.
+        assert_eq!(
+            check_povray_ini(&ini("/home/u/.povray/3.7/povray.ini", "ab12"), &ranks),
+            Ok(())
+        );
+        let e = check_povray_ini(&ini("/etc/povray/3.7/povray.ini", "ffff"), &ranks).unwrap_err();
+        assert!(
+            e.starts_with("rank 1 on host1: its POV-Ray reads the povray.ini"),
+            "{e}"
+        );
+        let e = check_povray_ini(&None, &ranks).unwrap_err();
+        assert!(e.contains("the manager's none"), "{e}");
     }
 }

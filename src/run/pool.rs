@@ -28,6 +28,18 @@ pub(super) type Builder = Arc<dyn Fn(&WorkTask, &std::path::Path) -> Invocation 
 /// executor starts POV-Ray, the fake one makes up its output.
 pub(super) trait Attempter: Send + Sync + 'static {
     fn attempt(&self, attempt: Attempt) -> Pin<Box<dyn Future<Output = Attempted> + Send>>;
+
+    /// Where the pool's worker `worker` runs its attempts, when not on this machine.
+    fn place(&self, _worker: usize) -> Option<Place> {
+        None
+    }
+}
+
+/// A machine's process that runs attempts for the pool: an MPI worker rank and its host.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Place {
+    pub rank: i32,
+    pub host: String,
 }
 
 /// One attempt, as handed to an [`Attempter`].
@@ -89,6 +101,8 @@ pub enum Event {
         /// Seconds since the pool started.
         at: f64,
         args: Vec<String>,
+        /// Where the worker runs it, when not on this machine (an MPI worker rank).
+        place: Option<Place>,
     },
     /// The attempt's output, checked against what the task expected.
     Succeeded {
@@ -185,6 +199,7 @@ async fn run_pool(
                 attempt,
                 at: t0.elapsed().as_secs_f64(),
                 args: invocation.args.clone(),
+                place: attempter.place(worker),
             });
             let (kill_tx, kill_rx) = oneshot::channel();
             kills.insert((id, worker), kill_tx);
@@ -542,6 +557,23 @@ mod tests {
         }
     }
 
+    /// One POV-Ray process at a time, one attempt per task, `program` standing in for POV-Ray.
+    fn one_worker(scratch: PathBuf, program: &str) -> PoolConfig {
+        PoolConfig {
+            jobs: 1,
+            max_attempts: 1,
+            task_timeout: None,
+            scratch,
+            stagger: Duration::ZERO,
+            worker: WorkerArgs {
+                povray: program.into(),
+                cwd: std::env::temp_dir(),
+                user_args: Vec::new(),
+                animation: false,
+            },
+        }
+    }
+
     /// A stand-in worker (`sleep`) for the pool's bookkeeping; task 0's first attempt fails at
     /// once (`false`).
     fn start(tasks: Vec<Task>) -> Pool {
@@ -556,17 +588,8 @@ mod tests {
             cwd: std::env::temp_dir(),
         });
         let config = PoolConfig {
-            jobs: 1,
             max_attempts: 2,
-            task_timeout: None,
-            scratch,
-            stagger: Duration::ZERO,
-            worker: WorkerArgs {
-                povray: "sleep".into(),
-                cwd: std::env::temp_dir(),
-                user_args: Vec::new(),
-                animation: false,
-            },
+            ..one_worker(scratch, "sleep")
         };
         let tasks = tasks
             .into_iter()
@@ -610,19 +633,7 @@ mod tests {
             ],
             cwd: std::env::temp_dir(),
         });
-        let config = PoolConfig {
-            jobs: 1,
-            max_attempts: 1,
-            task_timeout: None,
-            scratch: scratch.path().to_path_buf(),
-            stagger: Duration::ZERO,
-            worker: WorkerArgs {
-                povray: "sh".into(),
-                cwd: std::env::temp_dir(),
-                user_args: Vec::new(),
-                animation: false,
-            },
-        };
+        let config = one_worker(scratch.path().to_path_buf(), "sh");
         let tasks = (0..3)
             .map(|k| WorkTask {
                 idle: true,

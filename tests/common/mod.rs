@@ -94,11 +94,58 @@ pub fn stock(cwd: &Path, args: &[&str], out: &Path, single_thread: bool) -> Outp
 }
 
 pub fn pipov(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(pipov_bin())
-        .args(args)
+    pipov_under(&[], cwd, args, &[])
+}
+
+/// pipov with `args` in `cwd`, started by `launcher` (say `mpirun -n 3`; none when empty), with
+/// `env` added to its environment.
+pub fn pipov_under(launcher: &[&str], cwd: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = match launcher.split_first() {
+        Some((program, rest)) => {
+            let mut c = Command::new(program);
+            c.args(rest).arg(pipov_bin());
+            c
+        }
+        None => Command::new(pipov_bin()),
+    };
+    cmd.args(args)
         .current_dir(cwd)
+        .envs(env.iter().copied())
         .output()
         .unwrap()
+}
+
+/// `pipov render orbit.ini +KFF4 --jobs 2` in `d` (under `launcher`, if any), its POV-Ray the
+/// stand-in `tests/support/fault-povray` that injects `fault` ("crash", "hang", "garbage") the
+/// first `times` attempts.
+pub fn fault_run(launcher: &[&str], d: &Path, fault: &str, times: u32, extra: &[&str]) -> Output {
+    let state = d.join(format!("state-{fault}-{times}"));
+    std::fs::create_dir_all(&state).unwrap();
+    let fake = repo().join("tests/support/fault-povray");
+    let povray = format!("--povray={}", fake.display());
+    let mut args = vec!["render", "orbit.ini", "+KFF4", "--jobs", "2", &povray];
+    args.extend_from_slice(extra);
+    let times = times.to_string();
+    let state = state.to_str().unwrap();
+    let env = [
+        ("FAULT", fault),
+        ("FAULT_TIMES", &times),
+        ("FAULT_STATE", state),
+    ];
+    pipov_under(launcher, d, &args, &env)
+}
+
+/// Processes whose working directory is `dir`.
+pub fn processes_in(dir: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        if let Ok(cwd) = std::fs::read_link(e.path().join("cwd"))
+            && cwd == dir
+        {
+            found.push(e.file_name().to_string_lossy().into_owned());
+        }
+    }
+    found
 }
 
 pub fn stderr(o: &Output) -> String {
