@@ -53,16 +53,9 @@ fn both_worker_ranks_render() {
     let done = across("scenes/demo", Mode::Complete)
         .args(&["+W160", "+H120", "+KFF8"])
         .same_as_stock();
-    let tasks = done.report()["tasks"].as_array().unwrap();
-    assert!(!tasks.is_empty());
-    let workers: std::collections::BTreeSet<u64> = tasks
-        .iter()
-        .map(|t| t["worker"].as_u64().unwrap())
-        .collect();
     // Two slots on each of the two worker ranks: 0 and 1 on rank 1, 2 and 3 on rank 2.
-    assert!(workers.iter().all(|&w| w < 4), "{workers:?}");
-    assert!(workers.iter().any(|&w| w < 2), "{workers:?}");
-    assert!(workers.iter().any(|&w| w >= 2), "{workers:?}");
+    let ranks = worker_ranks(done.report(), 2);
+    assert_eq!(ranks, [1, 2].into(), "{}", done.report()["tasks"]);
 }
 
 /// `pipov render orbit.ini +KFF4` under `mpirun -n 3`, its POV-Ray the stand-in that injects

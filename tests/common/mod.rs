@@ -182,6 +182,18 @@ pub fn phases(r: &serde_json::Value) -> Vec<&str> {
         .collect()
 }
 
+/// The worker ranks whose slots carried out the report's tasks, under MPI with `slots` slots
+/// (`--jobs`) on each worker rank: the pool's workers 0 to `slots - 1` are rank 1's, the next
+/// rank 2's, and so on.
+pub fn worker_ranks(r: &serde_json::Value, slots: u64) -> std::collections::BTreeSet<u64> {
+    r["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| 1 + t["worker"].as_u64().unwrap() / slots)
+        .collect()
+}
+
 /// Every plan note of a run report, as text.
 pub fn notes(r: &serde_json::Value) -> String {
     r["notes"].to_string()
