@@ -1,0 +1,160 @@
+//! pipov as a Slurm job (cargo feature `mpi`, run by `ci/test-slurm`, which starts a one-node
+//! Slurm cluster of this machine and sets `SLURM_CONF`): `sbatch` runs
+//! tests/support/pipov.sbatch, whose `srun --mpi=pmix` starts three ranks (the manager and two
+//! worker ranks, `--jobs 2` each), and every frame equals stock `+WT1`'s; `srun` alone does
+//! the same. Without a Slurm to submit to every test fails, saying so: none is skipped.
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+
+/// Fails the test unless Slurm answers and its node can run jobs.
+fn slurm_up() {
+    let conf = std::env::var("SLURM_CONF").unwrap_or_else(|_| "its default".into());
+    let no = |why: String| -> ! {
+        panic!("no Slurm to submit to (SLURM_CONF {conf}): {why}; ci/test-slurm starts one")
+    };
+    let out = match Command::new("sinfo").args(["-h", "-o", "%T"]).output() {
+        Ok(o) => o,
+        Err(e) => no(format!("cannot run sinfo: {e}")),
+    };
+    let state = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    if !out.status.success() {
+        no(format!("sinfo failed: {}", stderr(&out)));
+    }
+    let ready = ["idle", "mixed", "allocated", "completing"];
+    if !ready.contains(&state.as_str()) {
+        no(format!("the node is {state:?}"));
+    }
+}
+
+fn support(name: &str) -> String {
+    repo()
+        .join("tests/support")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// A case whose pipov runs as a batch job: `sbatch --wait pipov.sbatch pipov render ...`.
+fn by_sbatch(scene: &str, mode: Mode) -> Case {
+    slurm_up();
+    Case::scene(scene)
+        .under(&[&support("sbatch-wait"), &support("pipov.sbatch")])
+        .jobs(&["2"])
+        .mode(mode)
+        .stock_one_thread()
+}
+
+/// Slurm's record of the one batch job submitted from `dir` (its output is `slurm-ID.out`
+/// there), on one line.
+fn job_record(dir: &Path) -> String {
+    let ids: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            let id = name.strip_prefix("slurm-")?.strip_suffix(".out")?;
+            Some(id.to_string())
+        })
+        .collect();
+    assert_eq!(
+        ids.len(),
+        1,
+        "one job's output in {}: {ids:?}",
+        dir.display()
+    );
+    let out = Command::new("scontrol")
+        .args(["show", "job", "--oneliner", &ids[0]])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "scontrol: {}", stderr(&out));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The job completed with exit code 0, as a batch job, on the one node.
+fn assert_completed(dir: &Path) {
+    let job = job_record(dir);
+    for field in [
+        "JobState=COMPLETED",
+        "ExitCode=0:0",
+        "BatchFlag=1",
+        "NumNodes=1",
+    ] {
+        assert!(job.contains(field), "{field} not in {job}");
+    }
+}
+
+/// Both worker ranks carried out tasks (not one pipov per rank: a plain run has no rank 2).
+fn assert_both_ranks(report: &serde_json::Value) {
+    let ranks = worker_ranks(report, 2);
+    assert_eq!(ranks, BTreeSet::from([1, 2]), "{}", report["tasks"]);
+}
+
+#[test]
+fn demo_complete_by_sbatch() {
+    let done = by_sbatch("scenes/demo", Mode::Complete)
+        .args(&["+W160", "+H120", "+KFF6"])
+        .same_as_stock();
+    assert_completed(done.copy.path());
+    assert_both_ranks(done.report());
+}
+
+#[test]
+fn orbit_incremental_by_sbatch() {
+    let done = by_sbatch("scenes/test/orbit", Mode::Incremental)
+        .ini("orbit.ini")
+        .args(&["+KFF4"])
+        .expect(Expect::Incremental)
+        .same_as_stock();
+    assert_completed(done.copy.path());
+    assert_both_ranks(done.report());
+}
+
+/// `srun` alone makes its own allocation and starts the three ranks.
+#[test]
+fn demo_complete_by_srun() {
+    slurm_up();
+    let done = Case::scene("scenes/demo")
+        .args(&["+W160", "+H120", "+KFF8"])
+        .under(&[
+            "srun",
+            "--mpi=pmix",
+            "--ntasks=3",
+            "--overcommit",
+            "--cpu-bind=none",
+        ])
+        .jobs(&["2"])
+        .mode(Mode::Complete)
+        .stock_one_thread()
+        .same_as_stock();
+    assert_both_ranks(done.report());
+}
+
+/// A pipov run that fails fails its job: sbatch --wait says so, the job's output has pipov's
+/// message, Slurm records the job as failed, and no rank is left waiting.
+#[test]
+fn a_failing_run_fails_its_job() {
+    slurm_up();
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let bin = pipov_bin();
+    let r = Command::new(support("sbatch-wait"))
+        .arg(support("pipov.sbatch"))
+        .arg(&bin)
+        .args(["render", "missing.ini", "--jobs", "1"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(!r.status.success(), "{}", stderr(&r));
+    let text = stderr(&r);
+    assert!(text.contains("cannot read ini file missing.ini"), "{text}");
+    let job = job_record(d);
+    assert!(job.contains("JobState=FAILED"), "{job}");
+    assert!(!job.contains("ExitCode=0:0"), "{job}");
+    assert!(images(d).is_empty(), "{:?}", images(d));
+}
