@@ -51,29 +51,21 @@ fn by_sbatch(scene: &str, mode: Mode) -> Case {
         .stock_one_thread()
 }
 
-/// Slurm's record of the one batch job submitted from `dir` (its output is `slurm-ID.out`
-/// there), on one line.
+/// Slurm's record of the one batch job submitted from `dir`, on one line: `slurm-ID.job`,
+/// written there by sbatch-wait as the job ended.
 fn job_record(dir: &Path) -> String {
-    let ids: Vec<String> = std::fs::read_dir(dir)
+    let records: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
-        .filter_map(|e| {
-            let name = e.unwrap().file_name().to_string_lossy().into_owned();
-            let id = name.strip_prefix("slurm-")?.strip_suffix(".out")?;
-            Some(id.to_string())
-        })
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("slurm-") && n.ends_with(".job"))
         .collect();
     assert_eq!(
-        ids.len(),
+        records.len(),
         1,
-        "one job's output in {}: {ids:?}",
+        "one job in {}: {records:?}",
         dir.display()
     );
-    let out = Command::new("scontrol")
-        .args(["show", "job", "--oneliner", &ids[0]])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "scontrol: {}", stderr(&out));
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    std::fs::read_to_string(dir.join(&records[0])).unwrap()
 }
 
 /// The job completed with exit code 0, as a batch job, on the one node.

@@ -8,4 +8,5 @@
 #SBATCH --cpus-per-task=2
 #SBATCH --time=5
 set -euo pipefail
-srun --mpi=pmix --ntasks=3 --overcommit --cpus-per-task="$SLURM_CPUS_PER_TASK" --cpu-bind=none "$@"
+srun --mpi=pmix --nodes="$SLURM_NNODES" --ntasks=3 --ntasks-per-node=3 --overcommit \
+  --cpus-per-task="$SLURM_CPUS_PER_TASK" --cpu-bind=none "$@"
