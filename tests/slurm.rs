@@ -15,9 +15,10 @@ use common::*;
 
 /// Fails the test unless Slurm answers and its node can run jobs.
 fn slurm_up() {
-    let conf = std::env::var("SLURM_CONF").unwrap_or_else(|_| "its default".into());
+    let conf = std::env::var("SLURM_CONF")
+        .map_or("SLURM_CONF unset".into(), |c| format!("SLURM_CONF={c}"));
     let no = |why: String| -> ! {
-        panic!("no Slurm to submit to (SLURM_CONF {conf}): {why}; ci/test-slurm starts one")
+        panic!("no Slurm to submit to ({conf}): {why}; ci/test-slurm starts one")
     };
     let out = match Command::new("sinfo").args(["-h", "-o", "%T"]).output() {
         Ok(o) => o,
