@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The batch script tests/slurm.rs submits (through sbatch-wait): docs/CLUSTER.md's script on
 # this one node, with three ranks instead of one per node and the manager (the manager and two
-# worker ranks on the node's cores), and the program and its arguments given by the test.
+# worker ranks on the two cores every machine of this project has), and the program and its
+# arguments given by the test.
 #SBATCH --job-name=pipov-test
 #SBATCH --nodes=1
 #SBATCH --ntasks-per-node=1
