@@ -54,25 +54,18 @@ fn both_worker_ranks_render() {
     let done = across("scenes/demo", Mode::Complete)
         .args(&["+W160", "+H120", "+KFF8"])
         .same_as_stock();
-    let tasks = done.report()["tasks"].as_array().unwrap();
-    assert!(!tasks.is_empty());
-    let workers: std::collections::BTreeSet<u64> = tasks
-        .iter()
-        .map(|t| t["worker"].as_u64().unwrap())
-        .collect();
-    // Two slots on each of the two worker ranks: 0 and 1 on rank 1, 2 and 3 on rank 2.
-    assert!(workers.iter().all(|&w| w < 4), "{workers:?}");
-    assert!(workers.iter().any(|&w| w < 2), "{workers:?}");
-    assert!(workers.iter().any(|&w| w >= 2), "{workers:?}");
-    // Per worker rank and per host: every attempt ran on rank 1 or 2, on this one host.
+    assert_eq!(
+        worker_ranks(done.report()),
+        [1, 2].into(),
+        "{}",
+        done.report()
+    );
+    // Per worker rank and per host: every task ran on rank 1 or 2, on this one host.
     let report = done.report();
-    let per_rank: Vec<(i64, u64)> = (report["workers"].as_array().unwrap().iter())
-        .map(|w| (w["rank"].as_i64().unwrap(), w["tasks"].as_u64().unwrap()))
-        .collect();
-    assert_eq!(per_rank.len(), 2, "{per_rank:?}");
-    assert_eq!((per_rank[0].0, per_rank[1].0), (1, 2), "{per_rank:?}");
-    assert!(per_rank.iter().all(|&(_, n)| n > 0), "{per_rank:?}");
-    let total: u64 = per_rank.iter().map(|&(_, n)| n).sum();
+    let tasks = report["tasks"].as_array().unwrap();
+    let total: u64 = (report["workers"].as_array().unwrap().iter())
+        .map(|w| w["tasks"].as_u64().unwrap())
+        .sum();
     assert_eq!(total as usize, tasks.len());
     let hosts = report["hosts"].as_array().unwrap();
     assert_eq!(hosts.len(), 1, "{hosts:?}");

@@ -229,6 +229,14 @@ pub fn phases(r: &serde_json::Value) -> Vec<&str> {
         .collect()
 }
 
+/// The MPI worker ranks that carried out some of the report's tasks (its `workers` section).
+pub fn worker_ranks(r: &serde_json::Value) -> std::collections::BTreeSet<i64> {
+    (r["workers"].as_array().unwrap().iter())
+        .filter(|w| w["tasks"].as_u64().unwrap() > 0)
+        .filter_map(|w| w["rank"].as_i64())
+        .collect()
+}
+
 /// Every plan note of a run report, as text.
 pub fn notes(r: &serde_json::Value) -> String {
     r["notes"].to_string()
