@@ -22,4 +22,5 @@ pub mod render;
 pub mod report;
 pub mod run;
 pub mod scene;
+pub mod sim;
 pub mod verify;

@@ -8,7 +8,9 @@
 use std::path::{Path, PathBuf};
 
 /// The modules that must never import `render`.
-const NOT_RENDER: [&str; 7] = ["report", "verify", "error", "plan", "job", "event", "bench"];
+const NOT_RENDER: [&str; 8] = [
+    "report", "verify", "error", "plan", "job", "event", "bench", "sim",
+];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")

@@ -54,6 +54,10 @@ pub struct AttemptRecord {
     /// Seconds from the start of the pool.
     pub start: f64,
     pub seconds: Option<f64>,
+    /// Bytes the attempt handed back: its images, debug, warning and console text (what an
+    /// MPI worker sends the manager); None until it ends.
+    #[serde(default)]
+    pub result_bytes: Option<u64>,
     pub status: AttemptStatus,
     pub failure: Option<String>,
     /// POV-Ray's arguments for this attempt (the user's, then pipov's overrides).
@@ -220,18 +224,25 @@ impl ReportBuilder {
                         worker: *worker,
                         start: *at,
                         seconds: None,
+                        result_bytes: None,
                         status: AttemptStatus::Running,
                         failure: None,
                         args: args.clone(),
                     });
                 }
             }
-            RenderEvent::Pool(Event::Succeeded { task, seconds, .. }) => {
+            RenderEvent::Pool(Event::Succeeded {
+                task,
+                seconds,
+                output,
+                ..
+            }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
                     t.seconds = Some(*seconds);
                     t.exit_status = TaskStatus::Ok;
                     if let Some(a) = t.attempts.last_mut() {
                         a.seconds = Some(*seconds);
+                        a.result_bytes = Some(output_bytes(output));
                         a.status = AttemptStatus::Ok;
                     }
                 }
@@ -241,6 +252,7 @@ impl ReportBuilder {
                 seconds,
                 failure,
                 will_retry,
+                output,
                 ..
             }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
@@ -254,6 +266,7 @@ impl ReportBuilder {
                     }
                     if let Some(a) = t.attempts.last_mut() {
                         a.seconds = Some(*seconds);
+                        a.result_bytes = Some(output_bytes(output));
                         a.status = match cancelled {
                             true => AttemptStatus::Cancelled,
                             false => AttemptStatus::Failed,
@@ -300,6 +313,12 @@ impl ReportBuilder {
             .sum();
         &self.report
     }
+}
+
+/// The bytes of an attempt's output, as an MPI worker sends them (images, then the text).
+fn output_bytes(o: &crate::run::WorkOutput) -> u64 {
+    let images: usize = o.images.iter().map(|i| i.bytes.len()).sum();
+    (images + o.debug.len() + o.warnings.len() + o.stderr.len()) as u64
 }
 
 #[derive(Debug, thiserror::Error)]
