@@ -61,11 +61,15 @@ enum Command {
     /// pipov's modes on one scene: speed-up against error, as JSON, CSV and charts
     #[command(after_help = BENCH_HELP)]
     Bench(BenchArgs),
+    /// The scale model: a run report's tasks (or the paper's scenes) simulated on more worker
+    /// ranks over MPI, with the costs measured on this machine (docs/SCALE.md)
+    #[command(after_help = SIMULATE_HELP)]
+    Simulate(SimulateArgs),
 }
 
 /// The subcommands, for `unknown subcommand` messages.
-const SUBCOMMANDS: [&str; 8] = [
-    "render", "verify", "options", "compare", "analyze", "bound", "bench", "help",
+const SUBCOMMANDS: [&str; 9] = [
+    "render", "verify", "options", "compare", "analyze", "bound", "bench", "simulate", "help",
 ];
 
 const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray \
@@ -272,6 +276,75 @@ const BENCH_HELP: &str = "Contenders: stock (povray as a user runs it, all threa
     meant to be exact (complete, auto, incremental:exact) differs. POVRAY_ARGS are POV-Ray's \
     own arguments, read as povray reads them; everything after `--` goes to POV-Ray.";
 
+const SIMULATE_HELP: &str = "With --report: the report's tasks (a run with one worker rank and \
+    no more POV-Ray processes than cores, so that its tasks' times are CPU times) on each count \
+    of --ranks, printed as a table or --json. With --paper: the paper's Table 1 beside the \
+    model's predictions at 12, 15 and 18 workers and a sweep to 1,000, written into --out as \
+    scale.json, scale.md and scale-NETWORK.svg/.png. The costs are those measured here \
+    (docs/SCALE.md) unless --costs names a JSON file of them.";
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    /// A run report (`pipov render --report`) whose tasks to simulate
+    #[arg(long, value_name = "FILE", required_unless_present = "paper")]
+    report: Option<PathBuf>,
+    /// The reference run's wall time from its launch (mpirun), seconds: what it spent outside
+    /// its pools becomes the launch cost [default: the report's wall time]
+    #[arg(long, value_name = "SECONDS")]
+    wall: Option<f64>,
+    /// Worker ranks to simulate, comma-separated
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+    ranks: Vec<usize>,
+    /// POV-Ray processes per worker rank (at least 1)
+    #[arg(long, default_value_t = 1, value_parser = at_least_one::<usize>)]
+    jobs: usize,
+    /// Speed index of each worker rank, comma-separated (ranks beyond the list at 1)
+    #[arg(long, value_delimiter = ',')]
+    speeds: Vec<f64>,
+    /// Every rank on one host of this many cores (the check on one machine) [default: a host
+    /// per rank, with a core per process]
+    #[arg(long)]
+    cores: Option<f64>,
+    /// Other users' CPU-bound processes on that host (with --cores), the reference run's
+    /// included
+    #[arg(long, default_value_t = 0.0, requires = "cores")]
+    background: f64,
+    /// The network: loopback (measured here), 1g or 10g
+    #[arg(long, default_value = "loopback")]
+    network: NetworkArg,
+    /// A JSON file of the costs (the `costs` object of --json's output)
+    #[arg(long, value_name = "FILE")]
+    costs: Option<PathBuf>,
+    /// The paper's scenes, Table 1 beside the predictions (with --out)
+    #[arg(long, requires = "out")]
+    paper: bool,
+    /// The directory for --paper's table and charts (created if missing)
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print the predictions as JSON
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum NetworkArg {
+    Loopback,
+    #[value(name = "1g")]
+    Gigabit,
+    #[value(name = "10g")]
+    TenGigabit,
+}
+
+impl NetworkArg {
+    fn network(self) -> crate::sim::Network {
+        match self {
+            NetworkArg::Loopback => crate::sim::model::MEASURED_HERE.network,
+            NetworkArg::Gigabit => crate::sim::Network::GIGABIT,
+            NetworkArg::TenGigabit => crate::sim::Network::TEN_GIGABIT,
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 struct BenchArgs {
     /// The directory for the results and every contender's frames (created if missing)
@@ -355,7 +428,7 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let mut cmd = Cli::command();
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
-        Some("compare") => return Cli::try_parse_from(&args).map(|c| c.command),
+        Some("compare" | "simulate") => return Cli::try_parse_from(&args).map(|c| c.command),
         Some("render" | "verify" | "options" | "analyze" | "bound" | "bench" | "help") => {
             (rest[0].clone(), &rest[1..])
         }
@@ -562,6 +635,7 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Analyze(a) => analyze(&a),
         Command::Bound(b) => bound(&b),
         Command::Bench(b) => bench(&b),
+        Command::Simulate(s) => simulate(&s),
         Command::Options(o) => options(&o),
         Command::Compare(c) => compare(&c),
     }
@@ -658,6 +732,219 @@ fn bound(b: &BoundArgs) -> Result<(), Error> {
     } else {
         out(&verify::bound::format_bound(&bound))
     }
+}
+
+/// `pipov simulate`: the costs, then a report's tasks on more ranks, or the paper's scenes.
+fn simulate(s: &SimulateArgs) -> Result<(), Error> {
+    use crate::sim::{self, Cluster, Costs, RankSpec};
+    let fail = |path: &Path, e: &dyn std::fmt::Display| {
+        Error::Simulate(format!("{}: {e}", path.display()))
+    };
+    let mut costs = match &s.costs {
+        Some(path) => std::fs::read(path)
+            .map_err(|e| fail(path, &e))
+            .and_then(|b| serde_json::from_slice::<Costs>(&b).map_err(|e| fail(path, &e)))?,
+        None => sim::model::MEASURED_HERE,
+    };
+    costs.network = s.network.network();
+    if s.paper {
+        let out_dir = s.out.as_deref().expect("clap requires --out with --paper");
+        return simulate_paper(&costs, s.network, out_dir);
+    }
+    let path = s
+        .report
+        .as_deref()
+        .expect("clap requires --report without --paper");
+    let report: json::RunReport = std::fs::read(path)
+        .map_err(|e| fail(path, &e))
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| fail(path, &e)))?;
+    // The reference ran one POV-Ray per core or fewer, beside the other users' processes.
+    let rate = s
+        .cores
+        .map_or(1.0, |c| (c / (s.jobs as f64 + s.background)).min(1.0));
+    let (work, measured) = sim::fit::workload(&report, &costs, rate);
+    let outside = s.wall.unwrap_or(measured.wall) - measured.pools.iter().map(|p| p.1).sum::<f64>();
+    costs.launch = outside.max(0.0);
+    costs.finish = 0.0;
+    let cluster = |ranks: usize| Cluster {
+        ranks: (0..ranks)
+            .map(|k| RankSpec {
+                slots: s.jobs,
+                speed: s.speeds.get(k).copied().unwrap_or(1.0),
+                host: if s.cores.is_some() { 0 } else { k },
+            })
+            .collect(),
+        host_cores: match s.cores {
+            Some(c) => vec![c],
+            None => vec![s.jobs as f64; ranks],
+        },
+        host_background: vec![s.background],
+    };
+    let reference = s.wall.unwrap_or(measured.wall);
+    let points: Vec<(usize, sim::Point)> = (s.ranks.iter())
+        .map(|&r| (r, sim::point(&work, &cluster(r), &costs, reference)))
+        .collect();
+    if s.json {
+        #[derive(serde::Serialize)]
+        struct Out<'a> {
+            report: &'a Path,
+            measured: &'a sim::fit::Measured,
+            costs: &'a Costs,
+            predictions: Vec<serde_json::Value>,
+        }
+        let predictions = (points.iter())
+            .map(|(r, p)| serde_json::json!({"ranks": r, "point": p}))
+            .collect();
+        return json_out(&Out {
+            report: path,
+            measured: &measured,
+            costs: &costs,
+            predictions,
+        });
+    }
+    let mut text = format!(
+        "{} tasks in {} phase(s), {:.1} CPU s; reference {:.2} s ({:.2} s outside its pools)\n\
+         ranks  workers   wall s  speed-up  efficiency  tail s  manager  link\n",
+        measured.tasks,
+        work.phases.len(),
+        work.work(),
+        reference,
+        costs.launch
+    );
+    for (r, p) in &points {
+        text.push_str(&format!(
+            "{r:>5}  {:>7}  {:>7.2}  {:>8.2}  {:>10.2}  {:>6.2}  {:>6.1}%  {:>3.1}%\n",
+            p.workers,
+            p.wall,
+            p.speedup,
+            p.efficiency,
+            p.tail,
+            100.0 * p.manager_load,
+            100.0 * p.link_load
+        ));
+    }
+    out(&text)
+}
+
+/// `pipov simulate --paper`: Table 1 beside the model's predictions, and the sweep's charts.
+fn simulate_paper(costs: &crate::sim::Costs, network: NetworkArg, dir: &Path) -> Result<(), Error> {
+    use crate::sim::{Network, chart, paper};
+    let fail = |path: &Path, e: &dyn std::fmt::Display| {
+        Error::Simulate(format!("{}: {e}", path.display()))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| fail(dir, &e))?;
+    let name = match network {
+        NetworkArg::Loopback => "loopback",
+        NetworkArg::Gigabit => "1g",
+        NetworkArg::TenGigabit => "10g",
+    };
+    let table = paper::table(costs, name);
+    // The sweep: each scene's longest animation and its shortest, every mode, both networks.
+    let mut curves = Vec::new();
+    let mut sweeps = Vec::new();
+    for (i, row) in paper::TABLE1
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.frames != 150)
+    {
+        for (m, mode) in paper::Mode::ALL.into_iter().enumerate() {
+            if mode == paper::Mode::Single && row.frames != 250 {
+                continue;
+            }
+            for (net, dashed) in [(Network::GIGABIT, false), (Network::TEN_GIGABIT, true)] {
+                let c = crate::sim::Costs {
+                    network: net,
+                    ..*costs
+                };
+                let points = paper::sweep(row, mode, &c);
+                let label = match mode {
+                    paper::Mode::Single => format!("{} single image", row.scene),
+                    _ => format!("{} {} {}", row.scene, row.frames, mode.name()),
+                };
+                curves.push(chart::Curve {
+                    label: label.clone(),
+                    points: points
+                        .iter()
+                        .map(|p| (p.workers as f64, p.speedup, p.efficiency))
+                        .collect(),
+                    dashed,
+                    colour: (i / 3) * 3 + m + 1,
+                });
+                sweeps.push(serde_json::json!({
+                    "scene": row.scene, "frames": row.frames, "mode": mode,
+                    "network": if dashed { "10g" } else { "1g" }, "points": points,
+                }));
+            }
+        }
+    }
+    let measured = (table.iter())
+        .filter(|p| p.frames != 150 && p.speeds == "index")
+        .filter_map(|p| {
+            let (_, s, e) = p.paper?;
+            let i = paper::TABLE1.iter().position(|r| r.scene == p.scene)?;
+            let m = paper::Mode::ALL.iter().position(|&m| m == p.mode)?;
+            Some(((i / 3) * 3 + m + 1, p.point.workers as f64, s, e))
+        })
+        .collect();
+    let figure = chart::Figure {
+        title: "pipov's scale model: the paper's scenes, 1 Gbit/s (solid) and 10 Gbit/s (dashed), every worker at speed 1".into(),
+        curves,
+        measured,
+        measured_label: "paper, Table 1 (speed index)".into(),
+    };
+    let write = |file: &str, bytes: &[u8]| {
+        let path = dir.join(file);
+        std::fs::write(&path, bytes).map_err(|e| fail(&path, &e))
+    };
+    write(
+        "scale.svg",
+        chart::svg(&figure)
+            .map_err(|e| Error::Simulate(e))?
+            .as_bytes(),
+    )?;
+    write(
+        "scale.png",
+        &chart::png(&figure).map_err(|e| Error::Simulate(e))?,
+    )?;
+    let doc = serde_json::json!({ "costs": costs, "table": table, "sweeps": sweeps });
+    write(
+        "scale.json",
+        serde_json::to_string_pretty(&doc)
+            .expect("serialises")
+            .as_bytes(),
+    )?;
+    let md = paper_table(&table);
+    write(&format!("scale-{name}.md"), md.as_bytes())?;
+    out(&md)
+}
+
+/// Table 1 beside the model, as markdown.
+fn paper_table(table: &[crate::sim::paper::Prediction]) -> String {
+    let mut md = String::from(
+        "| scene | frames | mode | workers | paper s | paper speed-up | paper eff. | model s | model speed-up | model eff. | uniform speed-up | uniform eff. | tail s |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for pair in table.chunks(2) {
+        let [idx, uni] = pair else { continue };
+        let paper = idx.paper.map_or("| - | - | - ".to_string(), |(t, s, e)| {
+            format!("| {t:.0} | {s:.2} | {e:.2} ")
+        });
+        md.push_str(&format!(
+            "| {} | {} | {} | {} {}| {:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |\n",
+            idx.scene,
+            idx.frames,
+            idx.mode.name(),
+            idx.point.workers,
+            paper,
+            idx.point.wall,
+            idx.point.speedup,
+            idx.point.efficiency,
+            uni.point.speedup,
+            uni.point.efficiency,
+            idx.point.tail
+        ));
+    }
+    md
 }
 
 /// `pipov bench`: the job, rendered by every contender, timed and compared.

@@ -35,6 +35,9 @@ pub enum Error {
     Bench(#[from] BenchError),
     #[error(transparent)]
     Destination(#[from] DestinationError),
+    /// `pipov simulate`: a file it could not read or write, with its path.
+    #[error("{0}")]
+    Simulate(String),
     #[error("{bad} of {total} frames differ from the reference")]
     Mismatch { bad: usize, total: usize },
     #[error("cannot find the current directory: {0}")]

@@ -10,7 +10,8 @@
 //!   result after another), in the order they arrive;
 //! - a task reaches its worker one latency (and its message's bytes) later, POV-Ray idles
 //!   `povray_idle`, then traces its CPU seconds at the rank's speed; processes on one host share
-//!   its cores equally when there are more of them than cores; its result leaves one latency
+//!   its cores equally (with other users' CPU-bound processes, `host_background`) when there
+//!   are more of them than cores; its result leaves one latency
 //!   before it reaches the manager's queue;
 //! - a worker is free again when the manager has taken its result in.
 
@@ -90,7 +91,15 @@ pub fn simulate(work: &Workload, cluster: &Cluster, costs: &Costs) -> Outcome {
         if k > 0 && !out.phases.is_empty() {
             now += costs.between_phases;
         }
-        let p = Pool::new(&slots, &cluster.host_cores, costs, phase, now).run(&mut out);
+        let p = Pool::new(
+            &slots,
+            &cluster.host_cores,
+            &cluster.host_background,
+            costs,
+            phase,
+            now,
+        )
+        .run(&mut out);
         now = p.end;
         out.phases.push(p);
     }
@@ -150,6 +159,7 @@ enum Job {
 struct Pool<'a> {
     slots: &'a [Slot],
     host_cores: &'a [f64],
+    background: &'a [f64],
     costs: &'a Costs,
     phase: &'a SimPhase,
     start: f64,
@@ -176,6 +186,7 @@ impl<'a> Pool<'a> {
     fn new(
         slots: &'a [Slot],
         host_cores: &'a [f64],
+        background: &'a [f64],
         costs: &'a Costs,
         phase: &'a SimPhase,
         start: f64,
@@ -183,6 +194,7 @@ impl<'a> Pool<'a> {
         let mut pool = Pool {
             slots,
             host_cores,
+            background,
             costs,
             phase,
             start,
@@ -222,7 +234,8 @@ impl<'a> Pool<'a> {
     /// The speed at which slot `s` traces now.
     fn rate(&self, s: usize) -> f64 {
         let slot = self.slots[s];
-        let busy = self.host_busy[slot.host] as f64;
+        let other = self.background.get(slot.host).copied().unwrap_or(0.0);
+        let busy = self.host_busy[slot.host] as f64 + other;
         let cores = self
             .host_cores
             .get(slot.host)

@@ -4,8 +4,11 @@
 //! Pure: no clocks, no I/O, no processes; `cli` reads the files and writes the results.
 //! docs/SCALE.md describes the model, its parameters and its check against real runs.
 
+pub mod chart;
 pub mod engine;
+pub mod fit;
 pub mod model;
+pub mod paper;
 
 use serde::{Deserialize, Serialize};
 

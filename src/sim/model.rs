@@ -55,6 +55,10 @@ pub struct Cluster {
     /// Cores of host k; a host's running POV-Ray processes (single-threaded, `+WT1`) share
     /// them equally when there are more of them than cores.
     pub host_cores: Vec<f64>,
+    /// CPU-bound processes of other users on host k, sharing its cores with the workers' (the
+    /// check on a shared machine); none when missing.
+    #[serde(default)]
+    pub host_background: Vec<f64>,
 }
 
 impl Cluster {
@@ -65,6 +69,7 @@ impl Cluster {
                 .map(|(host, &speed)| RankSpec { slots, speed, host })
                 .collect(),
             host_cores: vec![slots as f64; speeds.len()],
+            host_background: Vec::new(),
         }
     }
 
@@ -80,6 +85,7 @@ impl Cluster {
                 })
                 .collect(),
             host_cores: vec![cores],
+            host_background: Vec::new(),
         }
     }
 
@@ -154,3 +160,22 @@ impl Costs {
         },
     };
 }
+
+/// The costs measured on this machine (2 cores, OpenMPI over loopback and shared memory,
+/// POV-Ray 3.7), docs/SCALE.md "Parameters": `launch` and `finish` are set from the run being
+/// modelled; the network is replaced by the one asked for.
+pub const MEASURED_HERE: Costs = Costs {
+    launch: 0.0,
+    finish: 0.0,
+    between_phases: 0.05,
+    per_message: 1.0e-3,
+    attempt_bytes: 2.0e3,
+    povray_idle: 0.69,
+    stagger: 0.7,
+    // Both sides poll every 500 µs when idle (`run::mpi`): a quarter of a millisecond each way
+    // on average, and shared memory for the bytes.
+    network: Network {
+        latency: 0.5e-3,
+        bandwidth: 1.0e9,
+    },
+};

@@ -39,11 +39,11 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(90, 40, 140),
 ];
 
-pub(super) fn colour(i: usize) -> RGBColor {
+pub(crate) fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid font, compiled in; a failure would show at once in every chart.
@@ -76,7 +76,7 @@ pub fn png(report: &BenchReport) -> Result<Vec<u8>, String> {
 }
 
 /// A `width` x `height` RGB buffer as a PNG file's bytes.
-fn encode_png(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>, String> {
+pub(crate) fn encode_png(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>, String> {
     let img = ::image::RgbImage::from_raw(width, height, rgb).expect("a buffer of the size");
     let mut bytes = Vec::new();
     img.write_to(
@@ -101,7 +101,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &BenchReport) -> D
     Ok(())
 }
 
-pub(super) fn font(size: u32) -> TextStyle<'static> {
+pub(crate) fn font(size: u32) -> TextStyle<'static> {
     (FAMILY, size).into_font().color(&BLACK)
 }
 
