@@ -839,18 +839,16 @@ fn simulate_paper(costs: &crate::sim::Costs, network: NetworkArg, dir: &Path) ->
         NetworkArg::TenGigabit => "10g",
     };
     let table = paper::table(costs, name);
-    // The sweep: each scene's longest animation and its shortest, every mode, both networks.
+    // The sweep: each scene's longest animation (and one frame of it), every mode, both
+    // networks.
     let mut curves = Vec::new();
     let mut sweeps = Vec::new();
     for (i, row) in paper::TABLE1
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.frames != 150)
+        .filter(|(_, r)| r.frames == 250)
     {
         for (m, mode) in paper::Mode::ALL.into_iter().enumerate() {
-            if mode == paper::Mode::Single && row.frames != 250 {
-                continue;
-            }
             for (net, dashed) in [(Network::GIGABIT, false), (Network::TEN_GIGABIT, true)] {
                 let c = crate::sim::Costs {
                     network: net,
@@ -868,7 +866,7 @@ fn simulate_paper(costs: &crate::sim::Costs, network: NetworkArg, dir: &Path) ->
                         .map(|p| (p.workers as f64, p.speedup, p.efficiency))
                         .collect(),
                     dashed,
-                    colour: (i / 3) * 3 + m + 1,
+                    colour: (i / 3) * 3 + m,
                 });
                 sweeps.push(serde_json::json!({
                     "scene": row.scene, "frames": row.frames, "mode": mode,
@@ -878,12 +876,12 @@ fn simulate_paper(costs: &crate::sim::Costs, network: NetworkArg, dir: &Path) ->
         }
     }
     let measured = (table.iter())
-        .filter(|p| p.frames != 150 && p.speeds == "index")
+        .filter(|p| p.frames == 250 && p.speeds == "index")
         .filter_map(|p| {
             let (_, s, e) = p.paper?;
             let i = paper::TABLE1.iter().position(|r| r.scene == p.scene)?;
             let m = paper::Mode::ALL.iter().position(|&m| m == p.mode)?;
-            Some(((i / 3) * 3 + m + 1, p.point.workers as f64, s, e))
+            Some(((i / 3) * 3 + m, p.point.workers as f64, s, e))
         })
         .collect();
     let figure = chart::Figure {
@@ -898,14 +896,9 @@ fn simulate_paper(costs: &crate::sim::Costs, network: NetworkArg, dir: &Path) ->
     };
     write(
         "scale.svg",
-        chart::svg(&figure)
-            .map_err(|e| Error::Simulate(e))?
-            .as_bytes(),
+        chart::svg(&figure).map_err(Error::Simulate)?.as_bytes(),
     )?;
-    write(
-        "scale.png",
-        &chart::png(&figure).map_err(|e| Error::Simulate(e))?,
-    )?;
+    write("scale.png", &chart::png(&figure).map_err(Error::Simulate)?)?;
     let doc = serde_json::json!({ "costs": costs, "table": table, "sweeps": sweeps });
     write(
         "scale.json",

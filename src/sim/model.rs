@@ -168,7 +168,7 @@ pub const MEASURED_HERE: Costs = Costs {
     launch: 0.0,
     finish: 0.0,
     between_phases: 0.05,
-    per_message: 1.0e-3,
+    per_message: 3.5e-3,
     attempt_bytes: 2.0e3,
     povray_idle: 0.69,
     stagger: 0.7,
