@@ -45,6 +45,57 @@ cases! {
     orbit_incremental: across("scenes/test/orbit", Mode::Incremental)
         .ini("orbit.ini")
         .args(&["+KFF4"]);
+    // The paper's scenes, small (as tests/incremental.rs renders them locally).
+    papers_balls_incremental: across("scenes/balls", Mode::Incremental)
+        .ini("balls-small.ini")
+        .expect(Expect::Incremental);
+    papers_magglass_incremental: across("scenes/magglass", Mode::Incremental)
+        .ini("magglass-small.ini")
+        .expect(Expect::Incremental);
+    papers_swing_incremental: across("scenes/swing", Mode::Incremental)
+        .ini("swing-small.ini")
+        .expect(Expect::Incremental);
+    papers_balls_complete: across("scenes/balls", Mode::Complete).ini("balls-small.ini");
+    papers_swing_auto: across("scenes/swing", Mode::Auto).ini("swing-small.ini");
+    // The stability matrix's cases that tests/incremental.rs renders incrementally, and two
+    // of its fallbacks.
+    mirror_only: matrix("mirror-only");
+    glass_only: matrix("glass-only");
+    far_shadow_point: matrix("far-shadow-point");
+    far_shadow_area: matrix("far-shadow-area");
+    texture_change: matrix("texture-change");
+    macro_motion: matrix("macro-motion");
+    while_motion: matrix("while-motion");
+    include_motion: matrix("include-motion");
+    one_frame: matrix("one-frame");
+    no_shadow: matrix("no-shadow");
+    no_reflection: matrix("no-reflection");
+    no_image: matrix("no-image");
+    fog: matrix("fog");
+    direct_only: matrix("direct-only");
+    reads_data: matrix("reads-data");
+    library_path_include: matrix("library-path-include");
+    uncalled_macro_fopen: matrix("uncalled-macro-fopen");
+    moving_camera_falls_back: Case::matrix("moving-camera")
+        .under(&mpirun("3"))
+        .jobs(&["2"])
+        .mode(Mode::Incremental)
+        .expect(Expect::Complete("camera"));
+    radiosity_falls_back: Case::matrix("radiosity")
+        .under(&mpirun("3"))
+        .jobs(&["2"])
+        .mode(Mode::Incremental)
+        .stock_one_thread()
+        .expect(Expect::Complete("radiosity"));
+}
+
+/// A case of the stability matrix, incremental across the ranks.
+fn matrix(name: &str) -> Case {
+    Case::matrix(name)
+        .under(&mpirun("3"))
+        .jobs(&["2"])
+        .mode(Mode::Incremental)
+        .expect(Expect::Incremental)
 }
 
 /// The report counts the tasks the worker ranks carried out: every one succeeded, and both
