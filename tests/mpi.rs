@@ -363,3 +363,61 @@ fn ctrl_c_on_mpirun_stops_every_povray() {
     frames_so_far_are_stocks(&d, 3);
     a_later_run_goes_on(&d);
 }
+
+/// Rank 2 does not see the manager's scratch directory (an empty file system over `TMPDIR` in a
+/// mount namespace of its own, as on a host that does not share it): the manager sends it the
+/// pass scenes, and it renders its share of every phase without a failed attempt; the frames
+/// are stock's.
+#[test]
+fn a_rank_that_does_not_share_tmpdir_gets_the_scratch_files() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let tmp = d.join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let pipov = pipov_bin();
+    let report = d.join("report.json");
+    let report_arg = format!("--report={}", report.display());
+    let args = [
+        "render",
+        "demo.ini",
+        "+W160",
+        "+H120",
+        "+KFF6",
+        "--mode",
+        "incremental",
+        "--jobs",
+        "2",
+        &report_arg,
+    ];
+    let r = Command::new("mpirun")
+        .args(&mpirun("2")[1..])
+        .arg(&pipov)
+        .args(args)
+        .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
+        .arg("mount -t tmpfs tmpfs \"$1\" && shift && exec \"$@\"")
+        .args([Path::new("sh"), &tmp, &pipov])
+        .args(args)
+        .current_dir(&d)
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let rep = read_report(&report);
+    assert_eq!(worker_ranks(&rep), [1, 2].into(), "{}", rep["workers"]);
+    for w in rep["workers"].as_array().unwrap() {
+        assert_eq!(
+            w["attempts"], w["tasks"],
+            "a failed attempt: {}",
+            rep["workers"]
+        );
+    }
+    assert!(phases(&rep).contains(&"windows"), "{:?}", phases(&rep));
+    let s = stock(
+        &d,
+        &["demo.ini", "+W160", "+H120", "+KFF6"],
+        &d.join("stock"),
+        true,
+    );
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
+}

@@ -6,12 +6,15 @@
 //! rules (largest first, workers ask for more as they finish, retries, cancels, time-outs,
 //! SIGINT), each of its workers being a slot on some rank.
 //!
-//! Every rank must read the scene, the user's files and the manager's scratch directory (the
-//! scene copies that the passes write) at the same paths: on one host they are, across hosts
-//! the working directory and `TMPDIR` must be on a file system they share (docs/CLUSTER.md).
+//! Every rank must read the scene and the user's files at the same paths: on one host they are,
+//! across hosts the working directory must be on a file system they share (docs/CLUSTER.md).
+//! The manager's scratch directory (the scene copies the passes write) need not be: a worker
+//! rank that does not see it keeps a copy of its own at the same path, the manager sending each
+//! file before the first attempt that may read it ([`ScratchCopies`]).
 
 use std::collections::{BTreeMap, HashMap};
 use std::future::Future;
+use std::os::unix::fs::DirBuilderExt;
 use std::path::PathBuf;
 use std::pin::Pin;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -43,6 +46,7 @@ const TAG_STOP: i32 = 6;
 const CANCEL_ANSWER: Duration = Duration::from_millis(250);
 const TAG_CHECK: i32 = 7;
 const TAG_CHECKED: i32 = 8;
+const TAG_FILE: i32 = 9;
 
 /// Whether this process was started by an MPI launcher (`mpirun`, `srun --mpi=pmix`): only
 /// then is MPI initialised, so that a plain `pipov` never starts it.
@@ -218,6 +222,8 @@ struct ResultMsg {
 enum Out {
     Attempt {
         rank: i32,
+        /// The manager's scratch directory the attempt works in.
+        scratch: PathBuf,
         bytes: Vec<u8>,
     },
     Cancel {
@@ -323,14 +329,30 @@ impl Drop for Cluster {
 /// result to the attempt waiting for it.
 fn manager_comm(rx: mpsc::Receiver<Out>, pending: Pending, size: i32) {
     let world = SimpleCommunicator::world();
+    // What each rank has been sent of the scratch directories: (rank, file) -> (length, mtime).
+    let mut shipped: HashMap<(i32, PathBuf), (u64, std::time::SystemTime)> = HashMap::new();
     loop {
         let mut busy = false;
         loop {
             match rx.try_recv() {
-                Ok(Out::Attempt { rank, bytes }) => {
-                    world
-                        .process_at_rank(rank)
-                        .send_with_tag(&bytes[..], TAG_ATTEMPT);
+                Ok(Out::Attempt {
+                    rank,
+                    scratch,
+                    bytes,
+                }) => {
+                    let to = world.process_at_rank(rank);
+                    // The scratch files first (MPI keeps the order of two ranks' messages).
+                    for (rel, stamp) in scratch_inputs(&scratch) {
+                        let path = scratch.join(&rel);
+                        if shipped.get(&(rank, path.clone())) == Some(&stamp) {
+                            continue;
+                        }
+                        if let Ok(content) = std::fs::read(&path) {
+                            to.send_with_tag(&file_message(&scratch, &rel, &content)[..], TAG_FILE);
+                            shipped.insert((rank, path), stamp);
+                        }
+                    }
+                    to.send_with_tag(&bytes[..], TAG_ATTEMPT);
                 }
                 Ok(Out::Cancel { rank, key }) => {
                     (world.process_at_rank(rank)).send_with_tag(&key.to_le_bytes()[..], TAG_CANCEL);
@@ -533,7 +555,15 @@ impl Attempter for Remote {
             };
             let bytes = serde_json::to_vec(&msg).expect("an attempt serialises");
             let out = exec.out.lock().expect("not poisoned").clone();
-            if out.send(Out::Attempt { rank, bytes }).is_err() {
+            let scratch = msg.dir.parent().map(PathBuf::from).unwrap_or_default();
+            if out
+                .send(Out::Attempt {
+                    rank,
+                    scratch,
+                    bytes,
+                })
+                .is_err()
+            {
                 return Attempted::failed(Failure::Spawn {
                     error: format!("rank {rank}: the manager stopped talking to it"),
                 });
@@ -582,6 +612,7 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
     let (res_tx, res_rx) = mpsc::channel::<(u64, Attempted)>();
     let runner = std::thread::spawn(move || run_attempts(cmd_rx, res_tx));
     let manager = world.process_at_rank(0);
+    let mut copies = ScratchCopies::default();
     loop {
         let mut busy = false;
         if let Some(m) = manager.immediate_matched_probe() {
@@ -590,6 +621,9 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
             match status.tag() {
                 TAG_ATTEMPT => match serde_json::from_slice::<AttemptMsg>(&bytes) {
                     Ok(msg) => {
+                        if let Some(scratch) = msg.dir.parent() {
+                            copies.prepare(scratch);
+                        }
                         let _ = cmd_tx.send(Cmd::Attempt(Box::new(msg)));
                     }
                     Err(e) => eprintln!("pipov: rank {}: a garbled attempt: {e}", cluster.rank),
@@ -597,6 +631,11 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
                 TAG_CANCEL => {
                     if let Ok(key) = <[u8; 8]>::try_from(&bytes[..]) {
                         let _ = cmd_tx.send(Cmd::Cancel(u64::from_le_bytes(key)));
+                    }
+                }
+                TAG_FILE => {
+                    if let Err(e) = copies.receive(&bytes) {
+                        eprintln!("pipov: rank {}: {e}", cluster.rank);
                     }
                 }
                 TAG_CHECK => {
@@ -622,9 +661,131 @@ pub fn worker(cluster: Cluster, jobs: Option<usize>, povray: &std::path::Path) -
         }
     }
     let _ = runner.join();
+    copies.remove();
     // Results of attempts stopped by the stop are not wanted any more.
     drop(cluster);
     0
+}
+
+/// The files in a run's scratch directory that a worker's POV-Ray may read (the pass scenes,
+/// their includes and INI files), by path relative to it, with their length and mtime: not the
+/// attempts' own directories (`t<task>-a<attempt>`) nor the run's own marks.
+fn scratch_inputs(scratch: &std::path::Path) -> Vec<(PathBuf, (u64, std::time::SystemTime))> {
+    let own = |name: &str| {
+        let attempt = name.strip_prefix('t').and_then(|r| r.split_once("-a"));
+        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        attempt.is_some_and(|(t, a)| digits(t) && digits(a))
+            || [super::scratch::SCRATCH_OWNER, super::scratch::SCRATCH_KEEP].contains(&name)
+            || name == super::CHILDREN_FILE
+    };
+    let mut found = Vec::new();
+    let mut dirs = vec![PathBuf::new()];
+    while let Some(rel) = dirs.pop() {
+        let Ok(entries) = std::fs::read_dir(scratch.join(&rel)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name();
+            if rel.as_os_str().is_empty() && own(&name.to_string_lossy()) {
+                continue;
+            }
+            let Ok(meta) = e.metadata() else { continue };
+            let path = rel.join(&name);
+            if meta.is_dir() {
+                dirs.push(path);
+            } else if meta.is_file() {
+                let mtime = meta.modified().unwrap_or(std::time::UNIX_EPOCH);
+                found.push((path, (meta.len(), mtime)));
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// One scratch file for a worker: the header's length (4 bytes, little-endian), the header
+/// (the scratch directory and the file's path in it, JSON), then the file's bytes.
+fn file_message(scratch: &std::path::Path, rel: &std::path::Path, content: &[u8]) -> Vec<u8> {
+    let header = serde_json::to_vec(&(scratch, rel)).expect("paths serialise");
+    let mut m = (header.len() as u32).to_le_bytes().to_vec();
+    m.extend_from_slice(&header);
+    m.extend_from_slice(content);
+    m
+}
+
+/// A worker rank's copies of the manager's scratch directories, for a host that does not see
+/// them: the manager's marks its directory with its owner file, so a directory without one
+/// here is not the manager's, and the rank keeps a copy at the same path (mode 0700), each
+/// file written whole under a temporary name and renamed (ranks on one host write the same
+/// bytes). Removed when the rank stops.
+#[derive(Default)]
+pub struct ScratchCopies {
+    /// Each scratch directory seen, and whether this rank keeps a copy of it.
+    roots: BTreeMap<PathBuf, bool>,
+}
+
+impl ScratchCopies {
+    /// Before an attempt in `scratch`: whether this host sees the manager's directory, and if
+    /// not, a copy of it (with whatever files the manager sent).
+    pub fn prepare(&mut self, scratch: &std::path::Path) -> bool {
+        if let Some(&copy) = self.roots.get(scratch) {
+            return copy;
+        }
+        let theirs = scratch.join(super::scratch::SCRATCH_OWNER).is_file();
+        let copy = !theirs
+            && std::fs::DirBuilder::new()
+                .recursive(true)
+                .mode(0o700)
+                .create(scratch)
+                .is_ok();
+        self.roots.insert(scratch.to_path_buf(), copy);
+        copy
+    }
+
+    /// A [`file_message`]: written into the copy, if this rank keeps one.
+    pub fn receive(&mut self, message: &[u8]) -> Result<(), String> {
+        let garbled = || "a garbled scratch file from the manager".to_string();
+        let len =
+            <[u8; 4]>::try_from(message.get(..4).ok_or_else(garbled)?).map_err(|_| garbled())?;
+        let end = 4 + u32::from_le_bytes(len) as usize;
+        let header = message.get(4..end).ok_or_else(garbled)?;
+        let (scratch, rel): (PathBuf, PathBuf) =
+            serde_json::from_slice(header).map_err(|_| garbled())?;
+        let inside = rel
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside || !scratch.is_absolute() {
+            return Err(format!(
+                "{}: not a file of a scratch directory",
+                rel.display()
+            ));
+        }
+        if !self.prepare(&scratch) {
+            return Ok(());
+        }
+        let path = scratch.join(&rel);
+        let write = || -> std::io::Result<()> {
+            let dir = path.parent().unwrap_or(&scratch);
+            std::fs::DirBuilder::new()
+                .recursive(true)
+                .mode(0o700)
+                .create(dir)?;
+            let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+            std::io::Write::write_all(&mut tmp, &message[end..])?;
+            tmp.persist(&path).map_err(|e| e.error)?;
+            Ok(())
+        };
+        write().map_err(|e| format!("cannot copy {}: {e}", path.display()))
+    }
+
+    /// Remove the copies.
+    pub fn remove(&mut self) {
+        for (root, copy) in std::mem::take(&mut self.roots) {
+            if copy {
+                let _ = std::fs::remove_dir_all(root);
+            }
+        }
+    }
 }
 
 fn send_result(world: &SimpleCommunicator, key: u64, attempted: Attempted) {
@@ -818,6 +979,65 @@ mod tests {
         let per = |cores: usize| (4 * cores).div_ceil(here).max(1);
         assert_eq!(e.capacity(4).workers, per(2) + per(8));
         assert_eq!(e.capacity(4).cores, 10);
+    }
+
+    #[test]
+    fn a_host_that_does_not_see_the_scratch_directory_gets_a_copy() {
+        let d = tempfile::tempdir().unwrap();
+        let theirs = d.path().join("pipov-manager");
+        for dir in ["static/inc", "t3-a1"] {
+            std::fs::create_dir_all(theirs.join(dir)).unwrap();
+        }
+        for (f, text) in [
+            ("owner", "me"),
+            ("children", "12"),
+            ("static/scene.pov", "sphere {}"),
+            ("static/inc/a.inc", "#declare A = 1;"),
+            ("t3-a1/stdout.txt", "out"),
+        ] {
+            std::fs::write(theirs.join(f), text).unwrap();
+        }
+        // Only what POV-Ray may read: not the attempts' directories nor the run's marks.
+        let inputs: Vec<PathBuf> = scratch_inputs(&theirs)
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect();
+        assert_eq!(
+            inputs,
+            [PathBuf::from("static/inc/a.inc"), "static/scene.pov".into()]
+        );
+        let message = |root: &std::path::Path, rel: &str| {
+            let content = std::fs::read(theirs.join(rel)).unwrap_or_default();
+            file_message(root, std::path::Path::new(rel), &content)
+        };
+        // The manager's own directory, seen here: nothing is written into it.
+        let mut copies = ScratchCopies::default();
+        std::fs::remove_file(theirs.join("static/scene.pov")).unwrap();
+        copies
+            .receive(&message(&theirs, "static/scene.pov"))
+            .unwrap();
+        assert!(!theirs.join("static/scene.pov").exists());
+        // A directory this host does not have: copied at the same path, private, removed at
+        // the end.
+        std::fs::write(theirs.join("static/scene.pov"), "sphere {}").unwrap();
+        let elsewhere = d.path().join("other-host/pipov-manager");
+        // The manager's message, addressed to a directory this host lacks.
+        let m = message(&elsewhere, "static/inc/a.inc");
+        copies.receive(&m).unwrap();
+        let copied = elsewhere.join("static/inc/a.inc");
+        assert_eq!(std::fs::read_to_string(&copied).unwrap(), "#declare A = 1;");
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&elsewhere).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700);
+        assert!(copies.prepare(&elsewhere));
+        assert!(!copies.prepare(&theirs));
+        // Never outside the directory.
+        let header = serde_json::to_vec(&(&elsewhere, "../escape")).unwrap();
+        let bad = [&(header.len() as u32).to_le_bytes()[..], &header, b"x"].concat();
+        assert!(copies.receive(&bad).is_err());
+        assert!(copies.receive(b"xy").is_err());
+        copies.remove();
+        assert!(!elsewhere.exists() && theirs.join("owner").exists());
     }
 
     #[test]

@@ -32,9 +32,9 @@ pub fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
 }
 
 /// In a scratch directory: who made it (an [`Owner`] line).
-const SCRATCH_OWNER: &str = "owner";
+pub(super) const SCRATCH_OWNER: &str = "owner";
 /// In a scratch directory kept for debugging (`PIPOV_KEEP`).
-const SCRATCH_KEEP: &str = "keep";
+pub(super) const SCRATCH_KEEP: &str = "keep";
 
 /// Mark a new scratch directory as this process's, so that a later run can clean it up if this
 /// one is killed; `keep`: it is kept for debugging (`PIPOV_KEEP`), so a later run removes only
