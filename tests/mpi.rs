@@ -111,6 +111,8 @@ fn both_worker_ranks_render() {
         "{}",
         done.report()
     );
+    // The phase ran on both ranks' slots: --jobs 2 on each.
+    assert_eq!(done.report()["jobs"], 4);
     // Per worker rank and per host: every task ran on rank 1 or 2, on this one host.
     let report = done.report();
     let tasks = report["tasks"].as_array().unwrap();

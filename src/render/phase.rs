@@ -104,7 +104,8 @@ pub(super) fn run_phase(
         },
         frames,
         tasks: &tasks,
-        jobs,
+        // The POV-Ray processes the executor runs at once for it (over every worker rank).
+        jobs: cfg.executor.capacity(jobs).workers,
         notes: &phase.notes,
     });
     let config = PoolConfig {
