@@ -140,7 +140,8 @@ impl EstimatePlan {
     ) -> EstimatePlan {
         let extents_main = &input.extents_main;
         let early = input.cores.min(input.frames.len());
-        let extents = extents_tasks(&input.frames[early..], input.pass_jobs, extents_main, id);
+        let spread = input.spread();
+        let extents = extents_tasks(&input.frames[early..], spread.pass_jobs, extents_main, id);
         // The first frames in row bands, so that POV-Ray's CPU times tell where the image is
         // expensive (marked areas are mostly the expensive ones).
         let bands = row_bands(input.window, input.block_size, ESTIMATE_BANDS);
@@ -158,7 +159,7 @@ impl EstimatePlan {
             frames: input.frames[early..].to_vec(),
             window: input.window,
             block_size: input.block_size,
-            workers: input.jobs.min(input.cores),
+            workers: spread.jobs.min(spread.cores),
             split: Ok(()),
             in_order: in_order.clone(),
         });

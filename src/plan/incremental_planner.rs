@@ -218,10 +218,13 @@ impl IncrementalPlanner {
                 let first = i.frames[0];
                 let extents = match self.known {
                     Some(_) => Vec::new(),
-                    None => planned::extents_tasks(&i.frames, i.pass_jobs, &i.extents_main, id),
+                    None => {
+                        let jobs = i.spread().pass_jobs;
+                        planned::extents_tasks(&i.frames, jobs, &i.extents_main, id)
+                    }
                 };
-                let reference =
-                    planned::reference_tasks(i.window, i.block_size, i.cores, first, id);
+                let cores = i.spread().cores;
+                let reference = planned::reference_tasks(i.window, i.block_size, cores, first, id);
                 let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
                 let args: BTreeMap<usize, Vec<String>> = extents
                     .iter()
@@ -231,7 +234,7 @@ impl IncrementalPlanner {
                     Sampling::Predicted { .. } => [true, false]
                         .into_iter()
                         .flat_map(|aa| {
-                            planned::reference_tasks(i.window, i.block_size, i.cores, first, id)
+                            planned::reference_tasks(i.window, i.block_size, cores, first, id)
                                 .into_iter()
                                 .map(move |t| (t, aa))
                         })
@@ -317,7 +320,7 @@ impl IncrementalPlanner {
                     &self.whole,
                     i.window,
                     &self.cost,
-                    i.pass_jobs,
+                    i.spread().pass_jobs,
                     id,
                 );
                 self.marked_pixels = plan.marked_pixels;
@@ -858,7 +861,7 @@ impl IncrementalPlanner {
 
 #[cfg(test)]
 mod tests {
-    use super::super::phases::AfterFailure;
+    use super::super::phases::{AfterFailure, Spread};
     use super::super::testing::{animation, counter, extents, image};
     use super::*;
 
@@ -938,6 +941,30 @@ mod tests {
         let mut planner =
             IncrementalPlanner::known(input(&[5, 6, 7], 1), known, CostModel::default());
         assert!(planner.next(&mut counter()).is_err());
+    }
+
+    /// Across worker ranks, the tasks are split for every rank's slots and every host's cores,
+    /// while the phase's jobs stay this machine's (the executor maps them onto the ranks).
+    #[test]
+    fn tasks_are_split_for_every_machine_the_executor_runs_on() {
+        let frames: Vec<i64> = (1..=16).collect();
+        let count = |spread| {
+            let mut i = input(&frames, 1);
+            // Eight 32-row blocks.
+            i.animation.window = image(256, 64);
+            i.animation.spread = spread;
+            let first = run(IncrementalPlanner::new(i).next(&mut counter()).unwrap());
+            let n = |o| first.tasks.iter().filter(|t| t.output == o).count();
+            (first.jobs, n(Output::Reference), n(Output::Extents))
+        };
+        // This machine: its 2 cores and 4 pass jobs.
+        assert_eq!(count(None), (4, 2, 4));
+        let spread = Spread {
+            cores: 8,
+            jobs: 8,
+            pass_jobs: 16,
+        };
+        assert_eq!(count(Some(spread)), (4, 8, 16));
     }
 
     #[test]

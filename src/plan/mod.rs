@@ -204,6 +204,7 @@ mod testing {
             pass_jobs: 8,
             antialias: true,
             extents_main: PathBuf::from("/s/extents/main.pov"),
+            spread: None,
         }
     }
 

@@ -34,6 +34,29 @@ pub struct Animation {
     pub antialias: bool,
     /// The extents pass's main file, written before the first phase.
     pub extents_main: PathBuf,
+    /// What the tasks are spread over when that is more than this machine (every MPI worker
+    /// rank's slots and every host's cores); None on one machine. The phases' own `jobs` stay
+    /// this machine's counts, which the executor maps onto the ranks.
+    pub spread: Option<Spread>,
+}
+
+/// The counts of [`Animation`] over every machine the executor runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Spread {
+    pub cores: usize,
+    pub jobs: usize,
+    pub pass_jobs: usize,
+}
+
+impl Animation {
+    /// The cores, jobs and pass jobs that tasks are split for: every machine's.
+    pub fn spread(&self) -> Spread {
+        self.spread.unwrap_or(Spread {
+            cores: self.cores,
+            jobs: self.jobs,
+            pass_jobs: self.pass_jobs,
+        })
+    }
 }
 
 /// What a task of a phase hands back, and what the driver does with it.

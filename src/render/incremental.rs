@@ -35,7 +35,7 @@ use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use crate::plan::phases::{
     AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, ProbeScene,
-    Step,
+    Spread, Step,
 };
 use crate::plan::probes::Probe;
 use crate::plan::supersampling::Method1;
@@ -117,6 +117,7 @@ pub fn render_planned(
             pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cores()),
             antialias: o.antialias.enabled,
             extents_main: passes.extents.clone(),
+            spread: spread(cfg, jobs, cost::pass_jobs(cfg.jobs, jobs, cores())),
         },
         probe_levels: cfg.probe_levels,
         marks: cfg.marks,
@@ -511,6 +512,27 @@ fn choose_when_ready(
         notes: &[announce.note],
     });
     Ok(())
+}
+
+/// What the phases' tasks are split for when the executor runs on more than this machine
+/// (every worker rank's slots and every host's cores, `Executor::capacity`); None when it is
+/// this machine's `jobs` and cores.
+fn spread(cfg: &RenderConfig, jobs: usize, pass_jobs: usize) -> Option<Spread> {
+    let (all, passes) = (
+        cfg.executor.capacity(jobs),
+        cfg.executor.capacity(pass_jobs),
+    );
+    let spread = Spread {
+        cores: all.cores,
+        jobs: all.workers,
+        pass_jobs: passes.workers,
+    };
+    let here = Spread {
+        cores: cores(),
+        jobs,
+        pass_jobs,
+    };
+    (spread != here).then_some(spread)
 }
 
 /// The user's sampling method 1 settings if pipov may predict where the reference is
