@@ -6,6 +6,7 @@ mod assemble;
 mod commit;
 mod destination;
 mod incremental;
+pub mod manifest;
 mod phase;
 mod reach;
 pub mod resources;

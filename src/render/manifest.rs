@@ -1,0 +1,268 @@
+//! The manifest of a run (issue 16, `--resume`): `.pipov/manifest.json` beside the frames
+//! records the job (the resolved options, the mode and marks, POV-Ray's version and a digest of
+//! every input the scan lists, with what it cannot list) and every frame the run committed, by
+//! its file's digest. A resumed run keeps a frame only if its file is the one recorded, and only
+//! for the same job; what differs is listed by name. Pure but for reading files to digest them
+//! and writing the manifest whole (a temporary file renamed).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::job::Job;
+use crate::run::digest::file_sha256;
+
+/// The manifest's file in the state directory.
+pub const MANIFEST: &str = "manifest.json";
+/// Bumped whenever a field changes meaning or goes away.
+pub const MANIFEST_VERSION: u32 = 1;
+
+/// What makes two runs the same job: any difference may change pixels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobRecord {
+    /// The options as POV-Ray resolves them, without those that do not change frames
+    /// (`Continue_Trace`, which `+C` and `--resume` set).
+    pub options: serde_json::Value,
+    pub mode: String,
+    pub marks: String,
+    /// What `povray --version` says.
+    pub povray: String,
+    /// Every input the scan lists (INI files, the scene and its includes), by path, with its
+    /// SHA-256, or why it could not be read.
+    pub inputs: BTreeMap<PathBuf, Result<String, String>>,
+    /// What the scan cannot list (includes of computed names, ...): a resumed run cannot prove
+    /// those unchanged, and says so.
+    pub unlisted: Vec<String>,
+}
+
+/// A committed frame: its number (None for a still) and its file's SHA-256 and length.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FrameEntry {
+    pub frame: Option<i64>,
+    pub sha256: String,
+    pub bytes: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub schema: String,
+    pub version: u32,
+    pub job: JobRecord,
+    /// By the frame file's name in the frames' directory.
+    pub frames: BTreeMap<String, FrameEntry>,
+}
+
+impl JobRecord {
+    /// The record of `job` rendered in `mode` with `marks` by a POV-Ray that says `povray`.
+    pub fn of(job: &Job, mode: &str, marks: &str, povray: &str) -> JobRecord {
+        let mut options = serde_json::to_value(&job.options).expect("options serialise");
+        if let Some(o) = options.as_object_mut() {
+            o.remove("continue_trace");
+            // The verbatim arguments carry `+C` too; the resolved values say the rest.
+            o.remove("args");
+        }
+        let inputs = (job.options.ini_files.iter().cloned())
+            .chain(job.scene.paths())
+            .map(|p| {
+                let d = file_sha256(&p).map_err(|e| e.to_string());
+                (p, d)
+            })
+            .collect();
+        JobRecord {
+            options,
+            mode: mode.to_string(),
+            marks: marks.to_string(),
+            povray: povray.to_string(),
+            inputs,
+            unlisted: (job.facts.unresolved_includes.iter())
+                .map(|f| f.to_string())
+                .collect(),
+        }
+    }
+
+    /// What differs from `earlier`, one line each, by name: options by key, inputs by path.
+    pub fn changes_since(&self, earlier: &JobRecord) -> Vec<String> {
+        let mut changed = Vec::new();
+        for (what, a, b) in [
+            ("mode", &earlier.mode, &self.mode),
+            ("marks", &earlier.marks, &self.marks),
+            ("POV-Ray", &earlier.povray, &self.povray),
+        ] {
+            if a != b {
+                changed.push(format!("{what}: {a} then, {b} now"));
+            }
+        }
+        let empty = serde_json::Map::new();
+        let (was, now) = (
+            earlier.options.as_object().unwrap_or(&empty),
+            self.options.as_object().unwrap_or(&empty),
+        );
+        let keys: std::collections::BTreeSet<&String> = was.keys().chain(now.keys()).collect();
+        for k in keys {
+            if was.get(k) != now.get(k) {
+                changed.push(format!("option {k}"));
+            }
+        }
+        let paths: std::collections::BTreeSet<&PathBuf> =
+            earlier.inputs.keys().chain(self.inputs.keys()).collect();
+        for p in paths {
+            match (earlier.inputs.get(p), self.inputs.get(p)) {
+                (Some(a), Some(b)) if a == b && a.is_ok() => {}
+                (Some(_), Some(_)) => changed.push(format!("{} changed", p.display())),
+                (None, Some(_)) => changed.push(format!("{} is read now", p.display())),
+                (Some(_), None) => changed.push(format!("{} is no longer read", p.display())),
+                (None, None) => {}
+            }
+        }
+        changed
+    }
+}
+
+impl Manifest {
+    pub fn new(job: JobRecord) -> Manifest {
+        Manifest {
+            schema: "pipov-manifest".into(),
+            version: MANIFEST_VERSION,
+            job,
+            frames: BTreeMap::new(),
+        }
+    }
+
+    /// The manifest in `state_dir`, if there is one; an error for one that cannot be read or
+    /// is not a manifest of this version.
+    pub fn read(state_dir: &Path) -> Result<Option<Manifest>, String> {
+        let path = state_dir.join(MANIFEST);
+        let bytes = match std::fs::read(&path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        };
+        let m: Manifest = serde_json::from_slice(&bytes)
+            .map_err(|e| format!("{}: not a pipov manifest: {e}", path.display()))?;
+        if m.schema != "pipov-manifest" || m.version != MANIFEST_VERSION {
+            return Err(format!(
+                "{}: a manifest of version {} (this pipov writes {MANIFEST_VERSION})",
+                path.display(),
+                m.version
+            ));
+        }
+        Ok(Some(m))
+    }
+
+    /// Write the manifest into `state_dir`, whole: a temporary file there, renamed.
+    pub fn write(&self, state_dir: &Path) -> std::io::Result<()> {
+        let mut tmp = tempfile::NamedTempFile::new_in(state_dir)?;
+        let bytes = serde_json::to_vec_pretty(self).expect("a manifest serialises");
+        std::io::Write::write_all(&mut tmp, &bytes)?;
+        tmp.as_file().sync_all()?;
+        tmp.persist(state_dir.join(MANIFEST)).map_err(|e| e.error)?;
+        Ok(())
+    }
+
+    /// Record the frame committed at `path` (its file as it is now).
+    pub fn committed(&mut self, frame: Option<i64>, path: &Path) -> std::io::Result<()> {
+        let bytes = std::fs::metadata(path)?.len();
+        let sha256 = file_sha256(path)?;
+        let name = file_name(path);
+        self.frames.insert(
+            name,
+            FrameEntry {
+                frame,
+                sha256,
+                bytes,
+            },
+        );
+        Ok(())
+    }
+
+    /// Forget the frame at `path` (rolled back, or to be rendered again).
+    pub fn forget(&mut self, path: &Path) {
+        self.frames.remove(&file_name(path));
+    }
+
+    /// Whether the file at `path` is the frame this manifest recorded there: present, of the
+    /// recorded length and digest. A missing, truncated or altered file is not.
+    pub fn keeps(&self, path: &Path) -> bool {
+        let Some(entry) = self.frames.get(&file_name(path)) else {
+            return false;
+        };
+        let same_length = std::fs::metadata(path).is_ok_and(|m| m.len() == entry.bytes);
+        same_length && file_sha256(path).is_ok_and(|d| d == entry.sha256)
+    }
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(mode: &str, inputs: &[(&str, Result<&str, &str>)]) -> JobRecord {
+        JobRecord {
+            options: serde_json::json!({"width": 320, "height": 240}),
+            mode: mode.into(),
+            marks: "exact".into(),
+            povray: "POV-Ray 3.7.0.10".into(),
+            inputs: (inputs.iter())
+                .map(|(p, d)| {
+                    let d = d.map(String::from).map_err(String::from);
+                    (PathBuf::from(p), d)
+                })
+                .collect(),
+            unlisted: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_changed_job_is_listed_by_name() {
+        let then = record("complete", &[("s.pov", Ok("aa")), ("a.inc", Ok("bb"))]);
+        assert!(then.changes_since(&then).is_empty());
+        let mut now = record("auto", &[("s.pov", Ok("aa")), ("a.inc", Ok("cc"))]);
+        now.options["width"] = 640.into();
+        now.inputs.insert("b.inc".into(), Ok("dd".into()));
+        assert_eq!(
+            now.changes_since(&then),
+            [
+                "mode: complete then, auto now",
+                "option width",
+                "a.inc changed",
+                "b.inc is read now",
+            ]
+        );
+        // An input that could not be read then cannot be proved unchanged.
+        let unread = record("complete", &[("s.pov", Err("gone")), ("a.inc", Ok("bb"))]);
+        assert_eq!(unread.changes_since(&unread), ["s.pov changed"]);
+    }
+
+    #[test]
+    fn only_the_recorded_file_is_kept() {
+        let d = tempfile::tempdir().unwrap();
+        let frame = d.path().join("f01.png");
+        std::fs::write(&frame, b"the frame's bytes").unwrap();
+        let mut m = Manifest::new(record("complete", &[]));
+        m.committed(Some(1), &frame).unwrap();
+        assert!(m.keeps(&frame));
+        // Written whole and read back.
+        m.write(d.path()).unwrap();
+        assert_eq!(Manifest::read(d.path()).unwrap(), Some(m.clone()));
+        // Truncated, altered (same length), missing: rendered again.
+        std::fs::write(&frame, b"the frame's").unwrap();
+        assert!(!m.keeps(&frame));
+        std::fs::write(&frame, b"the frame's BYTES").unwrap();
+        assert!(!m.keeps(&frame));
+        std::fs::remove_file(&frame).unwrap();
+        assert!(!m.keeps(&frame));
+        m.forget(&frame);
+        assert!(m.frames.is_empty());
+        // No manifest, and one that is not a manifest.
+        let e = tempfile::tempdir().unwrap();
+        assert_eq!(Manifest::read(e.path()).unwrap(), None);
+        std::fs::write(e.path().join(MANIFEST), b"{}").unwrap();
+        assert!(Manifest::read(e.path()).is_err());
+    }
+}
