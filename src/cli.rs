@@ -13,7 +13,7 @@ use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use crate::bench::{self, Contender};
 use crate::error::Error;
 use crate::event::RenderSummary;
-use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, default_jobs};
+use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, Resume, default_jobs};
 use crate::plan::TaskIds;
 use crate::plan::marks::Marks;
 use crate::render;
@@ -214,6 +214,13 @@ struct RenderArgs {
     /// Write a JSON report of the run (schema: docs/report-schema.json)
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// Keep the frames an earlier run of the same job committed (recorded, with a digest of
+    /// every input, in .pipov/manifest.json) and render the rest; refuse if the job changed
+    #[arg(long)]
+    resume: bool,
+    /// With --resume: render every frame again when the job changed
+    #[arg(long, requires = "resume")]
+    restart: bool,
     /// Halve the probed frame ranges at least this many times, whatever the cost model says
     /// (for tests of the probe hierarchy)
     #[arg(long, hide = true, default_value_t = 0)]
@@ -522,6 +529,11 @@ impl RenderArgs {
             max_attempts: self.attempts,
             task_timeout,
             probe_levels: self.probe_levels,
+            resume: match (self.resume, self.restart) {
+                (false, _) => Resume::Off,
+                (true, false) => Resume::Keep,
+                (true, true) => Resume::Restart,
+            },
             marks: match self.marks {
                 MarksArg::Exact => Marks::Exact,
                 MarksArg::Centre => Marks::Centre,

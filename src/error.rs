@@ -125,6 +125,9 @@ pub enum RenderError {
     PassOutput { what: &'static str, why: String },
     #[error("{0}")]
     TooLarge(String),
+    /// `--resume` cannot go on: the job changed, or the manifest cannot be read or written.
+    #[error("{0}")]
+    Resume(String),
     /// The machines of a distributed run disagree (their POV-Ray, the files they read).
     #[error("across machines: {0}")]
     Machines(String),

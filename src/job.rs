@@ -199,6 +199,19 @@ pub struct RenderConfig {
     pub worker_cap: Option<usize>,
     /// What carries the tasks out ([`crate::run::local`]: POV-Ray processes on this machine).
     pub executor: std::sync::Arc<dyn crate::run::Executor>,
+    /// `--resume` (and `--restart`): keep the frames the manifest proves good.
+    pub resume: Resume,
+}
+
+/// Whether a run keeps the frames of an earlier run of the same job (`--resume`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resume {
+    /// Stock's rules (`+C` skips non-empty frames; with a manifest it means `Keep`).
+    Off,
+    /// Keep the frames the manifest recorded whose files are unchanged; refuse a changed job.
+    Keep,
+    /// As `Keep`, but a changed job renders every frame again.
+    Restart,
 }
 
 impl RenderConfig {
@@ -215,6 +228,7 @@ impl RenderConfig {
             marks: crate::plan::marks::Marks::Exact,
             worker_cap: None,
             executor: crate::run::default_executor(),
+            resume: Resume::Off,
         }
     }
 }

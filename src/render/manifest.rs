@@ -49,8 +49,8 @@ pub struct Manifest {
     pub schema: String,
     pub version: u32,
     pub job: JobRecord,
-    /// By the frame file's name in the frames' directory.
-    pub frames: BTreeMap<String, FrameEntry>,
+    /// By the frame file's path.
+    pub frames: BTreeMap<PathBuf, FrameEntry>,
 }
 
 impl JobRecord {
@@ -152,7 +152,11 @@ impl Manifest {
 
     /// Write the manifest into `state_dir`, whole: a temporary file there, renamed.
     pub fn write(&self, state_dir: &Path) -> std::io::Result<()> {
-        let mut tmp = tempfile::NamedTempFile::new_in(state_dir)?;
+        // Named as the state directory's temporaries are, so that a later run removes it if
+        // this one is killed while writing.
+        let mut tmp = tempfile::Builder::new()
+            .prefix(&format!("{}manifest.", super::state::NEW_PREFIX))
+            .tempfile_in(state_dir)?;
         let bytes = serde_json::to_vec_pretty(self).expect("a manifest serialises");
         std::io::Write::write_all(&mut tmp, &bytes)?;
         tmp.as_file().sync_all()?;
@@ -164,9 +168,8 @@ impl Manifest {
     pub fn committed(&mut self, frame: Option<i64>, path: &Path) -> std::io::Result<()> {
         let bytes = std::fs::metadata(path)?.len();
         let sha256 = file_sha256(path)?;
-        let name = file_name(path);
         self.frames.insert(
-            name,
+            path.to_path_buf(),
             FrameEntry {
                 frame,
                 sha256,
@@ -178,13 +181,13 @@ impl Manifest {
 
     /// Forget the frame at `path` (rolled back, or to be rendered again).
     pub fn forget(&mut self, path: &Path) {
-        self.frames.remove(&file_name(path));
+        self.frames.remove(path);
     }
 
     /// Whether the file at `path` is the frame this manifest recorded there: present, of the
     /// recorded length and digest. A missing, truncated or altered file is not.
     pub fn keeps(&self, path: &Path) -> bool {
-        let Some(entry) = self.frames.get(&file_name(path)) else {
+        let Some(entry) = self.frames.get(path) else {
             return false;
         };
         let same_length = std::fs::metadata(path).is_ok_and(|m| m.len() == entry.bytes);
@@ -192,10 +195,64 @@ impl Manifest {
     }
 }
 
-fn file_name(path: &Path) -> String {
-    path.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
+/// How often a run rewrites its manifest as frames are committed: a frame committed since the
+/// last write is not recorded if the run is killed, and a resumed run renders it again.
+const WRITE_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// A run's manifest while it renders: frames recorded as they are committed, written at most
+/// every [`WRITE_EVERY`] and when the run ends (dropped).
+pub struct Recorder {
+    state_dir: PathBuf,
+    manifest: Manifest,
+    written: std::time::Instant,
+    dirty: bool,
+}
+
+impl Recorder {
+    pub fn new(state_dir: PathBuf, manifest: Manifest) -> std::io::Result<Recorder> {
+        manifest.write(&state_dir)?;
+        Ok(Recorder {
+            state_dir,
+            manifest,
+            written: std::time::Instant::now(),
+            dirty: false,
+        })
+    }
+
+    /// A frame committed at `path`, or (None) rolled back from the frame at `rolled_back`.
+    pub fn observe(
+        &mut self,
+        frame: Option<i64>,
+        committed: Option<&Path>,
+        rolled_back: Option<&Path>,
+    ) {
+        if let Some(p) = committed {
+            // A frame whose file cannot be digested is left out: it is rendered again.
+            if self.manifest.committed(frame, p).is_err() {
+                self.manifest.forget(p);
+            }
+        }
+        if let Some(p) = rolled_back {
+            self.manifest.forget(p);
+        }
+        self.dirty = true;
+        if self.written.elapsed() >= WRITE_EVERY {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.dirty && self.manifest.write(&self.state_dir).is_ok() {
+            self.dirty = false;
+            self.written = std::time::Instant::now();
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        self.flush();
+    }
 }
 
 #[cfg(test)]

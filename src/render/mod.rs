@@ -31,7 +31,7 @@ pub use state::STATE_DIR;
 
 use crate::error::RenderError;
 use crate::event::{RenderEvent, RenderSummary};
-use crate::job::{Job, Mode, RenderConfig, default_jobs};
+use crate::job::{Job, Mode, RenderConfig, Resume, default_jobs};
 use crate::plan::eligibility::{auto_declines, eligibility};
 use crate::run::{cores, povray_program, scratch_dir};
 
@@ -116,6 +116,26 @@ pub fn render(
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
     let _locks = state::begin_run(prepared, on_event)?;
+    // `--resume` (or `+C` where an earlier run left a manifest): the frames it proves good stay;
+    // dropped (and written) before the locks.
+    let mut frames = prepared.frames.clone();
+    let recorder = resume(cfg, prepared, &povray, &mut frames, on_event)?.map(RefCell::new);
+    let mut recording = |e: RenderEvent| {
+        if let Some(r) = &recorder {
+            match e {
+                RenderEvent::FrameWritten { frame, path } => {
+                    r.borrow_mut().observe(frame, path, None);
+                }
+                RenderEvent::RolledBack { frame } => {
+                    let path = prepared.final_path(frame);
+                    r.borrow_mut().observe(frame, None, path.as_deref());
+                }
+                _ => {}
+            }
+        }
+        on_event(e)
+    };
+    let on_event: &mut dyn FnMut(RenderEvent) = &mut recording;
     // `auto`: single-image mode for a still; for an animation, incremental rendering where
     // the scene allows it and the cost model expects it to pay, else complete.
     let mode = match cfg.mode {
@@ -142,9 +162,10 @@ pub fn render(
     };
     let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
 
-    // Continue_Trace: like stock, skip frames whose file exists and is not empty.
-    let mut frames = prepared.frames.clone();
-    if o.continue_trace && o.output.to_file && !o.output.to_stdout {
+    // Continue_Trace without a manifest: like stock, skip frames whose file exists and is not
+    // empty.
+    let resumed = recorder.is_some();
+    if !resumed && o.continue_trace && o.output.to_file && !o.output.to_stdout {
         frames.retain(|&f| {
             let done = prepared
                 .final_path(Some(f))
@@ -154,14 +175,15 @@ pub fn render(
             }
             done.is_none()
         });
-        if frames.is_empty() && !prepared.frames.is_empty() {
-            return Ok(RenderSummary {
-                frames_written: 0,
-                tasks: 0,
-                jobs,
-                seconds: started.elapsed().as_secs_f64(),
-            });
-        }
+    }
+    // Every frame is there already.
+    if frames.is_empty() && !prepared.frames.is_empty() {
+        return Ok(RenderSummary {
+            frames_written: 0,
+            tasks: 0,
+            jobs,
+            seconds: started.elapsed().as_secs_f64(),
+        });
     }
 
     // A directory at a frame's name is refused before anything is rendered, never moved.
@@ -332,6 +354,94 @@ pub fn render(
         jobs,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// `--resume`, or `+C` where an earlier run left a manifest: the job's record against the
+/// manifest's (a changed job is refused, listing what changed, unless `--restart`), and the
+/// frames it recorded whose files are unchanged taken out of `frames` (reported as skipped).
+/// None when the run keeps no manifest (stock's rules).
+fn resume(
+    cfg: &RenderConfig,
+    p: &Job,
+    povray: &std::path::Path,
+    frames: &mut Vec<i64>,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<Option<manifest::Recorder>, RenderError> {
+    let o = &p.options;
+    let to_files = o.output.to_file && !o.output.to_stdout;
+    let first = p.frame_keys().into_iter().next().flatten();
+    let state_dir = (p.final_path(first))
+        .and_then(|f| f.parent().map(|d| d.join(state::STATE_DIR)))
+        .filter(|_| to_files);
+    let Some(state_dir) = state_dir else {
+        return match cfg.resume {
+            Resume::Off => Ok(None),
+            _ => Err(RenderError::Resume(
+                "--resume keeps frames written to files; this run writes none".into(),
+            )),
+        };
+    };
+    let earlier = manifest::Manifest::read(&state_dir).map_err(RenderError::Resume)?;
+    let on = cfg.resume != Resume::Off || (o.continue_trace && earlier.is_some());
+    if !on {
+        return Ok(None);
+    }
+    let version = crate::run::povray_version(povray).unwrap_or_else(|e| e);
+    let job = manifest::JobRecord::of(
+        p,
+        &format!("{:?}", cfg.mode),
+        &format!("{:?}", cfg.marks),
+        &version,
+    );
+    if !job.unlisted.is_empty() {
+        on_event(RenderEvent::Warning {
+            text: &format!(
+                "--resume cannot prove these inputs unchanged (the scan cannot list them): {}",
+                job.unlisted.join("; ")
+            ),
+        });
+    }
+    let mut m = match earlier {
+        Some(m) => {
+            let changed = job.changes_since(&m.job);
+            match (changed.is_empty(), cfg.resume) {
+                (true, _) => manifest::Manifest { job, ..m },
+                (false, Resume::Restart) => manifest::Manifest::new(job),
+                (false, _) => {
+                    return Err(RenderError::Resume(format!(
+                        "the job changed since the frames in {} were rendered: {}; \
+                         --resume --restart renders every frame again",
+                        state_dir.display(),
+                        changed.join("; ")
+                    )));
+                }
+            }
+        }
+        None => manifest::Manifest::new(job),
+    };
+    frames.retain(|&f| {
+        let Some(path) = p.final_path(Some(f)) else {
+            return true;
+        };
+        let kept = m.keeps(&path);
+        if kept {
+            on_event(RenderEvent::Skipped {
+                frame: f,
+                path: &path,
+            });
+        } else {
+            m.forget(&path);
+        }
+        !kept
+    });
+    let write = |e: std::io::Error| {
+        RenderError::Resume(format!(
+            "cannot write {}: {e}",
+            state_dir.join(manifest::MANIFEST).display()
+        ))
+    };
+    let recorder = manifest::Recorder::new(state_dir.clone(), m).map_err(write)?;
+    Ok(Some(recorder))
 }
 
 #[cfg(test)]

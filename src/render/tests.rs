@@ -36,6 +36,7 @@ fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
         marks: crate::plan::marks::Marks::Exact,
         worker_cap: None,
         executor: Arc::new(fake),
+        resume: crate::job::Resume::Off,
     }
 }
 

@@ -31,6 +31,6 @@ pub use executor::{
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
 pub use one::run_one;
 pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome};
-pub use program::{POVRAY_STARTUP, cores, find_program, povray_program};
+pub use program::{POVRAY_STARTUP, cores, find_program, povray_program, povray_version};
 pub use scratch::scratch_dir;
 pub use work::{Expect, FrameFile, ImageFile, WorkOutput, WorkTask, collect};

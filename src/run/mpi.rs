@@ -33,6 +33,7 @@ use super::digest::file_sha256;
 use super::executor::{Capacity, Executor, worker_builder};
 use super::failure::Failure;
 use super::pool::{Attempt, Attempted, Attempter, Place, Pool, PoolConfig, Processes};
+pub use super::program::povray_version;
 use super::work::{WorkOutput, WorkTask};
 
 const TAG_HELLO: i32 = 1;
@@ -149,20 +150,6 @@ pub fn check_files(
         }
     }
     Ok(())
-}
-
-/// The first line of `program --version` that names POV-Ray (POV-Ray's version, its build).
-pub fn povray_version(program: &std::path::Path) -> Result<String, String> {
-    let out = std::process::Command::new(program)
-        .arg("--version")
-        .stdin(std::process::Stdio::null())
-        .output()
-        .map_err(|e| format!("{}: {e}", program.display()))?;
-    let text = [out.stdout, out.stderr].concat();
-    (String::from_utf8_lossy(&text).lines())
-        .find(|l| l.contains("POV-Ray"))
-        .map(|l| l.trim().to_string())
-        .ok_or_else(|| format!("{} --version names no POV-Ray", program.display()))
 }
 
 /// Every worker rank's POV-Ray against the manager's (or, where the manager's cannot tell,

@@ -33,6 +33,20 @@ pub fn find_program(program: &Path) -> Option<PathBuf> {
     })
 }
 
+/// The first line of `program --version` that names POV-Ray (POV-Ray's version, its build).
+pub fn povray_version(program: &std::path::Path) -> Result<String, String> {
+    let out = std::process::Command::new(program)
+        .arg("--version")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .map_err(|e| format!("{}: {e}", program.display()))?;
+    let text = [out.stdout, out.stderr].concat();
+    (String::from_utf8_lossy(&text).lines())
+        .find(|l| l.contains("POV-Ray"))
+        .map(|l| l.trim().to_string())
+        .ok_or_else(|| format!("{} --version names no POV-Ray", program.display()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
