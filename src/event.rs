@@ -27,6 +27,9 @@ pub enum RenderEvent<'a> {
     Skipped {
         frame: i64,
         path: &'a Path,
+        /// Kept because the manifest recorded this file (`--resume`), not only because it
+        /// exists (`+C`).
+        recorded: bool,
     },
     Pool(&'a Event),
     FrameWritten {

@@ -171,7 +171,11 @@ pub fn render(
                 .final_path(Some(f))
                 .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() > 0));
             if let Some(p) = &done {
-                on_event(RenderEvent::Skipped { frame: f, path: p });
+                on_event(RenderEvent::Skipped {
+                    frame: f,
+                    path: p,
+                    recorded: false,
+                });
             }
             done.is_none()
         });
@@ -428,6 +432,7 @@ fn resume(
             on_event(RenderEvent::Skipped {
                 frame: f,
                 path: &path,
+                recorded: true,
             });
         } else {
             m.forget(&path);

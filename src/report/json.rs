@@ -144,6 +144,10 @@ pub struct RunReport {
     pub notes: Vec<PlanNote>,
     pub tasks: Vec<TaskRecord>,
     pub frames: Vec<FrameRecord>,
+    /// Frames already there and not rendered: proved by the manifest (`--resume`) or, with
+    /// `+C` and no manifest, trusted as stock trusts them.
+    #[serde(default)]
+    pub kept: Vec<i64>,
     pub warnings: Vec<String>,
     pub totals: Totals,
     /// Tasks and busy time per worker (MPI rank) and per host, from the attempts.
@@ -191,6 +195,7 @@ impl ReportBuilder {
                 notes: Vec::new(),
                 tasks: Vec::new(),
                 frames: Vec::new(),
+                kept: Vec::new(),
                 warnings: Vec::new(),
                 totals: Totals::default(),
                 workers: Vec::new(),
@@ -317,6 +322,7 @@ impl ReportBuilder {
                 written_at: self.started.elapsed().as_secs_f64(),
             }),
             RenderEvent::Warning { text } => r.warnings.push(text.to_string()),
+            RenderEvent::Skipped { frame, .. } => r.kept.push(*frame),
             RenderEvent::RunNote { note } => r.notes.push((*note).clone()),
             RenderEvent::RolledBack { frame } => r.frames.retain(|f| f.frame != *frame),
             RenderEvent::Incremental { stats } => {

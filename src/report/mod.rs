@@ -191,12 +191,17 @@ impl Reporter {
                     self.bar = Some(bar);
                 }
             }
-            RenderEvent::Skipped { frame, path } => {
+            RenderEvent::Skipped {
+                frame,
+                path,
+                recorded,
+            } => {
                 self.progress.skipped();
-                self.say(&format!(
-                    "frame {frame}: {} exists (Continue_Trace), skipped",
-                    path.display()
-                ));
+                let why = match recorded {
+                    true => "is the frame the manifest recorded (--resume), kept",
+                    false => "exists (Continue_Trace), skipped",
+                };
+                self.say(&format!("frame {frame}: {} {why}", path.display()));
             }
             RenderEvent::Pool(Event::Started { task, .. }) => {
                 self.busy += 1;

@@ -143,6 +143,7 @@ mod tests {
             workers: Vec::new(),
             hosts: Vec::new(),
             frames: Vec::new(),
+            kept: Vec::new(),
             warnings: Vec::new(),
             totals: Totals {
                 wall_seconds: 10.0,

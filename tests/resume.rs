@@ -1,0 +1,148 @@
+//! `--resume` (issue 16): frames an earlier run of the same job committed are kept only if their
+//! files are the ones recorded in `.pipov/manifest.json`; the rest are rendered, and every frame
+//! equals stock's. A changed job is refused, naming what changed, unless `--restart`.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::*;
+
+const ARGS: [&str; 4] = ["render", "orbit.ini", "+KFF8", "--resume"];
+
+fn stock_orbit(d: &Path) {
+    let s = stock(d, &["orbit.ini", "+KFF8"], &d.join("stock"), true);
+    assert!(s.status.success());
+}
+
+/// The frames a run's report says it wrote.
+fn written(d: &Path, report: &str) -> usize {
+    read_report(&d.join(report))["frames"]
+        .as_array()
+        .unwrap()
+        .len()
+}
+
+#[test]
+fn a_resumed_run_renders_only_the_missing_and_altered_frames() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let r = pipov(d, &[&ARGS[..], &["--report", "r1.json"]].concat());
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(written(d, "r1.json"), 8);
+    assert!(d.join(".pipov/manifest.json").is_file());
+    // Nothing to do: every frame is the one recorded.
+    let r = pipov(d, &[&ARGS[..], &["--report", "r2.json"]].concat());
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(written(d, "r2.json"), 0);
+    let kept = read_report(&d.join("r2.json"))["kept"].clone();
+    assert_eq!(kept, serde_json::json!([1, 2, 3, 4, 5, 6, 7, 8]));
+    // Truncated, altered by hand (same length), missing: rendered again, and only those.
+    let f3 = std::fs::read(d.join("orbit3.png")).unwrap();
+    std::fs::write(d.join("orbit3.png"), &f3[..f3.len() / 2]).unwrap();
+    let mut f5 = std::fs::read(d.join("orbit5.png")).unwrap();
+    let k = f5.len() - 20;
+    f5[k] ^= 1;
+    std::fs::write(d.join("orbit5.png"), &f5).unwrap();
+    std::fs::remove_file(d.join("orbit7.png")).unwrap();
+    let r = pipov(d, &[&ARGS[..], &["--report", "r3.json"]].concat());
+    assert!(r.status.success(), "{}", stderr(&r));
+    let rep = read_report(&d.join("r3.json"));
+    let mut frames: Vec<i64> = (rep["frames"].as_array().unwrap().iter())
+        .map(|f| f["frame"].as_i64().unwrap())
+        .collect();
+    frames.sort();
+    assert_eq!(frames, [3, 5, 7]);
+    stock_orbit(d);
+    for f in ["r1.json", "r2.json", "r3.json"] {
+        std::fs::remove_file(d.join(f)).unwrap();
+    }
+    assert_same_frames(d, &d.join("stock"));
+}
+
+/// Stock's `+C` trusts any non-empty frame; with a manifest pipov's `+C` means `--resume`.
+#[test]
+fn continue_trace_with_a_manifest_renders_an_altered_frame_again() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    assert!(pipov(d, &ARGS).status.success());
+    std::fs::write(d.join("orbit2.png"), b"not the frame").unwrap();
+    let r = pipov(d, &["render", "orbit.ini", "+KFF8", "+C"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    stock_orbit(d);
+    assert_same_frames(d, &d.join("stock"));
+}
+
+#[test]
+fn a_changed_input_is_refused_by_name_unless_restart() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    assert!(pipov(d, &ARGS).status.success());
+    let before = std::fs::read(d.join("orbit4.png")).unwrap();
+    let scene = d.join("orbit.pov");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&scene, format!("{text}\n// a comment\n")).unwrap();
+    let r = pipov(d, &ARGS);
+    assert!(!r.status.success());
+    let e = stderr(&r);
+    assert!(
+        e.contains("orbit.pov changed") && e.contains("--restart"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(d.join("orbit4.png")).unwrap(), before);
+    let r = pipov(
+        d,
+        &[&ARGS[..], &["--restart", "--report", "r.json"]].concat(),
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(written(d, "r.json"), 8);
+}
+
+/// `kill -9` of pipov halfway: the resumed run keeps the frames recorded before the kill,
+/// renders the rest, and the animation equals stock's.
+#[test]
+fn a_run_killed_halfway_resumes_to_stock_s_frames() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let args = [
+        "render", "demo.ini", "+W160", "+H120", "+KFF24", "--resume", "--jobs", "2", "--mode",
+        "complete",
+    ];
+    let mut child = Command::new(pipov_bin())
+        .args(args)
+        .arg("--quiet")
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while images(&d).len() < 8 && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // At least one manifest write after the first frames.
+    std::thread::sleep(Duration::from_millis(1200));
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGKILL);
+    }
+    child.wait().unwrap();
+    let before = images(&d).len();
+    assert!(before < 24, "every frame was written before the kill");
+    let r = pipov_under(&[], &d, &[&args[..], &["--report", "r.json"]].concat(), &[]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let rendered = written(&d, "r.json");
+    assert!(rendered < 24, "the kept frames were rendered again");
+    assert!(
+        rendered >= 24 - before,
+        "{rendered} rendered, {before} there before"
+    );
+    std::fs::remove_file(d.join("r.json")).unwrap();
+    let s = stock(
+        &d,
+        &["demo.ini", "+W160", "+H120", "+KFF24"],
+        &d.join("stock"),
+        true,
+    );
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
+}
