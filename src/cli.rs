@@ -13,6 +13,7 @@ use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use crate::bench::{self, Contender};
 use crate::error::Error;
 use crate::event::RenderSummary;
+use crate::farm;
 use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, Resume, default_jobs};
 use crate::plan::TaskIds;
 use crate::plan::marks::Marks;
@@ -65,11 +66,23 @@ enum Command {
     /// ranks over MPI, with the costs measured on this machine (docs/SCALE.md)
     #[command(after_help = SIMULATE_HELP)]
     Simulate(SimulateArgs),
+    /// Write a render as farm tasks: DIR/plan.json and DIR/tasks.txt, one `pipov task DIR K`
+    /// command per task, stage by stage (docs/FARM.md)
+    #[command(after_help = POVRAY_ARGS_HELP)]
+    Plan(PlanArgs),
+    /// Render task K of the plan in DIR on this machine, into DIR/results (exit 75 when its
+    /// stage is not ready)
+    Task(TaskArgs),
+    /// Check every result of the plan in DIR, composite and write the frames, and the report
+    Assemble(AssembleArgs),
+    /// Print a plan's progress: each stage's tasks done, running, failed and left
+    Status(StatusArgs),
 }
 
 /// The subcommands, for `unknown subcommand` messages.
-const SUBCOMMANDS: [&str; 9] = [
-    "render", "verify", "options", "compare", "analyze", "bound", "bench", "simulate", "help",
+const SUBCOMMANDS: [&str; 13] = [
+    "render", "verify", "options", "compare", "analyze", "bound", "bench", "simulate", "plan",
+    "task", "assemble", "status", "help",
 ];
 
 const POVRAY_ARGS_HELP: &str = "POVRAY_ARGS are POV-Ray's own arguments, given as to povray \
@@ -145,6 +158,77 @@ struct AnalyzeArgs {
     /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
     #[arg(value_name = "POVRAY_ARGS")]
     povray_args: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+struct PlanArgs {
+    /// The task directory the plan and its tasks go to (created; it must hold no plan yet)
+    #[arg(
+        long,
+        value_name = "DIR",
+        required_unless_present = "next",
+        conflicts_with = "next"
+    )]
+    tasks: Option<PathBuf>,
+    /// Plan the next stage of the plan in DIR from the results of the stage before
+    #[arg(long, value_name = "DIR")]
+    next: Option<PathBuf>,
+    /// The tasks the farm runs at once, which the work is split for
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true,
+          value_parser = at_least_one::<usize>)]
+    count: usize,
+    /// The pipov binary the task command lines name [default: this one]
+    #[arg(long, value_name = "PATH")]
+    pipov: Option<PathBuf>,
+    /// How to split the work
+    #[arg(long, value_enum, default_value = "auto")]
+    mode: ModeArg,
+    /// How incremental rendering marks the pixels to re-render; only `exact` gives stock's
+    /// frames
+    #[arg(long, value_enum, default_value = "exact")]
+    marks: MarksArg,
+    /// The POV-Ray binary on this machine (every task runs the `povray` on its own PATH)
+    #[arg(long, default_value = "povray")]
+    povray: PathBuf,
+    /// Attempts per task on the machine that runs it (at least 1)
+    #[arg(long, default_value_t = DEFAULT_ATTEMPTS, allow_negative_numbers = true,
+          value_parser = at_least_one::<u32>)]
+    attempts: u32,
+    #[command(flatten)]
+    overrides: OverrideArgs,
+    /// POV-Ray's arguments: +X/-X switches, KEY=VALUE, .ini and .pov files
+    #[arg(value_name = "POVRAY_ARGS")]
+    povray_args: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+struct TaskArgs {
+    /// The task directory `pipov plan` wrote
+    dir: PathBuf,
+    /// The task's number (as in DIR/tasks.txt)
+    id: usize,
+}
+
+#[derive(Debug, Args)]
+struct AssembleArgs {
+    /// The task directory `pipov plan` wrote
+    dir: PathBuf,
+    /// Print nothing but errors
+    #[arg(long)]
+    quiet: bool,
+    /// Write the JSON report here too [always: DIR/report.json]
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct StatusArgs {
+    /// The task directory `pipov plan` wrote
+    dir: PathBuf,
+    /// Print only the ids of the last stage's tasks without a result, comma-separated (for
+    /// `sbatch --array`)
+    #[arg(long)]
+    ids: bool,
 }
 
 #[derive(Debug, Args)]
@@ -435,8 +519,10 @@ fn parse(args: Vec<OsString>) -> Result<Command, clap::Error> {
     let mut cmd = Cli::command();
     let rest = &args[1.min(args.len())..];
     let (sub_name, tokens) = match rest.first().map(String::as_str) {
-        Some("compare" | "simulate") => return Cli::try_parse_from(&args).map(|c| c.command),
-        Some("render" | "verify" | "options" | "analyze" | "bound" | "bench" | "help") => {
+        Some("compare" | "simulate" | "task" | "assemble" | "status") => {
+            return Cli::try_parse_from(&args).map(|c| c.command);
+        }
+        Some("render" | "verify" | "options" | "analyze" | "bound" | "bench" | "plan" | "help") => {
             (rest[0].clone(), &rest[1..])
         }
         Some(first) if first.starts_with("--") || first == "-h" || first == "-V" => {
@@ -534,12 +620,7 @@ impl RenderArgs {
                 (true, false) => Resume::Keep,
                 (true, true) => Resume::Restart,
             },
-            marks: match self.marks {
-                MarksArg::Exact => Marks::Exact,
-                MarksArg::Centre => Marks::Centre,
-                MarksArg::Silhouette => Marks::Silhouette,
-                MarksArg::Boxes => Marks::Boxes,
-            },
+            marks: marks_of(self.marks),
             ..RenderConfig::new(mode_of(self.mode), self.povray.clone())
         })
     }
@@ -547,6 +628,15 @@ impl RenderArgs {
     /// The job these arguments name, with the user's overrides.
     fn job(&self) -> Result<Job, Error> {
         Ok(Job::read(&self.povray_args, self.overrides.overrides()?)?)
+    }
+}
+
+fn marks_of(m: MarksArg) -> Marks {
+    match m {
+        MarksArg::Exact => Marks::Exact,
+        MarksArg::Centre => Marks::Centre,
+        MarksArg::Silhouette => Marks::Silhouette,
+        MarksArg::Boxes => Marks::Boxes,
     }
 }
 
@@ -650,7 +740,80 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Simulate(s) => simulate(&s),
         Command::Options(o) => options(&o),
         Command::Compare(c) => compare(&c),
+        Command::Plan(p) => plan(&p),
+        Command::Task(t) => out(&(farm::task(&t.dir, t.id)? + "\n")),
+        Command::Assemble(a) => assemble(&a),
+        Command::Status(s) if s.ids => out(&(farm::ids_left(&s.dir)? + "\n")),
+        Command::Status(s) => out(&farm::status(&s.dir)?),
     }
+}
+
+/// `pipov plan`: the plan and its first stage, or (`--next`) the next stage.
+fn plan(p: &PlanArgs) -> Result<(), Error> {
+    let said = match (&p.next, &p.tasks) {
+        (Some(dir), _) => {
+            if !p.povray_args.is_empty() {
+                return Err(Error::Usage(
+                    "--next plans from the plan's own job: give no POV-Ray arguments".into(),
+                ));
+            }
+            farm::next(dir)?
+        }
+        (None, Some(dir)) => {
+            if p.povray_args.is_empty() {
+                return Err(Error::Usage(
+                    "no POV-Ray arguments: give a .ini or .pov file (see pipov plan --help)".into(),
+                ));
+            }
+            farm::plan(&farm::PlanRequest {
+                dir: dir.clone(),
+                count: p.count,
+                pipov: p.pipov.clone(),
+                mode: mode_of(p.mode),
+                marks: marks_of(p.marks),
+                overrides: p.overrides.overrides()?,
+                povray: p.povray.clone(),
+                attempts: p.attempts,
+                args: p.povray_args.clone(),
+            })?
+        }
+        (None, None) => unreachable!("clap requires --tasks or --next"),
+    };
+    out(&(said + "\n"))
+}
+
+/// `pipov assemble`: the frames written from the results, with progress and the report.
+fn assemble(a: &AssembleArgs) -> Result<(), Error> {
+    let mut files = vec![json::ReportFile::create(&a.dir.join("report.json"))?];
+    if let Some(r) = &a.report {
+        files.push(json::ReportFile::create(r)?);
+    }
+    let mut reporter = Reporter::new(a.quiet);
+    let mut builder = ReportBuilder::new(&[], None);
+    let mut started = false;
+    let result = farm::assemble(&a.dir, &mut |e| {
+        reporter.event(&e);
+        builder.event(&e);
+        started = true;
+    });
+    match &result {
+        Ok((job, summary)) => {
+            builder.set_options(&job.options);
+            reporter.summary(summary);
+        }
+        Err(_) if started => reporter.abandon(),
+        Err(_) => {}
+    }
+    let (outcome, error) = match &result {
+        Ok(_) => (Outcome::Ok, None),
+        Err(e) if e.exit_code() == 2 => (Outcome::Interrupted, None),
+        Err(e) => (Outcome::Failed, Some(e.to_string())),
+    };
+    let report = builder.finish(outcome, error).clone();
+    for f in files {
+        f.write(&report)?;
+    }
+    result.map(drop)
 }
 
 /// `pipov render`: the job, rendered and reported. The report's file comes first, so that a job

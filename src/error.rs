@@ -44,6 +44,13 @@ pub enum Error {
     CurrentDir(std::io::Error),
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
+    /// A farm plan (`pipov plan`, `task`, `assemble`, `status`) refused, or its files.
+    #[error("{0}")]
+    Farm(String),
+    /// A farm task whose stage is not ready: exit 75 (EX_TEMPFAIL), so that the farm manager
+    /// requeues it.
+    #[error("{0}")]
+    NotReady(String),
     /// Standard output is a pipe whose reader has gone: pipov ends quietly.
     #[error("standard output is a closed pipe")]
     BrokenPipe,
@@ -79,10 +86,14 @@ impl Error {
             | Error::Bound(BoundError::Render(RenderError::Interrupted)) => 2,
             Error::Bench(e) if e.is_interrupted() => 2,
             Error::Mismatch { .. } => 3,
+            Error::NotReady(_) => EX_TEMPFAIL,
             _ => 1,
         }
     }
 }
+
+/// sysexits.h's "temporary failure; the user is invited to retry".
+pub const EX_TEMPFAIL: i32 = 75;
 
 /// The debian package that provides `povray`.
 pub const POVRAY_PACKAGE: &str = "povray";

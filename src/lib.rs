@@ -13,6 +13,7 @@ pub mod bench;
 pub mod cli;
 pub mod error;
 pub mod event;
+pub mod farm;
 pub mod image;
 pub mod job;
 pub mod options;

@@ -456,6 +456,39 @@ pub fn povray_ini_file(env: &Environment) -> Option<PathBuf> {
 const DEFAULT_LIBRARY_PATH: &str = "/usr/share/povray-3.7/include";
 
 /// Resolve POV-Ray arguments exactly as `povray ARGS` would, in `env`.
+/// Whether `key` is one of POV-Ray's INI keys (compared without case).
+pub fn is_ini_key(key: &str) -> bool {
+    tables::ini_key(key).is_some()
+}
+
+/// The attributes `args` set, with the INI files they name but without povray.ini (this
+/// machine's own), each with how it was written (`+W320`, `Width=320 in a.ini`): what a farm
+/// plan's arguments bring in, for its allowlist. Library paths and declarations count as
+/// `Library_Path` and `Declare`.
+pub fn attributes_set_by(
+    args: &[String],
+    cwd: &std::path::Path,
+) -> Result<Vec<(String, String)>, OptionsError> {
+    let mut parser = parser::Parser::new(cwd);
+    for a in args {
+        parser
+            .parse_command(a)
+            .map_err(|e| e.into_options_error(a))?;
+    }
+    let st = parser.store;
+    let mut set: Vec<(String, String)> = (st.origin.iter())
+        .map(|(attr, how)| (attr.to_string(), how.clone()))
+        .collect();
+    for p in &st.library_paths {
+        set.push(("Library_Path".into(), p.clone()));
+    }
+    if let Some((name, value)) = st.declares.first() {
+        set.push(("Declare".into(), format!("{name}={value}")));
+    }
+    set.sort();
+    Ok(set)
+}
+
 pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsError> {
     if let Some(a) = args
         .iter()

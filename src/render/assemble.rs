@@ -152,6 +152,13 @@ impl<'a> Assembler<'a> {
         }
     }
 
+    /// Whether frames are written (false: assembled and counted only, as a farm plan's replay
+    /// does).
+    pub fn writing(mut self, write: bool) -> Assembler<'a> {
+        self.committer.dry = !write;
+        self
+    }
+
     pub fn task_done(
         &mut self,
         task: &Task,

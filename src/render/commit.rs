@@ -33,6 +33,9 @@ fn injected_enospc(frame: i64) -> bool {
 /// The frames this run has put in place, and what they replaced.
 #[derive(Debug, Default)]
 pub struct Committer {
+    /// Nothing is written or removed: the frames are assembled and counted only (a farm plan's
+    /// replay of the results so far, `pipov plan --next` and `pipov task`).
+    pub dry: bool,
     /// frame number -> (final path, where the replaced file is kept, if any)
     written: BTreeMap<i64, (PathBuf, Option<PathBuf>)>,
     /// The state directories used, removed at the end when empty.
@@ -73,6 +76,10 @@ impl Committer {
             path: path.to_path_buf(),
             source,
         };
+        if self.dry {
+            self.written.insert(frame, (path.to_path_buf(), None));
+            return Ok(());
+        }
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
@@ -152,7 +159,7 @@ impl Committer {
     pub fn roll_back_from(&mut self, first: i64) -> Vec<i64> {
         let doomed: Vec<i64> = self.written.range(first..).map(|(f, _)| *f).collect();
         for &frame in &doomed {
-            if let Some((path, backup)) = self.written.remove(&frame) {
+            if let Some((path, backup)) = self.written.remove(&frame).filter(|_| !self.dry) {
                 match backup {
                     Some(b) => {
                         let _ = std::fs::rename(&b, &path);

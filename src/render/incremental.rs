@@ -112,12 +112,16 @@ pub fn render_planned(
             frames: frames.to_vec(),
             window,
             block_size: o.render_block_size,
-            cores: cores(),
+            cores: cfg.executor.cores(),
             jobs,
-            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cores()),
+            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
             antialias: o.antialias.enabled,
             extents_main: passes.extents.clone(),
-            spread: spread(cfg, jobs, cost::pass_jobs(cfg.jobs, jobs, cores())),
+            spread: spread(
+                cfg,
+                jobs,
+                cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
+            ),
         },
         probe_levels: cfg.probe_levels,
         marks: cfg.marks,
@@ -277,14 +281,17 @@ impl Run<'_> {
         match spec.assembly {
             Assembly::None | Assembly::Same => {}
             Assembly::New { frames, tasks } => {
-                self.assembler = Some(Assembler::new(p, &frames, &tasks));
+                self.assembler = Some(
+                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames()),
+                );
             }
             Assembly::OnReference { frames } => {
                 let tasks: Vec<Task> = (work.iter())
                     .filter(|w| outputs[&w.task.id] == Output::Frames)
                     .map(|w| w.task.clone())
                     .collect();
-                let mut a = Assembler::new(p, &frames, &tasks);
+                let mut a =
+                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames());
                 let reference = self.reference.take().ok_or(PassError::NoReference)?;
                 a.set_base(reference, &self.debug, on_event)?;
                 self.assembler = Some(a);
@@ -528,7 +535,7 @@ fn spread(cfg: &RenderConfig, jobs: usize, pass_jobs: usize) -> Option<Spread> {
         pass_jobs: passes.workers,
     };
     let here = Spread {
-        cores: cores(),
+        cores: cfg.executor.cores(),
         jobs,
         pass_jobs,
     };

@@ -33,7 +33,7 @@ use crate::error::RenderError;
 use crate::event::{RenderEvent, RenderSummary};
 use crate::job::{Job, Mode, RenderConfig, Resume, default_jobs};
 use crate::plan::eligibility::{auto_declines, eligibility};
-use crate::run::{cores, povray_program, scratch_dir};
+use crate::run::{povray_program, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.
@@ -115,7 +115,10 @@ pub fn render(
         .collect();
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
-    let _locks = state::begin_run(prepared, on_event)?;
+    let _locks = match cfg.executor.writes_frames() {
+        true => state::begin_run(prepared, on_event)?,
+        false => Vec::new(),
+    };
     // `--resume` (or `+C` where an earlier run left a manifest): the frames it proves good stay;
     // dropped (and written) before the locks.
     let mut frames = prepared.frames.clone();
@@ -146,8 +149,14 @@ pub fn render(
     // Every phase runs at most as many POV-Ray processes as the machine has room for.
     let capped;
     // The incremental phases may start up to four processes per core by default.
-    let most = cfg.jobs.unwrap_or_else(|| jobs.max(4 * cores()));
-    let cfg = match fit_workers(prepared, most)? {
+    let most = cfg
+        .jobs
+        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
+    let fit = match cfg.executor.sized_here() {
+        true => fit_workers(prepared, most)?,
+        false => (most, None),
+    };
+    let cfg = match fit {
         (_, None) => cfg,
         (cap, Some(why)) => {
             on_event(RenderEvent::RunNote {
@@ -221,7 +230,7 @@ pub fn render(
                 incremental_note = Some("no frames left to render".into());
                 None
             }
-            Ok(analysis) => match auto_declines(prepared, frames.len(), cores()) {
+            Ok(analysis) => match auto_declines(prepared, frames.len(), cfg.executor.cores()) {
                 Some(why) if mode == Mode::Auto => {
                     incremental_note = Some(format!("auto: {why}"));
                     None
@@ -329,7 +338,9 @@ pub fn render(
         worker,
         droppable: None,
     };
-    let assembler = RefCell::new(Assembler::new(prepared, &frames, &plan.tasks));
+    let assembler = RefCell::new(
+        Assembler::new(prepared, &frames, &plan.tasks).writing(cfg.executor.writes_frames()),
+    );
     let result = run_phase(
         cfg,
         jobs,

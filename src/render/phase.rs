@@ -15,10 +15,10 @@ use crate::event::RenderEvent;
 use crate::job::{Mode, RenderConfig};
 use crate::plan::cost::{Took, core_seconds};
 use crate::plan::{self, Task};
+use crate::run::POVRAY_STARTUP;
 use crate::run::{
     Control, Event, Failure, PoolConfig, PoolOutcome, WorkOutput, WorkTask, WorkerArgs,
 };
-use crate::run::{POVRAY_STARTUP, cores};
 
 /// One phase: its tasks (each with its pass's arguments and the output to expect), and the
 /// command line every worker starts from.
@@ -203,5 +203,5 @@ pub(super) fn run_phase(
     if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
-    error.map_or(Ok(core_seconds(&spans, cores())), Err)
+    error.map_or(Ok(core_seconds(&spans, cfg.executor.cores())), Err)
 }

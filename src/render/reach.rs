@@ -18,7 +18,7 @@ use crate::job::{Job, RenderConfig};
 use crate::passes::{self, ReachAnswer};
 use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
 use crate::plan::{list, split_evenly};
-use crate::run::{Event, Expect, WorkerArgs, cores, povray_program, scratch_dir};
+use crate::run::{Event, Expect, WorkerArgs, povray_program, scratch_dir};
 use crate::scene::Finding;
 use crate::scene::reach::{Question, questions};
 
@@ -238,7 +238,9 @@ fn probe(
     };
     // POV-Ray idles at start-up and between frames: more runs than cores, as in the extents
     // pass, unless the user chose how many.
-    let jobs = cfg.jobs.unwrap_or_else(|| jobs.max(4 * cores()));
+    let jobs = cfg
+        .jobs
+        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
     let runs: Vec<Option<FrameRange>> = if frames.is_empty() {
         vec![None]
     } else {

@@ -31,6 +31,24 @@ pub trait Executor: Send + Sync + std::fmt::Debug {
     fn check_inputs(&self, _files: &[std::path::PathBuf]) -> Result<(), String> {
         Ok(())
     }
+
+    /// The cores the planner plans for (the cost model's share of the cores, the default
+    /// numbers of processes): this machine's, or what a farm plan recorded.
+    fn cores(&self) -> usize {
+        super::cores()
+    }
+
+    /// Whether the run writes its frames (and locks their directory): false where a farm
+    /// plan's results are only replayed to plan the next stage or to derive a task.
+    fn writes_frames(&self) -> bool {
+        true
+    }
+
+    /// Whether the processes run on this machine, so that its free memory and /tmp bound how
+    /// many run at once.
+    fn sized_here(&self) -> bool {
+        true
+    }
 }
 
 /// The POV-Ray processes a phase runs at once, and the cores they share, over every machine.

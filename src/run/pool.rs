@@ -538,6 +538,28 @@ impl Pool {
         }
     }
 
+    /// A pool whose events come from elsewhere (a farm plan's recorded results): `run` gets the
+    /// events' sender and the control requests, and returns the outcome.
+    pub(crate) fn from_fn(
+        run: impl FnOnce(
+            std::sync::mpsc::SyncSender<Event>,
+            mpsc::UnboundedReceiver<Control>,
+        ) -> PoolOutcome
+        + Send
+        + 'static,
+    ) -> Pool {
+        // A rendezvous: each event is taken before the next is offered, so that `run` sees
+        // every control request the consumer sent while it handled the events before.
+        let (events_tx, events) = std::sync::mpsc::sync_channel(0);
+        let (control, control_rx) = mpsc::unbounded_channel();
+        let thread = std::thread::spawn(move || run(events_tx, control_rx));
+        Pool {
+            events,
+            control,
+            thread,
+        }
+    }
+
     /// Wait for the pool to end (after `events` closed).
     pub fn join(self) -> PoolOutcome {
         self.thread.join().expect("the pool thread does not panic")

@@ -1,0 +1,372 @@
+//! `pipov plan`, `plan --next`, `task`, `assemble` and `status`: each reads (or writes) the plan,
+//! re-reads the job, and runs the render loop with the [`Farm`] executor in its role.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::SystemTime;
+
+use super::executor::{Farm, Role, Stop};
+use super::results::{self, HEARTBEAT};
+use super::{FORMAT, PlanFile, VERSION, trust};
+use crate::error::{Error, RenderError};
+use crate::event::{RenderEvent, RenderSummary};
+use crate::job::{Job, Mode, RenderConfig, Resume};
+use crate::options::Environment;
+use crate::plan::marks::Marks;
+use crate::render::{self, manifest::JobRecord};
+use crate::run::{povray_program, povray_version};
+use crate::scene::analysis::Overrides;
+
+/// What `pipov plan` is asked for.
+#[derive(Debug, Clone)]
+pub struct PlanRequest {
+    /// The task directory (`--tasks`).
+    pub dir: PathBuf,
+    /// The tasks the farm runs at once (`--count`).
+    pub count: usize,
+    /// The pipov binary the command lines name (`--pipov`; default: this one).
+    pub pipov: Option<PathBuf>,
+    pub mode: Mode,
+    pub marks: Marks,
+    pub overrides: Overrides,
+    pub povray: PathBuf,
+    pub attempts: u32,
+    /// POV-Ray's arguments.
+    pub args: Vec<String>,
+}
+
+fn farm_err(e: impl std::fmt::Display) -> Error {
+    Error::Farm(e.to_string())
+}
+
+fn current_dir() -> Result<PathBuf, Error> {
+    (std::env::current_dir().and_then(|d| d.canonicalize())).map_err(Error::CurrentDir)
+}
+
+/// `pipov plan ARGS --tasks DIR`: the plan and its first stage's tasks. Returns what to tell
+/// the user.
+pub fn plan(req: &PlanRequest) -> Result<String, Error> {
+    let cwd = current_dir()?;
+    std::fs::create_dir_all(&req.dir)
+        .map_err(|e| farm_err(format!("{}: {e}", req.dir.display())))?;
+    let dir =
+        (req.dir.canonicalize()).map_err(|e| farm_err(format!("{}: {e}", req.dir.display())))?;
+    if PlanFile::path(&dir).exists() {
+        return Err(farm_err(format!(
+            "{} holds a plan already: `pipov plan --next {}` plans its next stage; a new plan \
+             needs a new directory",
+            dir.display(),
+            dir.display()
+        )));
+    }
+    let pipov = match &req.pipov {
+        Some(p) => p.clone(),
+        None => std::env::current_exe().map_err(|e| farm_err(format!("the pipov binary: {e}")))?,
+    };
+    let pipov = if pipov.is_absolute() {
+        pipov
+    } else {
+        cwd.join(pipov)
+    };
+    let job = Job::read(&req.args, req.overrides.clone())?;
+    let povray = povray_program(&RenderConfig::new(req.mode, req.povray.clone()))?;
+    let plan = PlanFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        pipov,
+        dir: dir.clone(),
+        cwd: cwd.clone(),
+        args: req.args.clone(),
+        mode: req.mode,
+        marks: req.marks,
+        overrides: req.overrides.clone(),
+        count: req.count.max(1),
+        attempts: req.attempts.max(1),
+        job: record(&job, req.mode, req.marks, &povray),
+        stages: Vec::new(),
+        complete: false,
+    };
+    // What a task would refuse is refused here first.
+    trust::check_plan(&plan, &dir, &cwd).map_err(farm_err)?;
+    trust::check_job(&job, &dir, &cwd).map_err(farm_err)?;
+    if !plan.job.unlisted.is_empty() {
+        eprintln!(
+            "pipov: warning: tasks cannot prove these inputs the same as here (the scan cannot \
+             list them): {}",
+            plan.job.unlisted.join("; ")
+        );
+    }
+    plan.write(&dir).map_err(farm_err)?;
+    step(&dir, plan, &job, &povray)
+}
+
+/// `pipov plan --next DIR`: the results of the last stage replayed, and the next stage written.
+pub fn next(dir: &Path) -> Result<String, Error> {
+    let (dir, plan, job, povray) = open(dir)?;
+    step(&dir, plan, &job, &povray)
+}
+
+/// Run the loop in the plan role: the stage it stops at written, or the plan marked complete.
+fn step(dir: &Path, plan: PlanFile, job: &Job, povray: &Path) -> Result<String, Error> {
+    let (result, farm) = drive(dir, plan, Role::Plan, job, povray, &mut |_| {});
+    let mut plan = farm.plan.lock().expect("not poisoned").clone();
+    let stop = farm.stop.lock().expect("not poisoned").take();
+    match (result, stop) {
+        (Ok(_), _) => {
+            plan.complete = true;
+            plan.write(dir).map_err(farm_err)?;
+            Ok(format!(
+                "every stage's results are in: `pipov assemble {}` writes the frames",
+                dir.display()
+            ))
+        }
+        (Err(RenderError::Interrupted), Some(Stop::Stage { number, new, left })) => {
+            let stage = &plan.stages[number - 1];
+            if new {
+                plan.write(dir).map_err(farm_err)?;
+                return Ok(format!(
+                    "stage {number} ({}): {} task(s) in {}/tasks-{number}.txt (and tasks.txt); \
+                     once they are done, `pipov plan --next {}`",
+                    stage.phase,
+                    stage.tasks.len(),
+                    dir.display(),
+                    dir.display()
+                ));
+            }
+            Err(Error::NotReady(format!(
+                "stage {number} ({}) is not done: {}",
+                stage.phase,
+                listed(&plan, &left)
+            )))
+        }
+        (Err(RenderError::Interrupted), Some(stop)) => Err(stopped(&plan, stop)),
+        (Err(e), _) => Err(e.into()),
+    }
+}
+
+/// `pipov task DIR K`: task K derived from the plan's job, run here, its result kept in DIR.
+pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
+    let (dir, plan, job, povray) = open(dir)?;
+    if plan.stage_of(id).is_none() && plan.complete {
+        return Err(farm_err(format!(
+            "the plan in {} has no task {id}",
+            dir.display()
+        )));
+    }
+    if plan.stage_of(id).is_none() {
+        let planned = plan.stages.iter().map(|s| s.tasks.len()).sum::<usize>();
+        return Err(Error::NotReady(format!(
+            "task {id} is in no stage planned yet ({planned} task(s) in {} stage(s)); \
+             `pipov plan --next {}` plans the next stage",
+            plan.stages.len(),
+            dir.display()
+        )));
+    }
+    let (result, farm) = drive(&dir, plan, Role::Task(id), &job, &povray, &mut |_| {});
+    let plan = farm.plan.lock().expect("not poisoned").clone();
+    let stop = farm.stop.lock().expect("not poisoned").take();
+    match (result, stop) {
+        (Err(RenderError::Interrupted), Some(Stop::Ran { already: true, .. })) | (Ok(_), _) => {
+            Ok(format!(
+                "task {id}: its result is in {}/results already",
+                dir.display()
+            ))
+        }
+        (
+            Err(RenderError::Interrupted),
+            Some(Stop::Ran {
+                stage, error: None, ..
+            }),
+        ) => Ok(format!("task {id} (stage {stage}) done")),
+        (Err(RenderError::Interrupted), Some(stop)) => Err(stopped(&plan, stop)),
+        (Err(e), _) => Err(e.into()),
+    }
+}
+
+/// `pipov assemble DIR`: every result checked, then replayed with the frames written.
+pub fn assemble(
+    dir: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<(Job, RenderSummary), Error> {
+    let (dir, plan, job, povray) = open(dir)?;
+    // First without writing anything: a missing or bad result, or a stage not planned yet,
+    // is found before a frame is written.
+    let (result, farm) = drive(&dir, plan.clone(), Role::Plan, &job, &povray, &mut |_| {});
+    let stop = farm.stop.lock().expect("not poisoned").take();
+    match (result, stop) {
+        (Ok(_), _) => {}
+        (Err(RenderError::Interrupted), Some(Stop::Stage { number, new, left })) => {
+            return Err(farm_err(if new {
+                format!(
+                    "stage {number} is not planned yet: `pipov plan --next {}`",
+                    dir.display()
+                )
+            } else {
+                format!(
+                    "stage {number} is not done, no frame written: {}",
+                    listed(&plan, &left)
+                )
+            }));
+        }
+        (Err(RenderError::Interrupted), Some(stop)) => return Err(stopped(&plan, stop)),
+        (Err(e), _) => return Err(e.into()),
+    }
+    let (result, _) = drive(&dir, plan, Role::Assemble, &job, &povray, on_event);
+    Ok((job, result?))
+}
+
+/// `pipov status DIR`: every stage's tasks done, running, failed and left.
+pub fn status(dir: &Path) -> Result<String, Error> {
+    let plan = PlanFile::read(dir).map_err(farm_err)?;
+    let now = SystemTime::now();
+    let mut out = format!(
+        "{}: mode {:?}, {} stage(s) planned{}\n",
+        dir.display(),
+        plan.mode,
+        plan.stages.len(),
+        if plan.complete {
+            "; every result is in: `pipov assemble` is next"
+        } else {
+            ""
+        }
+    );
+    for stage in &plan.stages {
+        let (mut done, mut running, mut failed, mut left) = (0, Vec::new(), Vec::new(), 0);
+        for t in &stage.tasks {
+            let id = t.task.id;
+            let beat = results::heartbeat_path(dir, id);
+            let age = (std::fs::metadata(&beat).and_then(|m| m.modified()))
+                .ok()
+                .and_then(|m| now.duration_since(m).ok());
+            if results::has_result(dir, id) {
+                done += 1;
+            } else if let Some(age) = age.filter(|a| *a < 3 * HEARTBEAT) {
+                let who = std::fs::read_to_string(&beat).unwrap_or_default();
+                running.push(format!("{id} ({}, {}s ago)", who.trim(), age.as_secs()));
+            } else if let Ok(why) = std::fs::read_to_string(results::failure_path(dir, id)) {
+                failed.push(format!("{id}: {}", why.trim()));
+            } else {
+                left += 1;
+            }
+        }
+        out += &format!(
+            "stage {} ({}): {} task(s): {done} done, {} running, {} failed, {left} left\n",
+            stage.number,
+            stage.phase,
+            stage.tasks.len(),
+            running.len(),
+            failed.len()
+        );
+        for r in running {
+            out += &format!("  running {r}\n");
+        }
+        for f in failed {
+            out += &format!("  failed {f}\n");
+        }
+    }
+    Ok(out)
+}
+
+/// The ids of the last stage's tasks without a result, comma-separated (`sbatch --array`).
+pub fn ids_left(dir: &Path) -> Result<String, Error> {
+    let plan = PlanFile::read(dir).map_err(farm_err)?;
+    let ids: Vec<String> = (plan.stages.last().iter())
+        .flat_map(|s| s.tasks.iter())
+        .map(|t| t.task.id)
+        .filter(|&id| !results::has_result(dir, id))
+        .map(|id| id.to_string())
+        .collect();
+    Ok(ids.join(","))
+}
+
+/// The plan in `dir` and its job, read again and checked ([`trust`]).
+fn open(dir: &Path) -> Result<(PathBuf, PlanFile, Job, PathBuf), Error> {
+    let cwd = current_dir()?;
+    let dir = (dir.canonicalize()).map_err(|e| farm_err(format!("{}: {e}", dir.display())))?;
+    let plan = PlanFile::read(&dir).map_err(farm_err)?;
+    trust::check_plan(&plan, &dir, &cwd).map_err(farm_err)?;
+    let env = Environment::from_process().map_err(Error::CurrentDir)?;
+    let job = Job::read_in(&plan.args, plan.overrides.clone(), env)?;
+    trust::check_job(&job, &dir, &cwd).map_err(farm_err)?;
+    let povray = povray_program(&RenderConfig::new(plan.mode, "povray".into()))?;
+    let here = record(&job, plan.mode, plan.marks, &povray);
+    let changed = here.changes_since(&plan.job);
+    if !changed.is_empty() {
+        return Err(farm_err(format!(
+            "{}: job: not the job this machine reads: {}",
+            PlanFile::path(&dir).display(),
+            changed.join("; ")
+        )));
+    }
+    Ok((dir, plan, job, povray))
+}
+
+fn record(job: &Job, mode: Mode, marks: Marks, povray: &Path) -> JobRecord {
+    let version = povray_version(povray).unwrap_or_else(|e| e);
+    JobRecord::of(job, &format!("{mode:?}"), &format!("{marks:?}"), &version)
+}
+
+/// The render loop over the farm executor in `role`.
+fn drive(
+    dir: &Path,
+    plan: PlanFile,
+    role: Role,
+    job: &Job,
+    povray: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> (Result<RenderSummary, RenderError>, Arc<Farm>) {
+    let (mode, marks, count, attempts) = (plan.mode, plan.marks, plan.count, plan.attempts);
+    let farm = Arc::new(Farm::new(dir.to_path_buf(), plan, role));
+    let cfg = RenderConfig {
+        jobs: Some(count),
+        marks,
+        max_attempts: attempts,
+        resume: Resume::Off,
+        executor: farm.clone(),
+        ..RenderConfig::new(mode, povray.to_path_buf())
+    };
+    let result = render::render(&cfg, job, &mut |e| {
+        if let RenderEvent::Planned { phase, .. } = &e {
+            *farm.phase.lock().expect("not poisoned") = phase.to_string();
+        }
+        on_event(e)
+    });
+    (result, farm)
+}
+
+/// The tasks left, each with why its result does not count and the command that runs it.
+fn listed(plan: &PlanFile, left: &[(usize, Option<String>)]) -> String {
+    let lines: Vec<String> = left
+        .iter()
+        .map(|(id, why)| {
+            format!(
+                "task {id}: {} (run: {})",
+                why.as_deref().unwrap_or("no result"),
+                plan.command(*id)
+            )
+        })
+        .collect();
+    format!("{} task(s) left:\n  {}", left.len(), lines.join("\n  "))
+}
+
+fn stopped(plan: &PlanFile, stop: Stop) -> Error {
+    match stop {
+        Stop::Ran {
+            id,
+            error: Some(why),
+            ..
+        } => farm_err(format!(
+            "task {id} failed: {why} (run again: {})",
+            plan.command(id)
+        )),
+        Stop::NotReady { id, waiting } => Error::NotReady(format!(
+            "task {id} cannot start yet: {waiting}; run it again later"
+        )),
+        Stop::Refused(why) => farm_err(why),
+        Stop::Stage { number, left, .. } => farm_err(format!(
+            "stage {number} is not done: {}",
+            listed(plan, &left)
+        )),
+        Stop::Ran { id, .. } => farm_err(format!("task {id} stopped")),
+    }
+}

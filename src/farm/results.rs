@@ -1,0 +1,258 @@
+//! A farm task's result in `DIR/results/K/`: the images POV-Ray wrote, its streams, and
+//! `result.txt` (JSON: the task as derived, the attempt's seconds, every image's SHA-256),
+//! written into a temporary directory renamed into place, so that a result is whole or absent.
+//! Also the heartbeat (`DIR/running/K`) and the failure (`DIR/failed/K`) of a task.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::run::digest::sha256_hex;
+use crate::run::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
+
+/// The record in a result directory (a `.txt`, so that it is never taken for an image).
+const RECORD: &str = "result.txt";
+const STDERR: &str = "stderr.txt";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Record {
+    /// The task as `pipov task` derived it (pass files under [`super::SCRATCH`]).
+    work: WorkTask,
+    /// The attempt's wall-clock seconds, which the cost model reads.
+    seconds: f64,
+    /// The image files, by name, with their SHA-256.
+    images: Vec<(String, String)>,
+    /// Where it ran.
+    host: String,
+}
+
+/// A result read back and checked.
+#[derive(Debug)]
+pub struct Loaded {
+    pub output: WorkOutput,
+    pub seconds: f64,
+}
+
+pub fn results_dir(dir: &Path) -> PathBuf {
+    dir.join("results")
+}
+
+fn result_dir(dir: &Path, id: usize) -> PathBuf {
+    results_dir(dir).join(id.to_string())
+}
+
+pub fn has_result(dir: &Path, id: usize) -> bool {
+    result_dir(dir, id).join(RECORD).is_file()
+}
+
+/// Write task `work`'s result (`work` as derived, with [`super::SCRATCH`] for the scratch
+/// directory). A result already there stays (running a task twice is harmless).
+pub fn write(dir: &Path, work: &WorkTask, output: &WorkOutput, seconds: f64) -> Result<(), String> {
+    let results = results_dir(dir);
+    let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(&results).map_err(|e| err(&results, e))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".new.{}.", work.task.id))
+        .tempdir_in(&results)
+        .map_err(|e| err(&results, e))?;
+    let put = |name: &str, bytes: &[u8]| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, bytes).map_err(|e| err(&p, e))
+    };
+    let mut images = Vec::new();
+    for image in &output.images {
+        if image.name.contains('/') || image.name.ends_with(".txt") || image.name.starts_with('.') {
+            return Err(format!("an image named {:?} cannot be kept", image.name));
+        }
+        put(&image.name, &image.bytes)?;
+        images.push((image.name.clone(), sha256_hex(&image.bytes)));
+    }
+    put(STDERR, output.stderr.as_bytes())?;
+    put(DEBUG_FILE, output.debug.as_bytes())?;
+    put(WARNING_FILE, output.warnings.as_bytes())?;
+    let record = Record {
+        work: work.clone(),
+        seconds,
+        images,
+        host: crate::run::owner::Owner::current().host,
+    };
+    let text = serde_json::to_string_pretty(&record).expect("records serialise");
+    put(RECORD, text.as_bytes())?;
+    let path = tmp.path().to_path_buf();
+    let target = result_dir(dir, work.task.id);
+    match std::fs::rename(&path, &target) {
+        Ok(()) => {
+            let _ = tmp.keep();
+            Ok(())
+        }
+        // Another run of the same task finished first: its result stays.
+        Err(_) if has_result(dir, work.task.id) => Ok(()),
+        Err(e) => Err(err(&target, e)),
+    }
+}
+
+/// Task `work`'s result if there is one: Ok(None) if absent, an error naming what is wrong if
+/// it is not the result of this task (another task's, an image changed since, one that does not
+/// decode or has the wrong size).
+pub fn load(dir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
+    let rdir = result_dir(dir, work.task.id);
+    let record = rdir.join(RECORD);
+    let bytes = match std::fs::read(&record) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: {e}", record.display())),
+    };
+    let r: Record =
+        serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", record.display()))?;
+    if r.work != *work {
+        return Err(format!("{} is the result of another task", rdir.display()));
+    }
+    if !(r.seconds.is_finite() && r.seconds >= 0.0) {
+        return Err(format!("{}: bad seconds {}", record.display(), r.seconds));
+    }
+    let (mut output, checked) = collect(&rdir, &work.expect, true);
+    checked.map_err(|why| format!("{}: {why}", rdir.display()))?;
+    let mut names: Vec<&str> = output.images.iter().map(|i| i.name.as_str()).collect();
+    names.sort();
+    let mut listed: Vec<&str> = r.images.iter().map(|(n, _)| n.as_str()).collect();
+    listed.sort();
+    if names != listed {
+        return Err(format!(
+            "{}: images {names:?}, the record lists {listed:?}",
+            rdir.display()
+        ));
+    }
+    for image in &output.images {
+        let recorded = r
+            .images
+            .iter()
+            .find(|(n, _)| *n == image.name)
+            .map(|x| &x.1);
+        if recorded != Some(&sha256_hex(&image.bytes)) {
+            return Err(format!(
+                "{}: changed since the task wrote it (SHA-256)",
+                rdir.join(&image.name).display()
+            ));
+        }
+    }
+    // The order the task handed them back in (as an attempt does).
+    output.images.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(Some(Loaded {
+        output,
+        seconds: r.seconds,
+    }))
+}
+
+/// A running task's heartbeat file: refreshed while it runs, removed when it ends.
+pub fn heartbeat_path(dir: &Path, id: usize) -> PathBuf {
+    dir.join("running").join(id.to_string())
+}
+
+/// A failed task's message.
+pub fn failure_path(dir: &Path, id: usize) -> PathBuf {
+    dir.join("failed").join(id.to_string())
+}
+
+/// Touch the heartbeat every few seconds until the returned guard is dropped.
+pub fn heartbeat(dir: &Path, id: usize) -> Heartbeat {
+    let path = heartbeat_path(dir, id);
+    if let Some(d) = path.parent() {
+        let _ = std::fs::create_dir_all(d);
+    }
+    let (stop, stopped) = std::sync::mpsc::channel::<()>();
+    let beat = path.clone();
+    let line = format!(
+        "{} {}\n",
+        crate::run::owner::Owner::current().host,
+        std::process::id()
+    );
+    let thread = std::thread::spawn(move || {
+        loop {
+            let _ = std::fs::write(&beat, &line);
+            match stopped.recv_timeout(HEARTBEAT) {
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
+                _ => break,
+            }
+        }
+    });
+    Heartbeat {
+        path,
+        stop: Some(stop),
+        thread: Some(thread),
+    }
+}
+
+/// How often a running task refreshes its heartbeat; `pipov status` counts a task whose
+/// heartbeat is older than three of these as no longer running.
+pub const HEARTBEAT: std::time::Duration = std::time::Duration::from_secs(5);
+
+pub struct Heartbeat {
+    path: PathBuf,
+    stop: Option<std::sync::mpsc::Sender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Drop for Heartbeat {
+    fn drop(&mut self) {
+        drop(self.stop.take());
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::Task;
+    use crate::run::{Expect, ImageFile};
+
+    fn work(id: usize) -> WorkTask {
+        WorkTask {
+            task: Task {
+                id,
+                frames: None,
+                window: None,
+                weight: 1,
+            },
+            pass_args: vec!["{scratch}/a.pov".into()],
+            expect: Expect::OneImage,
+            idle: false,
+        }
+    }
+
+    #[test]
+    fn a_result_is_read_back_as_written_and_refused_when_changed() {
+        let d = tempfile::tempdir().unwrap();
+        let out = WorkOutput {
+            images: vec![ImageFile {
+                name: "p.png".into(),
+                frame: None,
+                bytes: b"not checked for OneImage".to_vec(),
+            }],
+            debug: "d".into(),
+            warnings: String::new(),
+            stderr: "s".into(),
+        };
+        assert!(load(d.path(), &work(3)).unwrap().is_none());
+        write(d.path(), &work(3), &out, 1.5).unwrap();
+        let back = load(d.path(), &work(3)).unwrap().unwrap();
+        assert_eq!(back.output, out);
+        assert_eq!(back.seconds, 1.5);
+        // Written twice: the first stays.
+        write(d.path(), &work(3), &out, 9.0).unwrap();
+        assert_eq!(load(d.path(), &work(3)).unwrap().unwrap().seconds, 1.5);
+        // Another task's derivation does not take it.
+        let mut other = work(3);
+        other.pass_args.push("+W2".into());
+        assert!(load(d.path(), &other).unwrap_err().contains("another task"));
+        std::fs::write(d.path().join("results/3/p.png"), b"edited").unwrap();
+        assert!(
+            load(d.path(), &work(3))
+                .unwrap_err()
+                .contains("changed since")
+        );
+    }
+}

@@ -1,0 +1,410 @@
+//! Farm tasks (issue 16, docs/FARM.md): `pipov plan` writes a task directory, `xargs -P3` runs
+//! its command lines stage by stage (`pipov plan --next` between stages), `pipov assemble` writes
+//! the frames, and every frame equals stock `+WT1`'s, in complete, incremental, auto and
+//! single-image modes. A stage not ready exits 75; a missing or edited result is listed by task
+//! with its command and no frame is written; a plan edited by hand (a shell-out, a path outside
+//! the directories, a changed digest, a changed task) is refused naming what, and runs nothing.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::*;
+
+/// `pipov plan ARGS --tasks tasks --count 3` in `d`.
+fn plan(d: &Path, args: &[&str]) -> Output {
+    let mut a = vec!["plan", "--tasks", "tasks", "--count", "3"];
+    a.extend_from_slice(args);
+    pipov(d, &a)
+}
+
+/// Run the current stage's command lines as a farm would: `xargs -P3 -L1 env` (each line's
+/// words run as a command, without a shell).
+fn run_stage(d: &Path) -> Output {
+    let tasks = std::fs::File::open(d.join("tasks/tasks.txt")).unwrap();
+    Command::new("xargs")
+        .args(["-P3", "-L1", "env"])
+        .current_dir(d)
+        .stdin(tasks)
+        .output()
+        .unwrap()
+}
+
+/// Plan, every stage through xargs, assemble: the stages' phases.
+fn farm(d: &Path, args: &[&str]) -> Vec<String> {
+    let p = plan(d, args);
+    assert!(p.status.success(), "plan: {}", stderr(&p));
+    for _ in 0..20 {
+        let x = run_stage(d);
+        assert!(x.status.success(), "xargs: {}{}", stderr(&x), stdout(&x));
+        let next = pipov(d, &["plan", "--next", "tasks"]);
+        assert!(next.status.success(), "plan --next: {}", stderr(&next));
+        if stdout(&next).contains("every stage") {
+            let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+            assert!(a.status.success(), "assemble: {}", stderr(&a));
+            return plan_json(d)["stages"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|s| s["phase"].as_str().unwrap().to_string())
+                .collect();
+        }
+    }
+    panic!("more than 20 stages");
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn plan_json(d: &Path) -> serde_json::Value {
+    read_report(&d.join("tasks/plan.json"))
+}
+
+fn write_plan(d: &Path, plan: &serde_json::Value) {
+    std::fs::write(d.join("tasks/plan.json"), plan.to_string()).unwrap();
+}
+
+/// The ids of stage `n`'s tasks (from 1).
+fn stage_ids(d: &Path, n: usize) -> Vec<u64> {
+    plan_json(d)["stages"][n - 1]["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["task"]["id"].as_u64().unwrap())
+        .collect()
+}
+
+/// Stock `+WT1` frames of `args` in `d/stock`, compared with the frames in `d`.
+fn check_against_stock(d: &Path, args: &[&str]) {
+    let s = stock(d, args, &d.join("stock"), true);
+    assert!(s.status.success(), "stock: {}", stderr(&s));
+    let ours = d.join("ours");
+    std::fs::create_dir(&ours).unwrap();
+    for f in images(d) {
+        std::fs::rename(d.join(&f), ours.join(&f)).unwrap();
+    }
+    assert!(!images(&ours).is_empty(), "no frames written");
+    assert_same_frames(&ours, &d.join("stock"));
+}
+
+#[test]
+fn complete_mode_through_xargs_equals_stock() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let phases = farm(d, &["orbit.ini", "--mode", "complete"]);
+    assert_eq!(phases, ["complete"]);
+    let tasks = std::fs::read_to_string(d.join("tasks/tasks.txt")).unwrap();
+    assert_eq!(
+        tasks,
+        std::fs::read_to_string(d.join("tasks/tasks-1.txt")).unwrap()
+    );
+    // One command per task, naming this binary and the task directory.
+    let first = tasks.lines().next().unwrap();
+    assert!(
+        first.starts_with(&pipov_bin().display().to_string()),
+        "{first}"
+    );
+    assert!(
+        first.contains(" task ") && first.contains("/tasks "),
+        "{first}"
+    );
+    assert!(d.join("tasks/report.json").is_file());
+    check_against_stock(d, &["orbit.ini"]);
+}
+
+/// The held-out animation: the paper's Balls, small, rendered incrementally on the farm.
+#[test]
+fn incremental_mode_through_xargs_in_stages_equals_stock() {
+    let dir = copy_scene("scenes/balls");
+    let d = dir.path();
+    let phases = farm(d, &["balls-small.ini", "--mode", "incremental"]);
+    assert!(phases.len() >= 3, "{phases:?}");
+    assert_eq!(phases[0], "extents");
+    assert_eq!(phases.last().unwrap(), "windows");
+    // Task ids are unique across stages; tasks.txt holds the last stage's.
+    let mut all: Vec<u64> = (1..=phases.len()).flat_map(|n| stage_ids(d, n)).collect();
+    let n = all.len();
+    all.sort();
+    all.dedup();
+    assert_eq!(all.len(), n, "task ids repeat across stages");
+    assert_eq!(
+        std::fs::read_to_string(d.join("tasks/tasks.txt")).unwrap(),
+        std::fs::read_to_string(d.join(format!("tasks/tasks-{}.txt", phases.len()))).unwrap()
+    );
+    check_against_stock(d, &["balls-small.ini"]);
+}
+
+#[test]
+fn auto_and_single_image_modes_through_xargs_equal_stock() {
+    let dir = copy_scene("scenes/swing");
+    let d = dir.path();
+    let phases = farm(d, &["swing-small.ini"]);
+    assert_eq!(phases[0], "estimate", "{phases:?}");
+    check_against_stock(d, &["swing-small.ini"]);
+
+    let dir = copy_scene("scenes/test/still");
+    let d = dir.path();
+    let args = ["still.pov", "+W160", "+H120", "+A0.3"];
+    let phases = farm(d, &args);
+    assert_eq!(phases, ["single"]);
+    assert!(stage_ids(d, 1).len() > 1, "the still is split into windows");
+    check_against_stock(d, &args);
+}
+
+#[test]
+fn a_stage_not_ready_exits_75_and_assemble_lists_what_is_missing() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "incremental"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let stage1 = stage_ids(d, 1);
+    let later = stage1.iter().max().unwrap() + 1;
+    // A task of a stage not planned yet, and the next stage before this one is done.
+    let t = pipov(d, &["task", "tasks", &later.to_string()]);
+    assert_eq!(t.status.code(), Some(75), "{}", stderr(&t));
+    assert!(stderr(&t).contains("plan --next"), "{}", stderr(&t));
+    let first = stage1[0].to_string();
+    let t = pipov(d, &["task", "tasks", &first]);
+    assert!(t.status.success(), "{}", stderr(&t));
+    let next = pipov(d, &["plan", "--next", "tasks"]);
+    assert_eq!(next.status.code(), Some(75), "{}", stderr(&next));
+    let missing = format!("task {}: no result", stage1[1]);
+    assert!(stderr(&next).contains(&missing), "{}", stderr(&next));
+    // Running a task twice is harmless.
+    let again = pipov(d, &["task", "tasks", &first]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(stdout(&again).contains("already"), "{}", stdout(&again));
+    // Assemble lists every missing task with the command that runs it, and writes nothing.
+    let a = pipov(d, &["assemble", "tasks"]);
+    assert!(!a.status.success());
+    let err = stderr(&a);
+    for id in &stage1[1..] {
+        assert!(err.contains(&format!("task {id}: no result")), "{err}");
+        assert!(
+            err.contains(&format!(" task {} {id})", d.join("tasks").display())),
+            "{err}"
+        );
+    }
+    assert!(images(d).is_empty(), "{:?}", images(d));
+    let s = pipov(d, &["status", "tasks"]);
+    assert!(s.status.success());
+    let line = format!(
+        "{} task(s): 1 done, 0 running, 0 failed, {} left",
+        stage1.len(),
+        stage1.len() - 1
+    );
+    assert!(stdout(&s).contains(&line), "{}", stdout(&s));
+    let ids = pipov(d, &["status", "--ids", "tasks"]);
+    let rest: Vec<String> = stage1[1..].iter().map(|i| i.to_string()).collect();
+    assert_eq!(stdout(&ids).trim(), rest.join(","));
+}
+
+#[test]
+fn an_edited_result_is_listed_and_rendered_again_before_any_frame_is_written() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "complete"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    assert!(run_stage(d).status.success());
+    let id = stage_ids(d, 1)[2];
+    let result = d.join(format!("tasks/results/{id}"));
+    let png = (std::fs::read_dir(&result).unwrap())
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "png"))
+        .unwrap();
+    let mut bytes = std::fs::read(&png).unwrap();
+    let k = bytes.len() - 20;
+    bytes[k] ^= 1;
+    std::fs::write(&png, &bytes).unwrap();
+    let a = pipov(d, &["assemble", "tasks"]);
+    assert!(!a.status.success());
+    assert!(
+        stderr(&a).contains(&format!("task {id}: ")),
+        "{}",
+        stderr(&a)
+    );
+    assert!(images(d).is_empty(), "{:?}", images(d));
+    // The listed command, once the bad result is gone, mends it.
+    std::fs::remove_dir_all(&result).unwrap();
+    assert!(
+        pipov(d, &["task", "tasks", &id.to_string()])
+            .status
+            .success()
+    );
+    let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+    assert!(a.status.success(), "{}", stderr(&a));
+    check_against_stock(d, &["orbit.ini"]);
+}
+
+/// Each edit of a plan, and the words its refusal must contain.
+/// An edit of a plan.
+type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+
+fn edits() -> Vec<(&'static str, Edit, &'static str)> {
+    let arg = |a: &'static str| {
+        Box::new(move |p: &mut serde_json::Value| {
+            p["args"].as_array_mut().unwrap().push(a.into());
+        }) as Edit
+    };
+    vec![
+        (
+            "shell-out",
+            arg("Pre_Frame_Command=touch pwned"),
+            "Pre_Frame_Command",
+        ),
+        (
+            "shell-out, one word",
+            arg("Post_Scene_Command=true"),
+            "Post_Scene_Command",
+        ),
+        ("stream file", arg("+GAall.txt"), "All_File"),
+        (
+            "output outside",
+            arg("Output_File_Name=/tmp/elsewhere/x.png"),
+            "Output_File_Name",
+        ),
+        ("library path outside", arg("+L/etc"), "Library_Path"),
+        ("INI outside", arg("/etc/povray/3.7/povray.ini"), "outside"),
+        (
+            "a digest",
+            Box::new(|p: &mut serde_json::Value| {
+                let inputs = p["job"]["inputs"].as_object_mut().unwrap();
+                let k = inputs
+                    .keys()
+                    .find(|k| k.ends_with("orbit.pov"))
+                    .unwrap()
+                    .clone();
+                inputs[&k] = serde_json::json!({"Ok": "0".repeat(64)});
+            }),
+            "orbit.pov changed",
+        ),
+        (
+            "a task",
+            Box::new(|p: &mut serde_json::Value| {
+                p["stages"][0]["tasks"][0]["pass_args"] = serde_json::json!(["+GAx"]);
+            }),
+            "is not what its job gives",
+        ),
+        (
+            "the directory it runs in",
+            Box::new(|p: &mut serde_json::Value| p["cwd"] = "/etc".into()),
+            "cwd",
+        ),
+        (
+            "a field pipov does not know",
+            Box::new(|p: &mut serde_json::Value| p["command"] = "sh".into()),
+            "unknown field",
+        ),
+    ]
+}
+
+#[test]
+fn tampered_plans_are_refused_naming_what_and_run_nothing() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "complete"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let original = plan_json(d);
+    let id = stage_ids(d, 1)[0].to_string();
+    for (what, edit, says) in edits() {
+        let mut plan = original.clone();
+        edit(&mut plan);
+        write_plan(d, &plan);
+        for cmd in [
+            &["task", "tasks", id.as_str()][..],
+            &["plan", "--next", "tasks"],
+            &["assemble", "tasks"],
+        ] {
+            let r = pipov(d, cmd);
+            assert_eq!(r.status.code(), Some(1), "{what}: {cmd:?}: {}", stderr(&r));
+            assert!(stderr(&r).contains(says), "{what}: {cmd:?}: {}", stderr(&r));
+        }
+        assert!(!d.join("tasks/results").exists(), "{what}: a task ran");
+        assert!(!d.join("pwned").exists() && images(d).is_empty(), "{what}");
+    }
+    // The plan as written still runs.
+    write_plan(d, &original);
+    assert!(pipov(d, &["task", "tasks", &id]).status.success());
+}
+
+#[test]
+fn a_failing_task_is_recorded_with_povray_s_message_and_listed_by_status() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "complete"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    // The scene breaks on the farm after planning: the digest refuses it before POV-Ray runs.
+    let scene = std::fs::read_to_string(d.join("orbit.pov")).unwrap();
+    std::fs::write(
+        d.join("orbit.pov"),
+        format!("{scene}\nsphere {{ <0,0,0> }}\n"),
+    )
+    .unwrap();
+    let id = stage_ids(d, 1)[0].to_string();
+    let t = pipov(d, &["task", "tasks", &id]);
+    assert_eq!(t.status.code(), Some(1));
+    assert!(stderr(&t).contains("orbit.pov changed"), "{}", stderr(&t));
+    // Planned with the broken scene: POV-Ray's error, with file and line, is kept and shown.
+    let dir = copy_scene("scenes/test/parse-error");
+    let d = dir.path();
+    let ini = images_or_ini(d);
+    let p = plan(d, &[ini.as_str(), "--mode", "complete", "--attempts", "1"]);
+    if !p.status.success() {
+        // The scan refuses some broken scenes before anything runs: said with the file.
+        assert!(stderr(&p).contains(".pov"), "{}", stderr(&p));
+        return;
+    }
+    // Frame 3 has the parse error.
+    let id = (plan_json(d)["stages"][0]["tasks"]
+        .as_array()
+        .unwrap()
+        .iter())
+    .find(|t| t["task"]["frames"]["first"] == 3)
+    .map(|t| t["task"]["id"].to_string())
+    .unwrap();
+    let t = pipov(d, &["task", "tasks", &id]);
+    assert_eq!(t.status.code(), Some(1));
+    assert!(
+        stderr(&t).contains("parse-error.pov' line 6: Parse Error"),
+        "{}",
+        stderr(&t)
+    );
+    let s = stdout(&pipov(d, &["status", "tasks"]));
+    assert!(s.contains(&format!("failed {id}: ")), "{s}");
+}
+
+/// The scene file of a test scene directory (its .ini if it has one).
+fn images_or_ini(d: &Path) -> String {
+    let names: Vec<PathBuf> = (std::fs::read_dir(d).unwrap())
+        .map(|e| e.unwrap().path())
+        .collect();
+    let pick = |ext: &str| {
+        names
+            .iter()
+            .find(|p| p.extension().is_some_and(|x| x == ext))
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+    };
+    pick("ini").or_else(|| pick("pov")).unwrap()
+}
+
+#[test]
+fn a_task_run_from_another_directory_is_refused() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    assert!(
+        plan(d, &["orbit.ini", "--mode", "complete"])
+            .status
+            .success()
+    );
+    let id = stage_ids(d, 1)[0].to_string();
+    let tasks = d.join("tasks").display().to_string();
+    let r = pipov(&d.join("tasks"), &["task", &tasks, &id]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(
+        stderr(&r).contains("the plan was made in"),
+        "{}",
+        stderr(&r)
+    );
+}
