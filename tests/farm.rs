@@ -62,6 +62,18 @@ fn plan_json(d: &Path) -> serde_json::Value {
     read_report(&d.join("tasks/plan.json"))
 }
 
+/// The plan in `d` validates against docs/plan-schema.json.
+fn assert_plan_valid(d: &Path) {
+    let text = std::fs::read_to_string(repo().join("docs/plan-schema.json")).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let v = jsonschema::validator_for(&schema).unwrap();
+    let plan = plan_json(d);
+    let errors: Vec<String> = (v.iter_errors(&plan))
+        .map(|e| format!("{e} at {}", e.instance_path))
+        .collect();
+    assert!(errors.is_empty(), "{errors:#?}");
+}
+
 fn write_plan(d: &Path, plan: &serde_json::Value) {
     std::fs::write(d.join("tasks/plan.json"), plan.to_string()).unwrap();
 }
@@ -111,6 +123,7 @@ fn complete_mode_through_xargs_equals_stock() {
         "{first}"
     );
     assert!(d.join("tasks/report.json").is_file());
+    assert_plan_valid(d);
     check_against_stock(d, &["orbit.ini"]);
 }
 
@@ -133,6 +146,7 @@ fn incremental_mode_through_xargs_in_stages_equals_stock() {
         std::fs::read_to_string(d.join("tasks/tasks.txt")).unwrap(),
         std::fs::read_to_string(d.join(format!("tasks/tasks-{}.txt", phases.len()))).unwrap()
     );
+    assert_plan_valid(d);
     check_against_stock(d, &["balls-small.ini"]);
 }
 
@@ -142,6 +156,7 @@ fn auto_and_single_image_modes_through_xargs_equal_stock() {
     let d = dir.path();
     let phases = farm(d, &["swing-small.ini"]);
     assert_eq!(phases[0], "estimate", "{phases:?}");
+    assert_plan_valid(d);
     check_against_stock(d, &["swing-small.ini"]);
 
     let dir = copy_scene("scenes/test/still");

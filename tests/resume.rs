@@ -146,3 +146,25 @@ fn a_run_killed_halfway_resumes_to_stock_s_frames() {
     assert!(s.status.success());
     assert_same_frames(&d, &d.join("stock"));
 }
+
+/// A still: kept when its file is the one recorded, rendered again when it is not.
+#[test]
+fn a_still_is_kept_only_while_its_file_is_the_one_recorded() {
+    let dir = copy_scene("scenes/test/still");
+    let d = dir.path();
+    let args = ["render", "still.pov", "+W96", "+H72", "--resume"];
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let image = d.join("still.png");
+    let first = std::fs::metadata(&image).unwrap().modified().unwrap();
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("kept"), "{}", stderr(&r));
+    assert_eq!(std::fs::metadata(&image).unwrap().modified().unwrap(), first);
+    std::fs::write(&image, b"not the image").unwrap();
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let s = stock(d, &["still.pov", "+W96", "+H72"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
+}

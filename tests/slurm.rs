@@ -151,3 +151,71 @@ fn a_failing_run_fails_its_job() {
     assert!(!job.contains("ExitCode=0:0"), "{job}");
     assert!(images(d).is_empty(), "{:?}", images(d));
 }
+
+/// Farm tasks as Slurm job arrays (docs/FARM.md): `pipov plan`, then for each stage
+/// `sbatch --wait --array=$(pipov status --ids DIR)` of tests/support/pipov-task.sbatch and
+/// `pipov plan --next`, then `pipov assemble`: every frame equals stock `+WT1`'s, in complete
+/// and incremental modes.
+fn farm_by_sbatch_array(scene: &str, args: &[&str], mode: &str) {
+    slurm_up();
+    let dir = copy_scene(scene);
+    let d = dir.path();
+    let bin = pipov_bin();
+    let mut plan = vec!["plan", "--tasks", "tasks", "--count", "2", "--mode", mode];
+    plan.extend_from_slice(args);
+    let p = pipov(d, &plan);
+    assert!(p.status.success(), "plan: {}", stderr(&p));
+    let mut stages = 0;
+    loop {
+        stages += 1;
+        assert!(stages <= 20, "more than 20 stages");
+        let ids = pipov(d, &["status", "--ids", "tasks"]);
+        let ids = String::from_utf8_lossy(&ids.stdout).trim().to_string();
+        assert!(!ids.is_empty(), "a stage without tasks");
+        let r = Command::new("sbatch")
+            .args(["--wait", "--parsable", &format!("--array={ids}")])
+            .arg(support("pipov-task.sbatch"))
+            .arg(&bin)
+            .arg(d.join("tasks"))
+            .current_dir(d)
+            .output()
+            .unwrap();
+        let logs: String = (std::fs::read_dir(d).unwrap())
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "out"))
+            .map(|p| std::fs::read_to_string(p).unwrap_or_default())
+            .collect();
+        assert!(r.status.success(), "sbatch: {}{logs}", stderr(&r));
+        let next = pipov(d, &["plan", "--next", "tasks"]);
+        assert!(next.status.success(), "plan --next: {}", stderr(&next));
+        if String::from_utf8_lossy(&next.stdout).contains("every stage") {
+            break;
+        }
+    }
+    let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+    assert!(a.status.success(), "assemble: {}", stderr(&a));
+    let mut stock_args = vec![];
+    stock_args.extend_from_slice(args);
+    let s = stock(d, &stock_args, &d.join("stock"), true);
+    assert!(s.status.success(), "stock: {}", stderr(&s));
+    let ours = d.join("ours");
+    std::fs::create_dir(&ours).unwrap();
+    for f in images(d) {
+        std::fs::rename(d.join(&f), ours.join(&f)).unwrap();
+    }
+    assert!(!images(&ours).is_empty());
+    assert_same_frames(&ours, &d.join("stock"));
+    if mode == "incremental" {
+        assert!(stages >= 3, "{stages} stage(s)");
+    }
+}
+
+#[test]
+fn farm_tasks_complete_by_sbatch_array() {
+    farm_by_sbatch_array("scenes/test/orbit", &["orbit.ini", "+KFF6"], "complete");
+}
+
+#[test]
+fn farm_tasks_incremental_by_sbatch_array() {
+    farm_by_sbatch_array("scenes/test/orbit", &["orbit.ini", "+KFF6"], "incremental");
+}

@@ -62,8 +62,10 @@ impl JobRecord {
             // The verbatim arguments carry `+C` too; the resolved values say the rest.
             o.remove("args");
         }
+        let (data, data_unlisted) = job.scene.data_files();
         let inputs = (job.options.ini_files.iter().cloned())
             .chain(job.scene.paths())
+            .chain(data)
             .map(|p| {
                 let d = file_sha256(&p).map_err(|e| e.to_string());
                 (p, d)
@@ -77,6 +79,7 @@ impl JobRecord {
             inputs,
             unlisted: (job.facts.unresolved_includes.iter())
                 .map(|f| f.to_string())
+                .chain(data_unlisted)
                 .collect(),
         }
     }

@@ -112,6 +112,7 @@ pub fn render(
     // Across machines, every one must read the scene's files as this one does.
     let inputs: Vec<_> = (o.ini_files.iter().cloned())
         .chain(prepared.scene.paths())
+        .chain(prepared.scene.data_files().0)
         .collect();
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
@@ -122,7 +123,9 @@ pub fn render(
     // `--resume` (or `+C` where an earlier run left a manifest): the frames it proves good stay;
     // dropped (and written) before the locks.
     let mut frames = prepared.frames.clone();
-    let recorder = resume(cfg, prepared, &povray, &mut frames, on_event)?.map(RefCell::new);
+    let mut still_kept = false;
+    let recorder = resume(cfg, prepared, &povray, &mut frames, &mut still_kept, on_event)?
+        .map(RefCell::new);
     let mut recording = |e: RenderEvent| {
         if let Some(r) = &recorder {
             match e {
@@ -190,7 +193,7 @@ pub fn render(
         });
     }
     // Every frame is there already.
-    if frames.is_empty() && !prepared.frames.is_empty() {
+    if (frames.is_empty() && !prepared.frames.is_empty()) || still_kept {
         return Ok(RenderSummary {
             frames_written: 0,
             tasks: 0,
@@ -373,13 +376,14 @@ pub fn render(
 
 /// `--resume`, or `+C` where an earlier run left a manifest: the job's record against the
 /// manifest's (a changed job is refused, listing what changed, unless `--restart`), and the
-/// frames it recorded whose files are unchanged taken out of `frames` (reported as skipped).
-/// None when the run keeps no manifest (stock's rules).
+/// frames it recorded whose files are unchanged taken out of `frames` (reported as skipped; a
+/// still's image kept sets `still_kept`). None when the run keeps no manifest (stock's rules).
 fn resume(
     cfg: &RenderConfig,
     p: &Job,
     povray: &std::path::Path,
     frames: &mut Vec<i64>,
+    still_kept: &mut bool,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Option<manifest::Recorder>, RenderError> {
     let o = &p.options;
@@ -434,6 +438,21 @@ fn resume(
         }
         None => manifest::Manifest::new(job),
     };
+    if p.frames.is_empty()
+        && let Some(path) = p.final_path(None)
+    {
+        *still_kept = m.keeps(&path);
+        if *still_kept {
+            on_event(RenderEvent::Note {
+                text: &format!(
+                    "kept {}: the image the manifest recorded (--resume)",
+                    path.display()
+                ),
+            });
+        } else {
+            m.forget(&path);
+        }
+    }
     frames.retain(|&f| {
         let Some(path) = p.final_path(Some(f)) else {
             return true;

@@ -162,6 +162,59 @@ impl SceneModel {
         self.files.iter().map(|f| f.source.path.clone()).collect()
     }
 
+    /// The data files the scene's statements name that POV-Ray reads besides its SDL files:
+    /// image maps, height fields and other images (`png "f"`, ...), fonts (`ttf "f"`), density
+    /// files (`df3 "f"`) and `#fopen ID "f" read`, where the name is a literal found where POV-Ray
+    /// looks (the current directory, then Library_Path); and, as text, each such statement whose
+    /// name is computed or not found (what a digest of the inputs cannot cover). Statements in
+    /// branches that never run count too: the list is a superset.
+    pub fn data_files(&self) -> (Vec<PathBuf>, Vec<String>) {
+        const READERS: &[&str] = &[
+            "png", "jpeg", "gif", "tga", "iff", "ppm", "pgm", "sys", "tiff", "exr", "hdr", "bmp",
+            "ttf", "df3",
+        ];
+        let (mut found, mut unlisted) = (Vec::new(), Vec::new());
+        for f in &self.files {
+            let s = &f.source;
+            for (i, t) in s.toks.iter().enumerate() {
+                let name_at = match (&t.kind, t.text.as_str()) {
+                    (Tk::Word, w) if READERS.contains(&w) => i + 1,
+                    // #fopen ID "name" read
+                    (Tk::Directive, "fopen")
+                        if (s.toks.get(i + 3)).is_some_and(|m| m.kind == Tk::Word && m.text == "read") =>
+                    {
+                        i + 2
+                    }
+                    _ => continue,
+                };
+                let what = if t.kind == Tk::Directive {
+                    "#fopen ... read".to_string()
+                } else {
+                    t.text.clone()
+                };
+                match s.toks.get(name_at) {
+                    Some(n) if n.kind == Tk::Str => {
+                        let dirs = std::iter::once(self.cwd.clone())
+                            .chain(self.library_paths.iter().map(|d| self.cwd.join(d)));
+                        match dirs.map(|d| d.join(&n.text)).find(|p| p.is_file()) {
+                            Some(p) if !found.contains(&p) => found.push(p),
+                            Some(_) => {}
+                            None => unlisted.push(format!(
+                                "{what} \"{}\" at {}: not found",
+                                n.text,
+                                s.place(i)
+                            )),
+                        }
+                    }
+                    // `png` as a word elsewhere (a declared name...) names no file here.
+                    Some(n) if t.kind == Tk::Word && n.kind == Tk::Punct => {}
+                    _ => unlisted.push(format!("{what} at {}: a computed file name", s.place(i))),
+                }
+            }
+        }
+        (found, unlisted)
+    }
+
     /// The file at `path`, if it is one of the scene's.
     pub(crate) fn index_of(&self, path: &Path) -> Option<usize> {
         self.files.iter().position(|f| f.source.path == path)
@@ -274,6 +327,34 @@ mod tests {
         );
         assert!(m.files()[0].root && !m.files()[a].root);
         assert_eq!(m.facts.files, m.paths());
+    }
+
+    /// Image maps, fonts, density files and files read with `#fopen` are inputs too, found
+    /// where POV-Ray looks; computed or missing names are said to be unlisted.
+    #[test]
+    fn data_files_the_scene_reads_are_listed_or_said_unlisted() {
+        let d = scene(&[
+            (
+                "s.pov",
+                "#declare png = 1;\nplane { y, 0 pigment { image_map { png \"map.png\" } } }\n\
+                 text { ttf \"font.ttf\" \"hi\" 1, 0 }\n#fopen F \"data.txt\" read\n\
+                 #fopen G \"out.txt\" write\nheight_field { tga concat(\"h\", \".tga\") }\n\
+                 box { 0, 1 pigment { image_map { gif \"gone.gif\" } } }\n#include \"i.inc\"\n",
+            ),
+            ("i.inc", "sphere { 0, 1 pigment { image_map { png \"map.png\" } } }\n"),
+            ("map.png", "x"),
+            ("font.ttf", "x"),
+            ("data.txt", "1"),
+        ]);
+        let m = read(d.path());
+        let (found, unlisted) = m.data_files();
+        let names: Vec<String> = (found.iter())
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["map.png", "font.ttf", "data.txt"]);
+        assert_eq!(unlisted.len(), 2, "{unlisted:?}");
+        assert!(unlisted[0].starts_with("tga at s.pov:6: a computed"), "{unlisted:?}");
+        assert!(unlisted[1].contains("\"gone.gif\" at s.pov:7: not found"), "{unlisted:?}");
     }
 
     /// Nothing reads a scene file after the model: with the files gone, the analysis, the
