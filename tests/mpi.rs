@@ -7,7 +7,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Child, Command};
+use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -238,19 +238,13 @@ fn a_rank_that_reads_other_scene_files_is_refused() {
     let other = d.join("other.pov");
     let text = std::fs::read_to_string(&scene).unwrap();
     std::fs::write(&other, format!("{text}\n// edited on another host\n")).unwrap();
-    let pipov = pipov_bin();
-    let args = ["render", "orbit.ini", "+KFF4", "--jobs", "1"];
-    let r = Command::new("mpirun")
-        .args(&mpirun("2")[1..])
-        .arg(&pipov)
-        .args(args)
-        .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
-        .arg("mount --bind \"$1\" \"$2\" && shift 2 && exec \"$@\"")
-        .args([Path::new("sh"), &other, &scene, &pipov])
-        .args(args)
-        .current_dir(&d)
-        .output()
-        .unwrap();
+    let r = under_mpirun_rank2_mounting(
+        &d,
+        "mount --bind \"$1\" \"$2\"",
+        &[&other, &scene],
+        &["render", "orbit.ini", "+KFF4", "--jobs", "1"],
+        &[],
+    );
     assert!(!r.status.success());
     let text = stderr(&r);
     let want = format!("rank 2 on {} reads another {}", hostname(), scene.display());
@@ -258,20 +252,55 @@ fn a_rank_that_reads_other_scene_files_is_refused() {
     assert!(images(&d).is_empty(), "{:?}", images(&d));
 }
 
+/// pipov with `args` in `d` under `mpirun -n 3`, every rank with `env` added to its
+/// environment; rank 2 in a mount namespace of its own (another host's view of the files), where
+/// the shell command `mount` runs first with `mount_args` as `$1`, `$2`, ...
+fn under_mpirun_rank2_mounting(
+    d: &Path,
+    mount: &str,
+    mount_args: &[&Path],
+    args: &[&str],
+    env: &[(&str, &Path)],
+) -> Output {
+    let pipov = pipov_bin();
+    let launcher = mpirun("2");
+    let shift = mount_args.len();
+    Command::new(launcher[0])
+        .args(&launcher[1..])
+        .arg(&pipov)
+        .args(args)
+        .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
+        .arg(format!("{mount} && shift {shift} && exec \"$@\""))
+        .arg("sh")
+        .args(mount_args)
+        .arg(&pipov)
+        .args(args)
+        .current_dir(d)
+        .envs(env.iter().copied())
+        .output()
+        .unwrap()
+}
+
 fn hostname() -> String {
     let out = Command::new("hostname").output().unwrap();
     String::from_utf8_lossy(&out.stdout).trim().to_string()
 }
 
-/// `mpirun -n 3 pipov render demo.ini +W160 +H120 +KFF24 --mode complete --jobs 1` in `d`,
-/// started; returns once `frames` frames are on disk.
-fn demo_under_way(d: &Path, frames: usize) -> Child {
+/// pipov's arguments of the demo run that tests stop halfway.
+const DEMO: [&str; 10] = [
+    "render", "demo.ini", "+W160", "+H120", "+KFF24", "--mode", "complete", "--jobs", "1",
+    "--quiet",
+];
+
+/// `mpirun -n 3 pipov render demo.ini +W160 +H120 +KFF24 --mode complete --jobs 1` and `extra`
+/// in `d`, started; returns once `frames` frames are on disk.
+fn demo_under_way(d: &Path, frames: usize, extra: &[&str]) -> Child {
     let launcher = mpirun("3");
     let child = Command::new(launcher[0])
         .args(&launcher[1..])
         .arg(pipov_bin())
-        .args(["render", "demo.ini", "+W160", "+H120", "+KFF24"])
-        .args(["--mode", "complete", "--jobs", "1", "--quiet"])
+        .args(DEMO)
+        .args(extra)
         .current_dir(d)
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -320,8 +349,18 @@ fn rank_process(d: &Path, rank: u32) -> Option<i32> {
 fn a_lost_rank_ends_the_run_and_the_committed_frames_stay() {
     let dir = copy_scene("scenes/demo");
     let d = dir.path().canonicalize().unwrap();
-    let child = demo_under_way(&d, 3);
-    let rank2 = rank_process(&d, 2).expect("rank 2 runs");
+    let child = demo_under_way(&d, 3, &[]);
+    lose_rank_2(&d, child);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
+    frames_so_far_are_stocks(&d, 3);
+    a_later_run_goes_on(&d);
+}
+
+/// Kill worker rank 2 of the run `child` in `d` (its host lost): the run fails, saying which
+/// rank.
+fn lose_rank_2(d: &Path, child: Child) {
+    let rank2 = rank_process(d, 2).expect("rank 2 runs");
     unsafe {
         libc::kill(rank2, libc::SIGKILL);
     }
@@ -329,10 +368,82 @@ fn a_lost_rank_ends_the_run_and_the_committed_frames_stay() {
     assert!(!out.status.success());
     let text = stderr(&out);
     assert!(text.contains("rank 2"), "{text}");
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
-    frames_so_far_are_stocks(&d, 3);
-    a_later_run_goes_on(&d);
+}
+
+/// The frames `d/.pipov/manifest.json` records as committed, in order (none if there is no
+/// manifest, or it cannot be read).
+fn recorded_frames(d: &Path) -> Vec<i64> {
+    let Ok(bytes) = std::fs::read(d.join(".pipov/manifest.json")) else {
+        return Vec::new();
+    };
+    let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+        return Vec::new();
+    };
+    let mut frames: Vec<i64> = (m["frames"].as_object().into_iter().flatten())
+        .filter_map(|(_, f)| f["frame"].as_i64())
+        .collect();
+    frames.sort();
+    frames
+}
+
+/// `--resume` after a lost worker rank: the first run, killed halfway as above, recorded the
+/// frames it committed; the resumed run (across the ranks again) keeps exactly those, rendering
+/// none of them again, renders the rest, and every frame is stock `+WT1`'s.
+#[test]
+fn a_run_that_lost_a_rank_resumes_to_stock_s_frames() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let child = demo_under_way(&d, 6, &["--resume"]);
+    // The manifest is written at most every second: wait until it records some frames.
+    let t0 = Instant::now();
+    while recorded_frames(&d).len() < 6 && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    lose_rank_2(&d, child);
+    let committed = recorded_frames(&d);
+    assert!(
+        committed.len() >= 6 && committed.len() < 24,
+        "{committed:?}"
+    );
+    let report = d.join("resumed.json");
+    let report_arg = format!("--report={}", report.display());
+    let r = pipov_under(
+        &mpirun("3"),
+        &d,
+        &[&DEMO[..], &["--resume", &report_arg]].concat(),
+        &[],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let rep = read_report(&report);
+    let kept: Vec<i64> = (rep["kept"].as_array().unwrap().iter())
+        .map(|f| f.as_i64().unwrap())
+        .collect();
+    assert_eq!(kept, committed, "kept: {}", rep["kept"]);
+    let mut rendered: Vec<i64> = (rep["frames"].as_array().unwrap().iter())
+        .map(|f| f["frame"].as_i64().unwrap())
+        .collect();
+    rendered.sort();
+    let mut all = [&kept[..], &rendered[..]].concat();
+    all.sort();
+    assert_eq!(all, (1..=24).collect::<Vec<_>>(), "rendered {rendered:?}");
+    // No task of the resumed run renders a kept frame.
+    for t in rep["tasks"].as_array().unwrap() {
+        let (first, last) = (t["frames"]["first"].as_i64(), t["frames"]["last"].as_i64());
+        let (first, last) = (first.unwrap(), last.unwrap());
+        assert!(
+            !kept.iter().any(|k| (first..=last).contains(k)),
+            "task {t} renders a kept frame"
+        );
+    }
+    assert!(worker_ranks(&rep).contains(&2), "{}", rep["workers"]);
+    let s = stock(
+        &d,
+        &["demo.ini", "+W160", "+H120", "+KFF24"],
+        &d.join("stock"),
+        true,
+    );
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
 }
 
 /// After mpirun ended the job, as after `kill -9` of pipov: no temporary under a frame's
@@ -354,7 +465,7 @@ fn a_later_run_goes_on(d: &Path) {
 fn ctrl_c_on_mpirun_stops_every_povray() {
     let dir = copy_scene("scenes/demo");
     let d = dir.path().canonicalize().unwrap();
-    let child = demo_under_way(&d, 3);
+    let child = demo_under_way(&d, 3, &[]);
     unsafe {
         libc::kill(child.id() as i32, libc::SIGINT);
     }
@@ -376,7 +487,6 @@ fn a_rank_that_does_not_share_tmpdir_gets_the_scratch_files() {
     let d = dir.path().canonicalize().unwrap();
     let tmp = d.join("tmp");
     std::fs::create_dir(&tmp).unwrap();
-    let pipov = pipov_bin();
     let report = d.join("report.json");
     let report_arg = format!("--report={}", report.display());
     let args = [
@@ -391,18 +501,13 @@ fn a_rank_that_does_not_share_tmpdir_gets_the_scratch_files() {
         "2",
         &report_arg,
     ];
-    let r = Command::new("mpirun")
-        .args(&mpirun("2")[1..])
-        .arg(&pipov)
-        .args(args)
-        .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
-        .arg("mount -t tmpfs tmpfs \"$1\" && shift && exec \"$@\"")
-        .args([Path::new("sh"), &tmp, &pipov])
-        .args(args)
-        .current_dir(&d)
-        .env("TMPDIR", &tmp)
-        .output()
-        .unwrap();
+    let r = under_mpirun_rank2_mounting(
+        &d,
+        "mount -t tmpfs tmpfs \"$1\"",
+        &[&tmp],
+        &args,
+        &[("TMPDIR", &tmp)],
+    );
     assert!(r.status.success(), "{}", stderr(&r));
     let rep = read_report(&report);
     assert_eq!(worker_ranks(&rep), [1, 2].into(), "{}", rep["workers"]);

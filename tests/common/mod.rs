@@ -567,16 +567,8 @@ impl Case {
                 ours.extend(["--jobs", j]);
             }
             ours.extend(self.ours.iter().map(String::as_str));
-            let r = match self.launcher.split_first() {
-                None => pipov(d, &ours),
-                Some((program, launcher_args)) => Command::new(program)
-                    .args(launcher_args)
-                    .arg(pipov_bin())
-                    .args(&ours)
-                    .current_dir(d)
-                    .output()
-                    .unwrap(),
-            };
+            let launcher: Vec<&str> = self.launcher.iter().map(String::as_str).collect();
+            let r = pipov_under(&launcher, d, &ours, &[]);
             assert!(r.status.success(), "{label}: pipov failed: {}", stderr(&r));
             match frames_differ(&out, &stock_out) {
                 Some(diff) if !self.misses => panic!("{label}: {diff}"),
