@@ -160,11 +160,83 @@ fn a_still_is_kept_only_while_its_file_is_the_one_recorded() {
     let r = pipov(d, &args);
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(stderr(&r).contains("kept"), "{}", stderr(&r));
-    assert_eq!(std::fs::metadata(&image).unwrap().modified().unwrap(), first);
+    assert_eq!(
+        std::fs::metadata(&image).unwrap().modified().unwrap(),
+        first
+    );
     std::fs::write(&image, b"not the image").unwrap();
     let r = pipov(d, &args);
     assert!(r.status.success(), "{}", stderr(&r));
     let s = stock(d, &["still.pov", "+W96", "+H72"], &d.join("stock"), true);
     assert!(s.status.success());
     assert_same_frames(d, &d.join("stock"));
+}
+
+/// The results of the tasks a kept run finished, by phase: (phase, tasks handed back without
+/// running POV-Ray).
+fn kept_tasks(report: &serde_json::Value) -> Vec<String> {
+    (report["tasks"].as_array().unwrap().iter())
+        .filter(|t| (t["attempts"].as_array().unwrap().iter()).any(|a| a["attempt"] == 0))
+        .map(|t| t["phase"].as_str().unwrap_or("?").to_string())
+        .collect()
+}
+
+/// An incremental run killed before it wrote a frame: the resumed run keeps every task result
+/// the killed one finished (extents, reference windows, probes) instead of rendering them
+/// again, and the animation equals stock's; a finished run leaves no kept results behind.
+#[test]
+fn an_interrupted_incremental_run_keeps_its_passes() {
+    let dir = copy_scene("scenes/bounce");
+    let d = dir.path().canonicalize().unwrap();
+    let args = [
+        "render",
+        "bounce-small.ini",
+        "--resume",
+        "--mode",
+        "incremental",
+        "--quiet",
+    ];
+    let mut child = Command::new(pipov_bin())
+        .args(args)
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    let tasks = d.join(".pipov/tasks");
+    let done = || {
+        std::fs::read_dir(&tasks).map_or(0, |r| {
+            (r.flatten())
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+                .count()
+        })
+    };
+    let t0 = Instant::now();
+    while done() < 14 && images(&d).is_empty() && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGKILL);
+    }
+    child.wait().unwrap();
+    let (finished, frames_before) = (done(), images(&d).len());
+    assert!(finished >= 1, "no task finished before the kill");
+    let r = pipov_under(&[], &d, &[&args[..], &["--report", "r.json"]].concat(), &[]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report = read_report(&d.join("r.json"));
+    let kept = kept_tasks(&report);
+    if frames_before == 0 {
+        // The same frames, so the same tasks: every result kept is used.
+        assert!(
+            kept.len() >= finished,
+            "{} kept of {finished}: {kept:?}",
+            kept.len()
+        );
+        if finished > kept.iter().filter(|p| *p == "extents").count() {
+            assert!(kept.iter().any(|p| p != "extents"), "{kept:?}");
+        }
+    }
+    assert!(!tasks.exists(), "the kept results outlive the finished run");
+    std::fs::remove_file(d.join("r.json")).unwrap();
+    let s = stock(&d, &["bounce-small.ini"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
 }

@@ -6,7 +6,6 @@ use std::sync::Arc;
 use std::time::SystemTime;
 
 use super::executor::{Farm, Role, Stop};
-use super::results::{self, HEARTBEAT};
 use super::{FORMAT, PlanFile, VERSION, trust};
 use crate::error::{Error, RenderError};
 use crate::event::{RenderEvent, RenderSummary};
@@ -14,6 +13,7 @@ use crate::job::{Job, Mode, RenderConfig, Resume};
 use crate::options::Environment;
 use crate::plan::marks::Marks;
 use crate::render::{self, manifest::JobRecord};
+use crate::run::results::{self, HEARTBEAT};
 use crate::run::{povray_program, povray_version};
 use crate::scene::analysis::Overrides;
 

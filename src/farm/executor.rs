@@ -9,13 +9,10 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use super::results::{self, Loaded};
 use super::{PlanFile, SCRATCH, Stage};
-use crate::plan::Task;
-use crate::run::{
-    Capacity, Control, Event, Executor, Failure, Pool, PoolConfig, PoolOutcome, WorkOutput,
-    WorkTask, local,
-};
+use crate::run::replay::replay;
+use crate::run::results::{self, Loaded};
+use crate::run::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, local};
 
 /// What the render loop is run for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,7 +88,8 @@ impl Farm {
                 Event::Succeeded {
                     output, seconds, ..
                 } => {
-                    error = results::write(&self.dir, kept, &output, seconds).err();
+                    let target = results::result_dir(&self.dir, id);
+                    error = results::write(&target, kept, &output, seconds).err();
                 }
                 Event::Failed {
                     failure,
@@ -160,7 +158,7 @@ impl Executor for Farm {
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
         let mut left: Vec<(usize, Option<String>)> = Vec::new();
         for w in &derived {
-            match results::load(&self.dir, w) {
+            match results::load(&results::result_dir(&self.dir, w.task.id), w) {
                 Ok(Some(l)) => {
                     loaded.insert(w.task.id, l);
                 }
@@ -255,77 +253,4 @@ impl Executor for Farm {
     fn sized_here(&self) -> bool {
         false
     }
-}
-
-/// The recorded results handed back as a pool's events, in plan order: each task started when
-/// the one before ended, taking the seconds it took on the farm. Cancel and drop requests the
-/// consumer sends are honoured from the next task on, as a pool would: a cancelled task's
-/// result is not handed back.
-fn replay(derived: Vec<WorkTask>, mut loaded: BTreeMap<usize, Loaded>, jobs: usize) -> Pool {
-    type Which = Box<dyn Fn(&Task) -> bool + Send>;
-    Pool::from_fn(move |events, mut control| {
-        let (mut cancelled, mut dropped): (Vec<Which>, Vec<Which>) = (Vec::new(), Vec::new());
-        let mut drain = |cancelled: &mut Vec<Which>, dropped: &mut Vec<Which>| {
-            while let Ok(c) = control.try_recv() {
-                match c {
-                    Control::Cancel(w) => cancelled.push(w),
-                    Control::Drop(w) => dropped.push(w),
-                    Control::Unidle(_) => {}
-                }
-            }
-        };
-        let mut at = 0.0;
-        for (i, w) in derived.iter().enumerate() {
-            let id = w.task.id;
-            let Some(l) = loaded.remove(&id) else {
-                continue;
-            };
-            drain(&mut cancelled, &mut dropped);
-            let hit = |ws: &[Which]| ws.iter().any(|f| f(&w.task));
-            if hit(&cancelled) || hit(&dropped) {
-                continue;
-            }
-            let worker = i % jobs.max(1);
-            let started = Event::Started {
-                task: id,
-                worker,
-                attempt: 1,
-                at,
-                args: Vec::new(),
-                place: None,
-            };
-            // The consumer has handled every event before this one once it takes this.
-            if events.send(started).is_err() {
-                break;
-            }
-            drain(&mut cancelled, &mut dropped);
-            let end = at + l.seconds;
-            let event = if hit(&cancelled) {
-                Event::Failed {
-                    task: id,
-                    worker,
-                    attempt: 1,
-                    at: end,
-                    seconds: l.seconds,
-                    failure: Failure::Cancelled,
-                    will_retry: false,
-                    output: WorkOutput::default(),
-                }
-            } else {
-                Event::Succeeded {
-                    task: id,
-                    worker,
-                    attempt: 1,
-                    at: end,
-                    seconds: l.seconds,
-                    output: l.output,
-                }
-            };
-            at = end;
-            if events.send(event).is_err() {
-                break;
-            }
-        }
-        PoolOutcome::Finished
-    })
 }

@@ -10,7 +10,6 @@
 
 mod commands;
 mod executor;
-mod results;
 mod trust;
 
 use std::path::{Path, PathBuf};

@@ -198,6 +198,9 @@ impl Manifest {
     }
 }
 
+/// In the state directory: the kept results of an interrupted run's tasks.
+pub const TASKS: &str = "tasks";
+
 /// How often a run rewrites its manifest as frames are committed: a frame committed since the
 /// last write is not recorded if the run is killed, and a resumed run renders it again.
 const WRITE_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
@@ -212,6 +215,11 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// Where the kept task results of the run are ([`crate::run::cache`]).
+    pub fn tasks_dir(&self) -> PathBuf {
+        self.state_dir.join(TASKS)
+    }
+
     pub fn new(state_dir: PathBuf, manifest: Manifest) -> std::io::Result<Recorder> {
         manifest.write(&state_dir)?;
         Ok(Recorder {

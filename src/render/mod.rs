@@ -33,6 +33,7 @@ use crate::error::RenderError;
 use crate::event::{RenderEvent, RenderSummary};
 use crate::job::{Job, Mode, RenderConfig, Resume, default_jobs};
 use crate::plan::eligibility::{auto_declines, eligibility};
+use crate::run::cache::{self, Cache};
 use crate::run::{povray_program, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
@@ -124,8 +125,64 @@ pub fn render(
     // dropped (and written) before the locks.
     let mut frames = prepared.frames.clone();
     let mut still_kept = false;
-    let recorder = resume(cfg, prepared, &povray, &mut frames, &mut still_kept, on_event)?
-        .map(RefCell::new);
+    let recorder = resume(
+        cfg,
+        prepared,
+        &povray,
+        &mut frames,
+        &mut still_kept,
+        on_event,
+    )?
+    .map(RefCell::new);
+    // Under `--resume`, every task's result is kept until the run ends, so that a run
+    // interrupted again keeps its reference, probes and windows too.
+    let tasks_kept = recorder.as_ref().map(|r| r.borrow().tasks_dir());
+    let cached;
+    let cfg = match &tasks_kept {
+        Some(dir) => {
+            cached = RenderConfig {
+                executor: std::sync::Arc::new(Cache::new(cfg.executor.clone(), dir.clone())),
+                ..cfg.clone()
+            };
+            &cached
+        }
+        None => cfg,
+    };
+    let kept = Kept {
+        frames,
+        still: still_kept,
+        recorder: &recorder,
+    };
+    let result = render_frames(cfg, prepared, &povray, kept, started, on_event);
+    if let (Ok(_), Some(dir)) = (&result, &tasks_kept) {
+        cache::clear(dir);
+    }
+    result
+}
+
+/// What `--resume` left to render: the frames, whether a still's image is kept, and the
+/// manifest's recorder.
+struct Kept<'a> {
+    frames: Vec<i64>,
+    still: bool,
+    recorder: &'a Option<RefCell<manifest::Recorder>>,
+}
+
+/// [`render`] once the frames to render are known.
+fn render_frames(
+    cfg: &RenderConfig,
+    prepared: &Job,
+    povray: &std::path::Path,
+    kept: Kept,
+    started: Instant,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<RenderSummary, RenderError> {
+    let Kept {
+        mut frames,
+        still: still_kept,
+        recorder,
+    } = kept;
+    let o = &prepared.options;
     let mut recording = |e: RenderEvent| {
         if let Some(r) = &recorder {
             match e {
@@ -320,7 +377,7 @@ pub fn render(
     // One thread per process (`run::worker_invocation`): more processes than cores fill the
     // cores instead.
     let worker = WorkerArgs {
-        povray,
+        povray: povray.to_path_buf(),
         cwd: prepared.env.cwd.clone(),
         user_args: o.args.clone(),
         animation: !prepared.frames.is_empty(),
@@ -425,7 +482,10 @@ fn resume(
             let changed = job.changes_since(&m.job);
             match (changed.is_empty(), cfg.resume) {
                 (true, _) => manifest::Manifest { job, ..m },
-                (false, Resume::Restart) => manifest::Manifest::new(job),
+                (false, Resume::Restart) => {
+                    cache::clear(&state_dir.join(manifest::TASKS));
+                    manifest::Manifest::new(job)
+                }
                 (false, _) => {
                     return Err(RenderError::Resume(format!(
                         "the job changed since the frames in {} were rendered: {}; \

@@ -6,6 +6,7 @@
 //! tests. It emits events and prints nothing; tokio lives here and nowhere else.
 
 mod buffer;
+pub mod cache;
 mod command;
 mod console;
 pub mod digest;
@@ -18,6 +19,8 @@ mod one;
 pub(crate) mod owner;
 pub mod pool;
 mod program;
+pub mod replay;
+pub mod results;
 pub(crate) mod scratch;
 mod work;
 

@@ -181,7 +181,8 @@ impl SceneModel {
                     (Tk::Word, w) if READERS.contains(&w) => i + 1,
                     // #fopen ID "name" read
                     (Tk::Directive, "fopen")
-                        if (s.toks.get(i + 3)).is_some_and(|m| m.kind == Tk::Word && m.text == "read") =>
+                        if (s.toks.get(i + 3))
+                            .is_some_and(|m| m.kind == Tk::Word && m.text == "read") =>
                     {
                         i + 2
                     }
@@ -341,7 +342,10 @@ mod tests {
                  #fopen G \"out.txt\" write\nheight_field { tga concat(\"h\", \".tga\") }\n\
                  box { 0, 1 pigment { image_map { gif \"gone.gif\" } } }\n#include \"i.inc\"\n",
             ),
-            ("i.inc", "sphere { 0, 1 pigment { image_map { png \"map.png\" } } }\n"),
+            (
+                "i.inc",
+                "sphere { 0, 1 pigment { image_map { png \"map.png\" } } }\n",
+            ),
             ("map.png", "x"),
             ("font.ttf", "x"),
             ("data.txt", "1"),
@@ -353,8 +357,14 @@ mod tests {
             .collect();
         assert_eq!(names, ["map.png", "font.ttf", "data.txt"]);
         assert_eq!(unlisted.len(), 2, "{unlisted:?}");
-        assert!(unlisted[0].starts_with("tga at s.pov:6: a computed"), "{unlisted:?}");
-        assert!(unlisted[1].contains("\"gone.gif\" at s.pov:7: not found"), "{unlisted:?}");
+        assert!(
+            unlisted[0].starts_with("tga at s.pov:6: a computed"),
+            "{unlisted:?}"
+        );
+        assert!(
+            unlisted[1].contains("\"gone.gif\" at s.pov:7: not found"),
+            "{unlisted:?}"
+        );
     }
 
     /// Nothing reads a scene file after the model: with the files gone, the analysis, the

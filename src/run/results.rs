@@ -1,14 +1,15 @@
-//! A farm task's result in `DIR/results/K/`: the images POV-Ray wrote, its streams, and
+//! A task's result kept on disk: a farm task's in `DIR/results/K/`, a task of an interrupted run
+//! in `.pipov/tasks/KEY/` ([`super::cache`]): the images POV-Ray wrote, its streams, and
 //! `result.txt` (JSON: the task as derived, the attempt's seconds, every image's SHA-256),
 //! written into a temporary directory renamed into place, so that a result is whole or absent.
-//! Also the heartbeat (`DIR/running/K`) and the failure (`DIR/failed/K`) of a task.
+//! Also the heartbeat (`DIR/running/K`) and the failure (`DIR/failed/K`) of a farm task.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::run::digest::sha256_hex;
-use crate::run::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
+use super::digest::sha256_hex;
+use super::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
 
 /// The record in a result directory (a `.txt`, so that it is never taken for an image).
 const RECORD: &str = "result.txt";
@@ -34,11 +35,13 @@ pub struct Loaded {
     pub seconds: f64,
 }
 
+/// A farm plan's results.
 pub fn results_dir(dir: &Path) -> PathBuf {
     dir.join("results")
 }
 
-fn result_dir(dir: &Path, id: usize) -> PathBuf {
+/// Farm task `id`'s result directory.
+pub fn result_dir(dir: &Path, id: usize) -> PathBuf {
     results_dir(dir).join(id.to_string())
 }
 
@@ -46,16 +49,21 @@ pub fn has_result(dir: &Path, id: usize) -> bool {
     result_dir(dir, id).join(RECORD).is_file()
 }
 
-/// Write task `work`'s result (`work` as derived, with [`super::SCRATCH`] for the scratch
-/// directory). A result already there stays (running a task twice is harmless).
-pub fn write(dir: &Path, work: &WorkTask, output: &WorkOutput, seconds: f64) -> Result<(), String> {
-    let results = results_dir(dir);
+/// Write task `work`'s result at `target` (`work` as derived, with the scratch directory
+/// written as `{scratch}`). A result already there stays (running a task twice is harmless).
+pub fn write(
+    target: &Path,
+    work: &WorkTask,
+    output: &WorkOutput,
+    seconds: f64,
+) -> Result<(), String> {
+    let results = target.parent().unwrap_or(Path::new("."));
     let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    std::fs::create_dir_all(&results).map_err(|e| err(&results, e))?;
+    std::fs::create_dir_all(results).map_err(|e| err(results, e))?;
     let tmp = tempfile::Builder::new()
         .prefix(&format!(".new.{}.", work.task.id))
-        .tempdir_in(&results)
-        .map_err(|e| err(&results, e))?;
+        .tempdir_in(results)
+        .map_err(|e| err(results, e))?;
     let put = |name: &str, bytes: &[u8]| {
         let p = tmp.path().join(name);
         std::fs::write(&p, bytes).map_err(|e| err(&p, e))
@@ -75,28 +83,26 @@ pub fn write(dir: &Path, work: &WorkTask, output: &WorkOutput, seconds: f64) -> 
         work: work.clone(),
         seconds,
         images,
-        host: crate::run::owner::Owner::current().host,
+        host: super::owner::Owner::current().host,
     };
     let text = serde_json::to_string_pretty(&record).expect("records serialise");
     put(RECORD, text.as_bytes())?;
     let path = tmp.path().to_path_buf();
-    let target = result_dir(dir, work.task.id);
-    match std::fs::rename(&path, &target) {
+    match std::fs::rename(&path, target) {
         Ok(()) => {
             let _ = tmp.keep();
             Ok(())
         }
         // Another run of the same task finished first: its result stays.
-        Err(_) if has_result(dir, work.task.id) => Ok(()),
-        Err(e) => Err(err(&target, e)),
+        Err(_) if target.join(RECORD).is_file() => Ok(()),
+        Err(e) => Err(err(target, e)),
     }
 }
 
 /// Task `work`'s result if there is one: Ok(None) if absent, an error naming what is wrong if
 /// it is not the result of this task (another task's, an image changed since, one that does not
 /// decode or has the wrong size).
-pub fn load(dir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
-    let rdir = result_dir(dir, work.task.id);
+pub fn load(rdir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
     let record = rdir.join(RECORD);
     let bytes = match std::fs::read(&record) {
         Ok(b) => b,
@@ -111,7 +117,7 @@ pub fn load(dir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
     if !(r.seconds.is_finite() && r.seconds >= 0.0) {
         return Err(format!("{}: bad seconds {}", record.display(), r.seconds));
     }
-    let (mut output, checked) = collect(&rdir, &work.expect, true);
+    let (mut output, checked) = collect(rdir, &work.expect, true);
     checked.map_err(|why| format!("{}: {why}", rdir.display()))?;
     let mut names: Vec<&str> = output.images.iter().map(|i| i.name.as_str()).collect();
     names.sort();
@@ -164,7 +170,7 @@ pub fn heartbeat(dir: &Path, id: usize) -> Heartbeat {
     let beat = path.clone();
     let line = format!(
         "{} {}\n",
-        crate::run::owner::Owner::current().host,
+        super::owner::Owner::current().host,
         std::process::id()
     );
     let thread = std::thread::spawn(move || {
@@ -209,6 +215,19 @@ mod tests {
     use crate::plan::Task;
     use crate::run::{Expect, ImageFile};
 
+    fn write_in(
+        dir: &Path,
+        work: &WorkTask,
+        output: &WorkOutput,
+        seconds: f64,
+    ) -> Result<(), String> {
+        write(&result_dir(dir, work.task.id), work, output, seconds)
+    }
+
+    fn load_in(dir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
+        load(&result_dir(dir, work.task.id), work)
+    }
+
     fn work(id: usize) -> WorkTask {
         WorkTask {
             task: Task {
@@ -236,21 +255,25 @@ mod tests {
             warnings: String::new(),
             stderr: "s".into(),
         };
-        assert!(load(d.path(), &work(3)).unwrap().is_none());
-        write(d.path(), &work(3), &out, 1.5).unwrap();
-        let back = load(d.path(), &work(3)).unwrap().unwrap();
+        assert!(load_in(d.path(), &work(3)).unwrap().is_none());
+        write_in(d.path(), &work(3), &out, 1.5).unwrap();
+        let back = load_in(d.path(), &work(3)).unwrap().unwrap();
         assert_eq!(back.output, out);
         assert_eq!(back.seconds, 1.5);
         // Written twice: the first stays.
-        write(d.path(), &work(3), &out, 9.0).unwrap();
-        assert_eq!(load(d.path(), &work(3)).unwrap().unwrap().seconds, 1.5);
+        write_in(d.path(), &work(3), &out, 9.0).unwrap();
+        assert_eq!(load_in(d.path(), &work(3)).unwrap().unwrap().seconds, 1.5);
         // Another task's derivation does not take it.
         let mut other = work(3);
         other.pass_args.push("+W2".into());
-        assert!(load(d.path(), &other).unwrap_err().contains("another task"));
-        std::fs::write(d.path().join("results/3/p.png"), b"edited").unwrap();
         assert!(
-            load(d.path(), &work(3))
+            load_in(d.path(), &other)
+                .unwrap_err()
+                .contains("another task")
+        );
+        std::fs::write_in(d.path().join("results/3/p.png"), b"edited").unwrap();
+        assert!(
+            load_in(d.path(), &work(3))
                 .unwrap_err()
                 .contains("changed since")
         );

@@ -1,0 +1,196 @@
+//! The results of a run's tasks kept for a later `--resume` (`.pipov/tasks/KEY/`, beside the
+//! frames): an interrupted incremental run's reference windows, extents and probes, and the
+//! windows of frames it had not finished, are not rendered again. A task's key is the SHA-256 of
+//! everything its output depends on besides the job (which the manifest proves unchanged): the
+//! task as the worker gets it (frames, window, the pass's arguments with the scratch directory
+//! written as `{scratch}`, the output expected), POV-Ray's arguments, and the bytes of every
+//! file of the pass directories its arguments name (the pass scenes pipov wrote, which include
+//! only files of their own directory and the user's). A result is kept only when POV-Ray ended
+//! well and its output was whole ([`super::results`] checks it again when read).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::replay::{Requests, replay_into};
+use super::results::{self, Loaded};
+use super::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
+
+/// In a task's arguments: where the scratch directory of the run that derived it is.
+const SCRATCH: &str = "{scratch}";
+
+/// An executor that hands back the kept result of every task that has one (as attempt 0) and
+/// runs the rest with `inner`, keeping their results.
+#[derive(Debug)]
+pub struct Cache {
+    inner: Arc<dyn Executor>,
+    dir: PathBuf,
+}
+
+impl Cache {
+    pub fn new(inner: Arc<dyn Executor>, dir: PathBuf) -> Cache {
+        Cache { inner, dir }
+    }
+}
+
+/// `work` as a run in another scratch directory would derive it (the id is the run's own).
+fn normalized(work: &WorkTask, scratch: &str) -> WorkTask {
+    let mut w = work.clone();
+    w.task.id = 0;
+    w.pass_args = (w.pass_args.iter())
+        .map(|a| a.replace(scratch, SCRATCH))
+        .collect();
+    w
+}
+
+/// The task's key, or None if a file it reads cannot be read (the task is not kept).
+fn key(work: &WorkTask, config: &PoolConfig) -> Option<String> {
+    let scratch_dir = &config.scratch;
+    let scratch = scratch_dir.to_string_lossy();
+    let norm = normalized(work, &scratch);
+    let mut text = serde_json::to_string(&norm).ok()?;
+    text += &serde_json::to_string(&config.worker.user_args).ok()?;
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for a in &norm.pass_args {
+        let mut rest = a.as_str();
+        while let Some(i) = rest.find(SCRATCH) {
+            let after = rest[i + SCRATCH.len()..].trim_start_matches('/');
+            let first = after.split('/').next().unwrap_or("");
+            let first = first.split_whitespace().next().unwrap_or("");
+            if !first.is_empty() && !dirs.iter().any(|d| d.ends_with(first)) {
+                dirs.push(scratch_dir.join(first));
+            }
+            rest = &rest[i + SCRATCH.len()..];
+        }
+    }
+    dirs.sort();
+    for d in dirs {
+        for file in files_under(&d)? {
+            let bytes = std::fs::read(&file).ok()?;
+            // Absolute paths into the scratch directory differ from run to run.
+            let bytes = String::from_utf8_lossy(&bytes).replace(&*scratch, SCRATCH);
+            let rel = file.strip_prefix(scratch_dir).ok()?;
+            text += &format!(
+                "\n{}\n{}",
+                rel.display(),
+                digest::sha256_hex(bytes.as_bytes())
+            );
+        }
+    }
+    Some(digest::sha256_hex(text.as_bytes()))
+}
+
+/// Every file under `path` (itself, if it is one), in the order of their paths.
+fn files_under(path: &Path) -> Option<Vec<PathBuf>> {
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    if !meta.is_dir() {
+        return Some(vec![path.to_path_buf()]);
+    }
+    let mut entries: Vec<PathBuf> = (std::fs::read_dir(path).ok()?)
+        .map(|e| e.map(|e| e.path()))
+        .collect::<Result<_, _>>()
+        .ok()?;
+    entries.sort();
+    let mut out = Vec::new();
+    for e in entries {
+        out.extend(files_under(&e)?);
+    }
+    Some(out)
+}
+
+impl Executor for Cache {
+    fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
+        let scratch = config.scratch.to_string_lossy().into_owned();
+        let keys: BTreeMap<usize, (PathBuf, WorkTask)> = (tasks.iter())
+            .filter_map(|w| {
+                let k = key(w, &config)?;
+                Some((w.task.id, (self.dir.join(k), normalized(w, &scratch))))
+            })
+            .collect();
+        let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
+        for (id, (dir, norm)) in &keys {
+            if let Ok(Some(l)) = results::load(dir, norm) {
+                loaded.insert(*id, l);
+            }
+        }
+        let inner = self.inner.clone();
+        Pool::from_fn(move |events, mut control| {
+            let mut requests = Requests::default();
+            let (kept, rest): (Vec<WorkTask>, Vec<WorkTask>) = tasks
+                .into_iter()
+                .partition(|w| loaded.contains_key(&w.task.id));
+            let jobs = config.jobs;
+            if !replay_into(
+                &events,
+                &mut control,
+                &mut requests,
+                &kept,
+                &mut loaded,
+                jobs,
+                0,
+            ) {
+                return PoolOutcome::Finished;
+            }
+            requests.drain(&mut control);
+            let rest: Vec<WorkTask> = (rest.into_iter())
+                .filter(|w| !requests.leaves_out(&w.task))
+                .collect();
+            if rest.is_empty() {
+                return PoolOutcome::Finished;
+            }
+            let pool = inner.start(rest, config);
+            // The consumer's requests go on to the pool that runs the rest (this thread ends
+            // when the consumer drops its sender).
+            let forward = pool.control.clone();
+            std::thread::spawn(move || {
+                while let Some(c) = control.blocking_recv() {
+                    if forward.send(c).is_err() {
+                        break;
+                    }
+                }
+            });
+            for event in pool.events.iter() {
+                if let Event::Succeeded {
+                    task,
+                    seconds,
+                    output,
+                    ..
+                } = &event
+                    && let Some((dir, norm)) = keys.get(task)
+                {
+                    // Best effort: a result not kept is rendered again by a later resume.
+                    let _ = results::write(dir, norm, output, *seconds);
+                }
+                if events.send(event).is_err() {
+                    break;
+                }
+            }
+            pool.join()
+        })
+    }
+
+    fn capacity(&self, jobs: usize) -> Capacity {
+        self.inner.capacity(jobs)
+    }
+
+    fn check_inputs(&self, files: &[PathBuf]) -> Result<(), String> {
+        self.inner.check_inputs(files)
+    }
+
+    fn cores(&self) -> usize {
+        self.inner.cores()
+    }
+
+    fn writes_frames(&self) -> bool {
+        self.inner.writes_frames()
+    }
+
+    fn sized_here(&self) -> bool {
+        self.inner.sized_here()
+    }
+}
+
+/// Remove the kept results (`--restart`, or a run that finished).
+pub fn clear(dir: &Path) {
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -1,0 +1,128 @@
+//! Results recorded earlier handed back as a pool's events, as if the tasks ran now: a farm
+//! plan's results (`farm`), an interrupted run's kept results ([`super::cache`]).
+
+use std::collections::BTreeMap;
+use std::sync::mpsc::SyncSender;
+
+use tokio::sync::mpsc::UnboundedReceiver;
+
+use super::results::Loaded;
+use super::{Control, Event, Failure, Pool, PoolOutcome, WorkOutput, WorkTask};
+use crate::plan::Task;
+
+/// Which tasks a request names.
+pub type Which = Box<dyn Fn(&Task) -> bool + Send>;
+
+/// The cancel and drop requests received so far.
+#[derive(Default)]
+pub struct Requests {
+    cancelled: Vec<Which>,
+    dropped: Vec<Which>,
+}
+
+impl Requests {
+    /// Take every request sent so far.
+    pub fn drain(&mut self, control: &mut UnboundedReceiver<Control>) {
+        while let Ok(c) = control.try_recv() {
+            match c {
+                Control::Cancel(w) => self.cancelled.push(w),
+                Control::Drop(w) => self.dropped.push(w),
+                Control::Unidle(_) => {}
+            }
+        }
+    }
+
+    pub fn cancels(&self, t: &Task) -> bool {
+        self.cancelled.iter().any(|f| f(t))
+    }
+
+    /// Whether a task not started yet is to be left out.
+    pub fn leaves_out(&self, t: &Task) -> bool {
+        self.cancels(t) || self.dropped.iter().any(|f| f(t))
+    }
+}
+
+/// The recorded results handed back as a pool's events, in plan order: each task started when
+/// the one before ended, taking the seconds it took when it ran. Cancel and drop requests the
+/// consumer sends are honoured from the next task on, as a pool would: a cancelled task's
+/// result is not handed back. `attempt`: the attempt number the events carry (0: a result of
+/// an earlier run, kept). False if the consumer went away.
+pub fn replay_into(
+    events: &SyncSender<Event>,
+    control: &mut UnboundedReceiver<Control>,
+    requests: &mut Requests,
+    tasks: &[WorkTask],
+    loaded: &mut BTreeMap<usize, Loaded>,
+    jobs: usize,
+    attempt: u32,
+) -> bool {
+    let mut at = 0.0;
+    for (i, w) in tasks.iter().enumerate() {
+        let id = w.task.id;
+        let Some(l) = loaded.remove(&id) else {
+            continue;
+        };
+        requests.drain(control);
+        if requests.leaves_out(&w.task) {
+            continue;
+        }
+        let worker = i % jobs.max(1);
+        let started = Event::Started {
+            task: id,
+            worker,
+            attempt,
+            at,
+            args: Vec::new(),
+            place: None,
+        };
+        // The consumer has handled every event before this one once it takes this.
+        if events.send(started).is_err() {
+            return false;
+        }
+        requests.drain(control);
+        let end = at + l.seconds;
+        let event = if requests.cancels(&w.task) {
+            Event::Failed {
+                task: id,
+                worker,
+                attempt,
+                at: end,
+                seconds: l.seconds,
+                failure: Failure::Cancelled,
+                will_retry: false,
+                output: WorkOutput::default(),
+            }
+        } else {
+            Event::Succeeded {
+                task: id,
+                worker,
+                attempt,
+                at: end,
+                seconds: l.seconds,
+                output: l.output,
+            }
+        };
+        at = end;
+        if events.send(event).is_err() {
+            return false;
+        }
+    }
+    true
+}
+
+/// A pool that hands back the recorded results of `tasks` ([`replay_into`]) and ends.
+pub fn replay(tasks: Vec<WorkTask>, mut loaded: BTreeMap<usize, Loaded>, jobs: usize) -> Pool {
+    Pool::from_fn(move |events, mut control| {
+        let mut requests = Requests::default();
+        replay_into(
+            &events,
+            &mut control,
+            &mut requests,
+            &tasks,
+            &mut loaded,
+            jobs,
+            1,
+        );
+        PoolOutcome::Finished
+    })
+}
