@@ -271,7 +271,7 @@ mod tests {
                 .unwrap_err()
                 .contains("another task")
         );
-        std::fs::write_in(d.path().join("results/3/p.png"), b"edited").unwrap();
+        std::fs::write(d.path().join("results/3/p.png"), b"edited").unwrap();
         assert!(
             load_in(d.path(), &work(3))
                 .unwrap_err()
