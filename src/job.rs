@@ -201,6 +201,9 @@ pub struct RenderConfig {
     pub executor: std::sync::Arc<dyn crate::run::Executor>,
     /// `--resume` (and `--restart`): keep the frames the manifest proves good.
     pub resume: Resume,
+    /// The reach probe's marker nonce (None: a fresh random one); a farm plan's own, so that
+    /// every machine derives the same probe and reads its markers.
+    pub reach_nonce: Option<String>,
 }
 
 /// Whether a run keeps the frames of an earlier run of the same job (`--resume`).
@@ -229,6 +232,7 @@ impl RenderConfig {
             worker_cap: None,
             executor: crate::run::default_executor(),
             resume: Resume::Off,
+            reach_nonce: None,
         }
     }
 }

@@ -423,3 +423,17 @@ fn a_task_run_from_another_directory_is_refused() {
         stderr(&r)
     );
 }
+
+/// The reach probe is a stage too, and every machine reads its markers (the plan's nonce):
+/// the scene's guarded `#fopen ... write` never runs, so it renders incrementally, as
+/// `pipov render` would.
+#[test]
+fn the_reach_probe_is_a_stage_and_its_answer_holds_on_every_machine() {
+    let dir = copy_scene("scenes/matrix/guarded-fopen-off");
+    let d = dir.path();
+    let ini = "guarded-fopen-off.ini";
+    let phases = farm(d, &[ini, "--mode", "incremental"]);
+    assert_eq!(phases, ["reach", "extents", "windows"]);
+    assert!(!d.join("frames.log").exists());
+    check_against_stock(d, &[ini]);
+}

@@ -82,6 +82,7 @@ pub fn plan(req: &PlanRequest) -> Result<String, Error> {
         overrides: req.overrides.clone(),
         count: req.count.max(1),
         attempts: req.attempts.max(1),
+        nonce: crate::passes::reach_nonce(),
         job: record(&job, req.mode, req.marks, &povray),
         stages: Vec::new(),
         complete: false,
@@ -316,12 +317,14 @@ fn drive(
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> (Result<RenderSummary, RenderError>, Arc<Farm>) {
     let (mode, marks, count, attempts) = (plan.mode, plan.marks, plan.count, plan.attempts);
+    let nonce = plan.nonce.clone();
     let farm = Arc::new(Farm::new(dir.to_path_buf(), plan, role));
     let cfg = RenderConfig {
         jobs: Some(count),
         marks,
         max_attempts: attempts,
         resume: Resume::Off,
+        reach_nonce: Some(nonce),
         executor: farm.clone(),
         ..RenderConfig::new(mode, povray.to_path_buf())
     };

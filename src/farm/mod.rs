@@ -54,6 +54,8 @@ pub struct PlanFile {
     pub count: usize,
     /// Attempts per task on the machine that runs it.
     pub attempts: u32,
+    /// The reach probe's marker nonce, the same for every machine (hex).
+    pub nonce: String,
     /// The job as `--resume` records it: the resolved options, POV-Ray's version, the SHA-256
     /// of every input the scan lists.
     pub job: JobRecord,

@@ -118,6 +118,9 @@ pub(super) fn check_plan(plan: &PlanFile, dir: &Path, cwd: &Path) -> Result<(), 
     if plan.count == 0 || plan.attempts == 0 {
         return field("count", "must be at least 1".into());
     }
+    if plan.nonce.is_empty() || !plan.nonce.chars().all(|c| c.is_ascii_hexdigit()) {
+        return field("nonce", "must be hex digits".into());
+    }
     if !plan.pipov.is_absolute() {
         return field("pipov", "must be an absolute path".into());
     }

@@ -220,7 +220,7 @@ fn probe(
         Err(e) => return fail(e),
     };
     let s = scratch.path();
-    let nonce = passes::reach_nonce();
+    let nonce = cfg.reach_nonce.clone().unwrap_or_else(passes::reach_nonce);
     let main = match passes::write_reach(&p.scene, asked, &nonce, &s.join("reach")) {
         Ok(m) => m,
         Err(e) => {

@@ -37,6 +37,7 @@ fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
         worker_cap: None,
         executor: Arc::new(fake),
         resume: crate::job::Resume::Off,
+        reach_nonce: None,
     }
 }
 

@@ -111,6 +111,13 @@ pub fn load(rdir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
     };
     let r: Record =
         serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", record.display()))?;
+    // Only plain files: a link would have the images read from wherever it points.
+    for entry in std::fs::read_dir(rdir).map_err(|e| format!("{}: {e}", rdir.display()))? {
+        let entry = entry.map_err(|e| format!("{}: {e}", rdir.display()))?;
+        if !entry.file_type().is_ok_and(|t| t.is_file()) {
+            return Err(format!("{}: not a plain file", entry.path().display()));
+        }
+    }
     if r.work != *work {
         return Err(format!("{} is the result of another task", rdir.display()));
     }
@@ -272,6 +279,13 @@ mod tests {
                 .contains("another task")
         );
         std::fs::write(d.path().join("results/3/p.png"), b"edited").unwrap();
+        std::os::unix::fs::symlink("/etc/hostname", d.path().join("results/3/q.png")).unwrap();
+        assert!(
+            load_in(d.path(), &work(3))
+                .unwrap_err()
+                .contains("not a plain file")
+        );
+        std::fs::remove_file(d.path().join("results/3/q.png")).unwrap();
         assert!(
             load_in(d.path(), &work(3))
                 .unwrap_err()
