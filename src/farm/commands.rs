@@ -371,5 +371,6 @@ fn stopped(plan: &PlanFile, stop: Stop) -> Error {
             listed(plan, &left)
         )),
         Stop::Ran { id, .. } => farm_err(format!("task {id} stopped")),
+        Stop::Interrupted => Error::Render(RenderError::Interrupted),
     }
 }

@@ -42,6 +42,8 @@ pub(super) enum Stop {
         already: bool,
         error: Option<String>,
     },
+    /// Task K was stopped by SIGINT or SIGTERM (its POV-Ray with it).
+    Interrupted,
     /// Task K's stage is not the first without results.
     NotReady { id: usize, waiting: String },
     /// The plan does not hold the tasks its job gives.
@@ -99,10 +101,9 @@ impl Farm {
                 _ => {}
             }
         }
-        let error = match pool.join() {
-            PoolOutcome::Interrupted(s) => Some(format!("stopped by signal {s}")),
-            PoolOutcome::Finished => error,
-        };
+        if let PoolOutcome::Interrupted(_) = pool.join() {
+            return Stop::Interrupted;
+        }
         let failed = results::failure_path(&self.dir, id);
         match &error {
             Some(why) => {
