@@ -194,3 +194,82 @@ impl Executor for Cache {
 pub fn clear(dir: &Path) {
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::Task;
+    use crate::run::{Expect, WorkerArgs};
+
+    fn config(scratch: &Path) -> PoolConfig {
+        PoolConfig {
+            jobs: 1,
+            max_attempts: 1,
+            task_timeout: None,
+            scratch: scratch.to_path_buf(),
+            stagger: std::time::Duration::ZERO,
+            worker: WorkerArgs {
+                povray: "povray".into(),
+                cwd: "/".into(),
+                user_args: vec!["s.ini".into()],
+                animation: true,
+            },
+        }
+    }
+
+    fn probe(scratch: &Path, id: usize) -> WorkTask {
+        WorkTask {
+            task: Task {
+                id,
+                frames: None,
+                window: None,
+                weight: 1,
+            },
+            pass_args: vec![
+                format!("+I{}/probe-1/s.pov", scratch.display()),
+                "+FN16".into(),
+            ],
+            expect: Expect::OneImage,
+            idle: false,
+        }
+    }
+
+    fn pass(scratch: &Path, dobs: &str) {
+        let d = scratch.join("probe-1");
+        std::fs::create_dir_all(&d).unwrap();
+        let inc = format!("#include \"{}/probe-1/dobs.inc\"\n", scratch.display());
+        std::fs::write(d.join("s.pov"), inc).unwrap();
+        std::fs::write(d.join("dobs.inc"), dobs).unwrap();
+    }
+
+    /// The same task over the same pass files in another run's scratch directory (another
+    /// id, the files naming their own directory) has the same key; another byte in any file
+    /// of its pass, or other POV-Ray arguments, another key.
+    #[test]
+    fn a_key_is_the_task_and_its_pass_files_wherever_the_scratch_directory_is() {
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        pass(a.path(), "box { 0, 1 }");
+        pass(b.path(), "box { 0, 1 }");
+        let ka = key(&probe(a.path(), 3), &config(a.path())).unwrap();
+        assert_eq!(
+            Some(&ka),
+            key(&probe(b.path(), 7), &config(b.path())).as_ref()
+        );
+        pass(b.path(), "box { 0, 2 }");
+        assert_ne!(
+            Some(&ka),
+            key(&probe(b.path(), 7), &config(b.path())).as_ref()
+        );
+        let mut other = config(a.path());
+        other.worker.user_args.push("+W2".into());
+        assert_ne!(Some(&ka), key(&probe(a.path(), 3), &other).as_ref());
+        let mut window = probe(a.path(), 3);
+        window.task.window = Some(crate::plan::Window {
+            start_row: 1,
+            end_row: 2,
+            start_col: 1,
+            end_col: 2,
+        });
+        assert_ne!(Some(ka), key(&window, &config(a.path())));
+    }
+}

@@ -126,3 +126,85 @@ pub fn replay(tasks: Vec<WorkTask>, mut loaded: BTreeMap<usize, Loaded>, jobs: u
         PoolOutcome::Finished
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::{Expect, Pool};
+
+    fn work(id: usize) -> WorkTask {
+        WorkTask::frames(
+            Task {
+                id,
+                frames: None,
+                window: None,
+                weight: 1,
+            },
+            Expect::Exit,
+        )
+    }
+
+    fn loaded(ids: &[usize]) -> BTreeMap<usize, Loaded> {
+        (ids.iter())
+            .map(|&id| {
+                let output = WorkOutput {
+                    debug: format!("task {id}"),
+                    ..WorkOutput::default()
+                };
+                (
+                    id,
+                    Loaded {
+                        output,
+                        seconds: 1.5,
+                    },
+                )
+            })
+            .collect()
+    }
+
+    /// Every result in plan order, each task starting when the one before ended; a cancel the
+    /// consumer sends while it handles a task's result holds from the next task on.
+    #[test]
+    fn results_come_back_in_order_and_a_cancel_holds_from_the_next_task() {
+        let pool: Pool = replay((0..4).map(work).collect(), loaded(&[0, 1, 2, 3]), 2);
+        let mut seen = Vec::new();
+        for event in pool.events.iter() {
+            match event {
+                Event::Started {
+                    task, at, attempt, ..
+                } => {
+                    assert_eq!(at, 1.5 * task as f64);
+                    assert_eq!(attempt, 1);
+                }
+                Event::Succeeded { task, output, .. } => {
+                    assert_eq!(output.debug, format!("task {task}"));
+                    seen.push(task);
+                    if task == 1 {
+                        let c = Control::Cancel(Box::new(|t: &Task| t.id >= 3));
+                        assert!(pool.control.send(c).is_ok());
+                    }
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        assert_eq!(pool.join(), PoolOutcome::Finished);
+        assert_eq!(
+            seen,
+            [0, 1, 2],
+            "task 3 was cancelled after task 1's result"
+        );
+    }
+
+    /// Tasks without a recorded result are not handed back at all.
+    #[test]
+    fn only_recorded_results_come_back() {
+        let pool = replay((0..3).map(work).collect(), loaded(&[1]), 1);
+        let ids: Vec<usize> = (pool.events.iter())
+            .filter_map(|e| match e {
+                Event::Succeeded { task, .. } => Some(task),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(ids, [1]);
+    }
+}
