@@ -241,13 +241,10 @@ fn an_edited_result_is_listed_and_rendered_again_before_any_frame_is_written() {
         stderr(&a)
     );
     assert!(images(d).is_empty(), "{:?}", images(d));
-    // The listed command, once the bad result is gone, mends it.
-    std::fs::remove_dir_all(&result).unwrap();
-    assert!(
-        pipov(d, &["task", "tasks", &id.to_string()])
-            .status
-            .success()
-    );
+    // The listed command replaces the bad result.
+    let t = pipov(d, &["task", "tasks", &id.to_string()]);
+    assert!(t.status.success(), "{}", stderr(&t));
+    assert!(stdout(&t).contains("done"), "{}", stdout(&t));
     let a = pipov(d, &["assemble", "tasks", "--quiet"]);
     assert!(a.status.success(), "{}", stderr(&a));
     check_against_stock(d, &["orbit.ini"]);

@@ -180,8 +180,10 @@ impl Executor for Farm {
             let n = stage.number;
             drop(plan);
             return self.stopped(Stop::Refused(format!(
-                "stage {n} of the plan is not what its job gives ({what} differs): \
-                 the plan was changed, or the scene or POV-Ray since it was made"
+                "stage {n} of the plan is not what its job gives ({what} differs): the plan \
+                 was changed, or the scene or POV-Ray since it was made, or a task of an \
+                 earlier stage was run again after this stage was planned (the stages after \
+                 it follow from its first result): make a new plan"
             )));
         }
         let known = known.map(|s| s.number);

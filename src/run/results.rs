@@ -88,15 +88,23 @@ pub fn write(
     let text = serde_json::to_string_pretty(&record).expect("records serialise");
     put(RECORD, text.as_bytes())?;
     let path = tmp.path().to_path_buf();
-    match std::fs::rename(&path, target) {
-        Ok(()) => {
-            let _ = tmp.keep();
-            Ok(())
+    if std::fs::rename(&path, target).is_err() {
+        // Another run of the same task finished first: its result stays. One that is not this
+        // task's whole result (edited, truncated) is replaced.
+        if let Ok(Some(_)) = load(target, work) {
+            return Ok(());
         }
-        // Another run of the same task finished first: its result stays.
-        Err(_) if target.join(RECORD).is_file() => Ok(()),
-        Err(e) => Err(err(target, e)),
+        if std::fs::symlink_metadata(target).is_ok() {
+            let gone = match std::fs::symlink_metadata(target) {
+                Ok(m) if m.is_dir() => std::fs::remove_dir_all(target),
+                _ => std::fs::remove_file(target),
+            };
+            gone.map_err(|e| err(target, e))?;
+        }
+        std::fs::rename(&path, target).map_err(|e| err(target, e))?;
     }
+    let _ = tmp.keep();
+    Ok(())
 }
 
 /// Task `work`'s result if there is one: Ok(None) if absent, an error naming what is wrong if
@@ -270,6 +278,10 @@ mod tests {
         // Written twice: the first stays.
         write_in(d.path(), &work(3), &out, 9.0).unwrap();
         assert_eq!(load_in(d.path(), &work(3)).unwrap().unwrap().seconds, 1.5);
+        // A result that is not whole is replaced.
+        std::fs::write(d.path().join("results/3/p.png"), b"cut").unwrap();
+        write_in(d.path(), &work(3), &out, 2.5).unwrap();
+        assert_eq!(load_in(d.path(), &work(3)).unwrap().unwrap().seconds, 2.5);
         // Another task's derivation does not take it.
         let mut other = work(3);
         other.pass_args.push("+W2".into());
