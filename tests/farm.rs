@@ -434,3 +434,35 @@ fn the_reach_probe_is_a_stage_and_its_answer_holds_on_every_machine() {
     assert!(!d.join("frames.log").exists());
     check_against_stock(d, &[ini]);
 }
+
+/// While a task runs, `pipov status` counts it as running, with its host and PID (its
+/// heartbeat); once it is done, as done, and the heartbeat is gone.
+#[test]
+fn status_shows_a_running_task_by_its_heartbeat() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path();
+    let p = plan(d, &["demo.ini", "+KFF2", "--mode", "complete"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let id = stage_ids(d, 1)[0].to_string();
+    let mut task = Command::new(pipov_bin())
+        .args(["task", "tasks", &id])
+        .current_dir(d)
+        .spawn()
+        .unwrap();
+    let pid = task.id().to_string();
+    let t0 = std::time::Instant::now();
+    let mut seen = String::new();
+    while t0.elapsed() < std::time::Duration::from_secs(60) {
+        seen = stdout(&pipov(d, &["status", "tasks"]));
+        if seen.contains(" 1 running") || task.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(seen.contains(&format!("running {id} (")), "{seen}");
+    assert!(seen.contains(&format!(" {pid}, ")), "{seen}");
+    assert!(task.wait().unwrap().success());
+    let s = stdout(&pipov(d, &["status", "tasks"]));
+    assert!(s.contains(" 1 done, 0 running"), "{s}");
+    assert!(!d.join(format!("tasks/running/{id}")).exists());
+}
