@@ -9,7 +9,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use super::{PlanFile, SCRATCH, Stage};
+use super::{PlanFile, Stage};
+use crate::run::cache::scratch_named;
 use crate::run::replay::replay;
 use crate::run::results::{self, Loaded};
 use crate::run::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, local};
@@ -125,16 +126,6 @@ impl Farm {
     }
 }
 
-/// `work` with the scratch directory `scratch` written as [`SCRATCH`] in its arguments.
-pub(super) fn normalized(work: &WorkTask, scratch: &str) -> WorkTask {
-    WorkTask {
-        pass_args: (work.pass_args.iter())
-            .map(|a| a.replace(scratch, SCRATCH))
-            .collect(),
-        ..work.clone()
-    }
-}
-
 /// Where a stage and the tasks derived for it first differ, if they do.
 fn mismatch(stage: &Stage, derived: &[WorkTask], user_args: &[String]) -> Option<String> {
     if stage.user_args != user_args {
@@ -155,7 +146,7 @@ fn mismatch(stage: &Stage, derived: &[WorkTask], user_args: &[String]) -> Option
 impl Executor for Farm {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
         let scratch = config.scratch.to_string_lossy().into_owned();
-        let derived: Vec<WorkTask> = tasks.iter().map(|w| normalized(w, &scratch)).collect();
+        let derived: Vec<WorkTask> = tasks.iter().map(|w| scratch_named(w, &scratch)).collect();
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
         let mut left: Vec<(usize, Option<String>)> = Vec::new();
         for w in &derived {

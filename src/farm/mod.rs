@@ -31,7 +31,7 @@ pub const FORMAT: &str = "pipov farm plan";
 /// The plan format's version; another is refused.
 pub const VERSION: u32 = 1;
 /// In a stage's tasks' arguments: where the scratch directory of whoever derives them is.
-pub const SCRATCH: &str = "{scratch}";
+pub use crate::run::cache::SCRATCH;
 
 /// `DIR/plan.json` (docs/plan-schema.json).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

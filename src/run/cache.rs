@@ -17,7 +17,7 @@ use super::results::{self, Loaded};
 use super::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
 
 /// In a task's arguments: where the scratch directory of the run that derived it is.
-const SCRATCH: &str = "{scratch}";
+pub const SCRATCH: &str = "{scratch}";
 
 /// An executor that hands back the kept result of every task that has one (as attempt 0) and
 /// runs the rest with `inner`, keeping their results.
@@ -33,18 +33,31 @@ impl Cache {
     }
 }
 
+/// `work` with the scratch directory `scratch` written as [`SCRATCH`] in its arguments: the
+/// task as a process with another scratch directory derives it.
+pub fn scratch_named(work: &WorkTask, scratch: &str) -> WorkTask {
+    WorkTask {
+        pass_args: (work.pass_args.iter())
+            .map(|a| a.replace(scratch, SCRATCH))
+            .collect(),
+        ..work.clone()
+    }
+}
+
 /// `work` as a run in another scratch directory would derive it (the id is the run's own).
 fn normalized(work: &WorkTask, scratch: &str) -> WorkTask {
-    let mut w = work.clone();
+    let mut w = scratch_named(work, scratch);
     w.task.id = 0;
-    w.pass_args = (w.pass_args.iter())
-        .map(|a| a.replace(scratch, SCRATCH))
-        .collect();
     w
 }
 
-/// The task's key, or None if a file it reads cannot be read (the task is not kept).
-fn key(work: &WorkTask, config: &PoolConfig) -> Option<String> {
+/// The task's key, or None if a file it reads cannot be read (the task is not kept). `dirs`
+/// keeps each pass directory's digest for the phase's other tasks.
+fn key(
+    work: &WorkTask,
+    config: &PoolConfig,
+    digests: &mut BTreeMap<PathBuf, Option<String>>,
+) -> Option<String> {
     let scratch_dir = &config.scratch;
     let scratch = scratch_dir.to_string_lossy();
     let norm = normalized(work, &scratch);
@@ -65,19 +78,27 @@ fn key(work: &WorkTask, config: &PoolConfig) -> Option<String> {
     }
     dirs.sort();
     for d in dirs {
-        for file in files_under(&d)? {
-            let bytes = std::fs::read(&file).ok()?;
-            // Absolute paths into the scratch directory differ from run to run.
-            let bytes = String::from_utf8_lossy(&bytes).replace(&*scratch, SCRATCH);
-            let rel = file.strip_prefix(scratch_dir).ok()?;
-            text += &format!(
-                "\n{}\n{}",
-                rel.display(),
-                digest::sha256_hex(bytes.as_bytes())
-            );
-        }
+        let digest = (digests.entry(d.clone())).or_insert_with(|| dir_digest(&d, scratch_dir));
+        text += &format!("\n{}", digest.as_ref()?);
     }
     Some(digest::sha256_hex(text.as_bytes()))
+}
+
+/// Every file under the pass directory `d` with its digest (by its path in the scratch
+/// directory; absolute paths into the scratch directory written as [`SCRATCH`]), or None if
+/// one cannot be read.
+fn dir_digest(d: &Path, scratch_dir: &Path) -> Option<String> {
+    let scratch = scratch_dir.to_string_lossy();
+    let mut text = String::new();
+    for file in files_under(d)? {
+        let bytes = std::fs::read(&file).ok()?;
+        // Absolute paths into the scratch directory differ from run to run.
+        let bytes = String::from_utf8_lossy(&bytes).replace(&*scratch, SCRATCH);
+        let rel = file.strip_prefix(scratch_dir).ok()?;
+        let sha = digest::sha256_hex(bytes.as_bytes());
+        text += &format!("\n{}\n{sha}", rel.display());
+    }
+    Some(text)
 }
 
 /// Every file under `path` (itself, if it is one), in the order of their paths.
@@ -101,9 +122,10 @@ fn files_under(path: &Path) -> Option<Vec<PathBuf>> {
 impl Executor for Cache {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
         let scratch = config.scratch.to_string_lossy().into_owned();
+        let mut digests = BTreeMap::new();
         let keys: BTreeMap<usize, (PathBuf, WorkTask)> = (tasks.iter())
             .filter_map(|w| {
-                let k = key(w, &config)?;
+                let k = key(w, &config, &mut digests)?;
                 Some((w.task.id, (self.dir.join(k), normalized(w, &scratch))))
             })
             .collect();
@@ -250,19 +272,22 @@ mod tests {
         let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         pass(a.path(), "box { 0, 1 }");
         pass(b.path(), "box { 0, 1 }");
-        let ka = key(&probe(a.path(), 3), &config(a.path())).unwrap();
+        let ka = key(&probe(a.path(), 3), &config(a.path()), &mut BTreeMap::new()).unwrap();
         assert_eq!(
             Some(&ka),
-            key(&probe(b.path(), 7), &config(b.path())).as_ref()
+            key(&probe(b.path(), 7), &config(b.path()), &mut BTreeMap::new()).as_ref()
         );
         pass(b.path(), "box { 0, 2 }");
         assert_ne!(
             Some(&ka),
-            key(&probe(b.path(), 7), &config(b.path())).as_ref()
+            key(&probe(b.path(), 7), &config(b.path()), &mut BTreeMap::new()).as_ref()
         );
         let mut other = config(a.path());
         other.worker.user_args.push("+W2".into());
-        assert_ne!(Some(&ka), key(&probe(a.path(), 3), &other).as_ref());
+        assert_ne!(
+            Some(&ka),
+            key(&probe(a.path(), 3), &other, &mut BTreeMap::new()).as_ref()
+        );
         let mut window = probe(a.path(), 3);
         window.task.window = Some(crate::plan::Window {
             start_row: 1,
@@ -270,6 +295,9 @@ mod tests {
             start_col: 1,
             end_col: 2,
         });
-        assert_ne!(Some(ka), key(&window, &config(a.path())));
+        assert_ne!(
+            Some(ka),
+            key(&window, &config(a.path()), &mut BTreeMap::new())
+        );
     }
 }
