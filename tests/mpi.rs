@@ -6,6 +6,7 @@
 
 mod common;
 
+use std::ffi::OsString;
 use std::path::Path;
 use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
@@ -255,6 +256,8 @@ fn a_rank_that_reads_other_scene_files_is_refused() {
 /// pipov with `args` in `d` under `mpirun -n 3`, every rank with `env` added to its
 /// environment; rank 2 in a mount namespace of its own (another host's view of the files), where
 /// the shell command `mount` runs first with `mount_args` as `$1`, `$2`, ...
+/// `env` goes to pipov (by `env K=V`), not to `mpirun`: MPI's own session directory (under
+/// mpirun's `TMPDIR`) must stay visible to rank 2, as a host's own is to its ranks.
 fn under_mpirun_rank2_mounting(
     d: &Path,
     mount: &str,
@@ -265,18 +268,23 @@ fn under_mpirun_rank2_mounting(
     let pipov = pipov_bin();
     let launcher = mpirun("2");
     let shift = mount_args.len();
+    let mut command = vec![OsString::from("env")];
+    for (k, v) in env {
+        let mut kv = OsString::from(format!("{k}="));
+        kv.push(v);
+        command.push(kv);
+    }
+    command.push(pipov.into());
+    command.extend(args.iter().map(OsString::from));
     Command::new(launcher[0])
         .args(&launcher[1..])
-        .arg(&pipov)
-        .args(args)
+        .args(&command)
         .args([":", "-n", "1", "unshare", "--mount", "sh", "-c"])
         .arg(format!("{mount} && shift {shift} && exec \"$@\""))
         .arg("sh")
         .args(mount_args)
-        .arg(&pipov)
-        .args(args)
+        .args(&command)
         .current_dir(d)
-        .envs(env.iter().copied())
         .output()
         .unwrap()
 }
