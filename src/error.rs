@@ -148,6 +148,15 @@ pub enum RenderError {
     Interrupted,
 }
 
+impl RenderError {
+    /// Whether nothing can follow this error in the run: an interrupt, or standard output that
+    /// cannot be written (a closed pipe). Rendering completely in its place would only render
+    /// what nobody can receive.
+    pub fn ends_run(&self) -> bool {
+        matches!(self, RenderError::Interrupted | RenderError::Stdout(_))
+    }
+}
+
 /// What can go wrong in pipov's own passes (the extents pass, the reference frame, the probes,
 /// `auto`'s estimate), with its own output, before POV-Ray's failures (those are
 /// [`RenderError::Frame`]).

@@ -69,6 +69,35 @@ fn a_closed_stdout_ends_quietly_with_sigpipe_s_status() {
     }
 }
 
+/// A closed pipe ends every mode where it is found: auto's estimate, which writes the first
+/// frames, does not take it for a failure of its own and render every frame completely
+/// again into the same closed pipe, nor does incremental rendering.
+#[test]
+fn a_closed_stdout_ends_auto_and_incremental_runs_without_a_fallback() {
+    let dir = copy_scene("scenes/matrix/mirror-only");
+    let d = dir.path();
+    for mode in ["auto", "incremental"] {
+        let r = with_closed_stdout(
+            d,
+            &[
+                "mirror-only.ini",
+                "+KFF12",
+                "-A",
+                "+W96",
+                "+H72",
+                "+O-",
+                "--mode",
+                mode,
+            ],
+        );
+        let text = stderr(&r);
+        assert_eq!(r.status.code(), Some(141), "{mode}: {text}");
+        for said in ["failed", "error", "Broken pipe"] {
+            assert!(!text.contains(said), "{mode}: {said:?} in {text}");
+        }
+    }
+}
+
 #[test]
 fn a_report_that_cannot_be_written_fails_before_rendering_and_names_its_path() {
     let dir = copy_scene("scenes/test/orbit");

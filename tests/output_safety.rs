@@ -172,6 +172,100 @@ fn full_disk_in(mode: &str) {
     }
 }
 
+/// The frames 5 and 6 of an earlier render, which this run replaces.
+fn earlier_frames(d: &Path) {
+    for n in [5, 6] {
+        std::fs::write(
+            d.join(format!("orbit{n}.png")),
+            format!("earlier frame {n}"),
+        )
+        .unwrap();
+    }
+}
+
+/// After a run that could not keep the file frame 5 replaces (and failed there, as on a full
+/// disk), frame 5 is removed by hand and the animation rendered again: nothing of the failed
+/// run is ever put back, and every frame is stock's.
+fn unkept_backup_then_render_again(d: &Path, first: Output) {
+    let text = stderr(&first);
+    assert_eq!(first.status.code(), Some(1), "{text}");
+    assert!(text.contains("orbit5.png"), "{text}");
+    assert!(text.contains("Operation not permitted"), "{text}");
+    // Frames 1-4 stay; 5 and 6 are as they were; no backup that is not the frame is left.
+    assert_eq!(
+        images(d),
+        [
+            "orbit1.png",
+            "orbit2.png",
+            "orbit3.png",
+            "orbit4.png",
+            "orbit5.png",
+            "orbit6.png"
+        ]
+    );
+    assert_eq!(
+        std::fs::read(d.join("orbit5.png")).unwrap(),
+        b"earlier frame 5"
+    );
+    assert_eq!(
+        std::fs::read(d.join("orbit6.png")).unwrap(),
+        b"earlier frame 6"
+    );
+    assert_nothing_of_pipovs(d);
+    std::fs::remove_file(d.join("orbit5.png")).unwrap();
+    let again = pipov(d, &["render", "orbit.ini", "+KFF8", "--mode", "complete"]);
+    let text = stderr(&again);
+    assert!(again.status.success(), "{text}");
+    assert!(!text.contains("put back"), "{text}");
+    let s = stock(d, &["orbit.ini", "+KFF8"], &d.join("stock"), true);
+    assert!(s.status.success());
+    for n in 1..=8 {
+        let name = format!("orbit{n}.png");
+        assert_frame_is_stock(&d.join(&name), &d.join("stock").join(&name));
+    }
+    assert_nothing_of_pipovs(d);
+}
+
+#[test]
+fn a_file_that_cannot_be_kept_leaves_no_backup_that_is_not_the_frame() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    earlier_frames(d);
+    let first = Command::new(pipov_bin())
+        .args(["render", "orbit.ini", "+KFF8", "--mode", "complete"])
+        .current_dir(d)
+        .env("PIPOV_TEST_EPERM_BACKUP_FROM", "5")
+        .output()
+        .unwrap();
+    unkept_backup_then_render_again(d, first);
+}
+
+#[test]
+fn an_immutable_frame_leaves_no_backup_that_is_not_the_frame() {
+    // `chattr +i` needs root and a file system that has the flag (CI runs as root); the
+    // injected EPERM above runs everywhere.
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    earlier_frames(d);
+    let frame = d.join("orbit5.png");
+    let chattr = |flag: &str| {
+        Command::new("chattr")
+            .arg(flag)
+            .arg(&frame)
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    // SAFETY: geteuid cannot fail.
+    if unsafe { libc::geteuid() } != 0 || !chattr("+i") {
+        eprintln!("skipped: chattr +i needs root and a file system with the flag");
+        return;
+    }
+    let first = pipov(d, &["render", "orbit.ini", "+KFF8", "--mode", "complete"]);
+    // Unlocked before anything can fail, so that the directory can be removed.
+    chattr("-i");
+    unkept_backup_then_render_again(d, first);
+}
+
 /// Unmounts when dropped, so that a failing test leaves no mount behind.
 struct Mount(PathBuf);
 

@@ -24,10 +24,24 @@ use crate::error::CommitError;
 /// users.
 pub const TEST_ENOSPC_FROM: &str = "PIPOV_TEST_ENOSPC_FROM";
 
-fn injected_enospc(frame: i64) -> bool {
-    static FROM: std::sync::OnceLock<Option<i64>> = std::sync::OnceLock::new();
-    FROM.get_or_init(|| std::env::var(TEST_ENOSPC_FROM).ok()?.trim().parse().ok())
+/// Test hook: with `PIPOV_TEST_EPERM_BACKUP_FROM=<n>`, the file that frame `n` or any later
+/// frame replaces cannot be kept: linking and moving it fail with "Operation not permitted",
+/// as for a file made immutable (`chattr +i`). Not for users.
+pub const TEST_EPERM_BACKUP_FROM: &str = "PIPOV_TEST_EPERM_BACKUP_FROM";
+
+fn injected(var: &str, frame: i64) -> bool {
+    std::env::var(var)
+        .ok()
+        .and_then(|v| v.trim().parse::<i64>().ok())
         .is_some_and(|from| frame >= from)
+}
+
+fn injected_enospc(frame: i64) -> bool {
+    injected(TEST_ENOSPC_FROM, frame)
+}
+
+fn injected_eperm(frame: i64) -> bool {
+    injected(TEST_EPERM_BACKUP_FROM, frame)
 }
 
 /// The frames this run has put in place, and what they replaced.
@@ -36,8 +50,8 @@ pub struct Committer {
     /// Nothing is written or removed: the frames are assembled and counted only (a farm plan's
     /// replay of the results so far, `pipov plan --next` and `pipov task`).
     pub dry: bool,
-    /// frame number -> (final path, where the replaced file is kept, if any)
-    written: BTreeMap<i64, (PathBuf, Option<PathBuf>)>,
+    /// frame number -> (final path, the replaced file kept, if any)
+    written: BTreeMap<i64, (PathBuf, Option<Backup>)>,
     /// The state directories used, removed at the end when empty.
     state_dirs: Vec<PathBuf>,
 }
@@ -132,7 +146,7 @@ impl Committer {
             Err(e) => return Err(e),
         };
         let backup = if existing && !self.written.contains_key(&frame) {
-            Some(keep_backup(path, state)?)
+            Some(keep_backup(frame, path, state)?)
         } else {
             None
         };
@@ -162,7 +176,13 @@ impl Committer {
             if let Some((path, backup)) = self.written.remove(&frame).filter(|_| !self.dry) {
                 match backup {
                     Some(b) => {
-                        let _ = std::fs::rename(&b, &path);
+                        // Only the whole file goes back; one that is not is dropped, and the
+                        // final name keeps this run's frame rather than a part of the old one.
+                        if b.is_whole() {
+                            let _ = std::fs::rename(&b.path, &path);
+                        } else {
+                            let _ = std::fs::remove_file(&b.path);
+                        }
                     }
                     None => {
                         let _ = std::fs::remove_file(&path);
@@ -177,7 +197,7 @@ impl Committer {
     pub fn finish(&mut self) {
         for (_, (_, backup)) in std::mem::take(&mut self.written) {
             if let Some(b) = backup {
-                let _ = std::fs::remove_file(b);
+                let _ = std::fs::remove_file(b.path);
             }
         }
         for dir in std::mem::take(&mut self.state_dirs) {
@@ -191,38 +211,74 @@ impl Committer {
     }
 }
 
-/// Keep the file at `path` as a backup in `state`, named `old.<random>.<its name>` so that a
-/// later run knows where it goes back. A hard link keeps the frame at its name throughout (the
-/// rename of the new frame then replaces it atomically); where links are not possible, the file
-/// is moved.
-fn keep_backup(path: &Path, state: &Path) -> std::io::Result<PathBuf> {
-    let mut suffix = OsString::from(".");
+/// A file a frame replaced, kept in the state directory until the run ends.
+#[derive(Debug)]
+struct Backup {
+    path: PathBuf,
+    /// Its size when it was kept (of a link: of the link itself).
+    len: u64,
+}
+
+impl Backup {
+    /// Still the file that was kept: the same size, and not changed into anything else.
+    fn is_whole(&self) -> bool {
+        std::fs::symlink_metadata(&self.path).is_ok_and(|m| m.len() == self.len)
+    }
+}
+
+/// Keep the file at `path` as a backup in `state`, named `old.<random>-<size>.<its name>` so
+/// that a later run knows where it goes back and can tell the whole file from anything else
+/// ([`state::backup_of`]). A hard link keeps the frame at its name throughout (the rename of
+/// the new frame then replaces it atomically); where links are not possible, the file is
+/// moved. Where neither is (an immutable file), nothing is left in `state`: the error ends the
+/// run at this frame, as a full disk would.
+fn keep_backup(frame: i64, path: &Path, state: &Path) -> std::io::Result<Backup> {
+    let len = std::fs::symlink_metadata(path)?.len();
+    let mut suffix = OsString::from(format!("-{len}."));
     suffix.push(path.file_name().unwrap_or_default());
     let mut builder = tempfile::Builder::new();
     builder.prefix(OLD_PREFIX).suffix(&suffix);
-    let linked = builder.make_in(state, |b| std::fs::hard_link(path, b));
+    let refused = || std::io::Error::from_raw_os_error(libc::EPERM);
+    let linked = builder.make_in(state, |b| {
+        if injected_eperm(frame) {
+            return Err(refused());
+        }
+        std::fs::hard_link(path, b)
+    });
     let made = match linked {
         Ok(made) => made,
         Err(_) => builder.make_in(state, |b| {
-            // Claim the random name exclusively, then move the file over the claim.
+            // Claim the random name exclusively, then move the file over the claim; a claim
+            // the file could not be moved over is removed, never left to pass for a backup.
             std::fs::OpenOptions::new()
                 .write(true)
                 .create_new(true)
                 .open(b)?;
-            std::fs::rename(path, b)
+            let moved = if injected_eperm(frame) {
+                Err(refused())
+            } else {
+                std::fs::rename(path, b)
+            };
+            if moved.is_err() {
+                let _ = std::fs::remove_file(b);
+            }
+            moved
         })?,
     };
-    made.into_temp_path()
+    let path = made
+        .into_temp_path()
         .keep()
-        .map_err(|e| std::io::Error::other(e.error))
+        .map_err(|e| std::io::Error::other(e.error))?;
+    Ok(Backup { path, len })
 }
 
-/// A backup whose frame name is missing goes back; one whose frame is in place is dropped.
-fn restore_or_drop(backup: &Path, path: &Path) {
-    if std::fs::symlink_metadata(path).is_err() {
-        let _ = std::fs::rename(backup, path);
+/// A backup whose frame name is missing goes back if it is whole; one whose frame is in place
+/// is dropped.
+fn restore_or_drop(backup: &Backup, path: &Path) {
+    if std::fs::symlink_metadata(path).is_err() && backup.is_whole() {
+        let _ = std::fs::rename(&backup.path, path);
     } else {
-        let _ = std::fs::remove_file(backup);
+        let _ = std::fs::remove_file(&backup.path);
     }
 }
 

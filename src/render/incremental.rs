@@ -195,7 +195,7 @@ pub fn render_planned(
             Err(e) => (Err(e.into()), OnFailure::Propagate),
         };
         let Err(e) = step else { continue };
-        let interrupted = matches!(e, RenderError::Interrupted);
+        let interrupted = e.ends_run();
         let wrote = seen_before_incremental.is_some_and(|before| seen.get() > before);
         match put_back(policy, run.assembler.as_mut(), &e, &mut events) {
             AfterFailure::RollBackAllAndComplete => {
@@ -583,7 +583,7 @@ fn put_back(
     e: &RenderError,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> AfterFailure {
-    let after = policy.after(matches!(e, RenderError::Interrupted));
+    let after = policy.after(e.ends_run());
     if let Some(assembler) = assembler {
         match after {
             AfterFailure::Fail => {}

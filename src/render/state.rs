@@ -1,10 +1,11 @@
 //! The state directory `.pipov/` beside the frames: the one place in the user's output directory
 //! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`, held
 //! with `flock`, naming the process id, host and start time), the temporaries of frames being
-//! written (`new.*`) and the files that frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
-//! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
-//! directory at its end when it is empty; the files of a run that is still alive are never
-//! touched. It prints nothing: notes go back to the caller.
+//! written (`new.*`) and the files that frames replaced (`old.<random>-<size>.<frame name>`), all
+//! on the frames' file system so that renames stay atomic. A run that holds the lock first
+//! cleans up what a killed run left, and removes the directory at its end when it is empty; the
+//! files of a run that is still alive are never touched. It prints nothing: notes go back to the
+//! caller.
 
 use std::ffi::{OsStr, OsString};
 use std::io::Write;
@@ -23,7 +24,7 @@ pub const STATE_DIR: &str = ".pipov";
 const LOCK: &str = "lock";
 /// Temporaries of frames being written.
 pub(super) const NEW_PREFIX: &str = "new.";
-/// Files that frames replaced: `old.<random>.<the frame's file name>`.
+/// Files that frames replaced: `old.<random>-<their size>.<the frame's file name>`.
 pub(super) const OLD_PREFIX: &str = "old.";
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
@@ -177,10 +178,16 @@ fn read_holder(lock: &Path) -> Option<Owner> {
 }
 
 /// Put a backup back where its frame is missing (a frame present is whole and newer, since
-/// frames are put in place by rename), or delete it.
-fn restore_or_remove(backup: &Path, target: &Path, cleaned: &mut Cleaned) {
+/// frames are put in place by rename) if it is the whole file that was kept: the size its name
+/// records (a backup named without one must not be empty), never a link's target. Anything
+/// else is deleted.
+fn restore_or_remove(backup: &Path, len: Option<u64>, target: &Path, cleaned: &mut Cleaned) {
+    let whole = std::fs::symlink_metadata(backup).is_ok_and(|m| match len {
+        Some(len) => m.len() == len,
+        None => m.file_type().is_symlink() || m.len() > 0,
+    });
     match std::fs::symlink_metadata(target) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound && whole => {
             if std::fs::rename(backup, target).is_ok() {
                 cleaned.restored.push(target.to_path_buf());
             }
@@ -227,19 +234,30 @@ fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
         }
         let frame = frames_dir.join(OsStr::from_bytes(&rest[..dot]));
         if old {
-            restore_or_remove(&entry.path(), &frame, cleaned);
+            restore_or_remove(&entry.path(), None, &frame, cleaned);
         } else if std::fs::remove_file(entry.path()).is_ok() {
             cleaned.removed += 1;
         }
     }
 }
 
-/// The frame name a backup stands for: `old.<random>.<name>` -> `<name>`.
-pub(super) fn backup_target(file_name: &OsStr) -> Option<OsString> {
+/// The frame name a backup stands for, and the size it was kept with:
+/// `old.<random>-<size>.<name>` -> (`<name>`, Some(size)); `old.<random>.<name>` (as earlier
+/// versions named them) -> (`<name>`, None).
+pub(super) fn backup_of(file_name: &OsStr) -> Option<(OsString, Option<u64>)> {
     let rest = file_name.as_bytes().strip_prefix(OLD_PREFIX.as_bytes())?;
     let dot = rest.iter().position(|&b| b == b'.')?;
-    let name = &rest[dot + 1..];
-    (!name.is_empty() && !name.contains(&b'/')).then(|| OsString::from_vec(name.to_vec()))
+    let (random, name) = (&rest[..dot], &rest[dot + 1..]);
+    let len = match random.iter().position(|&b| b == b'-') {
+        Some(dash) => Some(
+            std::str::from_utf8(&random[dash + 1..])
+                .ok()?
+                .parse()
+                .ok()?,
+        ),
+        None => None,
+    };
+    (!name.is_empty() && !name.contains(&b'/')).then(|| (OsString::from_vec(name.to_vec()), len))
 }
 
 /// With the lock held, whatever else is in the state directory belongs to runs that are gone:
@@ -252,8 +270,8 @@ fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
         let name = entry.file_name();
         let path = entry.path();
         let bytes = name.as_bytes();
-        if let Some(target) = backup_target(&name) {
-            restore_or_remove(&path, &frames_dir.join(target), cleaned);
+        if let Some((target, len)) = backup_of(&name) {
+            restore_or_remove(&path, len, &frames_dir.join(target), cleaned);
         } else if (bytes.starts_with(NEW_PREFIX.as_bytes()) || bytes.starts_with(b"lock."))
             && std::fs::remove_file(&path).is_ok()
         {
@@ -345,11 +363,16 @@ mod tests {
     #[test]
     fn backup_names_give_their_frame() {
         assert_eq!(
-            backup_target(OsStr::new("old.Ab12xY.demo01.png")),
-            Some(OsString::from("demo01.png"))
+            backup_of(OsStr::new("old.Ab12xY-5120.demo01.png")),
+            Some((OsString::from("demo01.png"), Some(5120)))
         );
-        assert_eq!(backup_target(OsStr::new("old.Ab12xY.")), None);
-        assert_eq!(backup_target(OsStr::new("new.Ab12xY")), None);
+        assert_eq!(
+            backup_of(OsStr::new("old.Ab12xY.demo-01.png")),
+            Some((OsString::from("demo-01.png"), None))
+        );
+        assert_eq!(backup_of(OsStr::new("old.Ab12xY-x.demo01.png")), None);
+        assert_eq!(backup_of(OsStr::new("old.Ab12xY.")), None);
+        assert_eq!(backup_of(OsStr::new("new.Ab12xY")), None);
     }
 
     #[test]
@@ -377,7 +400,12 @@ mod tests {
         };
         std::fs::write(state.join(LOCK), gone.line()).unwrap();
         // A frame whose final name is missing (killed between two renames): put back.
-        std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();
+        std::fs::write(state.join("old.aaaaaa-5.x1.png"), b"old 1").unwrap();
+        // One that is not the whole file that was kept (a claim never filled, a part): never
+        // put back, however its frame's name stands.
+        std::fs::write(state.join("old.dddddd-5120.x3.png"), b"").unwrap();
+        std::fs::write(state.join("old.eeeeee-5120.x4.png"), b"part").unwrap();
+        std::fs::write(state.join("old.ffffff.x5.png"), b"").unwrap();
         // A frame replaced by a whole newer one: its backup goes.
         std::fs::write(state.join("old.bbbbbb.x2.png"), b"old 2").unwrap();
         std::fs::write(d.path().join("x2.png"), b"new 2").unwrap();
@@ -385,8 +413,11 @@ mod tests {
         let (held, cleaned) = lock(d.path()).unwrap();
         assert_eq!(cleaned.stale_lock, Some(gone));
         assert_eq!(cleaned.restored, vec![d.path().join("x1.png")]);
-        assert_eq!(cleaned.removed, 2);
+        assert_eq!(cleaned.removed, 5);
         assert_eq!(std::fs::read(d.path().join("x1.png")).unwrap(), b"old 1");
+        for gone in ["x3.png", "x4.png", "x5.png"] {
+            assert!(!d.path().join(gone).exists(), "{gone}");
+        }
         assert_eq!(std::fs::read(d.path().join("x2.png")).unwrap(), b"new 2");
         drop(held);
         assert!(!d.path().join(STATE_DIR).exists());

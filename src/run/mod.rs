@@ -10,6 +10,7 @@ pub mod cache;
 mod command;
 mod console;
 pub mod digest;
+pub mod dirfd;
 mod executor;
 mod failure;
 pub mod fake;

@@ -1,0 +1,349 @@
+//! A directory held open, and files made, read, renamed and removed relative to it (`openat`,
+//! `mkdirat`, `renameat`, `linkat`, `unlinkat`), never through a link: what pipov keeps of its
+//! own beside the frames (`.pipov/`) and in a farm's task directory (`results/`, `failed/`,
+//! `running/`) lies in directories that anyone who can write their parent could swap for a
+//! link between a check and a use. Holding the checked directory's descriptor makes every later
+//! name resolve inside it; `O_NOFOLLOW` on every last component refuses a link planted inside.
+
+use std::ffi::OsString;
+use std::io::{Read, Write};
+use std::os::fd::{AsFd, OwnedFd};
+use std::os::unix::ffi::OsStrExt;
+use std::path::{Path, PathBuf};
+
+use rustix::fs::{AtFlags, FileType, Mode, OFlags, RenameFlags};
+
+/// What an entry of a directory is (a link is never followed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Kind {
+    File,
+    Dir,
+    Link,
+    Other,
+}
+
+/// An open directory; the path is only for messages.
+#[derive(Debug)]
+pub struct DirFd {
+    fd: OwnedFd,
+    path: PathBuf,
+}
+
+fn os(e: rustix::io::Errno) -> std::io::Error {
+    e.into()
+}
+
+const DIR_FLAGS: OFlags = OFlags::DIRECTORY
+    .union(OFlags::NOFOLLOW)
+    .union(OFlags::CLOEXEC)
+    .union(OFlags::RDONLY);
+
+impl DirFd {
+    /// Open the directory at `path`; a link at its last component is refused (`ELOOP` or
+    /// `ENOTDIR`).
+    pub fn open(path: &Path) -> std::io::Result<DirFd> {
+        let fd = rustix::fs::open(path, DIR_FLAGS, Mode::empty()).map_err(os)?;
+        Ok(DirFd {
+            fd,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The path it was opened at, for messages.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `name` in this directory, as a path, for messages and for programs that take paths.
+    pub fn join(&self, name: &str) -> PathBuf {
+        self.path.join(name)
+    }
+
+    /// The owner's user id and the mode bits of the directory itself.
+    pub fn owner_and_mode(&self) -> std::io::Result<(u32, u32)> {
+        let st = rustix::fs::fstat(&self.fd).map_err(os)?;
+        Ok((st.st_uid, st.st_mode & 0o7777))
+    }
+
+    /// Set the directory's mode bits.
+    pub fn set_mode(&self, mode: u32) -> std::io::Result<()> {
+        rustix::fs::fchmod(&self.fd, Mode::from_raw_mode(mode)).map_err(os)
+    }
+
+    /// The subdirectory `name`, created with `mode` if missing; a link or anything but a
+    /// directory there is refused.
+    pub fn sub(&self, name: &str, mode: u32) -> std::io::Result<DirFd> {
+        match rustix::fs::mkdirat(&self.fd, name, Mode::from_raw_mode(mode)) {
+            Ok(()) | Err(rustix::io::Errno::EXIST) => {}
+            Err(e) => return Err(os(e)),
+        }
+        self.open_sub(name)
+    }
+
+    /// The existing subdirectory `name`; a link there is refused.
+    pub fn open_sub(&self, name: &str) -> std::io::Result<DirFd> {
+        let fd = rustix::fs::openat(&self.fd, name, DIR_FLAGS, Mode::empty()).map_err(os)?;
+        Ok(DirFd {
+            fd,
+            path: self.path.join(name),
+        })
+    }
+
+    /// A new subdirectory under an unused name `prefix<random>` (mode 0700).
+    pub fn new_sub(&self, prefix: &str) -> std::io::Result<(String, DirFd)> {
+        loop {
+            let name = format!("{prefix}{}", random_suffix());
+            match rustix::fs::mkdirat(&self.fd, name.as_str(), Mode::from_raw_mode(0o700)) {
+                Ok(()) => {
+                    let sub = self.open_sub(&name)?;
+                    return Ok((name, sub));
+                }
+                Err(rustix::io::Errno::EXIST) => continue,
+                Err(e) => return Err(os(e)),
+            }
+        }
+    }
+
+    /// Open `name` for writing, created exclusively (`O_EXCL`: never through a link) with
+    /// `mode` (less the umask).
+    pub fn create_new(&self, name: &str, mode: u32) -> std::io::Result<std::fs::File> {
+        let flags = OFlags::WRONLY | OFlags::CREATE | OFlags::EXCL | OFlags::CLOEXEC;
+        let fd =
+            rustix::fs::openat(&self.fd, name, flags, Mode::from_raw_mode(mode)).map_err(os)?;
+        Ok(std::fs::File::from(fd))
+    }
+
+    /// Write `bytes` as `name`, whole or not at all: written and synced under an exclusive
+    /// temporary name, then renamed over `name` (which replaces a link there, never writes
+    /// through it).
+    pub fn write_replace(&self, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+        let (tmp, mut file) = loop {
+            let tmp = format!(".new.{}", random_suffix());
+            match self.create_new(&tmp, 0o600) {
+                Ok(f) => break (tmp, f),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(e),
+            }
+        };
+        let written = file.write_all(bytes).and_then(|_| file.sync_all());
+        let renamed = written.and_then(|_| self.rename(&tmp, self, name));
+        if renamed.is_err() {
+            let _ = self.remove_file(&tmp);
+        }
+        renamed
+    }
+
+    /// Open the file `name` for reading; a link there is refused.
+    pub fn open_file(&self, name: &str) -> std::io::Result<std::fs::File> {
+        let flags = OFlags::RDONLY | OFlags::NOFOLLOW | OFlags::CLOEXEC;
+        let fd = rustix::fs::openat(&self.fd, name, flags, Mode::empty()).map_err(os)?;
+        Ok(std::fs::File::from(fd))
+    }
+
+    /// The bytes of the file `name`; a link there is refused.
+    pub fn read(&self, name: &str) -> std::io::Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        self.open_file(name)?.read_to_end(&mut bytes)?;
+        Ok(bytes)
+    }
+
+    /// What `name` is, without following a link; None if nothing is there.
+    pub fn kind(&self, name: &str) -> std::io::Result<Option<Kind>> {
+        match rustix::fs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW) {
+            Ok(st) => Ok(Some(kind_of(FileType::from_raw_mode(st.st_mode)))),
+            Err(rustix::io::Errno::NOENT) => Ok(None),
+            Err(e) => Err(os(e)),
+        }
+    }
+
+    /// The size of `name` (of a link: of the link itself); None if nothing is there.
+    pub fn len(&self, name: &str) -> std::io::Result<Option<u64>> {
+        match rustix::fs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW) {
+            Ok(st) => Ok(Some(st.st_size as u64)),
+            Err(rustix::io::Errno::NOENT) => Ok(None),
+            Err(e) => Err(os(e)),
+        }
+    }
+
+    /// Rename `from` here to `to` in `dir` (replacing what is there).
+    pub fn rename(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
+        rustix::fs::renameat(&self.fd, from, &dir.fd, to).map_err(os)
+    }
+
+    /// Rename `from` here to `to` in `dir`, failing with `AlreadyExists` if `to` is there.
+    pub fn rename_new(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
+        rustix::fs::renameat_with(&self.fd, from, &dir.fd, to, RenameFlags::NOREPLACE).map_err(os)
+    }
+
+    /// A hard link `to` in `dir` to the file `from` here (a link at `from` is linked itself,
+    /// not followed).
+    pub fn hard_link(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
+        rustix::fs::linkat(&self.fd, from, &dir.fd, to, AtFlags::empty()).map_err(os)
+    }
+
+    /// Remove the file (or link) `name`.
+    pub fn remove_file(&self, name: &str) -> std::io::Result<()> {
+        rustix::fs::unlinkat(&self.fd, name, AtFlags::empty()).map_err(os)
+    }
+
+    /// Remove the empty directory `name`.
+    pub fn remove_dir(&self, name: &str) -> std::io::Result<()> {
+        rustix::fs::unlinkat(&self.fd, name, AtFlags::REMOVEDIR).map_err(os)
+    }
+
+    /// Remove `name` and, if it is a directory, everything in it; links are removed, never
+    /// followed.
+    pub fn remove_all(&self, name: &str) -> std::io::Result<()> {
+        if self.kind(name)? != Some(Kind::Dir) {
+            return self.remove_file(name);
+        }
+        let sub = self.open_sub(name)?;
+        for (entry, _) in sub.entries()? {
+            sub.remove_all(&entry)?;
+        }
+        self.remove_dir(name)
+    }
+
+    /// The names in the directory (not `.` and `..`) with what each is; names that are not
+    /// UTF-8 are left out (pipov names its own files in ASCII).
+    pub fn entries(&self) -> std::io::Result<Vec<(String, Kind)>> {
+        let mut dir = rustix::fs::Dir::read_from(&self.fd).map_err(os)?;
+        let mut out = Vec::new();
+        while let Some(entry) = dir.read() {
+            let entry = entry.map_err(os)?;
+            let name = entry.file_name().to_bytes();
+            if name == b"." || name == b".." {
+                continue;
+            }
+            let Ok(name) = std::str::from_utf8(name) else {
+                continue;
+            };
+            let kind = match entry.file_type() {
+                FileType::Unknown => self.kind(name)?.unwrap_or(Kind::Other),
+                t => kind_of(t),
+            };
+            out.push((name.to_string(), kind));
+        }
+        out.sort();
+        Ok(out)
+    }
+
+    /// The names in the directory, whatever their bytes (for names pipov did not choose).
+    pub fn raw_entries(&self) -> std::io::Result<Vec<OsString>> {
+        let mut dir = rustix::fs::Dir::read_from(&self.fd).map_err(os)?;
+        let mut out = Vec::new();
+        while let Some(entry) = dir.read() {
+            let entry = entry.map_err(os)?;
+            let name = entry.file_name().to_bytes();
+            if name != b"." && name != b".." {
+                out.push(std::ffi::OsStr::from_bytes(name).to_os_string());
+            }
+        }
+        out.sort();
+        Ok(out)
+    }
+
+    /// Sync the directory itself (a rename in it reaches the disk).
+    pub fn sync(&self) -> std::io::Result<()> {
+        rustix::fs::fsync(&self.fd).map_err(os)
+    }
+}
+
+impl AsFd for DirFd {
+    fn as_fd(&self) -> std::os::fd::BorrowedFd<'_> {
+        self.fd.as_fd()
+    }
+}
+
+fn kind_of(t: FileType) -> Kind {
+    match t {
+        FileType::RegularFile => Kind::File,
+        FileType::Directory => Kind::Dir,
+        FileType::Symlink => Kind::Link,
+        _ => Kind::Other,
+    }
+}
+
+/// Twelve random letters and digits (from the kernel's random source), for names nobody can
+/// predict.
+pub fn random_suffix() -> String {
+    const CHARS: &[u8] = b"abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    let mut bytes = [0u8; 12];
+    let mut filled = 0;
+    while filled < bytes.len() {
+        match rustix::rand::getrandom(&mut bytes[filled..], rustix::rand::GetRandomFlags::empty()) {
+            Ok(n) => filled += n,
+            Err(rustix::io::Errno::INTR) => {}
+            Err(e) => panic!("the kernel's random source failed: {e}"),
+        }
+    }
+    bytes
+        .iter()
+        .map(|b| CHARS[*b as usize % CHARS.len()] as char)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nothing_is_written_or_removed_through_a_planted_link() {
+        let d = tempfile::tempdir().unwrap();
+        let elsewhere = tempfile::tempdir().unwrap();
+        std::fs::write(elsewhere.path().join("precious"), b"keep").unwrap();
+        let root = DirFd::open(d.path()).unwrap();
+        std::os::unix::fs::symlink(elsewhere.path(), d.path().join("tasks")).unwrap();
+        std::os::unix::fs::symlink(elsewhere.path().join("precious"), d.path().join("f")).unwrap();
+        // A linked directory is neither opened nor made.
+        assert!(root.sub("tasks", 0o700).is_err());
+        assert!(root.open_sub("tasks").is_err());
+        assert!(DirFd::open(&d.path().join("tasks")).is_err());
+        // A linked file is not read; replacing it replaces the link.
+        assert!(root.read("f").is_err());
+        assert!(root.create_new("f", 0o600).is_err());
+        root.write_replace("f", b"new").unwrap();
+        assert_eq!(root.kind("f").unwrap(), Some(Kind::File));
+        assert_eq!(root.read("f").unwrap(), b"new");
+        // Removing a tree removes the link, not what it points at.
+        root.remove_all("tasks").unwrap();
+        assert_eq!(root.kind("tasks").unwrap(), None);
+        assert_eq!(
+            std::fs::read(elsewhere.path().join("precious")).unwrap(),
+            b"keep"
+        );
+    }
+
+    #[test]
+    fn a_directory_swapped_for_a_link_after_it_was_opened_is_not_followed() {
+        let d = tempfile::tempdir().unwrap();
+        let elsewhere = tempfile::tempdir().unwrap();
+        let state = d.path().join("state");
+        std::fs::create_dir(&state).unwrap();
+        let held = DirFd::open(&state).unwrap();
+        std::fs::rename(&state, d.path().join("moved")).unwrap();
+        std::os::unix::fs::symlink(elsewhere.path(), &state).unwrap();
+        held.write_replace("x", b"mine").unwrap();
+        assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+        assert_eq!(std::fs::read(d.path().join("moved/x")).unwrap(), b"mine");
+    }
+
+    #[test]
+    fn renames_links_and_listings_stay_in_their_directories() {
+        let d = tempfile::tempdir().unwrap();
+        let root = DirFd::open(d.path()).unwrap();
+        let sub = root.sub("s", 0o700).unwrap();
+        root.write_replace("a", b"1").unwrap();
+        root.hard_link("a", &sub, "b").unwrap();
+        assert!(root.rename_new("a", &sub, "b").is_err());
+        root.rename_new("a", &sub, "c").unwrap();
+        assert_eq!(
+            sub.entries().unwrap(),
+            [("b".to_string(), Kind::File), ("c".to_string(), Kind::File)]
+        );
+        assert_eq!(sub.len("b").unwrap(), Some(1));
+        let (name, _) = root.new_sub(".new.").unwrap();
+        assert!(name.starts_with(".new.") && name.len() == 17, "{name}");
+        assert_ne!(random_suffix(), random_suffix());
+    }
+}
