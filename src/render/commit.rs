@@ -4,19 +4,22 @@
 //! until the run ends, so that a failed run can put it back (stock POV-Ray leaves the frames at
 //! and after a failing frame untouched, and so must pipov).
 //!
-//! Nothing here opens a path that someone else could have planted: temporaries and backups get
-//! unpredictable names, created exclusively (`O_EXCL`, which never follows a link), and a final
-//! name is only ever replaced by rename, which replaces a link instead of writing through it, as
-//! stock does. A directory at a final name is refused, never moved.
+//! Nothing here opens a path that someone else could have planted: the frames' directory and
+//! its state directory are opened once and every name is resolved in them (`openat`,
+//! `renameat`, `linkat`), so a state directory swapped for a link later is never written
+//! through; temporaries and backups get unpredictable names, created exclusively (`O_EXCL`,
+//! which never follows a link), and a final name is only ever replaced by rename, which
+//! replaces a link instead of writing through it, as stock does. A directory at a final name is
+//! refused, never moved.
 
 use std::collections::BTreeMap;
-use std::ffi::OsString;
+use std::ffi::{OsStr, OsString};
 use std::io::Write;
-use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
-use super::state::{self, NEW_PREFIX, OLD_PREFIX};
+use super::state::{self, NEW_PREFIX, OLD_PREFIX, STATE_DIR};
 use crate::error::CommitError;
+use crate::run::dirfd::{DirFd, Kind, random_suffix};
 
 /// Test hook: with `PIPOV_TEST_ENOSPC_FROM=<n>` in the environment, writing frame `n` or any
 /// later frame fails with "No space left on device", as on a disk that filled up at frame `n`
@@ -50,10 +53,27 @@ pub struct Committer {
     /// Nothing is written or removed: the frames are assembled and counted only (a farm plan's
     /// replay of the results so far, `pipov plan --next` and `pipov task`).
     pub dry: bool,
-    /// frame number -> (final path, the replaced file kept, if any)
-    written: BTreeMap<i64, (PathBuf, Option<Backup>)>,
-    /// The state directories used, removed at the end when empty.
-    state_dirs: Vec<PathBuf>,
+    written: BTreeMap<i64, Written>,
+    /// The frames' directories written to, each held open with its state directory (removed
+    /// at the end when empty).
+    places: Vec<(PathBuf, Place)>,
+}
+
+/// A frames' directory and its state directory, held open: every name below resolves in
+/// the directories checked when they were opened, whatever is renamed or planted later.
+#[derive(Debug)]
+struct Place {
+    frames: DirFd,
+    state: DirFd,
+}
+
+#[derive(Debug)]
+struct Written {
+    path: PathBuf,
+    /// Where the frame is: the place's index and its name there (None when dry).
+    at: Option<(usize, OsString)>,
+    /// The file it replaced, kept in the place's state directory.
+    backup: Option<Backup>,
 }
 
 /// The refusal for a directory at a frame's name (stock cannot open it either).
@@ -91,33 +111,57 @@ impl Committer {
             source,
         };
         if self.dry {
-            self.written.insert(frame, (path.to_path_buf(), None));
+            let written = Written {
+                path: path.to_path_buf(),
+                at: None,
+                backup: None,
+            };
+            self.written.insert(frame, written);
             return Ok(());
         }
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let state =
-            state::ensure_dir(dir).map_err(|e| err(std::io::Error::other(e.to_string())))?;
-        if !self.state_dirs.contains(&state) {
-            self.state_dirs.push(state.clone());
-        }
-        // Created exclusively under a random name (tempfile uses O_EXCL), with the mode a new
-        // file of stock's gets (0666 less the umask), and removed if anything fails.
-        let mut tmp = tempfile::Builder::new()
-            .prefix(NEW_PREFIX)
-            .permissions(std::fs::Permissions::from_mode(0o666))
-            .tempfile_in(&state)
-            .map_err(err)?;
+        let name = path
+            .file_name()
+            .ok_or_else(|| err(std::io::Error::from_raw_os_error(libc::EISDIR)))?
+            .to_os_string();
+        let i = self.place(dir).map_err(err)?;
+        let state = &self.places[i].1.state;
+        // Created exclusively under a random name (O_EXCL: never through a planted link), with
+        // the mode a new file of stock's gets (0666 less the umask), and removed if anything
+        // fails.
+        let (tmp, mut file) = loop {
+            let tmp = format!("{NEW_PREFIX}{}", random_suffix());
+            match state.create_new(&tmp, 0o666) {
+                Ok(f) => break (tmp, f),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(err(e)),
+            }
+        };
         let written = if injected_enospc(frame) {
             Err(std::io::Error::from_raw_os_error(libc::ENOSPC))
         } else {
-            let f = tmp.as_file_mut();
-            f.write_all(bytes).and_then(|_| f.sync_all())
+            file.write_all(bytes).and_then(|_| file.sync_all())
         };
-        written.map_err(err)?;
-        self.put_in_place(frame, path, &state, tmp).map_err(err)
+        let placed = written.and_then(|()| self.put_in_place(frame, path, i, name, &tmp));
+        if placed.is_err() {
+            let _ = self.places[i].1.state.remove_file(&tmp);
+        }
+        placed.map_err(err)
+    }
+
+    /// The frames' directory `dir` and its state directory, opened once per run.
+    fn place(&mut self, dir: &Path) -> std::io::Result<usize> {
+        if let Some(i) = self.places.iter().position(|(p, _)| p == dir) {
+            return Ok(i);
+        }
+        let (frames, state) =
+            state::open_dirs(dir).map_err(|e| std::io::Error::other(e.to_string()))?;
+        self.places
+            .push((dir.to_path_buf(), Place { frames, state }));
+        Ok(self.places.len() - 1)
     }
 
     /// Copy the file `from` (in scratch space) to frame `frame` at `path`.
@@ -130,41 +174,42 @@ impl Committer {
         self.commit_bytes(frame, path, &bytes)
     }
 
+    /// Rename the temporary `tmp` over frame `frame`'s name, keeping what was there.
     fn put_in_place(
         &mut self,
         frame: i64,
         path: &Path,
-        state: &Path,
-        tmp: tempfile::NamedTempFile,
+        i: usize,
+        name: OsString,
+        tmp: &str,
     ) -> std::io::Result<()> {
-        let existing = match std::fs::symlink_metadata(path) {
-            Ok(m) if m.file_type().is_dir() => {
-                return Err(std::io::Error::from_raw_os_error(libc::EISDIR));
-            }
-            Ok(_) => true,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
-            Err(e) => return Err(e),
+        let place = &self.places[i].1;
+        let existing = match place.frames.kind(&name)? {
+            Some(Kind::Dir) => return Err(std::io::Error::from_raw_os_error(libc::EISDIR)),
+            Some(_) => true,
+            None => false,
         };
         let backup = if existing && !self.written.contains_key(&frame) {
-            Some(keep_backup(frame, path, state)?)
+            Some(keep_backup(frame, place, &name)?)
         } else {
             None
         };
-        if let Err(e) = tmp.persist(path) {
-            // The temporary goes with `e`; the old file is back at its name.
+        if let Err(e) = place.state.rename(tmp, &place.frames, &name) {
             if let Some(b) = &backup {
-                restore_or_drop(b, path);
+                restore_or_drop(place, b, &name);
             }
-            return Err(e.error);
+            return Err(e);
         }
         // The rename itself reaches the disk too, so that after a power loss the final name
         // holds the new frame or the old one, whole.
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
-        }
-        let previous = self.written.remove(&frame).and_then(|(_, b)| b);
-        self.written
-            .insert(frame, (path.to_path_buf(), backup.or(previous)));
+        let _ = place.frames.sync();
+        let previous = self.written.remove(&frame).and_then(|w| w.backup);
+        let written = Written {
+            path: path.to_path_buf(),
+            at: Some((i, name)),
+            backup: backup.or(previous),
+        };
+        self.written.insert(frame, written);
         Ok(())
     }
 
@@ -173,20 +218,26 @@ impl Committer {
     pub fn roll_back_from(&mut self, first: i64) -> Vec<i64> {
         let doomed: Vec<i64> = self.written.range(first..).map(|(f, _)| *f).collect();
         for &frame in &doomed {
-            if let Some((path, backup)) = self.written.remove(&frame).filter(|_| !self.dry) {
-                match backup {
-                    Some(b) => {
-                        // Only the whole file goes back; one that is not is dropped, and the
-                        // final name keeps this run's frame rather than a part of the old one.
-                        if b.is_whole() {
-                            let _ = std::fs::rename(&b.path, &path);
-                        } else {
-                            let _ = std::fs::remove_file(&b.path);
-                        }
-                    }
-                    None => {
-                        let _ = std::fs::remove_file(&path);
-                    }
+            let Some(Written {
+                at: Some((i, name)),
+                backup,
+                ..
+            }) = self.written.remove(&frame)
+            else {
+                continue;
+            };
+            let place = &self.places[i].1;
+            match backup {
+                // Only the whole file goes back; one that is not is dropped, and the final name
+                // keeps this run's frame rather than a part of the old one.
+                Some(b) if b.is_whole(place) => {
+                    let _ = place.state.rename(&b.name, &place.frames, &name);
+                }
+                Some(b) => {
+                    let _ = place.state.remove_file(&b.name);
+                }
+                None => {
+                    let _ = place.frames.remove_file(&name);
                 }
             }
         }
@@ -195,90 +246,75 @@ impl Committer {
 
     /// The run is over: the replaced files are no longer needed.
     pub fn finish(&mut self) {
-        for (_, (_, backup)) in std::mem::take(&mut self.written) {
-            if let Some(b) = backup {
-                let _ = std::fs::remove_file(b.path);
+        for (_, w) in std::mem::take(&mut self.written) {
+            if let (Some((i, _)), Some(b)) = (w.at, w.backup) {
+                let _ = self.places[i].1.state.remove_file(&b.name);
             }
         }
-        for dir in std::mem::take(&mut self.state_dirs) {
+        for (_, place) in std::mem::take(&mut self.places) {
             // Fails, as it should, while the run's lock is in it.
-            let _ = std::fs::remove_dir(dir);
+            let _ = place.frames.remove_dir(STATE_DIR);
         }
     }
 
     pub fn written(&self) -> impl Iterator<Item = (&i64, &PathBuf)> {
-        self.written.iter().map(|(f, (p, _))| (f, p))
+        self.written.iter().map(|(f, w)| (f, &w.path))
     }
 }
 
 /// A file a frame replaced, kept in the state directory until the run ends.
 #[derive(Debug)]
 struct Backup {
-    path: PathBuf,
+    /// Its name in the state directory.
+    name: OsString,
     /// Its size when it was kept (of a link: of the link itself).
     len: u64,
 }
 
 impl Backup {
     /// Still the file that was kept: the same size, and not changed into anything else.
-    fn is_whole(&self) -> bool {
-        std::fs::symlink_metadata(&self.path).is_ok_and(|m| m.len() == self.len)
+    fn is_whole(&self, place: &Place) -> bool {
+        place
+            .state
+            .len(&self.name)
+            .is_ok_and(|l| l == Some(self.len))
     }
 }
 
-/// Keep the file at `path` as a backup in `state`, named `old.<random>-<size>.<its name>` so
-/// that a later run knows where it goes back and can tell the whole file from anything else
-/// ([`state::backup_of`]). A hard link keeps the frame at its name throughout (the rename of
-/// the new frame then replaces it atomically); where links are not possible, the file is
-/// moved. Where neither is (an immutable file), nothing is left in `state`: the error ends the
-/// run at this frame, as a full disk would.
-fn keep_backup(frame: i64, path: &Path, state: &Path) -> std::io::Result<Backup> {
-    let len = std::fs::symlink_metadata(path)?.len();
-    let mut suffix = OsString::from(format!("-{len}."));
-    suffix.push(path.file_name().unwrap_or_default());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(OLD_PREFIX).suffix(&suffix);
+/// Keep the file `name` of `place` as a backup in its state directory, named
+/// `old.<random>-<size>.<name>` so that a later run knows where it goes back and can tell the
+/// whole file from anything else ([`state::backup_of`]). A hard link keeps the frame at its
+/// name throughout (the rename of the new frame then replaces it atomically); where links are
+/// not possible, the file is moved (to a random name in a directory only this user can
+/// write). Where neither is (an immutable file), nothing is left in the state directory: the
+/// error ends the run at this frame, as a full disk would.
+fn keep_backup(frame: i64, place: &Place, name: &OsStr) -> std::io::Result<Backup> {
+    let len = place.frames.len(name)?.unwrap_or(0);
+    let mut backup = OsString::from(format!("{OLD_PREFIX}{}-{len}.", random_suffix()));
+    backup.push(name);
     let refused = || std::io::Error::from_raw_os_error(libc::EPERM);
-    let linked = builder.make_in(state, |b| {
-        if injected_eperm(frame) {
-            return Err(refused());
-        }
-        std::fs::hard_link(path, b)
-    });
-    let made = match linked {
-        Ok(made) => made,
-        Err(_) => builder.make_in(state, |b| {
-            // Claim the random name exclusively, then move the file over the claim; a claim
-            // the file could not be moved over is removed, never left to pass for a backup.
-            std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(b)?;
-            let moved = if injected_eperm(frame) {
-                Err(refused())
-            } else {
-                std::fs::rename(path, b)
-            };
-            if moved.is_err() {
-                let _ = std::fs::remove_file(b);
-            }
-            moved
-        })?,
+    let kept = if injected_eperm(frame) {
+        Err(refused())
+    } else {
+        place.frames.hard_link(name, &place.state, &backup)
     };
-    let path = made
-        .into_temp_path()
-        .keep()
-        .map_err(|e| std::io::Error::other(e.error))?;
-    Ok(Backup { path, len })
+    let kept = kept.or_else(|_| {
+        if injected_eperm(frame) {
+            Err(refused())
+        } else {
+            place.frames.rename(name, &place.state, &backup)
+        }
+    });
+    kept.map(|()| Backup { name: backup, len })
 }
 
 /// A backup whose frame name is missing goes back if it is whole; one whose frame is in place
 /// is dropped.
-fn restore_or_drop(backup: &Backup, path: &Path) {
-    if std::fs::symlink_metadata(path).is_err() && backup.is_whole() {
-        let _ = std::fs::rename(&backup.path, path);
+fn restore_or_drop(place: &Place, backup: &Backup, name: &OsStr) {
+    if place.frames.kind(name).is_ok_and(|k| k.is_none()) && backup.is_whole(place) {
+        let _ = place.state.rename(&backup.name, &place.frames, name);
     } else {
-        let _ = std::fs::remove_file(&backup.path);
+        let _ = place.state.remove_file(&backup.name);
     }
 }
 
@@ -291,6 +327,7 @@ impl Drop for Committer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::os::unix::fs::PermissionsExt;
 
     fn names(dir: &Path) -> Vec<String> {
         let mut n: Vec<String> = std::fs::read_dir(dir)

@@ -10,12 +10,13 @@
 use std::ffi::{OsStr, OsString};
 use std::io::Write;
 use std::os::unix::ffi::{OsStrExt, OsStringExt};
-use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use crate::error::{CommitError, StateError};
 use crate::event::RenderEvent;
 use crate::job::Job;
+use crate::run::dirfd::DirFd;
 use crate::run::owner::{Owner, start_time};
 use crate::run::scratch::clean_dead_scratch;
 
@@ -37,29 +38,39 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
 /// The state directory for frames in `frames_dir`, created (mode 0700) if missing. One that is
 /// a link, not a directory, or another user's is refused: pipov must not write through it.
 pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
-    let dir = frames_dir.join(STATE_DIR);
-    match std::fs::DirBuilder::new().mode(0o700).create(&dir) {
-        Ok(()) => return Ok(dir),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-        // A missing or read-only output directory: say so in the user's terms.
-        Err(source) => {
-            return Err(StateError::FramesDir {
-                dir: frames_dir.to_path_buf(),
-                source,
-            });
+    open_dirs(frames_dir).map(|(_, state)| state.path().to_path_buf())
+}
+
+/// The frames' directory and its state directory (created, mode 0700, if missing), held open so
+/// that every name used in them later resolves in the directories checked here. A state
+/// directory that is a link, not a directory, or another user's is refused.
+pub fn open_dirs(frames_dir: &Path) -> Result<(DirFd, DirFd), StateError> {
+    let missing = |source| StateError::FramesDir {
+        dir: frames_dir.to_path_buf(),
+        source,
+    };
+    let frames = DirFd::open_following(frames_dir).map_err(missing)?;
+    // A missing or read-only output directory: said in the user's terms.
+    frames.make_dir(STATE_DIR, 0o700).map_err(missing)?;
+    let path = frames_dir.join(STATE_DIR);
+    let not_ours = || StateError::NotOurs { path: path.clone() };
+    let state = match frames.open_sub(STATE_DIR) {
+        Ok(s) => s,
+        Err(e) if matches!(e.raw_os_error(), Some(libc::ELOOP | libc::ENOTDIR)) => {
+            return Err(not_ours());
         }
-    }
-    let meta = std::fs::symlink_metadata(&dir).map_err(io_err(&dir))?;
+        Err(e) => return Err(io_err(&path)(e)),
+    };
+    let (uid, mode) = state.owner_and_mode().map_err(io_err(&path))?;
     // SAFETY: geteuid cannot fail.
-    if !meta.file_type().is_dir() || meta.uid() != unsafe { libc::geteuid() } {
-        return Err(StateError::NotOurs { path: dir });
+    if uid != unsafe { libc::geteuid() } {
+        return Err(not_ours());
     }
     // Nobody else may plant anything in it.
-    if meta.mode() & 0o077 != 0 {
-        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700))
-            .map_err(io_err(&dir))?;
+    if mode & 0o077 != 0 {
+        state.set_mode(0o700).map_err(io_err(&path))?;
     }
-    Ok(dir)
+    Ok((frames, state))
 }
 
 /// This run's hold on the frames of one directory: the open lock file, locked (`flock`, which

@@ -5,7 +5,7 @@
 //! link between a check and a use. Holding the checked directory's descriptor makes every later
 //! name resolve inside it; `O_NOFOLLOW` on every last component refuses a link planted inside.
 
-use std::ffi::OsString;
+use std::ffi::{OsStr, OsString};
 use std::io::{Read, Write};
 use std::os::fd::{AsFd, OwnedFd};
 use std::os::unix::ffi::OsStrExt;
@@ -49,14 +49,25 @@ impl DirFd {
         })
     }
 
+    /// Open the directory at `path`, following links (a user's own output directory may be
+    /// one, as stock follows it).
+    pub fn open_following(path: &Path) -> std::io::Result<DirFd> {
+        let flags = OFlags::DIRECTORY | OFlags::CLOEXEC | OFlags::RDONLY;
+        let fd = rustix::fs::open(path, flags, Mode::empty()).map_err(os)?;
+        Ok(DirFd {
+            fd,
+            path: path.to_path_buf(),
+        })
+    }
+
     /// The path it was opened at, for messages.
     pub fn path(&self) -> &Path {
         &self.path
     }
 
     /// `name` in this directory, as a path, for messages and for programs that take paths.
-    pub fn join(&self, name: &str) -> PathBuf {
-        self.path.join(name)
+    pub fn join(&self, name: impl AsRef<OsStr>) -> PathBuf {
+        self.path.join(name.as_ref())
     }
 
     /// The owner's user id and the mode bits of the directory itself.
@@ -72,20 +83,27 @@ impl DirFd {
 
     /// The subdirectory `name`, created with `mode` if missing; a link or anything but a
     /// directory there is refused.
-    pub fn sub(&self, name: &str, mode: u32) -> std::io::Result<DirFd> {
-        match rustix::fs::mkdirat(&self.fd, name, Mode::from_raw_mode(mode)) {
-            Ok(()) | Err(rustix::io::Errno::EXIST) => {}
-            Err(e) => return Err(os(e)),
-        }
+    pub fn sub(&self, name: impl AsRef<OsStr>, mode: u32) -> std::io::Result<DirFd> {
+        self.make_dir(name.as_ref(), mode)?;
         self.open_sub(name)
     }
 
+    /// Make the directory `name` with `mode` (less the umask); false if something is there.
+    pub fn make_dir(&self, name: impl AsRef<OsStr>, mode: u32) -> std::io::Result<bool> {
+        match rustix::fs::mkdirat(&self.fd, name.as_ref(), Mode::from_raw_mode(mode)) {
+            Ok(()) => Ok(true),
+            Err(rustix::io::Errno::EXIST) => Ok(false),
+            Err(e) => Err(os(e)),
+        }
+    }
+
     /// The existing subdirectory `name`; a link there is refused.
-    pub fn open_sub(&self, name: &str) -> std::io::Result<DirFd> {
-        let fd = rustix::fs::openat(&self.fd, name, DIR_FLAGS, Mode::empty()).map_err(os)?;
+    pub fn open_sub(&self, name: impl AsRef<OsStr>) -> std::io::Result<DirFd> {
+        let fd =
+            rustix::fs::openat(&self.fd, name.as_ref(), DIR_FLAGS, Mode::empty()).map_err(os)?;
         Ok(DirFd {
             fd,
-            path: self.path.join(name),
+            path: self.path.join(name.as_ref()),
         })
     }
 
@@ -106,17 +124,18 @@ impl DirFd {
 
     /// Open `name` for writing, created exclusively (`O_EXCL`: never through a link) with
     /// `mode` (less the umask).
-    pub fn create_new(&self, name: &str, mode: u32) -> std::io::Result<std::fs::File> {
+    pub fn create_new(&self, name: impl AsRef<OsStr>, mode: u32) -> std::io::Result<std::fs::File> {
         let flags = OFlags::WRONLY | OFlags::CREATE | OFlags::EXCL | OFlags::CLOEXEC;
-        let fd =
-            rustix::fs::openat(&self.fd, name, flags, Mode::from_raw_mode(mode)).map_err(os)?;
+        let fd = rustix::fs::openat(&self.fd, name.as_ref(), flags, Mode::from_raw_mode(mode))
+            .map_err(os)?;
         Ok(std::fs::File::from(fd))
     }
 
     /// Write `bytes` as `name`, whole or not at all: written and synced under an exclusive
     /// temporary name, then renamed over `name` (which replaces a link there, never writes
     /// through it).
-    pub fn write_replace(&self, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+    pub fn write_replace(&self, name: impl AsRef<OsStr>, bytes: &[u8]) -> std::io::Result<()> {
+        let name = name.as_ref();
         let (tmp, mut file) = loop {
             let tmp = format!(".new.{}", random_suffix());
             match self.create_new(&tmp, 0o600) {
@@ -134,22 +153,22 @@ impl DirFd {
     }
 
     /// Open the file `name` for reading; a link there is refused.
-    pub fn open_file(&self, name: &str) -> std::io::Result<std::fs::File> {
+    pub fn open_file(&self, name: impl AsRef<OsStr>) -> std::io::Result<std::fs::File> {
         let flags = OFlags::RDONLY | OFlags::NOFOLLOW | OFlags::CLOEXEC;
-        let fd = rustix::fs::openat(&self.fd, name, flags, Mode::empty()).map_err(os)?;
+        let fd = rustix::fs::openat(&self.fd, name.as_ref(), flags, Mode::empty()).map_err(os)?;
         Ok(std::fs::File::from(fd))
     }
 
     /// The bytes of the file `name`; a link there is refused.
-    pub fn read(&self, name: &str) -> std::io::Result<Vec<u8>> {
+    pub fn read(&self, name: impl AsRef<OsStr>) -> std::io::Result<Vec<u8>> {
         let mut bytes = Vec::new();
         self.open_file(name)?.read_to_end(&mut bytes)?;
         Ok(bytes)
     }
 
     /// What `name` is, without following a link; None if nothing is there.
-    pub fn kind(&self, name: &str) -> std::io::Result<Option<Kind>> {
-        match rustix::fs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW) {
+    pub fn kind(&self, name: impl AsRef<OsStr>) -> std::io::Result<Option<Kind>> {
+        match rustix::fs::statat(&self.fd, name.as_ref(), AtFlags::SYMLINK_NOFOLLOW) {
             Ok(st) => Ok(Some(kind_of(FileType::from_raw_mode(st.st_mode)))),
             Err(rustix::io::Errno::NOENT) => Ok(None),
             Err(e) => Err(os(e)),
@@ -157,8 +176,8 @@ impl DirFd {
     }
 
     /// The size of `name` (of a link: of the link itself); None if nothing is there.
-    pub fn len(&self, name: &str) -> std::io::Result<Option<u64>> {
-        match rustix::fs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW) {
+    pub fn len(&self, name: impl AsRef<OsStr>) -> std::io::Result<Option<u64>> {
+        match rustix::fs::statat(&self.fd, name.as_ref(), AtFlags::SYMLINK_NOFOLLOW) {
             Ok(st) => Ok(Some(st.st_size as u64)),
             Err(rustix::io::Errno::NOENT) => Ok(None),
             Err(e) => Err(os(e)),
@@ -166,34 +185,64 @@ impl DirFd {
     }
 
     /// Rename `from` here to `to` in `dir` (replacing what is there).
-    pub fn rename(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
-        rustix::fs::renameat(&self.fd, from, &dir.fd, to).map_err(os)
+    pub fn rename(
+        &self,
+        from: impl AsRef<OsStr>,
+        dir: &DirFd,
+        to: impl AsRef<OsStr>,
+    ) -> std::io::Result<()> {
+        rustix::fs::renameat(&self.fd, from.as_ref(), &dir.fd, to.as_ref()).map_err(os)
     }
 
     /// Rename `from` here to `to` in `dir`, failing with `AlreadyExists` if `to` is there.
-    pub fn rename_new(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
-        rustix::fs::renameat_with(&self.fd, from, &dir.fd, to, RenameFlags::NOREPLACE).map_err(os)
+    pub fn rename_new(
+        &self,
+        from: impl AsRef<OsStr>,
+        dir: &DirFd,
+        to: impl AsRef<OsStr>,
+    ) -> std::io::Result<()> {
+        rustix::fs::renameat_with(
+            &self.fd,
+            from.as_ref(),
+            &dir.fd,
+            to.as_ref(),
+            RenameFlags::NOREPLACE,
+        )
+        .map_err(os)
     }
 
     /// A hard link `to` in `dir` to the file `from` here (a link at `from` is linked itself,
     /// not followed).
-    pub fn hard_link(&self, from: &str, dir: &DirFd, to: &str) -> std::io::Result<()> {
-        rustix::fs::linkat(&self.fd, from, &dir.fd, to, AtFlags::empty()).map_err(os)
+    pub fn hard_link(
+        &self,
+        from: impl AsRef<OsStr>,
+        dir: &DirFd,
+        to: impl AsRef<OsStr>,
+    ) -> std::io::Result<()> {
+        rustix::fs::linkat(
+            &self.fd,
+            from.as_ref(),
+            &dir.fd,
+            to.as_ref(),
+            AtFlags::empty(),
+        )
+        .map_err(os)
     }
 
     /// Remove the file (or link) `name`.
-    pub fn remove_file(&self, name: &str) -> std::io::Result<()> {
-        rustix::fs::unlinkat(&self.fd, name, AtFlags::empty()).map_err(os)
+    pub fn remove_file(&self, name: impl AsRef<OsStr>) -> std::io::Result<()> {
+        rustix::fs::unlinkat(&self.fd, name.as_ref(), AtFlags::empty()).map_err(os)
     }
 
     /// Remove the empty directory `name`.
-    pub fn remove_dir(&self, name: &str) -> std::io::Result<()> {
-        rustix::fs::unlinkat(&self.fd, name, AtFlags::REMOVEDIR).map_err(os)
+    pub fn remove_dir(&self, name: impl AsRef<OsStr>) -> std::io::Result<()> {
+        rustix::fs::unlinkat(&self.fd, name.as_ref(), AtFlags::REMOVEDIR).map_err(os)
     }
 
     /// Remove `name` and, if it is a directory, everything in it; links are removed, never
     /// followed.
-    pub fn remove_all(&self, name: &str) -> std::io::Result<()> {
+    pub fn remove_all(&self, name: impl AsRef<OsStr>) -> std::io::Result<()> {
+        let name = name.as_ref();
         if self.kind(name)? != Some(Kind::Dir) {
             return self.remove_file(name);
         }
