@@ -131,7 +131,7 @@ impl Executor for Cache {
             .collect();
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
         for (id, (dir, norm)) in &keys {
-            if let Ok(Some(l)) = results::load(dir, norm) {
+            if let Ok(Some(l)) = results::load(dir, norm, "") {
                 loaded.insert(*id, l);
             }
         }
@@ -181,7 +181,7 @@ impl Executor for Cache {
                     && let Some((dir, norm)) = keys.get(task)
                 {
                     // Best effort: a result not kept is rendered again by a later resume.
-                    let _ = results::write(dir, norm, output, *seconds);
+                    let _ = results::write(dir, norm, "", output, *seconds);
                 }
                 if events.send(event).is_err() {
                     break;

@@ -1,7 +1,10 @@
 //! A task's result kept on disk: a farm task's in `DIR/results/K/`, a task of an interrupted run
 //! in `.pipov/tasks/KEY/` ([`super::cache`]): the images POV-Ray wrote, its streams, and
-//! `result.txt` (JSON: the task as derived, the attempt's seconds, every image's SHA-256),
-//! written into a temporary directory renamed into place, so that a result is whole or absent.
+//! `result.txt` (JSON: its version, the binding, the task as derived, the attempt's seconds,
+//! every image's SHA-256), written into a temporary directory renamed into place, so that a
+//! result is whole or absent. The binding is the caller's name for what the result belongs to
+//! (a farm plan's identity, a job's digest): a result is read back only under the binding it
+//! was written with, so that a result of another plan or job is never taken for this one's.
 //! Also the heartbeat (`DIR/running/K`) and the failure (`DIR/failed/K`) of a farm task.
 
 use std::path::{Path, PathBuf};
@@ -14,10 +17,15 @@ use super::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
 /// The record in a result directory (a `.txt`, so that it is never taken for an image).
 const RECORD: &str = "result.txt";
 const STDERR: &str = "stderr.txt";
+/// The version of `result.txt`; a record without one is version 1 (which had no binding).
+pub const RECORD_VERSION: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Record {
+    version: u32,
+    /// What the result belongs to, as the writer named it.
+    binding: String,
     /// The task as `pipov task` derived it (pass files under [`super::SCRATCH`]).
     work: WorkTask,
     /// The attempt's wall-clock seconds, which the cost model reads.
@@ -26,6 +34,31 @@ struct Record {
     images: Vec<(String, String)>,
     /// Where it ran.
     host: String,
+}
+
+/// Just the version, read first: another version's record need not parse as this one's.
+#[derive(Deserialize)]
+struct Versioned {
+    version: Option<u32>,
+}
+
+/// Why a result on disk is not taken.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Unusable {
+    /// Written under another binding (another plan's, another job's) or by another version of
+    /// pipov: not this one's, whatever its state; the caller decides whether to replace it.
+    Foreign { path: PathBuf, why: String },
+    /// Not a whole result of this task: unreadable, edited, cut short, another task's.
+    Bad(String),
+}
+
+impl std::fmt::Display for Unusable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unusable::Foreign { path, why } => write!(f, "{}: {why}", path.display()),
+            Unusable::Bad(why) => write!(f, "{why}"),
+        }
+    }
 }
 
 /// A result read back and checked.
@@ -50,10 +83,12 @@ pub fn has_result(dir: &Path, id: usize) -> bool {
 }
 
 /// Write task `work`'s result at `target` (`work` as derived, with the scratch directory
-/// written as `{scratch}`). A result already there stays (running a task twice is harmless).
+/// written as `{scratch}`), bound to `binding`. A whole result of the same task and binding
+/// already there stays (running a task twice is harmless); anything else there is replaced.
 pub fn write(
     target: &Path,
     work: &WorkTask,
+    binding: &str,
     output: &WorkOutput,
     seconds: f64,
 ) -> Result<(), String> {
@@ -80,6 +115,8 @@ pub fn write(
     put(DEBUG_FILE, output.debug.as_bytes())?;
     put(WARNING_FILE, output.warnings.as_bytes())?;
     let record = Record {
+        version: RECORD_VERSION,
+        binding: binding.to_string(),
         work: work.clone(),
         seconds,
         images,
@@ -91,7 +128,7 @@ pub fn write(
     if std::fs::rename(&path, target).is_err() {
         // Another run of the same task finished first: its result stays. One that is not this
         // task's whole result (edited, truncated) is replaced.
-        if let Ok(Some(_)) = load(target, work) {
+        if let Ok(Some(_)) = load(target, work, binding) {
             return Ok(());
         }
         if std::fs::symlink_metadata(target).is_ok() {
@@ -107,18 +144,45 @@ pub fn write(
     Ok(())
 }
 
-/// Task `work`'s result if there is one: Ok(None) if absent, an error naming what is wrong if
-/// it is not the result of this task (another task's, an image changed since, one that does not
-/// decode or has the wrong size).
-pub fn load(rdir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
+/// Task `work`'s result under `binding` if there is one: Ok(None) if absent;
+/// [`Unusable::Foreign`] if it was written under another binding or by another version;
+/// [`Unusable::Bad`] naming what is wrong if it is not a whole result of this task (another
+/// task's, an image changed since, one that does not decode or has the wrong size).
+pub fn load(rdir: &Path, work: &WorkTask, binding: &str) -> Result<Option<Loaded>, Unusable> {
     let record = rdir.join(RECORD);
     let bytes = match std::fs::read(&record) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(format!("{}: {e}", record.display())),
+        Err(e) => return Err(Unusable::Bad(format!("{}: {e}", record.display()))),
     };
+    let bad = |why: String| Unusable::Bad(why);
+    let version = (serde_json::from_slice::<Versioned>(&bytes))
+        .map_err(|e| bad(format!("{}: {e}", record.display())))?
+        .version
+        .unwrap_or(1);
+    if version != RECORD_VERSION {
+        return Err(Unusable::Foreign {
+            path: rdir.to_path_buf(),
+            why: format!(
+                "written by another version of pipov (result version {version}, not \
+                 {RECORD_VERSION})"
+            ),
+        });
+    }
     let r: Record =
-        serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", record.display()))?;
+        serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: {e}", record.display())))?;
+    if r.binding != binding {
+        return Err(Unusable::Foreign {
+            path: rdir.to_path_buf(),
+            why: "the result of another plan or job".into(),
+        });
+    }
+    check(rdir, &r, work).map_err(bad).map(Some)
+}
+
+/// The result in `rdir`, whose record `r` is under the right binding, checked against `work`.
+fn check(rdir: &Path, r: &Record, work: &WorkTask) -> Result<Loaded, String> {
+    let record = rdir.join(RECORD);
     // Only plain files: a link would have the images read from wherever it points.
     for entry in std::fs::read_dir(rdir).map_err(|e| format!("{}: {e}", rdir.display()))? {
         let entry = entry.map_err(|e| format!("{}: {e}", rdir.display()))?;
@@ -159,10 +223,10 @@ pub fn load(rdir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
     }
     // The order the task handed them back in (as an attempt does).
     output.images.sort_by(|a, b| a.name.cmp(&b.name));
-    Ok(Some(Loaded {
+    Ok(Loaded {
         output,
         seconds: r.seconds,
-    }))
+    })
 }
 
 /// A running task's heartbeat file: refreshed while it runs, removed when it ends.
@@ -236,11 +300,17 @@ mod tests {
         output: &WorkOutput,
         seconds: f64,
     ) -> Result<(), String> {
-        write(&result_dir(dir, work.task.id), work, output, seconds)
+        write(
+            &result_dir(dir, work.task.id),
+            work,
+            "plan A",
+            output,
+            seconds,
+        )
     }
 
     fn load_in(dir: &Path, work: &WorkTask) -> Result<Option<Loaded>, String> {
-        load(&result_dir(dir, work.task.id), work)
+        load(&result_dir(dir, work.task.id), work, "plan A").map_err(|u| u.to_string())
     }
 
     fn work(id: usize) -> WorkTask {
@@ -257,10 +327,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_result_is_read_back_as_written_and_refused_when_changed() {
-        let d = tempfile::tempdir().unwrap();
-        let out = WorkOutput {
+    fn output() -> WorkOutput {
+        WorkOutput {
             images: vec![ImageFile {
                 name: "p.png".into(),
                 frame: None,
@@ -269,7 +337,13 @@ mod tests {
             debug: "d".into(),
             warnings: String::new(),
             stderr: "s".into(),
-        };
+        }
+    }
+
+    #[test]
+    fn a_result_is_read_back_as_written_and_refused_when_changed() {
+        let d = tempfile::tempdir().unwrap();
+        let out = output();
         assert!(load_in(d.path(), &work(3)).unwrap().is_none());
         write_in(d.path(), &work(3), &out, 1.5).unwrap();
         let back = load_in(d.path(), &work(3)).unwrap().unwrap();
@@ -303,5 +377,40 @@ mod tests {
                 .unwrap_err()
                 .contains("changed since")
         );
+    }
+
+    #[test]
+    fn a_result_is_read_back_only_under_its_binding_and_version() {
+        let d = tempfile::tempdir().unwrap();
+        let target = result_dir(d.path(), 3);
+        write(&target, &work(3), "plan A", &output(), 1.5).unwrap();
+        let foreign = load(&target, &work(3), "plan B").unwrap_err();
+        assert!(
+            matches!(&foreign, Unusable::Foreign { path, .. } if *path == target),
+            "{foreign:?}"
+        );
+        assert!(foreign.to_string().contains("another plan"), "{foreign}");
+        // Written under B over A's: replaced, and then B's.
+        write(&target, &work(3), "plan B", &output(), 2.5).unwrap();
+        assert_eq!(
+            load(&target, &work(3), "plan B").unwrap().unwrap().seconds,
+            2.5
+        );
+        assert!(load(&target, &work(3), "plan A").is_err());
+        // A record of the version before (no version, no binding) is another version's.
+        let record = target.join(RECORD);
+        let mut old: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
+        let o = old.as_object_mut().unwrap();
+        o.remove("version");
+        o.remove("binding");
+        std::fs::write(&record, old.to_string()).unwrap();
+        let why = load(&target, &work(3), "plan B").unwrap_err();
+        assert!(matches!(why, Unusable::Foreign { .. }), "{why:?}");
+        assert!(why.to_string().contains("result version 1"), "{why}");
+        // A record that is not JSON is bad, not foreign.
+        std::fs::write(&record, b"{").unwrap();
+        let why = load(&target, &work(3), "plan B").unwrap_err();
+        assert!(matches!(why, Unusable::Bad(_)), "{why:?}");
     }
 }
