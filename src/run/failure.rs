@@ -43,6 +43,19 @@ pub enum Failure {
 }
 
 impl Failure {
+    /// Whether the scene itself is at fault: POV-Ray's parse error (a `#error` directive is
+    /// one), which every attempt on every machine gets again. Not a file error of a full or
+    /// unwritable disk (a renderer halt, or a parse error on a full disk), nor a POV-Ray that
+    /// could not start, crashed or hung: those are the machine's.
+    pub fn is_scene_error(&self) -> bool {
+        match self {
+            Failure::Povray { message } => {
+                message.message.starts_with("Parse Error") && !message.message.contains(FULL_DISK)
+            }
+            _ => false,
+        }
+    }
+
     /// Whether another attempt could succeed.
     pub fn retryable(&self) -> bool {
         matches!(
@@ -118,6 +131,9 @@ const FILE_REASONS: [&str; 3] = [
     "Cannot open",
 ];
 
+/// What [`note_full_disk`] adds to POV-Ray's message.
+const FULL_DISK: &str = "(no space left on the file system of";
+
 /// `failure`, with a note when the file system of `dir` (where POV-Ray writes its image, state
 /// and console text) has no space left: POV-Ray's own message does not say which disk.
 pub fn note_full_disk(failure: Failure, dir: &std::path::Path) -> Failure {
@@ -132,11 +148,7 @@ pub fn note_full_disk(failure: Failure, dir: &std::path::Path) -> Failure {
     };
     match failure {
         Failure::Povray { mut message } if full => {
-            message.message = format!(
-                "{} (no space left on the file system of {})",
-                message.message,
-                dir.display()
-            );
+            message.message = format!("{} {FULL_DISK} {})", message.message, dir.display());
             Failure::Povray { message }
         }
         other => other,
@@ -262,6 +274,34 @@ mod tests {
     }
 
     #[test]
+    fn only_parse_errors_are_the_scene_s() {
+        let stderr = "File 'e.pov' line 4: Parse Error: Parse halted by #error directive: frame 3 \
+                      is\n broken\nFatal error in parser: Cannot parse input.\n";
+        let f = classify(Some(1), None, stderr);
+        assert!(f.is_scene_error(), "{f:?}");
+        assert!(
+            f.to_string()
+                .ends_with("#error directive: frame 3 is broken"),
+            "{f}"
+        );
+        let Failure::Povray { mut message } = f else {
+            panic!()
+        };
+        message.message += &format!(" {FULL_DISK} /tmp)");
+        assert!(!Failure::Povray { message }.is_scene_error());
+        for f in [
+            Failure::Spawn {
+                error: "No such file".into(),
+            },
+            Failure::TimedOut { seconds: 1.0 },
+            Failure::Cancelled,
+            classify(Some(1), None, "Render failed\n"),
+        ] {
+            assert!(!f.is_scene_error(), "{f:?}");
+        }
+    }
+
+    #[test]
     fn warnings_with_places_and_continuations() {
         let text = "File: w.pov  Line: 2\nParse Warning: custom warning \nParse Warning: assumed_gamma not specified, so\n gamma_correction is turned off\n\n=====\n=   Appending to stream output file   =\n=====\n";
         assert_eq!(
@@ -288,6 +328,7 @@ mod tests {
                       renderer: Frontend halted render.\n";
         let f = classify(Some(1), None, stderr);
         assert!(!f.retryable(), "{f:?}");
+        assert!(!f.is_scene_error(), "{f:?}");
         assert_eq!(
             f.to_string(),
             "Cannot access data in file. Fatal error in renderer: Frontend halted render."
