@@ -177,7 +177,8 @@ struct PlanArgs {
     #[arg(long, default_value_t = 8, allow_negative_numbers = true,
           value_parser = at_least_one::<usize>)]
     count: usize,
-    /// The pipov binary the task command lines name [default: this one]
+    /// The pipov binary the task command lines name, with --tasks or --next [default: this
+    /// one, never the plan's]
     #[arg(long, value_name = "PATH")]
     pipov: Option<PathBuf>,
     /// How to split the work
@@ -744,7 +745,11 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Task(t) => out(&(farm::task(&t.dir, t.id)? + "\n")),
         Command::Assemble(a) => assemble(&a),
         Command::Status(s) if s.ids => out(&(farm::ids_left(&s.dir)? + "\n")),
-        Command::Status(s) => out(&farm::status(&s.dir)?),
+        Command::Status(s) => {
+            let status = farm::status(&s.dir)?;
+            out(&status.text)?;
+            status.error.map_or(Ok(()), Err)
+        }
     }
 }
 
@@ -757,7 +762,7 @@ fn plan(p: &PlanArgs) -> Result<(), Error> {
                     "--next plans from the plan's own job: give no POV-Ray arguments".into(),
                 ));
             }
-            farm::next(dir)?
+            farm::next(dir, p.pipov.as_deref())?
         }
         (None, Some(dir)) => {
             if p.povray_args.is_empty() {
@@ -784,6 +789,7 @@ fn plan(p: &PlanArgs) -> Result<(), Error> {
 
 /// `pipov assemble`: the frames written from the results, with progress and the report.
 fn assemble(a: &AssembleArgs) -> Result<(), Error> {
+    farm::task_dir(&a.dir)?;
     let mut files = vec![json::ReportFile::create(&a.dir.join("report.json"))?];
     if let Some(r) = &a.report {
         files.push(json::ReportFile::create(r)?);

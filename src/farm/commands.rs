@@ -6,14 +6,15 @@ use std::sync::Arc;
 use std::time::SystemTime;
 
 use super::executor::{Farm, Role, Stop};
-use super::{FORMAT, PlanFile, VERSION, trust};
+use super::failed::Failed;
+use super::{FORMAT, PlanFile, VERSION, identity, not_a_task_dir, trust};
 use crate::error::{Error, RenderError};
 use crate::event::{RenderEvent, RenderSummary};
 use crate::job::{Job, Mode, RenderConfig, Resume};
 use crate::options::Environment;
 use crate::plan::marks::Marks;
 use crate::render::{self, manifest::JobRecord};
-use crate::run::results::{self, HEARTBEAT};
+use crate::run::results::{self, HEARTBEAT, Unusable};
 use crate::run::{povray_program, povray_version};
 use crate::scene::analysis::Overrides;
 
@@ -43,31 +44,61 @@ fn current_dir() -> Result<PathBuf, Error> {
     (std::env::current_dir().and_then(|d| d.canonicalize())).map_err(Error::CurrentDir)
 }
 
+/// A plan read again and checked, with what this machine derives for it.
+struct Opened {
+    dir: PathBuf,
+    plan: PlanFile,
+    job: Job,
+    povray: PathBuf,
+    /// The plan's identity, from the job derived here ([`identity`]).
+    binding: String,
+}
+
+/// What a task directory holds of a plan: a new plan is not made where any of it is.
+const PLAN_PARTS: [&str; 4] = [super::PLAN_FILE, "results", "failed", "running"];
+
+/// Ok if `dir` holds a plan (its plan.json), else why it is no task directory.
+pub fn task_dir(dir: &Path) -> Result<(), Error> {
+    let path = PlanFile::path(dir);
+    match std::fs::metadata(&path) {
+        Ok(m) if m.is_file() => Ok(()),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(farm_err(format!("{}: {e}", path.display())))
+        }
+        _ => Err(farm_err(not_a_task_dir(dir))),
+    }
+}
+
 /// `pipov plan ARGS --tasks DIR`: the plan and its first stage's tasks. Returns what to tell
 /// the user.
 pub fn plan(req: &PlanRequest) -> Result<String, Error> {
     let cwd = current_dir()?;
+    let pipov = trust::pipov_command(req.pipov.as_deref(), &cwd).map_err(farm_err)?;
+    if PlanFile::path(&req.dir).exists() {
+        return Err(farm_err(format!(
+            "{} holds a plan already: `pipov plan --next {}` plans its next stage; a new plan \
+             needs a new directory",
+            req.dir.display(),
+            req.dir.display()
+        )));
+    }
+    // Results of another plan would be taken for this one's by nobody (they are bound to
+    // their plan), but refused by every command: a new plan needs a directory without them.
+    let held: Vec<&str> = (PLAN_PARTS.iter().copied())
+        .filter(|p| std::fs::symlink_metadata(req.dir.join(p)).is_ok())
+        .collect();
+    if !held.is_empty() {
+        return Err(farm_err(format!(
+            "{} holds {} of another plan: a new plan needs a directory without them (remove \
+             them, or give another directory)",
+            req.dir.display(),
+            held.join(", ")
+        )));
+    }
     std::fs::create_dir_all(&req.dir)
         .map_err(|e| farm_err(format!("{}: {e}", req.dir.display())))?;
     let dir =
         (req.dir.canonicalize()).map_err(|e| farm_err(format!("{}: {e}", req.dir.display())))?;
-    if PlanFile::path(&dir).exists() {
-        return Err(farm_err(format!(
-            "{} holds a plan already: `pipov plan --next {}` plans its next stage; a new plan \
-             needs a new directory",
-            dir.display(),
-            dir.display()
-        )));
-    }
-    let pipov = match &req.pipov {
-        Some(p) => p.clone(),
-        None => std::env::current_exe().map_err(|e| farm_err(format!("the pipov binary: {e}")))?,
-    };
-    let pipov = if pipov.is_absolute() {
-        pipov
-    } else {
-        cwd.join(pipov)
-    };
     let job = Job::read(&req.args, req.overrides.clone())?;
     let povray = povray_program(&RenderConfig::new(req.mode, req.povray.clone()))?;
     let plan = PlanFile {
@@ -98,18 +129,26 @@ pub fn plan(req: &PlanRequest) -> Result<String, Error> {
         );
     }
     plan.write(&dir).map_err(farm_err)?;
-    step(&dir, plan, &job, &povray)
+    let binding = identity(&plan.job, &plan.nonce);
+    step(&Opened {
+        dir,
+        plan,
+        job,
+        povray,
+        binding,
+    })
 }
 
-/// `pipov plan --next DIR`: the results of the last stage replayed, and the next stage written.
-pub fn next(dir: &Path) -> Result<String, Error> {
-    let (dir, plan, job, povray) = open(dir)?;
-    step(&dir, plan, &job, &povray)
+/// `pipov plan --next DIR`: the results of the last stage replayed, and the next stage written,
+/// its command lines naming `pipov` (`--pipov`) or this binary, never the plan's field.
+pub fn next(dir: &Path, pipov: Option<&Path>) -> Result<String, Error> {
+    step(&open(dir, pipov)?)
 }
 
 /// Run the loop in the plan role: the stage it stops at written, or the plan marked complete.
-fn step(dir: &Path, plan: PlanFile, job: &Job, povray: &Path) -> Result<String, Error> {
-    let (result, farm) = drive(dir, plan, Role::Plan, job, povray, &mut |_| {});
+fn step(o: &Opened) -> Result<String, Error> {
+    let dir = o.dir.as_path();
+    let (result, farm) = drive(o, Role::Plan, &mut |_| {});
     let mut plan = farm.plan.lock().expect("not poisoned").clone();
     let stop = farm.stop.lock().expect("not poisoned").take();
     match (result, stop) {
@@ -147,7 +186,8 @@ fn step(dir: &Path, plan: PlanFile, job: &Job, povray: &Path) -> Result<String, 
 
 /// `pipov task DIR K`: task K derived from the plan's job, run here, its result kept in DIR.
 pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
-    let (dir, plan, job, povray) = open(dir)?;
+    let o = open(dir, None)?;
+    let (dir, plan) = (&o.dir, &o.plan);
     if plan.stage_of(id).is_none() && plan.complete {
         return Err(farm_err(format!(
             "the plan in {} has no task {id}",
@@ -163,16 +203,35 @@ pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
             dir.display()
         )));
     }
-    let (result, farm) = drive(&dir, plan, Role::Task(id), &job, &povray, &mut |_| {});
+    let already = format!(
+        "task {id}: its result is in {}/results already",
+        dir.display()
+    );
+    // A whole result of this plan is done whatever the plan's state (later stages planned
+    // or not): a farm manager that runs the task again must not requeue it.
+    if let Some(listed) = (plan.stage_of(id).into_iter())
+        .flat_map(|s| s.tasks.iter())
+        .find(|t| t.task.id == id)
+    {
+        match results::load(&results::result_dir(dir, id), listed, &o.binding) {
+            Ok(Some(_)) => return Ok(already),
+            Err(why @ Unusable::Foreign { .. }) => {
+                return Err(farm_err(format!(
+                    "task {id}: {why}: a task directory holds one plan's results; remove it to \
+                     run the task"
+                )));
+            }
+            _ => {}
+        }
+    }
+    let (result, farm) = drive(&o, Role::Task(id), &mut |_| {});
     let plan = farm.plan.lock().expect("not poisoned").clone();
     let stop = farm.stop.lock().expect("not poisoned").take();
     match (result, stop) {
-        (Err(RenderError::Interrupted), Some(Stop::Ran { already: true, .. })) | (Ok(_), _) => {
-            Ok(format!(
-                "task {id}: its result is in {}/results already",
-                dir.display()
-            ))
-        }
+        (Err(RenderError::Interrupted), Some(Stop::Ran { already: true, .. })) => Ok(already),
+        (Ok(_), _) => Err(farm_err(format!(
+            "task {id} is not among the tasks the plan's job gives: make a new plan"
+        ))),
         (
             Err(RenderError::Interrupted),
             Some(Stop::Ran {
@@ -189,10 +248,11 @@ pub fn assemble(
     dir: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<(Job, RenderSummary), Error> {
-    let (dir, plan, job, povray) = open(dir)?;
+    let o = open(dir, None)?;
+    let (dir, plan) = (&o.dir, &o.plan);
     // First without writing anything: a missing or bad result, or a stage not planned yet,
     // is found before a frame is written.
-    let (result, farm) = drive(&dir, plan.clone(), Role::Plan, &job, &povray, &mut |_| {});
+    let (result, farm) = drive(&o, Role::Plan, &mut |_| {});
     let stop = farm.stop.lock().expect("not poisoned").take();
     match (result, stop) {
         (Ok(_), _) => {}
@@ -205,20 +265,29 @@ pub fn assemble(
             } else {
                 format!(
                     "stage {number} is not done, no frame written: {}",
-                    listed(&plan, &left)
+                    listed(plan, &left)
                 )
             }));
         }
-        (Err(RenderError::Interrupted), Some(stop)) => return Err(stopped(&plan, stop)),
+        (Err(RenderError::Interrupted), Some(stop)) => return Err(stopped(plan, stop)),
         (Err(e), _) => return Err(e.into()),
     }
-    let (result, _) = drive(&dir, plan, Role::Assemble, &job, &povray, on_event);
-    Ok((job, result?))
+    let (result, _) = drive(&o, Role::Assemble, on_event);
+    Ok((o.job, result?))
+}
+
+/// What `pipov status` prints, and why it exits 1 after printing it.
+pub struct Status {
+    pub text: String,
+    /// Tasks failed with an error in the scene: the plan cannot be done.
+    pub error: Option<Error>,
 }
 
 /// `pipov status DIR`: every stage's tasks done, running, failed and left.
-pub fn status(dir: &Path) -> Result<String, Error> {
+pub fn status(dir: &Path) -> Result<Status, Error> {
+    task_dir(dir)?;
     let plan = PlanFile::read(dir).map_err(farm_err)?;
+    let mut scene = Vec::new();
     let now = SystemTime::now();
     let mut out = format!(
         "{}: mode {:?}, {} stage(s) planned{}\n",
@@ -244,6 +313,12 @@ pub fn status(dir: &Path) -> Result<String, Error> {
             } else if let Some(age) = age.filter(|a| *a < 3 * HEARTBEAT) {
                 let who = std::fs::read_to_string(&beat).unwrap_or_default();
                 running.push(format!("{id} ({}, {}s ago)", who.trim(), age.as_secs()));
+            } else if let Some(f) = Failed::read(dir, id) {
+                // The plan's own listing of the task, as status derives nothing.
+                if f.is_scene_error_listed(t) {
+                    scene.push((id, f.message.clone()));
+                }
+                failed.push(format!("{id}: {}", f.message));
             } else if let Ok(why) = std::fs::read_to_string(results::failure_path(dir, id)) {
                 failed.push(format!("{id}: {}", why.trim()));
             } else {
@@ -265,11 +340,26 @@ pub fn status(dir: &Path) -> Result<String, Error> {
             out += &format!("  failed {f}\n");
         }
     }
-    Ok(out)
+    let error = (!scene.is_empty()).then(|| farm_err(scene_errors(&scene)));
+    Ok(Status { text: out, error })
+}
+
+/// Tasks that failed with an error in the scene, each with POV-Ray's message.
+fn scene_errors(failed: &[(usize, String)]) -> String {
+    let lines: Vec<String> = (failed.iter())
+        .map(|(id, why)| format!("task {id}: {why}"))
+        .collect();
+    format!(
+        "{} task(s) failed with an error in the scene, which every run of them gets again (fix \
+         the scene and make a new plan):\n  {}",
+        failed.len(),
+        lines.join("\n  ")
+    )
 }
 
 /// The ids of the last stage's tasks without a result, comma-separated (`sbatch --array`).
 pub fn ids_left(dir: &Path) -> Result<String, Error> {
+    task_dir(dir)?;
     let plan = PlanFile::read(dir).map_err(farm_err)?;
     let ids: Vec<String> = (plan.stages.last().iter())
         .flat_map(|s| s.tasks.iter())
@@ -280,12 +370,16 @@ pub fn ids_left(dir: &Path) -> Result<String, Error> {
     Ok(ids.join(","))
 }
 
-/// The plan in `dir` and its job, read again and checked ([`trust`]).
-fn open(dir: &Path) -> Result<(PathBuf, PlanFile, Job, PathBuf), Error> {
+/// The plan in `dir` and its job, read again and checked ([`trust`]), its command lines naming
+/// `pipov` (or this binary).
+fn open(dir: &Path, pipov: Option<&Path>) -> Result<Opened, Error> {
+    task_dir(dir)?;
     let cwd = current_dir()?;
+    let pipov = trust::pipov_command(pipov, &cwd).map_err(farm_err)?;
     let dir = (dir.canonicalize()).map_err(|e| farm_err(format!("{}: {e}", dir.display())))?;
-    let plan = PlanFile::read(&dir).map_err(farm_err)?;
+    let mut plan = PlanFile::read(&dir).map_err(farm_err)?;
     trust::check_plan(&plan, &dir, &cwd).map_err(farm_err)?;
+    plan.pipov = pipov;
     let env = Environment::from_process().map_err(Error::CurrentDir)?;
     let job = Job::read_in(&plan.args, plan.overrides.clone(), env)?;
     trust::check_job(&job, &dir, &cwd).map_err(farm_err)?;
@@ -299,7 +393,14 @@ fn open(dir: &Path) -> Result<(PathBuf, PlanFile, Job, PathBuf), Error> {
             changed.join("; ")
         )));
     }
-    Ok((dir, plan, job, povray))
+    let binding = identity(&here, &plan.nonce);
+    Ok(Opened {
+        dir,
+        plan,
+        job,
+        povray,
+        binding,
+    })
 }
 
 fn record(job: &Job, mode: Mode, marks: Marks, povray: &Path) -> JobRecord {
@@ -309,16 +410,14 @@ fn record(job: &Job, mode: Mode, marks: Marks, povray: &Path) -> JobRecord {
 
 /// The render loop over the farm executor in `role`.
 fn drive(
-    dir: &Path,
-    plan: PlanFile,
+    o: &Opened,
     role: Role,
-    job: &Job,
-    povray: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> (Result<RenderSummary, RenderError>, Arc<Farm>) {
+    let plan = o.plan.clone();
     let (mode, marks, count, attempts) = (plan.mode, plan.marks, plan.count, plan.attempts);
     let nonce = plan.nonce.clone();
-    let farm = Arc::new(Farm::new(dir.to_path_buf(), plan, role));
+    let farm = Arc::new(Farm::new(o.dir.clone(), plan, role, o.binding.clone()));
     let cfg = RenderConfig {
         jobs: Some(count),
         marks,
@@ -326,9 +425,9 @@ fn drive(
         resume: Resume::Off,
         reach_nonce: Some(nonce),
         executor: farm.clone(),
-        ..RenderConfig::new(mode, povray.to_path_buf())
+        ..RenderConfig::new(mode, o.povray.clone())
     };
-    let result = render::render(&cfg, job, &mut |e| {
+    let result = render::render(&cfg, &o.job, &mut |e| {
         if let RenderEvent::Planned { phase, .. } = &e {
             *farm.phase.lock().expect("not poisoned") = phase.to_string();
         }
@@ -357,10 +456,23 @@ fn stopped(plan: &PlanFile, stop: Stop) -> Error {
         Stop::Ran {
             id,
             error: Some(why),
+            scene: true,
+            ..
+        } => farm_err(format!(
+            "task {id} failed with an error in the scene, which every run of it gets again \
+             (fix the scene and make a new plan): {why}"
+        )),
+        Stop::Ran {
+            id,
+            error: Some(why),
             ..
         } => farm_err(format!(
             "task {id} failed: {why} (run again: {})",
             plan.command(id)
+        )),
+        Stop::SceneError { number, failed } => farm_err(format!(
+            "stage {number} cannot be done: {}",
+            scene_errors(&failed)
         )),
         Stop::NotReady { id, waiting } => Error::NotReady(format!(
             "task {id} cannot start yet: {waiting}; run it again later"

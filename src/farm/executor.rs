@@ -3,16 +3,19 @@
 //! events, in plan order, with the seconds the tasks took, so that every choice the planner
 //! makes from them comes out as it did); the first phase without is where the loop stops: the
 //! plan writes it as the next stage, `pipov task` runs its one task of it, `pipov assemble`
-//! lists what is missing.
+//! lists what is missing. Every result is read and written under the plan's identity (the
+//! binding), so that a result of another plan is refused, not replayed; a task that failed with
+//! a scene error stops whatever waits for it.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use super::failed::{self, Failed, Kind};
 use super::{PlanFile, Stage};
 use crate::run::cache::scratch_named;
 use crate::run::replay::replay;
-use crate::run::results::{self, Loaded};
+use crate::run::results::{self, Loaded, Unusable};
 use crate::run::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, local};
 
 /// What the render loop is run for.
@@ -36,12 +39,19 @@ pub(super) enum Stop {
         new: bool,
         left: Vec<(usize, Option<String>)>,
     },
-    /// Task K ran here: None if it succeeded (or had a result already), else why it failed.
+    /// Task K ran here: None if it succeeded (or had a result already), else why it failed
+    /// (`scene`: with an error in the scene, which every run of it gets again).
     Ran {
         id: usize,
         stage: usize,
         already: bool,
         error: Option<String>,
+        scene: bool,
+    },
+    /// Tasks of the stage failed with an error in the scene: it can never be done.
+    SceneError {
+        number: usize,
+        failed: Vec<(usize, String)>,
     },
     /// Task K was stopped by SIGINT or SIGTERM (its POV-Ray with it).
     Interrupted,
@@ -56,6 +66,8 @@ pub(super) struct Farm {
     dir: PathBuf,
     count: usize,
     role: Role,
+    /// The plan's identity, which its results are bound to.
+    binding: String,
     pub(super) plan: Mutex<PlanFile>,
     /// The phase the render loop announced last (its `Planned` event).
     pub(super) phase: Mutex<String>,
@@ -63,11 +75,12 @@ pub(super) struct Farm {
 }
 
 impl Farm {
-    pub(super) fn new(dir: PathBuf, plan: PlanFile, role: Role) -> Farm {
+    pub(super) fn new(dir: PathBuf, plan: PlanFile, role: Role, binding: String) -> Farm {
         Farm {
             dir,
             count: plan.count.max(1),
             role,
+            binding,
             plan: Mutex::new(plan),
             phase: Mutex::new(String::new()),
             stop: Mutex::new(None),
@@ -85,45 +98,89 @@ impl Farm {
         let id = work.task.id;
         let _beat = results::heartbeat(&self.dir, id);
         let pool = local().start(vec![work], PoolConfig { jobs: 1, ..config });
-        let mut error = Some("the task did not run".to_string());
+        let mut error = Some(("the task did not run".to_string(), Kind::Transient));
         for event in pool.events.iter() {
             match event {
                 Event::Succeeded {
                     output, seconds, ..
                 } => {
                     let target = results::result_dir(&self.dir, id);
-                    error = results::write(&target, kept, &output, seconds).err();
+                    error = results::write(&target, kept, &self.binding, &output, seconds)
+                        .err()
+                        .map(|why| (why, Kind::Transient));
                 }
                 Event::Failed {
                     failure,
                     will_retry: false,
                     ..
-                } => error = Some(failure.to_string()),
+                } => {
+                    let kind = match failure.is_scene_error() {
+                        true => Kind::Scene,
+                        false => Kind::Transient,
+                    };
+                    error = Some((failure.to_string(), kind));
+                }
                 _ => {}
             }
         }
         if let PoolOutcome::Interrupted(_) = pool.join() {
             return Stop::Interrupted;
         }
-        let failed = results::failure_path(&self.dir, id);
         match &error {
-            Some(why) => {
-                if let Some(d) = failed.parent() {
-                    let _ = std::fs::create_dir_all(d);
-                }
-                let _ = std::fs::write(&failed, format!("{why}\n"));
+            Some((why, kind)) => {
+                Failed::new(*kind, why.clone(), &self.binding, kept).write(&self.dir, id)
             }
-            None => {
-                let _ = std::fs::remove_file(&failed);
-            }
+            None => Failed::remove(&self.dir, id),
         }
         Stop::Ran {
             id,
             stage,
             already: false,
-            error,
+            scene: matches!(error, Some((_, Kind::Scene))),
+            error: error.map(|(why, _)| why),
         }
     }
+}
+
+/// Why task `id` (of stage `its`) cannot run while the loop stops at stage `number`: 75 while
+/// that stage (planned, since it comes before the task's) can still be done, else why not.
+fn waiting(
+    id: usize,
+    its: usize,
+    number: usize,
+    left: &[(usize, Option<String>)],
+    scene: &[(usize, String)],
+) -> Stop {
+    if number > its {
+        // Its stage was passed without it: the stages no longer follow as they were planned.
+        return Stop::Refused(format!(
+            "task {id} is no longer among the tasks its job gives (stage {its} follows otherwise \
+             from the results before it, which were run again or changed): make a new plan"
+        ));
+    }
+    if let Some((failed, why)) = scene.first() {
+        return Stop::Refused(format!(
+            "task {id} waits for stage {number}, whose task {failed} failed with an error in \
+             the scene, which every run of it gets again: {why}"
+        ));
+    }
+    Stop::NotReady {
+        id,
+        waiting: format!("stage {number} has {} task(s) to finish", left.len()),
+    }
+}
+
+/// The refusal of results of another plan in this plan's task directory.
+fn refused_foreign(foreign: &[(usize, String)]) -> String {
+    let lines: Vec<String> = (foreign.iter())
+        .map(|(id, why)| format!("task {id}: {why}"))
+        .collect();
+    format!(
+        "{} result(s) in the task directory are not this plan's (a task directory holds one \
+         plan; remove them, and then run the tasks again):\n  {}",
+        foreign.len(),
+        lines.join("\n  ")
+    )
 }
 
 /// Where a stage and the tasks derived for it first differ, if they do.
@@ -149,22 +206,42 @@ impl Executor for Farm {
         let derived: Vec<WorkTask> = tasks.iter().map(|w| scratch_named(w, &scratch)).collect();
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
         let mut left: Vec<(usize, Option<String>)> = Vec::new();
+        let mut foreign: Vec<(usize, String)> = Vec::new();
         for w in &derived {
-            match results::load(&results::result_dir(&self.dir, w.task.id), w) {
+            let id = w.task.id;
+            match results::load(&results::result_dir(&self.dir, id), w, &self.binding) {
                 Ok(Some(l)) => {
-                    loaded.insert(w.task.id, l);
+                    loaded.insert(id, l);
                 }
-                Ok(None) => left.push((w.task.id, None)),
-                Err(why) => left.push((w.task.id, Some(why))),
+                Ok(None) => left.push((id, None)),
+                Err(u @ Unusable::Foreign { .. }) => {
+                    foreign.push((id, u.to_string()));
+                    left.push((id, Some(u.to_string())));
+                }
+                Err(Unusable::Bad(why)) => left.push((id, Some(why))),
             }
         }
-        if left.is_empty() {
-            return replay(derived, loaded, config.jobs);
-        }
-        let user_args = config.worker.user_args.clone();
         let mut plan = self.plan.lock().expect("not poisoned");
         let first = derived[0].task.id;
         let known = (plan.stages.iter()).find(|s| s.tasks.iter().any(|t| t.task.id == first));
+        if left.is_empty() {
+            if let Role::Task(id) = self.role
+                && loaded.contains_key(&id)
+            {
+                // Its result is whole and its stage follows: done, whatever comes after.
+                let stage = known.map_or(0, |s| s.number);
+                drop(plan);
+                return self.stopped(Stop::Ran {
+                    id,
+                    stage,
+                    already: true,
+                    error: None,
+                    scene: false,
+                });
+            }
+            return replay(derived, loaded, config.jobs);
+        }
+        let user_args = config.worker.user_args.clone();
         if let Some(stage) = known
             && let Some(what) = mismatch(stage, &derived, &user_args)
         {
@@ -178,48 +255,62 @@ impl Executor for Farm {
             )));
         }
         let known = known.map(|s| s.number);
+        // A scene error comes back on every run: what waits for its task waits for ever.
+        let scene: Vec<(usize, String)> = (derived.iter())
+            .filter(|w| left.iter().any(|(id, _)| *id == w.task.id))
+            .filter_map(|w| {
+                failed::scene_error(&self.dir, w, &self.binding).map(|m| (w.task.id, m))
+            })
+            .collect();
+        let number = known.unwrap_or(plan.stages.len() + 1);
         match self.role {
             Role::Plan | Role::Assemble => {
-                let (number, new) = match known {
-                    Some(n) => (n, false),
-                    None if self.role == Role::Plan => {
-                        let n = plan.stages.len() + 1;
-                        plan.stages.push(Stage {
-                            number: n,
-                            phase: self.phase.lock().expect("not poisoned").clone(),
-                            user_args,
-                            tasks: derived,
-                        });
-                        (n, true)
-                    }
-                    None => (plan.stages.len() + 1, false),
-                };
+                if !foreign.is_empty() {
+                    drop(plan);
+                    return self.stopped(Stop::Refused(refused_foreign(&foreign)));
+                }
+                if !scene.is_empty() {
+                    drop(plan);
+                    return self.stopped(Stop::SceneError {
+                        number,
+                        failed: scene,
+                    });
+                }
+                let new = known.is_none() && self.role == Role::Plan;
+                if new {
+                    plan.stages.push(Stage {
+                        number,
+                        phase: self.phase.lock().expect("not poisoned").clone(),
+                        user_args,
+                        tasks: derived,
+                    });
+                }
                 drop(plan);
                 self.stopped(Stop::Stage { number, new, left })
             }
             Role::Task(id) => {
                 let Some(i) = derived.iter().position(|w| w.task.id == id) else {
-                    let waiting = match known {
-                        Some(n) => format!("stage {n} has {} task(s) to finish", left.len()),
-                        None => "the next stage is not planned: run `pipov plan --next`".into(),
-                    };
+                    let its = plan.stage_of(id).map_or(0, |s| s.number);
                     drop(plan);
-                    return self.stopped(Stop::NotReady { id, waiting });
+                    return self.stopped(waiting(id, its, number, &left, &scene));
                 };
+                drop(plan);
+                if let Some((_, why)) = foreign.iter().find(|(f, _)| *f == id) {
+                    return self.stopped(Stop::Refused(refused_foreign(&[(id, why.clone())])));
+                }
                 let Some(stage) = known else {
-                    drop(plan);
                     return self.stopped(Stop::NotReady {
                         id,
                         waiting: "its stage is not planned: run `pipov plan --next`".into(),
                     });
                 };
-                drop(plan);
                 if loaded.contains_key(&id) {
                     return self.stopped(Stop::Ran {
                         id,
                         stage,
                         already: true,
                         error: None,
+                        scene: false,
                     });
                 }
                 let work = tasks.into_iter().nth(i).expect("the task is derived");

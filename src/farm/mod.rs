@@ -6,17 +6,18 @@
 //! incremental phases depend on the ones before); `pipov assemble` replays every result and
 //! commits the frames. Because the planner is a function of the job and of what the phases
 //! handed back, every command re-derives the tasks from the plan's job: a task file edited by
-//! hand is refused, not run.
+//! hand is refused, not run. Every result and failure is bound to its plan's [`identity`].
 
 mod commands;
 mod executor;
+mod failed;
 mod trust;
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub use commands::{PlanRequest, assemble, ids_left, next, plan, status, task};
+pub use commands::{PlanRequest, Status, assemble, ids_left, next, plan, status, task, task_dir};
 
 use crate::job::Mode;
 use crate::plan::marks::Marks;
@@ -39,7 +40,8 @@ pub use crate::run::cache::SCRATCH;
 pub struct PlanFile {
     pub format: String,
     pub version: u32,
-    /// The pipov binary the command lines name.
+    /// The pipov binary the command lines name, as the command that wrote them was told
+    /// (`--pipov`, or itself); never read back into a command line.
     pub pipov: PathBuf,
     /// The task directory, absolute.
     pub dir: PathBuf,
@@ -88,7 +90,10 @@ impl PlanFile {
     /// Read and check the format (not the contents: [`trust`] does that).
     pub fn read(dir: &Path) -> Result<PlanFile, String> {
         let path = PlanFile::path(dir);
-        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = std::fs::read(&path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => not_a_task_dir(dir),
+            _ => format!("{}: {e}", path.display()),
+        })?;
         let plan: PlanFile =
             serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
         if plan.format != FORMAT || plan.version != VERSION {
@@ -145,6 +150,28 @@ impl PlanFile {
             .iter()
             .find(|s| s.tasks.iter().any(|t| t.task.id == id))
     }
+}
+
+/// Why `dir` is refused where a task directory is wanted.
+pub(crate) fn not_a_task_dir(dir: &Path) -> String {
+    format!("{} is not a task directory (no {PLAN_FILE})", dir.display())
+}
+
+/// The identity of a plan, to which its results and failures are bound: the job as this
+/// machine derives it (what [`JobRecord::changes_since`] compares, so that every machine that
+/// accepts the plan computes the same) and the plan's nonce, which no other plan has.
+pub(crate) fn identity(job: &JobRecord, nonce: &str) -> String {
+    let bound = (
+        FORMAT,
+        &job.mode,
+        &job.marks,
+        &job.povray,
+        &job.options,
+        &job.inputs,
+        nonce,
+    );
+    let bytes = serde_json::to_vec(&bound).expect("jobs serialise");
+    format!("plan {}", crate::run::digest::sha256_hex(&bytes))
 }
 
 /// A word of a command line, quoted for a POSIX shell where it needs it (farm managers run the

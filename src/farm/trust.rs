@@ -171,6 +171,27 @@ pub(super) fn check_plan(plan: &PlanFile, dir: &Path, cwd: &Path) -> Result<(), 
     Ok(())
 }
 
+/// The pipov binary task command lines name: `given` (`--pipov`) or this one, absolute (from
+/// `cwd`), never a value from a plan. Refused if it is not UTF-8 or has control characters,
+/// which no quoting carries safely through a farm manager's line-based lists.
+pub(super) fn pipov_command(given: Option<&Path>, cwd: &Path) -> Result<PathBuf, String> {
+    let pipov = match given {
+        Some(p) => p.to_path_buf(),
+        None => std::env::current_exe().map_err(|e| format!("the pipov binary: {e}"))?,
+    };
+    let pipov = cwd.join(pipov);
+    match pipov.to_str() {
+        None => Err(format!(
+            "--pipov {}: not UTF-8, which a task list cannot hold",
+            pipov.display()
+        )),
+        Some(s) if s.chars().any(char::is_control) => Err(format!(
+            "--pipov {s:?}: has control characters, which a task list cannot hold"
+        )),
+        Some(_) => Ok(pipov),
+    }
+}
+
 /// The job's files: the scene, the INI files and the frames' directory lie in the working
 /// directory or the task directory.
 pub(super) fn check_job(job: &Job, dir: &Path, cwd: &Path) -> Result<(), String> {
@@ -268,6 +289,20 @@ mod tests {
         assert!(!inside(&root.join("../b.pov"), &[&root]));
         std::os::unix::fs::symlink("/etc", root.join("etc")).unwrap();
         assert!(!inside(&root.join("etc/passwd"), &[&root]));
+    }
+
+    #[test]
+    fn a_pipov_with_control_characters_is_refused() {
+        let cwd = Path::new("/work");
+        assert_eq!(
+            pipov_command(Some(Path::new("bin/pipov")), cwd).unwrap(),
+            Path::new("/work/bin/pipov")
+        );
+        assert!(pipov_command(None, cwd).unwrap().is_absolute());
+        for bad in ["/tmp/x\nevil.sh", "/tmp/x\revil", "/tmp/\u{1b}[2J"] {
+            let why = pipov_command(Some(Path::new(bad)), cwd).unwrap_err();
+            assert!(why.contains("control characters"), "{why}");
+        }
     }
 
     #[test]
