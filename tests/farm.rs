@@ -4,6 +4,9 @@
 //! single-image modes. A stage not ready exits 75; a missing or edited result is listed by task
 //! with its command and no frame is written; a plan edited by hand (a shell-out, a path outside
 //! the directories, a changed digest, a changed task) is refused naming what, and runs nothing.
+//! A result belongs to one plan; a task whose result is whole exits 0 whatever the plan's state;
+//! a scene error stops every command that waits for it with exit 1 (75 is only for what can
+//! still become ready); the command lines never name what the plan says the binary is.
 
 mod common;
 
@@ -22,7 +25,12 @@ fn plan(d: &Path, args: &[&str]) -> Output {
 /// Run the current stage's command lines as a farm would: `xargs -P3 -L1 env` (each line's
 /// words run as a command, without a shell).
 fn run_stage(d: &Path) -> Output {
-    let tasks = std::fs::File::open(d.join("tasks/tasks.txt")).unwrap();
+    run_stage_of(d, "tasks")
+}
+
+/// [`run_stage`] of the task directory `tasks` in `d`.
+fn run_stage_of(d: &Path, tasks: &str) -> Output {
+    let tasks = std::fs::File::open(d.join(tasks).join("tasks.txt")).unwrap();
     Command::new("xargs")
         .args(["-P3", "-L1", "env"])
         .current_dir(d)
@@ -35,20 +43,37 @@ fn run_stage(d: &Path) -> Output {
 fn farm(d: &Path, args: &[&str]) -> Vec<String> {
     let p = plan(d, args);
     assert!(p.status.success(), "plan: {}", stderr(&p));
+    finish(d, "tasks");
+    let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+    assert!(a.status.success(), "assemble: {}", stderr(&a));
+    plan_json(d)["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["phase"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// docs/FARM.md's loop over the task directory `tasks` in `d`, on exit codes: run the current
+/// stage's lines, then `plan --next`: 0 is a new stage, or every result in once no task of the
+/// last stage is left (`status --ids` says none); 75 is tasks without a result, run again; 1 is
+/// the end.
+fn finish(d: &Path, tasks: &str) {
     for _ in 0..20 {
-        let x = run_stage(d);
+        let x = run_stage_of(d, tasks);
         assert!(x.status.success(), "xargs: {}{}", stderr(&x), stdout(&x));
-        let next = pipov(d, &["plan", "--next", "tasks"]);
-        assert!(next.status.success(), "plan --next: {}", stderr(&next));
-        if stdout(&next).contains("every stage") {
-            let a = pipov(d, &["assemble", "tasks", "--quiet"]);
-            assert!(a.status.success(), "assemble: {}", stderr(&a));
-            return plan_json(d)["stages"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|s| s["phase"].as_str().unwrap().to_string())
-                .collect();
+        let next = pipov(d, &["plan", "--next", tasks]);
+        match next.status.code() {
+            Some(0) => {
+                let ids = pipov(d, &["status", "--ids", tasks]);
+                assert!(ids.status.success(), "status --ids: {}", stderr(&ids));
+                if stdout(&ids).trim().is_empty() {
+                    assert!(stdout(&next).contains("every stage"), "{}", stdout(&next));
+                    return;
+                }
+            }
+            Some(75) => {}
+            _ => panic!("plan --next: {}", stderr(&next)),
         }
     }
     panic!("more than 20 stages");
@@ -465,4 +490,285 @@ fn status_shows_a_running_task_by_its_heartbeat() {
     let s = stdout(&pipov(d, &["status", "tasks"]));
     assert!(s.contains(" 1 done, 0 running"), "{s}");
     assert!(!d.join(format!("tasks/running/{id}")).exists());
+}
+
+/// `orbit.pov` in `d` with another colour for its mirror ball.
+fn recolour(d: &Path) {
+    let pov = d.join("orbit.pov");
+    let scene = std::fs::read_to_string(&pov).unwrap();
+    let edited = scene.replace("color rgb 0.9", "color rgb <0.9, 0.7, 0.1>");
+    assert_ne!(scene, edited);
+    std::fs::write(&pov, edited).unwrap();
+}
+
+/// A result belongs to one plan: a new plan is not made in a directory that holds an old plan's
+/// results, and results of another plan (another job, or the same job planned again) are
+/// refused by `plan --next`, `assemble` and `task`, naming the task and the result.
+#[test]
+fn a_result_belongs_to_one_plan() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let args = ["orbit.ini", "--mode", "complete"];
+    let p = plan(d, &args);
+    assert!(p.status.success(), "{}", stderr(&p));
+    assert!(run_stage(d).status.success());
+    recolour(d);
+    std::fs::remove_file(d.join("tasks/plan.json")).unwrap();
+    let again = plan(d, &args);
+    assert_eq!(again.status.code(), Some(1), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("holds results"),
+        "{}",
+        stderr(&again)
+    );
+    assert!(!d.join("tasks/plan.json").exists());
+
+    // The old scene's results beside a plan of the new one.
+    let mut a = vec!["plan", "--tasks", "new", "--count", "3"];
+    a.extend_from_slice(&args);
+    let p = pipov(d, &a);
+    assert!(p.status.success(), "{}", stderr(&p));
+    std::fs::rename(d.join("tasks/results"), d.join("new/results")).unwrap();
+    let new_ids: Vec<u64> = read_report(&d.join("new/plan.json"))["stages"][0]["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["task"]["id"].as_u64().unwrap())
+        .collect();
+    let id = new_ids[0];
+    let named = format!(
+        "task {id}: {}: the result of another plan",
+        d.join("new/results").join(id.to_string()).display()
+    );
+    for cmd in [
+        &["plan", "--next", "new"][..],
+        &["assemble", "new"],
+        &["task", "new", &id.to_string()],
+    ] {
+        let r = pipov(d, cmd);
+        assert_eq!(r.status.code(), Some(1), "{cmd:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(&named), "{cmd:?}: {}", stderr(&r));
+    }
+    assert!(images(d).is_empty(), "{:?}", images(d));
+
+    // Gone, the plan renders the new scene.
+    std::fs::remove_dir_all(d.join("new/results")).unwrap();
+    finish(d, "new");
+    let r = pipov(d, &["assemble", "new", "--quiet"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+
+    // The same job planned again is another plan: its nonce binds the results too.
+    let mut a = vec!["plan", "--tasks", "same", "--count", "3"];
+    a.extend_from_slice(&args);
+    assert!(pipov(d, &a).status.success());
+    let copied = Command::new("cp")
+        .args(["-a", "new/results", "same/results"])
+        .current_dir(d)
+        .status()
+        .unwrap();
+    assert!(copied.success());
+    let r = pipov(d, &["task", "same", &id.to_string()]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert!(stderr(&r).contains("another plan"), "{}", stderr(&r));
+    check_against_stock(d, &["orbit.ini"]);
+}
+
+/// A task whose result is whole exits 0 at once, whatever the plan's state: after the next
+/// stage is planned, and after the whole plan is done (a farm manager that runs it again, or
+/// Slurm requeueing it, must not loop on 75).
+#[test]
+fn a_task_whose_result_is_whole_exits_0_whatever_the_plan_s_state() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "incremental"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    assert!(run_stage(d).status.success());
+    let next = pipov(d, &["plan", "--next", "tasks"]);
+    assert!(next.status.success(), "{}", stderr(&next));
+    assert!(plan_json(d)["stages"].as_array().unwrap().len() >= 2);
+    let first = stage_ids(d, 1)[0].to_string();
+    let again = pipov(d, &["task", "tasks", &first]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert!(stdout(&again).contains("already"), "{}", stdout(&again));
+    finish(d, "tasks");
+    for id in [stage_ids(d, 1)[0], stage_ids(d, 2)[0]] {
+        let again = pipov(d, &["task", "tasks", &id.to_string()]);
+        assert_eq!(again.status.code(), Some(0), "{id}: {}", stderr(&again));
+        assert!(stdout(&again).contains("already"), "{}", stdout(&again));
+    }
+    let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+    assert!(a.status.success(), "{}", stderr(&a));
+    check_against_stock(d, &["orbit.ini"]);
+}
+
+/// A scene error (`#error` at frame 3) is recorded as the scene's, and `plan --next`,
+/// `assemble` and `status` exit 1 naming the task and POV-Ray's message; a crash is the
+/// machine's: `plan --next` exits 75 until the task is run again.
+#[test]
+fn a_scene_error_ends_the_plan_with_exit_1_and_a_crash_does_not() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let pov = d.join("orbit.pov");
+    let scene = std::fs::read_to_string(&pov).unwrap();
+    let broken = "#if (frame_number = 3)\n  #error \"frame 3 is broken\"\n#end\n";
+    std::fs::write(&pov, format!("{scene}{broken}")).unwrap();
+    let p = plan(d, &["orbit.ini", "--mode", "complete", "--attempts", "1"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let tasks = plan_json(d)["stages"][0]["tasks"].clone();
+    let of_frame = |f: i64| {
+        (tasks.as_array().unwrap().iter())
+            .find(|t| t["task"]["frames"]["first"].as_i64() == Some(f))
+            .map(|t| t["task"]["id"].as_u64().unwrap())
+            .unwrap()
+    };
+    let bad = of_frame(3);
+    let x = run_stage(d);
+    assert!(!x.status.success(), "the stage with #error succeeded");
+    let named = format!("task {bad}: File '");
+    let message = "Parse halted by #error directive: frame 3 is broken";
+    for cmd in [&["plan", "--next", "tasks"][..], &["assemble", "tasks"]] {
+        let r = pipov(d, cmd);
+        assert_eq!(r.status.code(), Some(1), "{cmd:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(&named), "{cmd:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(message), "{cmd:?}: {}", stderr(&r));
+    }
+    let s = pipov(d, &["status", "tasks"]);
+    assert_eq!(s.status.code(), Some(1), "{}", stderr(&s));
+    assert!(
+        stdout(&s).contains(&format!("failed {bad}: ")),
+        "{}",
+        stdout(&s)
+    );
+    assert!(stderr(&s).contains(&named) && stderr(&s).contains(message));
+    assert!(images(d).is_empty(), "{:?}", images(d));
+    let record = read_report(&d.join(format!("tasks/failed/{bad}")));
+    assert_eq!(record["kind"], "scene", "{record}");
+
+    // A crash (a stand-in povray that segfaults once) is not the scene's.
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "complete", "--attempts", "1"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let bin = d.join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    std::os::unix::fs::symlink(
+        repo().join("tests/support/fault-povray"),
+        bin.join("povray"),
+    )
+    .unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    let state = d.join("state");
+    std::fs::create_dir(&state).unwrap();
+    let env = [
+        ("PATH", path.as_str()),
+        ("FAULT", "crash"),
+        ("FAULT_TIMES", "1"),
+        ("FAULT_STATE", state.to_str().unwrap()),
+    ];
+    let id = stage_ids(d, 1)[0].to_string();
+    let t = pipov_under(&[], d, &["task", "tasks", &id], &env);
+    assert_eq!(t.status.code(), Some(1), "{}", stderr(&t));
+    let record = read_report(&d.join(format!("tasks/failed/{id}")));
+    assert_eq!(record["kind"], "transient", "{record}");
+    let next = pipov(d, &["plan", "--next", "tasks"]);
+    assert_eq!(next.status.code(), Some(75), "{}", stderr(&next));
+    assert!(
+        stderr(&next).contains(&format!("task {id}: ")),
+        "{}",
+        stderr(&next)
+    );
+    finish(d, "tasks");
+    assert!(!d.join(format!("tasks/failed/{id}")).exists());
+}
+
+/// The command lines `plan --next` writes name `--pipov` or this binary, never the plan's
+/// `pipov` field; a `--pipov` with control characters is refused.
+#[test]
+fn plan_next_never_writes_the_plan_s_pipov_into_the_task_lists() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "--mode", "incremental"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let evil = |d: &Path| {
+        let mut plan = plan_json(d);
+        plan["pipov"] = "/tmp/x/evil.sh".into();
+        write_plan(d, &plan);
+    };
+    let run_directly = |d: &Path, n: usize| {
+        for id in stage_ids(d, n) {
+            let t = pipov(d, &["task", "tasks", &id.to_string()]);
+            assert!(t.status.success(), "{}", stderr(&t));
+        }
+    };
+    evil(d);
+    run_directly(d, 1);
+    let bad = pipov(
+        d,
+        &["plan", "--next", "tasks", "--pipov", "/opt/p\nevil.sh"],
+    );
+    assert_eq!(bad.status.code(), Some(1), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("control characters"),
+        "{}",
+        stderr(&bad)
+    );
+    assert_eq!(plan_json(d)["stages"].as_array().unwrap().len(), 1);
+    let other = pipov(
+        d,
+        &["plan", "--next", "tasks", "--pipov", "/opt/other/pipov"],
+    );
+    assert!(other.status.success(), "{}", stderr(&other));
+    let lines = std::fs::read_to_string(d.join("tasks/tasks.txt")).unwrap();
+    assert!(!lines.is_empty());
+    for line in lines.lines() {
+        assert!(line.starts_with("/opt/other/pipov task "), "{line}");
+    }
+    evil(d);
+    run_directly(d, 2);
+    let next = pipov(d, &["plan", "--next", "tasks"]);
+    assert!(next.status.success(), "{}", stderr(&next));
+    let lines = std::fs::read_to_string(d.join("tasks/tasks.txt")).unwrap();
+    let ours = format!("{} task ", pipov_bin().display());
+    for line in lines.lines() {
+        assert!(line.starts_with(&ours), "{line}");
+    }
+    let all: String = (std::fs::read_dir(d.join("tasks")).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "txt"))
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    assert!(!all.contains("evil"), "{all}");
+}
+
+/// A directory without plan.json is said to be no task directory, by every command.
+#[test]
+fn a_directory_without_a_plan_is_no_task_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let missing = d.join("missing/D");
+    for (cmd, where_) in [
+        (vec!["assemble"], &missing),
+        (vec!["status"], &d.to_path_buf()),
+        (vec!["status", "--ids"], &d.to_path_buf()),
+        (vec!["task"], &missing),
+        (vec!["plan", "--next"], &d.to_path_buf()),
+    ] {
+        let mut a = cmd.clone();
+        let w = where_.display().to_string();
+        a.push(&w);
+        if cmd == ["task"] {
+            a.push("1");
+        }
+        let r = pipov(d, &a);
+        assert_eq!(r.status.code(), Some(1), "{a:?}: {}", stderr(&r));
+        let says = format!("{w} is not a task directory (no plan.json)");
+        assert!(stderr(&r).contains(&says), "{a:?}: {}", stderr(&r));
+    }
+    let r = pipov(d, &["assemble", "."]);
+    assert!(
+        stderr(&r).contains(". is not a task directory"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(!d.join("report.json").exists(), "assemble wrote a report");
 }
