@@ -82,8 +82,8 @@ pub fn plan(req: &PlanRequest) -> Result<String, Error> {
             req.dir.display()
         )));
     }
-    // Results of another plan would be taken for this one's by nobody (they are bound to
-    // their plan), but refused by every command: a new plan needs a directory without them.
+    // Another plan's results and failures are bound to it: every command of the new plan
+    // would refuse them, so it needs a directory without them.
     let held: Vec<&str> = (PLAN_PARTS.iter().copied())
         .filter(|p| std::fs::symlink_metadata(req.dir.join(p)).is_ok())
         .collect();
