@@ -154,8 +154,8 @@ fn a_failing_run_fails_its_job() {
 
 /// Farm tasks as Slurm job arrays (docs/FARM.md): `pipov plan`, then for each stage
 /// `sbatch --wait --array=$(pipov status --ids DIR)` of tests/support/pipov-task.sbatch and
-/// `pipov plan --next`, then `pipov assemble`: every frame equals stock `+WT1`'s, in complete
-/// and incremental modes.
+/// `pipov plan --next` (branching on its exit code), then `pipov assemble`: every frame equals
+/// stock `+WT1`'s, in complete and incremental modes.
 fn farm_by_sbatch_array(scene: &str, args: &[&str], mode: &str) {
     slurm_up();
     let dir = copy_scene(scene);
@@ -186,9 +186,16 @@ fn farm_by_sbatch_array(scene: &str, args: &[&str], mode: &str) {
             .map(|p| std::fs::read_to_string(p).unwrap_or_default())
             .collect();
         assert!(r.status.success(), "sbatch: {}{logs}", stderr(&r));
+        // As docs/FARM.md's loop: 0 is the next stage or every result in (no ids left), 75
+        // tasks to run again, anything else the end.
         let next = pipov(d, &["plan", "--next", "tasks"]);
-        assert!(next.status.success(), "plan --next: {}", stderr(&next));
-        if String::from_utf8_lossy(&next.stdout).contains("every stage") {
+        assert!(
+            matches!(next.status.code(), Some(0 | 75)),
+            "plan --next: {}",
+            stderr(&next)
+        );
+        let left = pipov(d, &["status", "--ids", "tasks"]);
+        if next.status.success() && String::from_utf8_lossy(&left.stdout).trim().is_empty() {
             break;
         }
     }
