@@ -772,3 +772,38 @@ fn a_directory_without_a_plan_is_no_task_directory() {
     );
     assert!(!d.join("report.json").exists(), "assemble wrote a report");
 }
+
+/// Whoever can write the task directory can plant links in it: a task never writes its result,
+/// its failure or its heartbeat through one, and says which directory it could not use.
+#[test]
+fn nothing_is_written_through_a_link_planted_in_a_task_directory() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let p = plan(d, &["orbit.ini", "+KFF2", "--mode", "complete"]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    let elsewhere = tempfile::tempdir().unwrap();
+    for sub in ["results", "failed", "running"] {
+        let target = elsewhere.path().join(sub);
+        std::fs::create_dir(&target).unwrap();
+        std::os::unix::fs::symlink(&target, d.join("tasks").join(sub)).unwrap();
+    }
+    let ids = stage_ids(d, 1);
+    let id = ids[0].to_string();
+    let t = pipov(d, &["task", "tasks", &id]);
+    assert_eq!(t.status.code(), Some(1), "{}", stderr(&t));
+    assert!(stderr(&t).contains("tasks/results"), "{}", stderr(&t));
+    for sub in ["results", "failed", "running"] {
+        let written: Vec<_> = std::fs::read_dir(elsewhere.path().join(sub))
+            .unwrap()
+            .collect();
+        assert!(written.is_empty(), "{sub}: {written:?}");
+    }
+    // The links gone, the same commands finish the plan, and the frames are stock's.
+    for sub in ["results", "failed", "running"] {
+        std::fs::remove_file(d.join("tasks").join(sub)).unwrap();
+    }
+    finish(d, "tasks");
+    let a = pipov(d, &["assemble", "tasks", "--quiet"]);
+    assert!(a.status.success(), "assemble: {}", stderr(&a));
+    check_against_stock(d, &["orbit.ini", "+KFF2"]);
+}

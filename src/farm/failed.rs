@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::run::WorkTask;
-use crate::run::results::failure_path;
+use crate::run::results::{self, FAILED, failure_path};
 
 /// The version of a failure record.
 const VERSION: u32 = 1;
@@ -55,13 +55,9 @@ impl Failed {
     /// Write it as task `id`'s failure in `dir` (best effort: the task's exit status and
     /// message say the same).
     pub(super) fn write(&self, dir: &Path, id: usize) {
-        let path = failure_path(dir, id);
-        if let Some(d) = path.parent() {
-            let _ = std::fs::create_dir_all(d);
-        }
         let mut text = serde_json::to_string_pretty(self).expect("failures serialise");
         text.push('\n');
-        let _ = super::write_atomic(&path, text.as_bytes());
+        let _ = results::put_in(dir, FAILED, &id.to_string(), text.as_bytes());
     }
 
     /// Task `id`'s failure in `dir`, if there is one that this pipov reads.
@@ -73,7 +69,7 @@ impl Failed {
     }
 
     pub(super) fn remove(dir: &Path, id: usize) {
-        let _ = std::fs::remove_file(failure_path(dir, id));
+        let _ = results::remove_in(dir, FAILED, &id.to_string());
     }
 
     /// Whether this is a scene error of `work` as derived under `binding`.

@@ -7,11 +7,13 @@
 //! was written with, so that a result of another plan or job is never taken for this one's.
 //! Also the heartbeat (`DIR/running/K`) and the failure (`DIR/failed/K`) of a farm task.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::digest::sha256_hex;
+use super::dirfd::DirFd;
 use super::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
 
 /// The record in a result directory (a `.txt`, so that it is never taken for an image).
@@ -92,16 +94,57 @@ pub fn write(
     output: &WorkOutput,
     seconds: f64,
 ) -> Result<(), String> {
-    let results = target.parent().unwrap_or(Path::new("."));
     let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    std::fs::create_dir_all(results).map_err(|e| err(results, e))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".new.{}.", work.task.id))
-        .tempdir_in(results)
-        .map_err(|e| err(results, e))?;
+    let name = (target.file_name().and_then(|n| n.to_str()))
+        .ok_or_else(|| format!("{}: not a result's name", target.display()))?;
+    let results = target.parent().unwrap_or(Path::new("."));
+    let results = sub_dir(results).map_err(|e| err(results, e))?;
+    let (tmp_name, tmp) = (results.new_sub(&format!(".new.{}.", work.task.id)))
+        .map_err(|e| err(results.path(), e))?;
+    let written = fill(&tmp, work, binding, output, seconds).and_then(|()| {
+        if results.rename(&tmp_name, &results, name).is_ok() {
+            return Ok(());
+        }
+        // Another run of the same task finished first: its result stays. Anything else
+        // there (another plan's, edited, truncated, a planted link) is removed, never
+        // followed, and replaced.
+        if let Ok(Some(_)) = load(target, work, binding) {
+            return Ok(());
+        }
+        (results.remove_all(name))
+            .and_then(|()| results.rename(&tmp_name, &results, name))
+            .map_err(|e| err(target, e))
+    });
+    let _ = results.remove_all(&tmp_name);
+    written
+}
+
+/// The directory `dir` (a farm's `results/`, `.pipov/tasks/`), created if missing, held open
+/// without following a link at it: its own parent is the task directory the user named, or
+/// the state directory the run checked.
+fn sub_dir(dir: &Path) -> std::io::Result<DirFd> {
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = dir
+        .file_name()
+        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
+    DirFd::open_following(parent)?.sub(name, 0o755)
+}
+
+/// The result's files, written into the new directory `tmp`.
+fn fill(
+    tmp: &DirFd,
+    work: &WorkTask,
+    binding: &str,
+    output: &WorkOutput,
+    seconds: f64,
+) -> Result<(), String> {
     let put = |name: &str, bytes: &[u8]| {
-        let p = tmp.path().join(name);
-        std::fs::write(&p, bytes).map_err(|e| err(&p, e))
+        (tmp.create_new(name, 0o644))
+            .and_then(|mut f| f.write_all(bytes))
+            .map_err(|e| format!("{}: {e}", tmp.join(name).display()))
     };
     let mut images = Vec::new();
     for image in &output.images {
@@ -123,25 +166,7 @@ pub fn write(
         host: super::owner::Owner::current().host,
     };
     let text = serde_json::to_string_pretty(&record).expect("records serialise");
-    put(RECORD, text.as_bytes())?;
-    let path = tmp.path().to_path_buf();
-    if std::fs::rename(&path, target).is_err() {
-        // Another run of the same task finished first: its result stays. One that is not this
-        // task's whole result (edited, truncated) is replaced.
-        if let Ok(Some(_)) = load(target, work, binding) {
-            return Ok(());
-        }
-        if std::fs::symlink_metadata(target).is_ok() {
-            let gone = match std::fs::symlink_metadata(target) {
-                Ok(m) if m.is_dir() => std::fs::remove_dir_all(target),
-                _ => std::fs::remove_file(target),
-            };
-            gone.map_err(|e| err(target, e))?;
-        }
-        std::fs::rename(&path, target).map_err(|e| err(target, e))?;
-    }
-    let _ = tmp.keep();
-    Ok(())
+    put(RECORD, text.as_bytes())
 }
 
 /// Task `work`'s result under `binding` if there is one: Ok(None) if absent;
@@ -231,40 +256,58 @@ fn check(rdir: &Path, r: &Record, work: &WorkTask) -> Result<Loaded, String> {
 
 /// A running task's heartbeat file: refreshed while it runs, removed when it ends.
 pub fn heartbeat_path(dir: &Path, id: usize) -> PathBuf {
-    dir.join("running").join(id.to_string())
+    dir.join(RUNNING).join(id.to_string())
 }
 
 /// A failed task's message.
 pub fn failure_path(dir: &Path, id: usize) -> PathBuf {
-    dir.join("failed").join(id.to_string())
+    dir.join(FAILED).join(id.to_string())
+}
+
+/// The failures' directory in a task directory.
+pub const FAILED: &str = "failed";
+
+/// Write `bytes` as `name` in the subdirectory `sub` of the task directory `dir` (`failed/`,
+/// `running/`), created if missing: whole or not at all, never through a link.
+pub fn put_in(dir: &Path, sub: &str, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+    DirFd::open_following(dir)?
+        .sub(sub, 0o755)?
+        .write_replace(name, bytes)
+}
+
+/// Remove `name` from the subdirectory `sub` of the task directory `dir`, never through a
+/// link.
+pub fn remove_in(dir: &Path, sub: &str, name: &str) -> std::io::Result<()> {
+    DirFd::open_following(dir)?.open_sub(sub)?.remove_file(name)
 }
 
 /// Touch the heartbeat every few seconds until the returned guard is dropped.
 pub fn heartbeat(dir: &Path, id: usize) -> Heartbeat {
-    let path = heartbeat_path(dir, id);
-    if let Some(d) = path.parent() {
-        let _ = std::fs::create_dir_all(d);
-    }
+    let running = DirFd::open_following(dir).and_then(|d| d.sub(RUNNING, 0o755));
     let (stop, stopped) = std::sync::mpsc::channel::<()>();
-    let beat = path.clone();
     let line = format!(
         "{} {}\n",
         super::owner::Owner::current().host,
         std::process::id()
     );
-    let thread = std::thread::spawn(move || {
-        loop {
-            let _ = std::fs::write(&beat, &line);
-            match stopped.recv_timeout(HEARTBEAT) {
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
-                _ => break,
+    let name = id.to_string();
+    // Without its directory (a link there, a read-only task directory) the task runs
+    // without a heartbeat: `pipov status` then counts it as not running.
+    let thread = running.ok().map(|running| {
+        std::thread::spawn(move || {
+            loop {
+                let _ = running.write_replace(&name, line.as_bytes());
+                match stopped.recv_timeout(HEARTBEAT) {
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
+                    _ => break,
+                }
             }
-        }
+            let _ = running.remove_file(&name);
+        })
     });
     Heartbeat {
-        path,
         stop: Some(stop),
-        thread: Some(thread),
+        thread,
     }
 }
 
@@ -272,19 +315,21 @@ pub fn heartbeat(dir: &Path, id: usize) -> Heartbeat {
 /// heartbeat is older than three of these as no longer running.
 pub const HEARTBEAT: std::time::Duration = std::time::Duration::from_secs(5);
 
+/// The heartbeats' directory in a task directory.
+const RUNNING: &str = "running";
+
 pub struct Heartbeat {
-    path: PathBuf,
     stop: Option<std::sync::mpsc::Sender<()>>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Drop for Heartbeat {
     fn drop(&mut self) {
+        // The thread removes the heartbeat as it ends.
         drop(self.stop.take());
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
-        let _ = std::fs::remove_file(&self.path);
     }
 }
 
