@@ -791,7 +791,8 @@ fn nothing_is_written_through_a_link_planted_in_a_task_directory() {
     let id = ids[0].to_string();
     let t = pipov(d, &["task", "tasks", &id]);
     assert_eq!(t.status.code(), Some(1), "{}", stderr(&t));
-    assert!(stderr(&t).contains("tasks/results"), "{}", stderr(&t));
+    let says = "tasks/results: a link, which pipov never writes through";
+    assert!(stderr(&t).contains(says), "{}", stderr(&t));
     for sub in ["results", "failed", "running"] {
         let written: Vec<_> = std::fs::read_dir(elsewhere.path().join(sub))
             .unwrap()

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::digest::sha256_hex;
-use super::dirfd::DirFd;
+use super::dirfd::{DirFd, Kind};
 use super::{DEBUG_FILE, WARNING_FILE, WorkOutput, WorkTask, collect};
 
 /// The record in a result directory (a `.txt`, so that it is never taken for an image).
@@ -130,7 +130,14 @@ fn sub_dir(dir: &Path) -> std::io::Result<DirFd> {
     let name = dir
         .file_name()
         .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
-    DirFd::open_following(parent)?.sub(name, 0o755)
+    let parent = DirFd::open_following(parent)?;
+    parent.sub(name, 0o755).map_err(|e| {
+        if parent.kind(name).is_ok_and(|k| k == Some(Kind::Link)) {
+            std::io::Error::other("a link, which pipov never writes through")
+        } else {
+            e
+        }
+    })
 }
 
 /// The result's files, written into the new directory `tmp`.
@@ -270,9 +277,7 @@ pub const FAILED: &str = "failed";
 /// Write `bytes` as `name` in the subdirectory `sub` of the task directory `dir` (`failed/`,
 /// `running/`), created if missing: whole or not at all, never through a link.
 pub fn put_in(dir: &Path, sub: &str, name: &str, bytes: &[u8]) -> std::io::Result<()> {
-    DirFd::open_following(dir)?
-        .sub(sub, 0o755)?
-        .write_replace(name, bytes)
+    sub_dir(&dir.join(sub))?.write_replace(name, bytes)
 }
 
 /// Remove `name` from the subdirectory `sub` of the task directory `dir`, never through a
