@@ -1,9 +1,11 @@
-//! The manifest of a run (issue 16, `--resume`): `.pipov/manifest.json` beside the frames
-//! records the job (the resolved options, the mode and marks, POV-Ray's version and a digest of
-//! every input the scan lists, with what it cannot list) and every frame the run committed, by
-//! its file's digest. A resumed run keeps a frame only if its file is the one recorded, and only
-//! for the same job; what differs is listed by name. Pure but for reading files to digest them
-//! and writing the manifest whole (a temporary file renamed).
+//! The manifest of a run: `.pipov/manifest.json` beside the frames records the job (the
+//! resolved options, the mode and marks, POV-Ray's version and a digest of every input the scan
+//! lists, with what it cannot list) and every frame the run committed, by its file's digest.
+//! Every run that writes frames keeps one while it runs, so that a run however it ends can be
+//! resumed (`--resume`). A resumed run keeps a frame only if its file is the one recorded, and
+//! only for the same job; what differs is listed by name. Pure but for reading files to digest
+//! them, writing the manifest whole (a temporary file renamed) and moving an unreadable one
+//! aside.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -49,11 +51,28 @@ pub struct Manifest {
     pub schema: String,
     pub version: u32,
     pub job: JobRecord,
+    /// Written by a `--resume` run, which keeps it when it succeeds: only such a manifest makes
+    /// `+C` mean `--resume`. Any other run's is there only while it runs (and after it failed,
+    /// was interrupted or killed), for `--resume`. Manifests without the field came from
+    /// `--resume` runs.
+    #[serde(default = "resumed_run")]
+    pub resume: bool,
     /// By the frame file's path.
     pub frames: BTreeMap<PathBuf, FrameEntry>,
 }
 
+fn resumed_run() -> bool {
+    true
+}
+
 impl JobRecord {
+    /// The job's digest: a task's result kept for a resume belongs to the job of this digest
+    /// alone ([`crate::run::cache`]).
+    pub fn digest(&self) -> String {
+        let text = serde_json::to_vec(self).expect("a job record serialises");
+        crate::run::digest::sha256_hex(&text)
+    }
+
     /// The record of `job` rendered in `mode` with `marks` by a POV-Ray that says `povray`.
     pub fn of(job: &Job, mode: &str, marks: &str, povray: &str) -> JobRecord {
         let mut options = serde_json::to_value(&job.options).expect("options serialise");
@@ -123,11 +142,13 @@ impl JobRecord {
 }
 
 impl Manifest {
-    pub fn new(job: JobRecord) -> Manifest {
+    /// A manifest of no frame yet for `job`, of a `--resume` run if `resume`.
+    pub fn new(job: JobRecord, resume: bool) -> Manifest {
         Manifest {
             schema: "pipov-manifest".into(),
             version: MANIFEST_VERSION,
             job,
+            resume,
             frames: BTreeMap::new(),
         }
     }
@@ -201,17 +222,43 @@ impl Manifest {
 /// In the state directory: the kept results of an interrupted run's tasks.
 pub const TASKS: &str = "tasks";
 
+/// Move the manifest in `state_dir`, which cannot be read, aside to
+/// `unread.<random>.manifest.json` there, a name the state directory's clean-up removes: the
+/// run goes on as without a manifest and writes its own. Where it went.
+pub fn move_aside(state_dir: &Path) -> std::io::Result<PathBuf> {
+    let from = state_dir.join(MANIFEST);
+    let suffix = format!(".{MANIFEST}");
+    let mut name = tempfile::Builder::new();
+    name.prefix(super::state::UNREAD_PREFIX)
+        .suffix(&suffix)
+        .rand_bytes(8);
+    // A placeholder created exclusively (never a planted link's target), then replaced by the
+    // rename: a directory at the manifest's name needs a directory to replace.
+    let to = match std::fs::symlink_metadata(&from)?.is_dir() {
+        true => name.tempdir_in(state_dir)?.keep(),
+        false => name.tempfile_in(state_dir)?.into_temp_path().keep()?,
+    };
+    if let Err(e) = std::fs::rename(&from, &to) {
+        let _ = std::fs::remove_dir(&to).or_else(|_| std::fs::remove_file(&to));
+        return Err(e);
+    }
+    Ok(to)
+}
+
 /// How often a run rewrites its manifest as frames are committed: a frame committed since the
 /// last write is not recorded if the run is killed, and a resumed run renders it again.
 const WRITE_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 
 /// A run's manifest while it renders: frames recorded as they are committed, written at most
-/// every [`WRITE_EVERY`] and when the run ends (dropped).
+/// every [`WRITE_EVERY`] and when the run ends (dropped). A run that succeeds says so
+/// ([`Recorder::succeeded`]): then only a `--resume` run's manifest stays.
 pub struct Recorder {
     state_dir: PathBuf,
     manifest: Manifest,
     written: std::time::Instant,
     dirty: bool,
+    /// An unreadable manifest this run moved aside, kept for a look until the run succeeds.
+    moved_aside: Option<PathBuf>,
 }
 
 impl Recorder {
@@ -220,13 +267,30 @@ impl Recorder {
         self.state_dir.join(TASKS)
     }
 
-    pub fn new(state_dir: PathBuf, manifest: Manifest) -> std::io::Result<Recorder> {
+    /// Whether this is a `--resume` run (frames kept by the manifest, results by the cache).
+    pub fn resumes(&self) -> bool {
+        self.manifest.resume
+    }
+
+    /// The digest of the job the manifest records.
+    pub fn job_digest(&self) -> String {
+        self.manifest.job.digest()
+    }
+
+    /// Start recording into `state_dir` (the manifest written at once), `moved_aside` the
+    /// unreadable manifest this run put aside, if it did.
+    pub fn new(
+        state_dir: PathBuf,
+        manifest: Manifest,
+        moved_aside: Option<PathBuf>,
+    ) -> std::io::Result<Recorder> {
         manifest.write(&state_dir)?;
         Ok(Recorder {
             state_dir,
             manifest,
             written: std::time::Instant::now(),
             dirty: false,
+            moved_aside,
         })
     }
 
@@ -249,6 +313,19 @@ impl Recorder {
         self.dirty = true;
         if self.written.elapsed() >= WRITE_EVERY {
             self.flush();
+        }
+    }
+
+    /// The run succeeded: a `--resume` run's manifest stays, written whole; any other run's
+    /// goes, as stock leaves nothing but the frames; so does a manifest moved aside.
+    pub fn succeeded(mut self) {
+        if self.manifest.resume {
+            self.flush();
+        } else if std::fs::remove_file(self.state_dir.join(MANIFEST)).is_ok() {
+            self.dirty = false;
+        }
+        if let Some(p) = self.moved_aside.take() {
+            let _ = std::fs::remove_file(&p).or_else(|_| std::fs::remove_dir_all(&p));
         }
     }
 
@@ -312,7 +389,7 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         let frame = d.path().join("f01.png");
         std::fs::write(&frame, b"the frame's bytes").unwrap();
-        let mut m = Manifest::new(record("complete", &[]));
+        let mut m = Manifest::new(record("complete", &[]), true);
         m.committed(Some(1), &frame).unwrap();
         assert!(m.keeps(&frame));
         // Written whole and read back.

@@ -121,8 +121,9 @@ pub fn render(
         true => state::begin_run(prepared, on_event)?,
         false => Vec::new(),
     };
-    // `--resume` (or `+C` where an earlier run left a manifest): the frames it proves good stay;
-    // dropped (and written) before the locks.
+    // Every run that writes frames keeps a manifest while it runs, so that however it ends it
+    // can be resumed; under `--resume` (or `+C` where a `--resume` run left a manifest) the
+    // frames it proves good stay. Dropped (and written) before the locks.
     let mut frames = prepared.frames.clone();
     let mut still_kept = false;
     let recorder = resume(
@@ -134,14 +135,20 @@ pub fn render(
         on_event,
     )?
     .map(RefCell::new);
-    // Under `--resume`, every task's result is kept until the run ends, so that a run
-    // interrupted again keeps its reference, probes and windows too.
-    let tasks_kept = recorder.as_ref().map(|r| r.borrow().tasks_dir());
+    // Under `--resume`, what the frames it commits cannot give back is kept until the run
+    // ends (`run::cache`), so that a run interrupted again keeps its reference, probes and the
+    // windows of the frames it had not finished, for this job alone.
+    let cache = (recorder.as_ref().map(|r| r.borrow()))
+        .filter(|r| r.resumes())
+        .map(|r| {
+            let dir = r.tasks_dir();
+            std::sync::Arc::new(Cache::new(cfg.executor.clone(), dir, r.job_digest()))
+        });
     let cached;
-    let cfg = match &tasks_kept {
-        Some(dir) => {
+    let cfg = match &cache {
+        Some(c) => {
             cached = RenderConfig {
-                executor: std::sync::Arc::new(Cache::new(cfg.executor.clone(), dir.clone())),
+                executor: c.clone(),
                 ..cfg.clone()
             };
             &cached
@@ -152,20 +159,28 @@ pub fn render(
         frames,
         still: still_kept,
         recorder: &recorder,
+        cache: cache.as_deref(),
     };
     let result = render_frames(cfg, prepared, &povray, kept, started, on_event);
-    if let (Ok(_), Some(dir)) = (&result, &tasks_kept) {
-        cache::clear(dir);
+    if result.is_ok() {
+        if let Some(c) = &cache {
+            c.clear();
+        }
+        if let Some(r) = recorder {
+            r.into_inner().succeeded();
+        }
     }
     result
 }
 
-/// What `--resume` left to render: the frames, whether a still's image is kept, and the
-/// manifest's recorder.
+/// What `--resume` left to render: the frames, whether a still's image is kept, the
+/// manifest's recorder, and the cache of task results (which lets go of a frame's windows once
+/// the frame is committed).
 struct Kept<'a> {
     frames: Vec<i64>,
     still: bool,
     recorder: &'a Option<RefCell<manifest::Recorder>>,
+    cache: Option<&'a Cache>,
 }
 
 /// [`render`] once the frames to render are known.
@@ -181,6 +196,7 @@ fn render_frames(
         mut frames,
         still: still_kept,
         recorder,
+        cache,
     } = kept;
     let o = &prepared.options;
     let mut recording = |e: RenderEvent| {
@@ -188,6 +204,9 @@ fn render_frames(
             match e {
                 RenderEvent::FrameWritten { frame, path } => {
                     r.borrow_mut().observe(frame, path, None);
+                    if let Some(c) = cache {
+                        c.committed(frame);
+                    }
                 }
                 RenderEvent::RolledBack { frame } => {
                     let path = prepared.final_path(frame);
@@ -231,9 +250,9 @@ fn render_frames(
     };
     let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
 
-    // Continue_Trace without a manifest: like stock, skip frames whose file exists and is not
-    // empty.
-    let resumed = recorder.is_some();
+    // Continue_Trace without a `--resume` run's manifest: like stock, skip frames whose file
+    // exists and is not empty.
+    let resumed = recorder.as_ref().is_some_and(|r| r.borrow().resumes());
     if !resumed && o.continue_trace && o.output.to_file && !o.output.to_stdout {
         frames.retain(|&f| {
             let done = prepared
@@ -431,10 +450,12 @@ fn render_frames(
     })
 }
 
-/// `--resume`, or `+C` where an earlier run left a manifest: the job's record against the
-/// manifest's (a changed job is refused, listing what changed, unless `--restart`), and the
-/// frames it recorded whose files are unchanged taken out of `frames` (reported as skipped; a
-/// still's image kept sets `still_kept`). None when the run keeps no manifest (stock's rules).
+/// This run's manifest, and under `--resume` (or `+C` where a `--resume` run left a manifest)
+/// what the earlier one proves: the job's record against the manifest's (a changed job is
+/// refused, listing what changed, unless `--restart`), and the frames it recorded whose files
+/// are unchanged taken out of `frames` (reported as skipped; a still's image kept sets
+/// `still_kept`). A manifest that cannot be read is moved aside with a warning, and refused by
+/// `--resume` without `--restart`. None when the run writes no frame files here.
 fn resume(
     cfg: &RenderConfig,
     p: &Job,
@@ -457,11 +478,33 @@ fn resume(
             )),
         };
     };
-    let earlier = manifest::Manifest::read(&state_dir).map_err(RenderError::Resume)?;
-    let on = cfg.resume != Resume::Off || (o.continue_trace && earlier.is_some());
-    if !on {
+    // A run that only replays results writes no frame here and holds no lock.
+    if cfg.resume == Resume::Off && !cfg.executor.writes_frames() {
         return Ok(None);
     }
+    let (earlier, moved_aside) = match manifest::Manifest::read(&state_dir) {
+        Ok(m) => (m, None),
+        Err(why) if cfg.resume == Resume::Keep => {
+            return Err(RenderError::Resume(format!(
+                "{why}; without its manifest no frame can be proved: --resume --restart \
+                 starts over, rendering every frame again"
+            )));
+        }
+        Err(why) => {
+            let aside = manifest::move_aside(&state_dir).map_err(|e| {
+                RenderError::Resume(format!("{why}; it cannot be moved aside: {e}"))
+            })?;
+            on_event(RenderEvent::Warning {
+                text: &format!(
+                    "{why}: moved it aside to {} and rendering as without a manifest",
+                    aside.display()
+                ),
+            });
+            (None, Some(aside))
+        }
+    };
+    let resumes = cfg.resume != Resume::Off
+        || (o.continue_trace && earlier.as_ref().is_some_and(|m| m.resume));
     let version = crate::run::povray_version(povray).unwrap_or_else(|e| e);
     let job = manifest::JobRecord::of(
         p,
@@ -469,7 +512,7 @@ fn resume(
         &format!("{:?}", cfg.marks),
         &version,
     );
-    if !job.unlisted.is_empty() {
+    if resumes && !job.unlisted.is_empty() {
         on_event(RenderEvent::Warning {
             text: &format!(
                 "--resume cannot prove these inputs unchanged (the scan cannot list them): {}",
@@ -477,14 +520,19 @@ fn resume(
             ),
         });
     }
+    let kept_results = state_dir.join(manifest::TASKS);
     let mut m = match earlier {
-        Some(m) => {
+        Some(m) if resumes => {
             let changed = job.changes_since(&m.job);
             match (changed.is_empty(), cfg.resume) {
-                (true, _) => manifest::Manifest { job, ..m },
+                (true, _) => manifest::Manifest {
+                    job,
+                    resume: true,
+                    ..m
+                },
                 (false, Resume::Restart) => {
-                    cache::clear(&state_dir.join(manifest::TASKS));
-                    manifest::Manifest::new(job)
+                    cache::clear(&kept_results);
+                    manifest::Manifest::new(job, true)
                 }
                 (false, _) => {
                     return Err(RenderError::Resume(format!(
@@ -496,8 +544,34 @@ fn resume(
                 }
             }
         }
-        None => manifest::Manifest::new(job),
+        // The manifest is replaced: results kept under it are not this run's.
+        _ => {
+            cache::clear(&kept_results);
+            manifest::Manifest::new(job, resumes)
+        }
     };
+    if resumes {
+        keep_recorded(p, &mut m, frames, still_kept, on_event);
+    }
+    let write = |e: std::io::Error| {
+        RenderError::Resume(format!(
+            "cannot write {}: {e}",
+            state_dir.join(manifest::MANIFEST).display()
+        ))
+    };
+    let recorder = manifest::Recorder::new(state_dir.clone(), m, moved_aside).map_err(write)?;
+    Ok(Some(recorder))
+}
+
+/// The frames (or the still's image) `m` recorded whose files are unchanged, taken out of
+/// `frames` and reported as skipped; the others forgotten, to be rendered again.
+fn keep_recorded(
+    p: &Job,
+    m: &mut manifest::Manifest,
+    frames: &mut Vec<i64>,
+    still_kept: &mut bool,
+    on_event: &mut dyn FnMut(RenderEvent),
+) {
     if p.frames.is_empty()
         && let Some(path) = p.final_path(None)
     {
@@ -529,14 +603,6 @@ fn resume(
         }
         !kept
     });
-    let write = |e: std::io::Error| {
-        RenderError::Resume(format!(
-            "cannot write {}: {e}",
-            state_dir.join(manifest::MANIFEST).display()
-        ))
-    };
-    let recorder = manifest::Recorder::new(state_dir.clone(), m).map_err(write)?;
-    Ok(Some(recorder))
 }
 
 #[cfg(test)]

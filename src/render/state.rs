@@ -1,8 +1,10 @@
 //! The state directory `.pipov/` beside the frames: the one place in the user's output directory
 //! where pipov keeps anything of its own during a run. It holds the run's lock (`lock`, held
 //! with `flock`, naming the process id, host and start time), the temporaries of frames being
-//! written (`new.*`) and the files that frames replaced (`old.<random>.<frame name>`), all on the frames' file system so that renames
-//! stay atomic. A run that holds the lock first cleans up what a killed run left, and removes the
+//! written (`new.*`), the files that frames replaced (`old.<random>.<frame name>`), the run's
+//! manifest and kept task results (`render::manifest`) and an unreadable manifest moved aside
+//! (`unread.<random>.manifest.json`), all on the frames' file system so that renames stay
+//! atomic. A run that holds the lock first cleans up what a killed run left, and removes the
 //! directory at its end when it is empty; the files of a run that is still alive are never
 //! touched. It prints nothing: notes go back to the caller.
 
@@ -25,6 +27,8 @@ const LOCK: &str = "lock";
 pub(super) const NEW_PREFIX: &str = "new.";
 /// Files that frames replaced: `old.<random>.<the frame's file name>`.
 pub(super) const OLD_PREFIX: &str = "old.";
+/// A manifest that could not be read, moved aside so that the run could write its own.
+pub(super) const UNREAD_PREFIX: &str = "unread.";
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
     move |source| StateError::Io {
@@ -243,7 +247,8 @@ pub(super) fn backup_target(file_name: &OsStr) -> Option<OsString> {
 }
 
 /// With the lock held, whatever else is in the state directory belongs to runs that are gone:
-/// backups go back where their frame is missing, temporaries are deleted.
+/// backups go back where their frame is missing, temporaries and manifests moved aside are
+/// deleted (the manifest and the kept task results are the resume's to judge).
 fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
@@ -258,6 +263,13 @@ fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
             && std::fs::remove_file(&path).is_ok()
         {
             cleaned.removed += 1;
+        } else if bytes.starts_with(UNREAD_PREFIX.as_bytes()) {
+            // What was at the manifest's name, a directory too; never followed if a link.
+            let gone = match entry.file_type() {
+                Ok(t) if t.is_dir() => std::fs::remove_dir_all(&path),
+                _ => std::fs::remove_file(&path),
+            };
+            cleaned.removed += usize::from(gone.is_ok());
         }
     }
 }
@@ -312,7 +324,7 @@ pub(super) fn begin_run(
         if cleaned.removed > 0 {
             on_event(RenderEvent::Note {
                 text: &format!(
-                    "removed {} file(s) that a killed run left in {}",
+                    "removed {} file(s) that earlier runs left in {}",
                     cleaned.removed,
                     dir.join(STATE_DIR).display()
                 ),
@@ -382,10 +394,13 @@ mod tests {
         std::fs::write(state.join("old.bbbbbb.x2.png"), b"old 2").unwrap();
         std::fs::write(d.path().join("x2.png"), b"new 2").unwrap();
         std::fs::write(state.join("new.cccccc"), b"half a frame").unwrap();
+        // Unreadable manifests a failed run moved aside, a file and a directory.
+        std::fs::write(state.join("unread.dddddddd.manifest.json"), b"{}").unwrap();
+        std::fs::create_dir_all(state.join("unread.eeeeeeee.manifest.json/x")).unwrap();
         let (held, cleaned) = lock(d.path()).unwrap();
         assert_eq!(cleaned.stale_lock, Some(gone));
         assert_eq!(cleaned.restored, vec![d.path().join("x1.png")]);
-        assert_eq!(cleaned.removed, 2);
+        assert_eq!(cleaned.removed, 4);
         assert_eq!(std::fs::read(d.path().join("x1.png")).unwrap(), b"old 1");
         assert_eq!(std::fs::read(d.path().join("x2.png")).unwrap(), b"new 2");
         drop(held);

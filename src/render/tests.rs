@@ -190,10 +190,16 @@ fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
         b"an earlier frame"
     );
     assert!(!p.final_path(Some(2)).unwrap().exists());
-    assert!(
-        !d.path().join(state::STATE_DIR).exists(),
-        "nothing of pipov's is left"
-    );
+    // Nothing of pipov's is left but the manifest, for `--resume`: it records frame 1 alone.
+    let state_dir = d.path().join(state::STATE_DIR);
+    let left: Vec<_> = (std::fs::read_dir(&state_dir).unwrap())
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, [manifest::MANIFEST]);
+    let m = manifest::Manifest::read(&state_dir).unwrap().unwrap();
+    let recorded: Vec<_> = m.frames.values().map(|f| f.frame).collect();
+    assert_eq!(recorded, [Some(1)]);
+    assert!(!m.resume);
 }
 
 #[test]

@@ -1,36 +1,101 @@
 //! The results of a run's tasks kept for a later `--resume` (`.pipov/tasks/KEY/`, beside the
-//! frames): an interrupted incremental run's reference windows, extents and probes, and the
-//! windows of frames it had not finished, are not rendered again. A task's key is the SHA-256 of
-//! everything its output depends on besides the job (which the manifest proves unchanged): the
-//! task as the worker gets it (frames, window, the pass's arguments with the scratch directory
-//! written as `{scratch}`, the output expected), POV-Ray's arguments, and the bytes of every
-//! file of the pass directories its arguments name (the pass scenes pipov wrote, which include
-//! only files of their own directory and the user's). A result is kept only when POV-Ray ended
-//! well and its output was whole ([`super::results`] checks it again when read).
+//! frames): an interrupted run's reference windows, extents and probes, and the windows of
+//! frames it had not committed, are not rendered again. Only what committed frames cannot give
+//! back is kept: a task of whole frames is not (its frames are committed at once and the
+//! manifest keeps them), and the windows of a frame go once the frame is committed.
+//!
+//! The results belong to one job: `job` in the cache's directory holds the job's digest (the
+//! manifest's record of it: options, mode, POV-Ray and the bytes of every input), and a cache
+//! opened for another job, or finding none named, is emptied first. A task's key is the
+//! SHA-256 of that digest and of everything else its output depends on: the task as the worker
+//! gets it (frames, window, the pass's arguments with the scratch directory written as
+//! `{scratch}`, the output expected), POV-Ray's arguments, and the bytes of every file of the
+//! pass directories its arguments name (the pass scenes pipov wrote, which include only files
+//! of their own directory and the user's). A result is kept only when POV-Ray ended well and
+//! its output was whole ([`super::results`] checks it again when read).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use super::replay::{Requests, replay_into};
 use super::results::{self, Loaded};
-use super::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
+use super::{Capacity, Event, Executor, Expect, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
 
 /// In a task's arguments: where the scratch directory of the run that derived it is.
 pub const SCRATCH: &str = "{scratch}";
 
+/// In the cache's directory: the digest of the job its results belong to.
+const JOB: &str = "job";
+
+/// Kept results of windows of frames, by directory, with their frames not yet committed.
+type Windows = Arc<Mutex<BTreeMap<PathBuf, BTreeSet<Option<i64>>>>>;
+
 /// An executor that hands back the kept result of every task that has one (as attempt 0) and
-/// runs the rest with `inner`, keeping their results.
+/// runs the rest with `inner`, keeping the results committed frames cannot give back.
 #[derive(Debug)]
 pub struct Cache {
     inner: Arc<dyn Executor>,
     dir: PathBuf,
+    /// The job's digest.
+    job: String,
+    windows: Windows,
 }
 
 impl Cache {
-    pub fn new(inner: Arc<dyn Executor>, dir: PathBuf) -> Cache {
-        Cache { inner, dir }
+    /// The cache in `dir` for the job of digest `job`: what it holds for another job, or for
+    /// none named, is removed first.
+    pub fn new(inner: Arc<dyn Executor>, dir: PathBuf, job: String) -> Cache {
+        if std::fs::read_to_string(dir.join(JOB)).ok().as_deref() != Some(job.as_str()) {
+            clear(&dir);
+        }
+        Cache {
+            inner,
+            dir,
+            job,
+            windows: Arc::default(),
+        }
     }
+
+    /// `frame` is committed (None: the still's image): the kept windows whose frames are all
+    /// committed go, since a resume keeps those frames by the manifest.
+    pub fn committed(&self, frame: Option<i64>) {
+        let mut windows = self.windows.lock().unwrap_or_else(|e| e.into_inner());
+        windows.retain(|dir, frames| {
+            frames.remove(&frame);
+            let done = frames.is_empty();
+            if done {
+                let _ = std::fs::remove_dir_all(dir);
+            }
+            !done
+        });
+    }
+
+    /// Remove every kept result: the run finished.
+    pub fn clear(&self) {
+        clear(&self.dir);
+    }
+}
+
+/// What a cache keeps of a task: nothing of whole frames (committed as they come in); of a
+/// window of frames, the result until those frames are committed (Some: the frames); of a
+/// pass, the result (Some: no frames).
+fn kept_for(work: &WorkTask) -> Option<BTreeSet<Option<i64>>> {
+    match &work.expect {
+        Expect::Frames { .. } if work.task.window.is_none() => None,
+        Expect::Frames { files, .. } => Some(files.iter().map(|f| f.frame).collect()),
+        _ => Some(BTreeSet::new()),
+    }
+}
+
+/// Name the job in the cache's directory `dir` before its first result is kept.
+fn bind(dir: &Path, job: &str) -> std::io::Result<()> {
+    let path = dir.join(JOB);
+    if std::fs::read_to_string(&path).is_ok_and(|j| j == job) {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir)?;
+    std::fs::write(&path, job)
 }
 
 /// `work` with the scratch directory `scratch` written as [`SCRATCH`] in its arguments: the
@@ -51,17 +116,19 @@ fn normalized(work: &WorkTask, scratch: &str) -> WorkTask {
     w
 }
 
-/// The task's key, or None if a file it reads cannot be read (the task is not kept). `dirs`
-/// keeps each pass directory's digest for the phase's other tasks.
+/// The task's key for the job of digest `job`, or None if a file it reads cannot be read (the
+/// task is not kept). `digests` keeps each pass directory's digest for the phase's other tasks.
 fn key(
     work: &WorkTask,
     config: &PoolConfig,
+    job: &str,
     digests: &mut BTreeMap<PathBuf, Option<String>>,
 ) -> Option<String> {
     let scratch_dir = &config.scratch;
     let scratch = scratch_dir.to_string_lossy();
     let norm = normalized(work, &scratch);
-    let mut text = serde_json::to_string(&norm).ok()?;
+    let mut text = format!("{job}\n");
+    text += &serde_json::to_string(&norm).ok()?;
     text += &serde_json::to_string(&config.worker.user_args).ok()?;
     let mut dirs: Vec<PathBuf> = Vec::new();
     for a in &norm.pass_args {
@@ -119,23 +186,44 @@ fn files_under(path: &Path) -> Option<Vec<PathBuf>> {
     Some(out)
 }
 
+/// A kept result's directory, the task as derived anywhere, and the frames it waits for.
+type Key = (PathBuf, WorkTask, BTreeSet<Option<i64>>);
+
+impl Cache {
+    /// The kept result in `dir` is for windows of `frames` (none: a pass's, kept to the end).
+    fn hold(&self, dir: &Path, frames: &BTreeSet<Option<i64>>) {
+        if !frames.is_empty() {
+            let mut w = self.windows.lock().unwrap_or_else(|e| e.into_inner());
+            w.insert(dir.to_path_buf(), frames.clone());
+        }
+    }
+}
+
 impl Executor for Cache {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
         let scratch = config.scratch.to_string_lossy().into_owned();
         let mut digests = BTreeMap::new();
-        let keys: BTreeMap<usize, (PathBuf, WorkTask)> = (tasks.iter())
+        let keys: BTreeMap<usize, Key> = (tasks.iter())
             .filter_map(|w| {
-                let k = key(w, &config, &mut digests)?;
-                Some((w.task.id, (self.dir.join(k), normalized(w, &scratch))))
+                let frames = kept_for(w)?;
+                let k = key(w, &config, &self.job, &mut digests)?;
+                let dir = self.dir.join(k);
+                Some((w.task.id, (dir, normalized(w, &scratch), frames)))
             })
             .collect();
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
-        for (id, (dir, norm)) in &keys {
+        for (id, (dir, norm, frames)) in &keys {
             if let Ok(Some(l)) = results::load(dir, norm) {
                 loaded.insert(*id, l);
+                self.hold(dir, frames);
             }
         }
-        let inner = self.inner.clone();
+        let (inner, root, job, windows) = (
+            self.inner.clone(),
+            self.dir.clone(),
+            self.job.clone(),
+            self.windows.clone(),
+        );
         Pool::from_fn(move |events, mut control| {
             let mut requests = Requests::default();
             let (kept, rest): (Vec<WorkTask>, Vec<WorkTask>) = tasks
@@ -178,10 +266,15 @@ impl Executor for Cache {
                     output,
                     ..
                 } = &event
-                    && let Some((dir, norm)) = keys.get(task)
-                {
+                    && let Some((dir, norm, frames)) = keys.get(task)
                     // Best effort: a result not kept is rendered again by a later resume.
-                    let _ = results::write(dir, norm, output, *seconds);
+                    && bind(&root, &job).is_ok()
+                    && results::write(dir, norm, output, *seconds).is_ok()
+                    && !frames.is_empty()
+                {
+                    // Before the consumer sees the result, and so before its frames commit.
+                    let mut w = windows.lock().unwrap_or_else(|e| e.into_inner());
+                    w.insert(dir.clone(), frames.clone());
                 }
                 if events.send(event).is_err() {
                     break;
@@ -212,7 +305,7 @@ impl Executor for Cache {
     }
 }
 
-/// Remove the kept results (`--restart`, or a run that finished).
+/// Remove the kept results (a manifest replaced, or a run that finished).
 pub fn clear(dir: &Path) {
     let _ = std::fs::remove_dir_all(dir);
 }
@@ -222,6 +315,8 @@ mod tests {
     use super::*;
     use crate::plan::Task;
     use crate::run::{Expect, WorkerArgs};
+
+    const JOB_A: &str = "job-a";
 
     fn config(scratch: &Path) -> PoolConfig {
         PoolConfig {
@@ -272,21 +367,39 @@ mod tests {
         let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         pass(a.path(), "box { 0, 1 }");
         pass(b.path(), "box { 0, 1 }");
-        let ka = key(&probe(a.path(), 3), &config(a.path()), &mut BTreeMap::new()).unwrap();
+        let ka = key(
+            &probe(a.path(), 3),
+            &config(a.path()),
+            JOB_A,
+            &mut BTreeMap::new(),
+        )
+        .unwrap();
         assert_eq!(
             Some(&ka),
-            key(&probe(b.path(), 7), &config(b.path()), &mut BTreeMap::new()).as_ref()
+            key(
+                &probe(b.path(), 7),
+                &config(b.path()),
+                JOB_A,
+                &mut BTreeMap::new()
+            )
+            .as_ref()
         );
         pass(b.path(), "box { 0, 2 }");
         assert_ne!(
             Some(&ka),
-            key(&probe(b.path(), 7), &config(b.path()), &mut BTreeMap::new()).as_ref()
+            key(
+                &probe(b.path(), 7),
+                &config(b.path()),
+                JOB_A,
+                &mut BTreeMap::new()
+            )
+            .as_ref()
         );
         let mut other = config(a.path());
         other.worker.user_args.push("+W2".into());
         assert_ne!(
             Some(&ka),
-            key(&probe(a.path(), 3), &other, &mut BTreeMap::new()).as_ref()
+            key(&probe(a.path(), 3), &other, JOB_A, &mut BTreeMap::new()).as_ref()
         );
         let mut window = probe(a.path(), 3);
         window.task.window = Some(crate::plan::Window {
@@ -296,8 +409,91 @@ mod tests {
             end_col: 2,
         });
         assert_ne!(
-            Some(ka),
-            key(&window, &config(a.path()), &mut BTreeMap::new())
+            Some(&ka),
+            key(&window, &config(a.path()), JOB_A, &mut BTreeMap::new()).as_ref()
         );
+        // The same task of another job (an include edited, other options): another key.
+        assert_ne!(
+            Some(&ka),
+            key(
+                &probe(a.path(), 3),
+                &config(a.path()),
+                "job-b",
+                &mut BTreeMap::new()
+            )
+            .as_ref()
+        );
+    }
+
+    fn frames_task(window: Option<crate::plan::Window>, frames: &[i64]) -> WorkTask {
+        let files = (frames.iter())
+            .map(|&f| crate::run::FrameFile {
+                frame: Some(f),
+                name: format!("f{f}.png"),
+            })
+            .collect();
+        WorkTask::frames(
+            Task {
+                id: 0,
+                frames: None,
+                window,
+                weight: 1,
+            },
+            Expect::Frames {
+                files,
+                width: 4,
+                height: 4,
+            },
+        )
+    }
+
+    /// Whole frames are not kept (committed at once, the manifest keeps them); windows wait
+    /// for their frames; a pass's result is kept to the end.
+    #[test]
+    fn only_what_committed_frames_cannot_give_back_is_kept() {
+        let s = tempfile::tempdir().unwrap();
+        assert_eq!(kept_for(&frames_task(None, &[1, 2])), None);
+        let w = crate::plan::Window {
+            start_row: 1,
+            end_row: 2,
+            start_col: 1,
+            end_col: 4,
+        };
+        assert_eq!(
+            kept_for(&frames_task(Some(w), &[3, 4])),
+            Some([Some(3), Some(4)].into())
+        );
+        assert_eq!(kept_for(&probe(s.path(), 1)), Some(BTreeSet::new()));
+    }
+
+    /// A cache opened for another job, or with no job named, starts empty; for its own job it
+    /// keeps what it holds. A window's result goes once every frame of it is committed.
+    #[test]
+    fn a_cache_holds_results_of_its_own_job_alone() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("tasks");
+        let result = |k: &str| dir.join(k).join("result.txt");
+        let plant = |k: &str| {
+            std::fs::create_dir_all(dir.join(k)).unwrap();
+            std::fs::write(result(k), "{}").unwrap();
+        };
+        let exec = || crate::run::default_executor();
+        plant("k1");
+        Cache::new(exec(), dir.clone(), JOB_A.into());
+        assert!(!dir.exists(), "results of no named job were kept");
+        bind(&dir, JOB_A).unwrap();
+        plant("k1");
+        plant("k2");
+        let cache = Cache::new(exec(), dir.clone(), JOB_A.into());
+        assert!(result("k1").exists() && result("k2").exists());
+        cache.hold(&dir.join("k1"), &[Some(1), Some(2)].into());
+        cache.hold(&dir.join("k2"), &BTreeSet::new());
+        cache.committed(Some(1));
+        assert!(result("k1").exists());
+        cache.committed(Some(2));
+        assert!(!result("k1").exists());
+        assert!(result("k2").exists(), "a pass's result went with a frame");
+        Cache::new(exec(), dir.clone(), "job-b".into());
+        assert!(!dir.exists(), "another job's results were kept");
     }
 }
