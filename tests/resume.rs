@@ -1,6 +1,8 @@
-//! `--resume` (issue 16): frames an earlier run of the same job committed are kept only if their
-//! files are the ones recorded in `.pipov/manifest.json`; the rest are rendered, and every frame
-//! equals stock's. A changed job is refused, naming what changed, unless `--restart`.
+//! `--resume`: frames an earlier run of the same job committed are kept only if their files are
+//! the ones recorded in `.pipov/manifest.json` (which every run keeps while it runs); the rest
+//! are rendered, and every frame equals stock's. A changed job is refused, naming what changed,
+//! unless `--restart`; a manifest that cannot be read is refused, and moved aside by any other
+//! run. The task results kept for a resume belong to one job.
 
 mod common;
 
@@ -202,9 +204,11 @@ fn an_interrupted_incremental_run_keeps_its_passes() {
         .spawn()
         .unwrap();
     let tasks = d.join(".pipov/tasks");
+    // Results are directories (`job` names the job they belong to).
     let done = || {
         std::fs::read_dir(&tasks).map_or(0, |r| {
             (r.flatten())
+                .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
                 .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
                 .count()
         })
@@ -239,4 +243,234 @@ fn an_interrupted_incremental_run_keeps_its_passes() {
     let s = stock(&d, &["bounce-small.ini"], &d.join("stock"), true);
     assert!(s.status.success());
     assert_same_frames(&d, &d.join("stock"));
+}
+
+/// The frames `d/.pipov/manifest.json` records as committed (none while there is no manifest
+/// or it is being replaced).
+fn recorded_frames(d: &Path) -> Vec<i64> {
+    let Ok(bytes) = std::fs::read(d.join(".pipov/manifest.json")) else {
+        return Vec::new();
+    };
+    let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+        return Vec::new();
+    };
+    let mut frames: Vec<i64> = (m["frames"].as_object().into_iter().flatten())
+        .filter_map(|(_, f)| f["frame"].as_i64())
+        .collect();
+    frames.sort();
+    frames
+}
+
+/// A plain run (no `--resume`) killed halfway keeps its manifest: `--resume` then keeps every
+/// frame it recorded (all but those of its last second), renders only the rest, keeps its own
+/// manifest, and every frame equals stock's.
+#[test]
+fn a_plain_run_killed_halfway_resumes_keeping_its_committed_frames() {
+    let dir = copy_scene("scenes/demo");
+    let d = dir.path().canonicalize().unwrap();
+    let args = [
+        "render", "demo.ini", "+W160", "+H120", "+KFF24", "--jobs", "2", "--mode", "complete",
+    ];
+    let mut child = Command::new(pipov_bin())
+        .args(args)
+        .arg("--quiet")
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while recorded_frames(&d).len() < 6 && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let recorded = recorded_frames(&d);
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGKILL);
+    }
+    child.wait().unwrap();
+    assert!(recorded.len() >= 6, "the plain run recorded {recorded:?}");
+    assert!(
+        recorded.len() < 24,
+        "every frame was recorded before the kill"
+    );
+    let r = pipov(
+        &d,
+        &[&args[..], &["--resume", "--report", "r.json"]].concat(),
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report = read_report(&d.join("r.json"));
+    let kept: Vec<i64> = (report["kept"].as_array().unwrap().iter())
+        .map(|f| f.as_i64().unwrap())
+        .collect();
+    assert!(
+        recorded.iter().all(|f| kept.contains(f)),
+        "recorded {recorded:?}, kept {kept:?}"
+    );
+    assert_eq!(kept.len() + written(&d, "r.json"), 24);
+    // A `--resume` run keeps its manifest.
+    assert_eq!(recorded_frames(&d), (1..=24).collect::<Vec<i64>>());
+    std::fs::remove_file(d.join("r.json")).unwrap();
+    let s = stock(
+        &d,
+        &["demo.ini", "+W160", "+H120", "+KFF24"],
+        &d.join("stock"),
+        true,
+    );
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
+}
+
+/// Bytes that are no manifest: what `{}`, a truncated manifest and random bytes stand for.
+fn not_manifests(whole: &[u8]) -> [(&'static str, Vec<u8>); 3] {
+    let mut state = 0x2545_f491_u32;
+    let random = (0..600)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as u8
+        })
+        .collect();
+    [
+        ("{}", b"{}".to_vec()),
+        ("truncated", whole[..whole.len() / 2].to_vec()),
+        ("random bytes", random),
+    ]
+}
+
+/// A manifest that cannot be read: `--resume` refuses it, naming it and saying that
+/// `--restart` starts over; a plain render and `+C` move it aside with a warning and render as
+/// without one (a successful run leaves nothing); `--restart` always works. What a failed run
+/// moved aside, the next run removes.
+#[test]
+fn an_unreadable_manifest_is_refused_by_resume_and_moved_aside_by_other_runs() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let args = ["render", "orbit.ini", "+KFF4"];
+    fn with<'a>(args: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        [args, extra].concat()
+    }
+    assert!(pipov(d, &with(&args, &["--resume"])).status.success());
+    let manifest = d.join(".pipov/manifest.json");
+    let whole = std::fs::read(&manifest).unwrap();
+    let s = stock(d, &["orbit.ini", "+KFF4"], &d.join("stock"), true);
+    assert!(s.status.success());
+    let plant = |bytes: &[u8]| {
+        std::fs::create_dir_all(d.join(".pipov")).unwrap();
+        std::fs::write(&manifest, bytes).unwrap();
+    };
+    for (what, bytes) in not_manifests(&whole) {
+        plant(&bytes);
+        let r = pipov(d, &with(&args, &["--resume"]));
+        assert_eq!(r.status.code(), Some(1), "{what}: {}", stderr(&r));
+        let e = stderr(&r);
+        assert!(
+            e.contains(".pipov/manifest.json") && e.contains("--resume --restart starts over"),
+            "{what}: {e}"
+        );
+        assert_eq!(std::fs::read(&manifest).unwrap(), bytes, "{what}: touched");
+        // A plain render renders every frame; `+C` keeps a non-empty frame, as stock does.
+        for extra in [&[][..], &["+C"]] {
+            plant(&bytes);
+            std::fs::remove_file(d.join("orbit2.png")).unwrap();
+            let r = pipov(d, &with(&args, &[extra, &["--report", "r.json"]].concat()));
+            assert!(r.status.success(), "{what} {extra:?}: {}", stderr(&r));
+            let e = stderr(&r);
+            assert!(
+                e.contains("manifest.json") && e.contains("moved it aside to"),
+                "{what} {extra:?}: {e}"
+            );
+            let rendered = if extra.is_empty() { 4 } else { 1 };
+            assert_eq!(written(d, "r.json"), rendered, "{what} {extra:?}");
+            std::fs::remove_file(d.join("r.json")).unwrap();
+            assert!(!d.join(".pipov").exists(), "{what} {extra:?}: left behind");
+            assert_same_frames(d, &d.join("stock"));
+        }
+        plant(&bytes);
+        let r = pipov(d, &with(&args, &["--resume", "--restart"]));
+        assert!(r.status.success(), "{what}: {}", stderr(&r));
+        assert_eq!(recorded_frames(d), [1, 2, 3, 4], "{what}: no new manifest");
+        assert_same_frames(d, &d.join("stock"));
+    }
+    // A run that fails keeps what it moved aside, under a name the next run's clean-up removes.
+    let (_, bytes) = &not_manifests(&whole)[0];
+    plant(bytes);
+    let full = [("PIPOV_TEST_ENOSPC_FROM", "1")];
+    let r = pipov_under(&[], d, &args, &full);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let aside: Vec<String> = (std::fs::read_dir(d.join(".pipov")).unwrap())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("unread.") && n.ends_with(".manifest.json"))
+        .collect();
+    assert_eq!(aside.len(), 1, "{aside:?}");
+    assert_eq!(
+        &std::fs::read(d.join(".pipov").join(&aside[0])).unwrap(),
+        bytes
+    );
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(stderr(&r).contains("removed 1 file(s)"), "{}", stderr(&r));
+    assert!(!d.join(".pipov").exists());
+    assert_same_frames(d, &d.join("stock"));
+}
+
+/// The frames of every window result kept in `d/.pipov/tasks`.
+fn cached_window_frames(d: &Path) -> Vec<i64> {
+    let mut frames = Vec::new();
+    let Ok(entries) = std::fs::read_dir(d.join(".pipov/tasks")) else {
+        return frames;
+    };
+    for e in entries.flatten().filter(|e| e.path().is_dir()) {
+        let Ok(text) = std::fs::read(e.path().join("result.txt")) else {
+            continue;
+        };
+        let record: serde_json::Value = serde_json::from_slice(&text).unwrap();
+        let files = &record["work"]["expect"]["Frames"]["files"];
+        frames.extend((files.as_array().into_iter().flatten()).filter_map(|f| f["frame"].as_i64()));
+    }
+    frames.sort();
+    frames
+}
+
+/// A `--resume` run that failed keeps only what its committed frames cannot give back (the
+/// windows of frames not committed). With its manifest removed and an include edited, the
+/// next `--resume` uses none of them: every frame is stock's of the edited scene.
+#[test]
+fn an_edited_include_after_a_removed_manifest_renders_the_edited_scene() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let pov = d.join("orbit.pov");
+    let text = std::fs::read_to_string(&pov).unwrap();
+    let moving = "pigment { color rgb <1, 0.3, 0.2> }";
+    assert!(text.contains(moving));
+    let text = text
+        .replace(moving, "pigment { color Ball }")
+        .replace("#version 3.7;\n", "#version 3.7;\n#include \"ball.inc\"\n");
+    std::fs::write(&pov, text).unwrap();
+    std::fs::write(d.join("ball.inc"), "#declare Ball = rgb <1, 0.3, 0.2>;\n").unwrap();
+    let args = [
+        "render",
+        "orbit.ini",
+        "+KFF8",
+        "--mode",
+        "single",
+        "--jobs",
+        "2",
+        "--resume",
+    ];
+    // Frame 5 cannot be written: the run fails there, with windows of frames from 5 on done.
+    let r = pipov_under(&[], d, &args, &[("PIPOV_TEST_ENOSPC_FROM", "5")]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert_eq!(recorded_frames(d), [1, 2, 3, 4]);
+    let cached = cached_window_frames(d);
+    assert!(!cached.is_empty(), "no window of frame 5 was kept");
+    assert!(
+        cached.iter().all(|&f| f >= 5),
+        "committed frames' windows kept: {cached:?}"
+    );
+    std::fs::remove_file(d.join(".pipov/manifest.json")).unwrap();
+    std::fs::write(d.join("ball.inc"), "#declare Ball = rgb <0.2, 0.3, 1>;\n").unwrap();
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let s = stock(d, &["orbit.ini", "+KFF8"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(d, &d.join("stock"));
 }
