@@ -203,5 +203,8 @@ fn a_parse_error_at_one_frame_fails_like_stock() {
     let s = stock(d, &["parse-error.ini"], &d.join("stock"), false);
     assert_eq!(s.status.code(), Some(1));
     assert_same_frames(d, &d.join("stock"));
-    assert!(leftovers(d).is_empty());
+    // Nothing of pipov's but the manifest of the frames before 3, for `--resume`.
+    assert_eq!(leftovers(d), [".pipov"]);
+    assert_eq!(state_files(d), ["manifest.json"]);
+    assert_eq!(recorded_frames(d), [1, 2]);
 }

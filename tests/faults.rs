@@ -128,7 +128,7 @@ fn interrupt_with(signal: i32) {
     assert_eq!(status.code(), Some(2));
     std::thread::sleep(Duration::from_millis(300));
     assert!(processes_in(&d).is_empty(), "{:?}", processes_in(&d));
-    assert!(leftovers(&d).is_empty(), "{:?}", leftovers(&d));
+    assert_at_most_the_manifest_left(&d);
     assert_eq!(
         std::fs::read(d.join("demo24.png")).unwrap(),
         b"an earlier frame"

@@ -34,11 +34,16 @@ fn assert_frame_is_stock(ours: &Path, stock: &Path) {
 
 /// No pipov file is left in `dir`: no state directory, nothing hidden.
 fn assert_nothing_of_pipovs(dir: &Path) {
+    assert_nothing_of_pipovs_but(dir, &[]);
+}
+
+/// No hidden name in `dir` but `but`.
+fn assert_nothing_of_pipovs_but(dir: &Path, but: &[&str]) {
     let hidden: Vec<String> = all_names(dir)
         .into_iter()
         .filter(|n| n.starts_with('.'))
         .collect();
-    assert!(hidden.is_empty(), "{hidden:?}");
+    assert_eq!(hidden, but);
 }
 
 #[test]
@@ -152,7 +157,10 @@ fn full_disk_in(mode: &str) {
         std::fs::read(d.join("orbit6.png")).unwrap(),
         b"an earlier frame"
     );
-    assert_nothing_of_pipovs(d);
+    // Nothing of pipov's but the manifest of frames 1-4, for `--resume`.
+    assert_nothing_of_pipovs_but(d, &[".pipov"]);
+    assert_eq!(state_files(d), ["manifest.json"]);
+    assert_eq!(recorded_frames(d), [1, 2, 3, 4]);
     // The report lists the frames on disk, not those written and put back.
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
@@ -221,7 +229,8 @@ fn a_real_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written(
         text.contains(&format!("demo{first_lost:02}.png")),
         "{text} {kept:?}"
     );
-    // Frames 1..k-1 stay, whole; nothing from k on, nothing of pipov's.
+    // Frames 1..k-1 stay, whole; nothing from k on, nothing of pipov's but the manifest
+    // (where it fitted), for `--resume`.
     assert!(
         kept.len() >= 2,
         "frames written before the disk filled stay: {kept:?}"
@@ -231,7 +240,7 @@ fn a_real_full_disk_keeps_the_frames_before_the_first_that_could_not_be_written(
     for name in &kept {
         pipov::image::read_frame(&mnt.join(name)).unwrap();
     }
-    assert_nothing_of_pipovs(&mnt);
+    assert_at_most_the_manifest_left(&mnt);
 }
 
 /// Start pipov on the demo in `d` (complete mode) and wait until it holds its lock.
@@ -274,12 +283,12 @@ fn a_second_run_into_the_same_directory_is_refused_and_a_stale_lock_taken_over()
         text.contains(&format!("process {}", first.id())) && text.contains(&host()),
         "{text}"
     );
-    assert_nothing_of_pipovs(d);
+    assert_at_most_the_manifest_left(d);
 
     // The lock of a run that is gone (a reaped child's PID) is taken over, with a note.
     let mut gone = Command::new("true").spawn().unwrap();
     gone.wait().unwrap();
-    std::fs::create_dir(d.join(".pipov")).unwrap();
+    std::fs::create_dir_all(d.join(".pipov")).unwrap();
     std::fs::write(
         d.join(".pipov/lock"),
         format!("{} {} 1\n", gone.id(), host()),

@@ -245,22 +245,6 @@ fn an_interrupted_incremental_run_keeps_its_passes() {
     assert_same_frames(&d, &d.join("stock"));
 }
 
-/// The frames `d/.pipov/manifest.json` records as committed (none while there is no manifest
-/// or it is being replaced).
-fn recorded_frames(d: &Path) -> Vec<i64> {
-    let Ok(bytes) = std::fs::read(d.join(".pipov/manifest.json")) else {
-        return Vec::new();
-    };
-    let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
-        return Vec::new();
-    };
-    let mut frames: Vec<i64> = (m["frames"].as_object().into_iter().flatten())
-        .filter_map(|(_, f)| f["frame"].as_i64())
-        .collect();
-    frames.sort();
-    frames
-}
-
 /// A plain run (no `--resume`) killed halfway keeps its manifest: `--resume` then keeps every
 /// frame it recorded (all but those of its last second), renders only the rest, keeps its own
 /// manifest, and every frame equals stock's.

@@ -259,6 +259,9 @@ pub struct Recorder {
     dirty: bool,
     /// An unreadable manifest this run moved aside, kept for a look until the run succeeds.
     moved_aside: Option<PathBuf>,
+    /// `povray --version`, still being asked (on a thread of its own, so that a run that is
+    /// not resumed does not wait for it): the job's record takes it before it is written.
+    version: Option<std::thread::JoinHandle<String>>,
 }
 
 impl Recorder {
@@ -277,21 +280,35 @@ impl Recorder {
         self.manifest.job.digest()
     }
 
-    /// Start recording into `state_dir` (the manifest written at once), `moved_aside` the
-    /// unreadable manifest this run put aside, if it did.
+    /// Start recording into `state_dir`, `moved_aside` the unreadable manifest this run put
+    /// aside, if it did, `version` POV-Ray's version if it is still being asked. A `--resume`
+    /// run's manifest is written at once; any other's with the frames it commits, so that a
+    /// run refused before it renders leaves nothing.
     pub fn new(
         state_dir: PathBuf,
         manifest: Manifest,
         moved_aside: Option<PathBuf>,
+        version: Option<std::thread::JoinHandle<String>>,
     ) -> std::io::Result<Recorder> {
-        manifest.write(&state_dir)?;
-        Ok(Recorder {
+        let mut r = Recorder {
             state_dir,
             manifest,
             written: std::time::Instant::now(),
             dirty: false,
             moved_aside,
-        })
+            version,
+        };
+        if r.manifest.resume {
+            r.take_version();
+            r.manifest.write(&r.state_dir)?;
+        }
+        Ok(r)
+    }
+
+    fn take_version(&mut self) {
+        if let Some(asked) = self.version.take() {
+            self.manifest.job.povray = (asked.join()).unwrap_or_else(|_| "unknown".into());
+        }
     }
 
     /// A frame committed at `path`, or (None) rolled back from the frame at `rolled_back`.
@@ -321,7 +338,9 @@ impl Recorder {
     pub fn succeeded(mut self) {
         if self.manifest.resume {
             self.flush();
-        } else if std::fs::remove_file(self.state_dir.join(MANIFEST)).is_ok() {
+        } else {
+            // Not written at all if no frame was committed a second after the start.
+            let _ = std::fs::remove_file(self.state_dir.join(MANIFEST));
             self.dirty = false;
         }
         if let Some(p) = self.moved_aside.take() {
@@ -330,7 +349,11 @@ impl Recorder {
     }
 
     fn flush(&mut self) {
-        if self.dirty && self.manifest.write(&self.state_dir).is_ok() {
+        if !self.dirty {
+            return;
+        }
+        self.take_version();
+        if self.manifest.write(&self.state_dir).is_ok() {
             self.dirty = false;
             self.written = std::time::Instant::now();
         }
@@ -340,6 +363,10 @@ impl Recorder {
 impl Drop for Recorder {
     fn drop(&mut self) {
         self.flush();
+        // No POV-Ray process outlives the run, not even one asked its version.
+        if let Some(asked) = self.version.take() {
+            let _ = asked.join();
+        }
     }
 }
 

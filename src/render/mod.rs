@@ -505,7 +505,15 @@ fn resume(
     };
     let resumes = cfg.resume != Resume::Off
         || (o.continue_trace && earlier.as_ref().is_some_and(|m| m.resume));
-    let version = crate::run::povray_version(povray).unwrap_or_else(|e| e);
+    let asked = {
+        let povray = povray.to_path_buf();
+        std::thread::spawn(move || crate::run::povray_version(&povray).unwrap_or_else(|e| e))
+    };
+    // A resume compares the version now; any other run records it when it first writes.
+    let (version, asked) = match resumes {
+        true => (asked.join().unwrap_or_else(|_| "unknown".into()), None),
+        false => (String::new(), Some(asked)),
+    };
     let job = manifest::JobRecord::of(
         p,
         &format!("{:?}", cfg.mode),
@@ -559,7 +567,8 @@ fn resume(
             state_dir.join(manifest::MANIFEST).display()
         ))
     };
-    let recorder = manifest::Recorder::new(state_dir.clone(), m, moved_aside).map_err(write)?;
+    let recorder =
+        manifest::Recorder::new(state_dir.clone(), m, moved_aside, asked).map_err(write)?;
     Ok(Some(recorder))
 }
 

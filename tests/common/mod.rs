@@ -213,6 +213,51 @@ pub fn leftovers(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// The names in `dir`'s state directory `.pipov/` (none if there is none).
+pub fn state_files(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir.join(".pipov")) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = (entries.flatten())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// The frames `dir/.pipov/manifest.json` records as committed, in order (none while there is
+/// no manifest or it cannot be read).
+pub fn recorded_frames(dir: &Path) -> Vec<i64> {
+    let Ok(bytes) = std::fs::read(dir.join(".pipov/manifest.json")) else {
+        return Vec::new();
+    };
+    let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+        return Vec::new();
+    };
+    let mut frames: Vec<i64> = (m["frames"].as_object().into_iter().flatten())
+        .filter_map(|(_, f)| f["frame"].as_i64())
+        .collect();
+    frames.sort();
+    frames
+}
+
+/// After a run that failed or was interrupted: nothing of pipov's in `dir` but, if it committed
+/// frames, its manifest (for `--resume`), recording only frames that are there.
+pub fn assert_at_most_the_manifest_left(dir: &Path) {
+    let left = leftovers(dir);
+    assert!(left.iter().all(|n| n == ".pipov"), "{left:?}");
+    if !left.is_empty() {
+        assert_eq!(state_files(dir), ["manifest.json"]);
+    }
+    let on_disk = images(dir);
+    for f in recorded_frames(dir) {
+        assert!(
+            on_disk.iter().any(|n| n.contains(&f.to_string())),
+            "frame {f} is recorded, not there: {on_disk:?}"
+        );
+    }
+}
+
 /// The JSON run report at `path`.
 pub fn read_report(path: &Path) -> serde_json::Value {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
