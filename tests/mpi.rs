@@ -378,22 +378,6 @@ fn lose_rank_2(d: &Path, child: Child) {
     assert!(text.contains("rank 2"), "{text}");
 }
 
-/// The frames `d/.pipov/manifest.json` records as committed, in order (none if there is no
-/// manifest, or it cannot be read).
-fn recorded_frames(d: &Path) -> Vec<i64> {
-    let Ok(bytes) = std::fs::read(d.join(".pipov/manifest.json")) else {
-        return Vec::new();
-    };
-    let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
-        return Vec::new();
-    };
-    let mut frames: Vec<i64> = (m["frames"].as_object().into_iter().flatten())
-        .filter_map(|(_, f)| f["frame"].as_i64())
-        .collect();
-    frames.sort();
-    frames
-}
-
 /// `--resume` after a lost worker rank: the first run, killed halfway as above, recorded the
 /// frames it committed; the resumed run (across the ranks again) keeps exactly those, rendering
 /// none of them again, renders the rest, and every frame is stock `+WT1`'s.
