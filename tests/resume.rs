@@ -458,3 +458,36 @@ fn an_edited_include_after_a_removed_manifest_renders_the_edited_scene() {
     assert!(s.status.success());
     assert_same_frames(d, &d.join("stock"));
 }
+
+/// A link planted at the task cache's name (`.pipov/tasks`), where a `--resume` run keeps its
+/// pass results: nothing is written where it points, the link is gone, and the frames are
+/// stock's.
+#[test]
+fn nothing_is_kept_through_a_link_planted_at_the_task_cache() {
+    let dir = copy_scene("scenes/bounce");
+    let d = dir.path().canonicalize().unwrap();
+    let elsewhere = tempfile::tempdir().unwrap();
+    let state = d.join(".pipov");
+    std::fs::create_dir(&state).unwrap();
+    std::fs::set_permissions(&state, std::os::unix::fs::PermissionsExt::from_mode(0o700)).unwrap();
+    std::os::unix::fs::symlink(elsewhere.path(), state.join("tasks")).unwrap();
+    let args = [
+        "render",
+        "bounce-small.ini",
+        "--resume",
+        "--mode",
+        "incremental",
+        "--quiet",
+    ];
+    let r = pipov(&d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let written: Vec<_> = std::fs::read_dir(elsewhere.path()).unwrap().collect();
+    assert!(written.is_empty(), "written through the link: {written:?}");
+    assert!(
+        std::fs::symlink_metadata(state.join("tasks")).is_err(),
+        "the link stays"
+    );
+    let s = stock(&d, &["bounce-small.ini"], &d.join("stock"), true);
+    assert!(s.status.success());
+    assert_same_frames(&d, &d.join("stock"));
+}

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::job::Job;
 use crate::run::digest::file_sha256;
+use crate::run::dirfd::{DirFd, random_suffix};
 
 /// The manifest's file in the state directory.
 pub const MANIFEST: &str = "manifest.json";
@@ -174,18 +175,13 @@ impl Manifest {
         Ok(Some(m))
     }
 
-    /// Write the manifest into `state_dir`, whole: a temporary file there, renamed.
-    pub fn write(&self, state_dir: &Path) -> std::io::Result<()> {
+    /// Write the manifest into the state directory, whole: a temporary file there, renamed.
+    pub fn write(&self, state: &DirFd) -> std::io::Result<()> {
+        let bytes = serde_json::to_vec_pretty(self).expect("a manifest serialises");
         // Named as the state directory's temporaries are, so that a later run removes it if
         // this one is killed while writing.
-        let mut tmp = tempfile::Builder::new()
-            .prefix(&format!("{}manifest.", super::state::NEW_PREFIX))
-            .tempfile_in(state_dir)?;
-        let bytes = serde_json::to_vec_pretty(self).expect("a manifest serialises");
-        std::io::Write::write_all(&mut tmp, &bytes)?;
-        tmp.as_file().sync_all()?;
-        tmp.persist(state_dir.join(MANIFEST)).map_err(|e| e.error)?;
-        Ok(())
+        let tmp = format!("{}manifest.", super::state::NEW_PREFIX);
+        state.write_replace_as(MANIFEST, &bytes, &tmp)
     }
 
     /// Record the frame committed at `path` (its file as it is now).
@@ -226,23 +222,20 @@ pub const TASKS: &str = "tasks";
 /// `unread.<random>.manifest.json` there, a name the state directory's clean-up removes: the
 /// run goes on as without a manifest and writes its own. Where it went.
 pub fn move_aside(state_dir: &Path) -> std::io::Result<PathBuf> {
-    let from = state_dir.join(MANIFEST);
-    let suffix = format!(".{MANIFEST}");
-    let mut name = tempfile::Builder::new();
-    name.prefix(super::state::UNREAD_PREFIX)
-        .suffix(&suffix)
-        .rand_bytes(8);
-    // A placeholder created exclusively (never a planted link's target), then replaced by the
-    // rename: a directory at the manifest's name needs a directory to replace.
-    let to = match std::fs::symlink_metadata(&from)?.is_dir() {
-        true => name.tempdir_in(state_dir)?.keep(),
-        false => name.tempfile_in(state_dir)?.into_temp_path().keep()?,
-    };
-    if let Err(e) = std::fs::rename(&from, &to) {
-        let _ = std::fs::remove_dir(&to).or_else(|_| std::fs::remove_file(&to));
-        return Err(e);
+    let state = DirFd::open(state_dir)?;
+    loop {
+        let to = format!(
+            "{}{}.{MANIFEST}",
+            super::state::UNREAD_PREFIX,
+            random_suffix()
+        );
+        // Never over anything: the name is new, and the rename replaces nothing there.
+        match state.rename_new(MANIFEST, &state, &to) {
+            Ok(()) => return Ok(state.join(&to)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
     }
-    Ok(to)
 }
 
 /// How often a run rewrites its manifest as frames are committed: a frame committed since the
@@ -254,6 +247,8 @@ const WRITE_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 /// ([`Recorder::succeeded`]): then only a `--resume` run's manifest stays.
 pub struct Recorder {
     state_dir: PathBuf,
+    /// The state directory, held open: the manifest is written relative to it.
+    state: DirFd,
     manifest: Manifest,
     written: std::time::Instant,
     dirty: bool,
@@ -291,6 +286,7 @@ impl Recorder {
         version: Option<std::thread::JoinHandle<String>>,
     ) -> std::io::Result<Recorder> {
         let mut r = Recorder {
+            state: DirFd::open(&state_dir)?,
             state_dir,
             manifest,
             written: std::time::Instant::now(),
@@ -300,7 +296,7 @@ impl Recorder {
         };
         if r.manifest.resume {
             r.take_version();
-            r.manifest.write(&r.state_dir)?;
+            r.manifest.write(&r.state)?;
         }
         Ok(r)
     }
@@ -340,11 +336,11 @@ impl Recorder {
             self.flush();
         } else {
             // Not written at all if no frame was committed a second after the start.
-            let _ = std::fs::remove_file(self.state_dir.join(MANIFEST));
+            let _ = self.state.remove_file(MANIFEST);
             self.dirty = false;
         }
-        if let Some(p) = self.moved_aside.take() {
-            let _ = std::fs::remove_file(&p).or_else(|_| std::fs::remove_dir_all(&p));
+        if let Some(name) = self.moved_aside.take().as_deref().and_then(Path::file_name) {
+            let _ = self.state.remove_all(name);
         }
     }
 
@@ -353,7 +349,7 @@ impl Recorder {
             return;
         }
         self.take_version();
-        if self.manifest.write(&self.state_dir).is_ok() {
+        if self.manifest.write(&self.state).is_ok() {
             self.dirty = false;
             self.written = std::time::Instant::now();
         }
@@ -420,7 +416,7 @@ mod tests {
         m.committed(Some(1), &frame).unwrap();
         assert!(m.keeps(&frame));
         // Written whole and read back.
-        m.write(d.path()).unwrap();
+        m.write(&DirFd::open(d.path()).unwrap()).unwrap();
         assert_eq!(Manifest::read(d.path()).unwrap(), Some(m.clone()));
         // Truncated, altered (same length), missing: rendered again.
         std::fs::write(&frame, b"the frame's").unwrap();

@@ -11,13 +11,13 @@
 use std::ffi::{OsStr, OsString};
 use std::io::Write;
 use std::os::unix::ffi::{OsStrExt, OsStringExt};
-use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
+use super::manifest::TASKS;
 use crate::error::{CommitError, StateError};
 use crate::event::RenderEvent;
 use crate::job::Job;
-use crate::run::dirfd::DirFd;
+use crate::run::dirfd::{DirFd, Kind};
 use crate::run::owner::{Owner, start_time};
 use crate::run::scratch::clean_dead_scratch;
 
@@ -36,12 +36,6 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StateError + '_ {
         path: path.to_path_buf(),
         source,
     }
-}
-
-/// The state directory for frames in `frames_dir`, created (mode 0700) if missing. One that is
-/// a link, not a directory, or another user's is refused: pipov must not write through it.
-pub fn ensure_dir(frames_dir: &Path) -> Result<PathBuf, StateError> {
-    open_dirs(frames_dir).map(|(_, state)| state.path().to_path_buf())
 }
 
 /// The frames' directory and its state directory (created, mode 0700, if missing), held open so
@@ -81,16 +75,17 @@ pub fn open_dirs(frames_dir: &Path) -> Result<(DirFd, DirFd), StateError> {
 /// if empty, when dropped.
 #[derive(Debug)]
 pub struct RunLock {
-    dir: PathBuf,
+    frames: DirFd,
+    state: DirFd,
     _file: std::fs::File,
 }
 
 impl Drop for RunLock {
     fn drop(&mut self) {
         // Removed while still locked, so that no other run can lock the file being removed.
-        let _ = std::fs::remove_file(self.dir.join(LOCK));
+        let _ = self.state.remove_file(LOCK);
         // Fails, as it should, while anything is left in it.
-        let _ = std::fs::remove_dir(&self.dir);
+        let _ = self.frames.remove_dir(STATE_DIR);
     }
 }
 
@@ -109,10 +104,9 @@ pub struct Cleaned {
 /// left in its state directory. Refused while another run holds it.
 pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
     use std::io::{Read, Seek};
-    use std::os::unix::fs::OpenOptionsExt;
     use std::os::unix::io::AsRawFd;
-    let dir = ensure_dir(frames_dir)?;
-    let lock_path = dir.join(LOCK);
+    let (frames, state) = open_dirs(frames_dir)?;
+    let lock_path = state.join(LOCK);
     let err = io_err(&lock_path);
     let locked_by = |holder: Option<Owner>| match holder {
         Some(h) => StateError::Locked {
@@ -127,14 +121,7 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
     };
     // A few rounds: the holder may remove the file between our open and our flock.
     for _ in 0..20 {
-        let mut file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .mode(0o600)
-            .custom_flags(libc::O_NOFOLLOW)
-            .open(&lock_path)
-            .map_err(|e| io_err(&lock_path)(e))?;
+        let mut file = (state.open_rw(LOCK, 0o600)).map_err(|e| io_err(&lock_path)(e))?;
         let mut text = String::new();
         // SAFETY: flock on a descriptor this function owns.
         if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
@@ -148,12 +135,8 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
                 return Err(locked_by(Owner::parse(&text)));
             }
         } else {
-            let same = |m: &std::fs::Metadata, n: &std::fs::Metadata| {
-                (m.dev(), m.ino()) == (n.dev(), n.ino())
-            };
-            match (std::fs::symlink_metadata(&lock_path), file.metadata()) {
-                (Ok(m), Ok(n)) if same(&m, &n) => {}
-                _ => continue,
+            if !state.is_same_file(LOCK, &file) {
+                continue;
             }
             let _ = file.read_to_string(&mut text);
         }
@@ -165,12 +148,13 @@ pub fn lock(frames_dir: &Path) -> Result<(RunLock, Cleaned), StateError> {
             .and_then(|_| file.rewind())
             .and_then(|_| file.write_all(Owner::current().line().as_bytes()))
             .map_err(|e| io_err(&lock_path)(e))?;
+        clean_state_dir(&state, &frames, &mut cleaned);
+        clean_earlier_versions(&frames, &mut cleaned);
         let held = RunLock {
-            dir: dir.clone(),
+            frames,
+            state,
             _file: file,
         };
-        clean_state_dir(&dir, frames_dir, &mut cleaned);
-        clean_earlier_versions(frames_dir, &mut cleaned);
         return Ok((held, cleaned));
     }
     Err(err(std::io::Error::other("the lock file keeps changing")))
@@ -195,34 +179,35 @@ fn read_holder(lock: &Path) -> Option<Owner> {
 /// frames are put in place by rename) if it is the whole file that was kept: the size its name
 /// records (a backup named without one must not be empty), never a link's target. Anything
 /// else is deleted.
-fn restore_or_remove(backup: &Path, len: Option<u64>, target: &Path, cleaned: &mut Cleaned) {
-    let whole = std::fs::symlink_metadata(backup).is_ok_and(|m| match len {
-        Some(len) => m.len() == len,
-        None => m.file_type().is_symlink() || m.len() > 0,
-    });
-    match std::fs::symlink_metadata(target) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound && whole => {
-            if std::fs::rename(backup, target).is_ok() {
-                cleaned.restored.push(target.to_path_buf());
-            }
+fn restore_or_remove(
+    (dir, backup): (&DirFd, &OsStr),
+    len: Option<u64>,
+    (frames, target): (&DirFd, &OsStr),
+    cleaned: &mut Cleaned,
+) {
+    let whole = match (len, dir.kind(backup), dir.len(backup)) {
+        (Some(len), Ok(Some(_)), Ok(Some(l))) => l == len,
+        (None, Ok(Some(Kind::Link)), _) => true,
+        (None, Ok(Some(_)), Ok(Some(l))) => l > 0,
+        _ => false,
+    };
+    if whole && frames.kind(target).is_ok_and(|k| k.is_none()) {
+        if dir.rename(backup, frames, target).is_ok() {
+            cleaned.restored.push(frames.join(target));
         }
-        _ => {
-            if std::fs::remove_file(backup).is_ok() {
-                cleaned.removed += 1;
-            }
-        }
+    } else if dir.remove_file(backup).is_ok() {
+        cleaned.removed += 1;
     }
 }
 
 /// Earlier versions of pipov kept temporaries and backups beside the frames, as
 /// `.<frame name>.<pid>.new.pipov-tmp` and `.<frame name>.<pid>.old.pipov-tmp`: clean those of
 /// processes that are gone the same way.
-fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
-    let Ok(entries) = std::fs::read_dir(frames_dir) else {
+fn clean_earlier_versions(frames: &DirFd, cleaned: &mut Cleaned) {
+    let Ok(entries) = frames.raw_entries() else {
         return;
     };
-    for entry in entries.flatten() {
-        let name = entry.file_name();
+    for name in entries {
         let Some(rest) = name
             .as_bytes()
             .strip_prefix(b".")
@@ -246,10 +231,10 @@ fn clean_earlier_versions(frames_dir: &Path, cleaned: &mut Cleaned) {
         if pid.is_none_or(|p| start_time(p).is_some()) || dot == 0 {
             continue;
         }
-        let frame = frames_dir.join(OsStr::from_bytes(&rest[..dot]));
+        let frame = OsStr::from_bytes(&rest[..dot]);
         if old {
-            restore_or_remove(&entry.path(), None, &frame, cleaned);
-        } else if std::fs::remove_file(entry.path()).is_ok() {
+            restore_or_remove((frames, &name), None, (frames, frame), cleaned);
+        } else if frames.remove_file(&name).is_ok() {
             cleaned.removed += 1;
         }
     }
@@ -277,27 +262,24 @@ pub(super) fn backup_of(file_name: &OsStr) -> Option<(OsString, Option<u64>)> {
 /// With the lock held, whatever else is in the state directory belongs to runs that are gone:
 /// backups go back where their frame is missing, temporaries and manifests moved aside are
 /// deleted (the manifest and the kept task results are the resume's to judge).
-fn clean_state_dir(dir: &Path, frames_dir: &Path, cleaned: &mut Cleaned) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
+fn clean_state_dir(state: &DirFd, frames: &DirFd, cleaned: &mut Cleaned) {
+    let Ok(entries) = state.raw_entries() else {
         return;
     };
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let path = entry.path();
+    for name in entries {
         let bytes = name.as_bytes();
         if let Some((target, len)) = backup_of(&name) {
-            restore_or_remove(&path, len, &frames_dir.join(target), cleaned);
+            restore_or_remove((state, &name), len, (frames, &target), cleaned);
         } else if (bytes.starts_with(NEW_PREFIX.as_bytes()) || bytes.starts_with(b"lock."))
-            && std::fs::remove_file(&path).is_ok()
+            && state.remove_file(&name).is_ok()
         {
             cleaned.removed += 1;
-        } else if bytes.starts_with(UNREAD_PREFIX.as_bytes()) {
-            // What was at the manifest's name, a directory too; never followed if a link.
-            let gone = match entry.file_type() {
-                Ok(t) if t.is_dir() => std::fs::remove_dir_all(&path),
-                _ => std::fs::remove_file(&path),
-            };
-            cleaned.removed += usize::from(gone.is_ok());
+        } else if bytes.starts_with(UNREAD_PREFIX.as_bytes())
+            || (bytes == TASKS.as_bytes() && !state.kind(&name).is_ok_and(|k| k == Some(Kind::Dir)))
+        {
+            // What was at the manifest's name, a directory too, or a link planted at the task
+            // cache's name: removed, never followed.
+            cleaned.removed += usize::from(state.remove_all(&name).is_ok());
         }
     }
 }
@@ -415,7 +397,8 @@ mod tests {
     #[test]
     fn a_killed_runs_files_are_cleaned_and_its_lock_taken_over() {
         let d = tempfile::tempdir().unwrap();
-        let state = ensure_dir(d.path()).unwrap();
+        let state = d.path().join(STATE_DIR);
+        drop(open_dirs(d.path()).unwrap());
         let gone = Owner {
             pid: dead_pid(),
             ..Owner::current()
@@ -483,7 +466,8 @@ mod tests {
     #[test]
     fn a_live_runs_files_are_never_touched() {
         let d = tempfile::tempdir().unwrap();
-        let state = ensure_dir(d.path()).unwrap();
+        let state = d.path().join(STATE_DIR);
+        drop(open_dirs(d.path()).unwrap());
         // A run holds the lock: its backups stand.
         let (_held, _) = lock(d.path()).unwrap();
         std::fs::write(state.join("old.aaaaaa.x1.png"), b"old 1").unwrap();

@@ -18,6 +18,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use super::dirfd::DirFd;
 use super::replay::{Requests, replay_into};
 use super::results::{self, Loaded};
 use super::{Capacity, Event, Executor, Expect, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
@@ -46,7 +47,8 @@ impl Cache {
     /// The cache in `dir` for the job of digest `job`: what it holds for another job, or for
     /// none named, is removed first.
     pub fn new(inner: Arc<dyn Executor>, dir: PathBuf, job: String) -> Cache {
-        if std::fs::read_to_string(dir.join(JOB)).ok().as_deref() != Some(job.as_str()) {
+        let named = DirFd::open_under(&dir, 2).and_then(|d| d.read(JOB));
+        if named.ok().as_deref() != Some(job.as_bytes()) {
             clear(&dir);
         }
         Cache {
@@ -65,7 +67,7 @@ impl Cache {
             frames.remove(&frame);
             let done = frames.is_empty();
             if done {
-                let _ = std::fs::remove_dir_all(dir);
+                let _ = remove_under(dir, 3);
             }
             !done
         });
@@ -88,14 +90,26 @@ fn kept_for(work: &WorkTask) -> Option<BTreeSet<Option<i64>>> {
     }
 }
 
-/// Name the job in the cache's directory `dir` before its first result is kept.
+/// Name the job in the cache's directory `dir` before its first result is kept. The cache
+/// lies in the state directory: neither is followed if it is a link.
 fn bind(dir: &Path, job: &str) -> std::io::Result<()> {
-    let path = dir.join(JOB);
-    if std::fs::read_to_string(&path).is_ok_and(|j| j == job) {
+    let name = dir
+        .file_name()
+        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
+    let cache = DirFd::open_under(dir.parent().unwrap_or(Path::new(".")), 1)?.sub(name, 0o700)?;
+    if cache.read(JOB).is_ok_and(|j| j == job.as_bytes()) {
         return Ok(());
     }
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(&path, job)
+    cache.write_replace(JOB, job.as_bytes())
+}
+
+/// Remove `path` and all in it, following no link at it or at the `levels - 1` directories
+/// above it (a link at `path` itself is removed).
+fn remove_under(path: &Path, levels: usize) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
+    DirFd::open_under(path.parent().unwrap_or(Path::new(".")), levels - 1)?.remove_all(name)
 }
 
 /// `work` with the scratch directory `scratch` written as [`SCRATCH`] in its arguments: the
@@ -307,7 +321,7 @@ impl Executor for Cache {
 
 /// Remove the kept results (a manifest replaced, or a run that finished).
 pub fn clear(dir: &Path) {
-    let _ = std::fs::remove_dir_all(dir);
+    let _ = remove_under(dir, 2);
 }
 
 #[cfg(test)]

@@ -60,6 +60,34 @@ impl DirFd {
         })
     }
 
+    /// Open the directory at `path` following links only above its last `levels` components,
+    /// which must be directories, not links: `open_under("out/.pipov/tasks", 2)` follows `out`
+    /// (the user's, as stock would) and refuses a link at `.pipov` or at `tasks`.
+    pub fn open_under(path: &Path, levels: usize) -> std::io::Result<DirFd> {
+        let mut names = Vec::new();
+        let mut root = path;
+        for _ in 0..levels {
+            match (root.parent(), root.file_name()) {
+                (Some(parent), Some(name)) => {
+                    names.push(name);
+                    root = parent;
+                }
+                _ => return Err(std::io::Error::from_raw_os_error(libc::EINVAL)),
+            }
+        }
+        let root = if root.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            root
+        };
+        let mut dir = DirFd::open_following(root)?;
+        for name in names.into_iter().rev() {
+            dir = dir.open_sub(name)?;
+        }
+        dir.path = path.to_path_buf();
+        Ok(dir)
+    }
+
     /// The path it was opened at, for messages.
     pub fn path(&self) -> &Path {
         &self.path
@@ -135,9 +163,20 @@ impl DirFd {
     /// temporary name, then renamed over `name` (which replaces a link there, never writes
     /// through it).
     pub fn write_replace(&self, name: impl AsRef<OsStr>, bytes: &[u8]) -> std::io::Result<()> {
+        self.write_replace_as(name, bytes, ".new.")
+    }
+
+    /// [`DirFd::write_replace`] with the temporary named `tmp_prefix<random>` (a name the
+    /// directory's clean-up knows).
+    pub fn write_replace_as(
+        &self,
+        name: impl AsRef<OsStr>,
+        bytes: &[u8],
+        tmp_prefix: &str,
+    ) -> std::io::Result<()> {
         let name = name.as_ref();
         let (tmp, mut file) = loop {
-            let tmp = format!(".new.{}", random_suffix());
+            let tmp = format!("{tmp_prefix}{}", random_suffix());
             match self.create_new(&tmp, 0o600) {
                 Ok(f) => break (tmp, f),
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
@@ -150,6 +189,24 @@ impl DirFd {
             let _ = self.remove_file(&tmp);
         }
         renamed
+    }
+
+    /// Open the file `name` for reading and writing, created with `mode` if missing; a link
+    /// there is refused.
+    pub fn open_rw(&self, name: impl AsRef<OsStr>, mode: u32) -> std::io::Result<std::fs::File> {
+        let flags = OFlags::RDWR | OFlags::CREATE | OFlags::NOFOLLOW | OFlags::CLOEXEC;
+        let fd = rustix::fs::openat(&self.fd, name.as_ref(), flags, Mode::from_raw_mode(mode))
+            .map_err(os)?;
+        Ok(std::fs::File::from(fd))
+    }
+
+    /// Whether `name` is the file `file` has open (not replaced since it was opened).
+    pub fn is_same_file(&self, name: impl AsRef<OsStr>, file: &std::fs::File) -> bool {
+        let here = rustix::fs::statat(&self.fd, name.as_ref(), AtFlags::SYMLINK_NOFOLLOW);
+        match (here, rustix::fs::fstat(file)) {
+            (Ok(a), Ok(b)) => (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino),
+            _ => false,
+        }
     }
 
     /// Open the file `name` for reading; a link there is refused.
@@ -375,6 +432,19 @@ mod tests {
         held.write_replace("x", b"mine").unwrap();
         assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
         assert_eq!(std::fs::read(d.path().join("moved/x")).unwrap(), b"mine");
+    }
+
+    #[test]
+    fn only_the_levels_above_are_followed() {
+        let d = tempfile::tempdir().unwrap();
+        let real = d.path().join("real");
+        std::fs::create_dir_all(real.join("state/tasks")).unwrap();
+        std::os::unix::fs::symlink(&real, d.path().join("out")).unwrap();
+        let out = d.path().join("out");
+        assert!(DirFd::open_under(&out.join("state/tasks"), 2).is_ok());
+        std::os::unix::fs::symlink(real.join("state"), real.join("linked")).unwrap();
+        assert!(DirFd::open_under(&out.join("linked/tasks"), 2).is_err());
+        assert!(DirFd::open_under(&out.join("linked/tasks"), 1).is_ok());
     }
 
     #[test]
