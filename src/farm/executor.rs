@@ -61,6 +61,19 @@ pub(super) enum Stop {
     Refused(String),
 }
 
+impl Stop {
+    /// Task `id` of stage `stage` has its whole result already.
+    fn already(id: usize, stage: usize) -> Stop {
+        Stop::Ran {
+            id,
+            stage,
+            already: true,
+            error: None,
+            scene: false,
+        }
+    }
+}
+
 #[derive(Debug)]
 pub(super) struct Farm {
     dir: PathBuf,
@@ -231,13 +244,7 @@ impl Executor for Farm {
                 // Its result is whole and its stage follows: done, whatever comes after.
                 let stage = known.map_or(0, |s| s.number);
                 drop(plan);
-                return self.stopped(Stop::Ran {
-                    id,
-                    stage,
-                    already: true,
-                    error: None,
-                    scene: false,
-                });
+                return self.stopped(Stop::already(id, stage));
             }
             return replay(derived, loaded, config.jobs);
         }
@@ -305,13 +312,7 @@ impl Executor for Farm {
                     });
                 };
                 if loaded.contains_key(&id) {
-                    return self.stopped(Stop::Ran {
-                        id,
-                        stage,
-                        already: true,
-                        error: None,
-                        scene: false,
-                    });
+                    return self.stopped(Stop::already(id, stage));
                 }
                 let work = tasks.into_iter().nth(i).expect("the task is derived");
                 let stop = self.run_here(work, &derived[i], config, stage);

@@ -304,34 +304,10 @@ impl DirFd {
             return self.remove_file(name);
         }
         let sub = self.open_sub(name)?;
-        for (entry, _) in sub.entries()? {
+        for entry in sub.raw_entries()? {
             sub.remove_all(&entry)?;
         }
         self.remove_dir(name)
-    }
-
-    /// The names in the directory (not `.` and `..`) with what each is; names that are not
-    /// UTF-8 are left out (pipov names its own files in ASCII).
-    pub fn entries(&self) -> std::io::Result<Vec<(String, Kind)>> {
-        let mut dir = rustix::fs::Dir::read_from(&self.fd).map_err(os)?;
-        let mut out = Vec::new();
-        while let Some(entry) = dir.read() {
-            let entry = entry.map_err(os)?;
-            let name = entry.file_name().to_bytes();
-            if name == b"." || name == b".." {
-                continue;
-            }
-            let Ok(name) = std::str::from_utf8(name) else {
-                continue;
-            };
-            let kind = match entry.file_type() {
-                FileType::Unknown => self.kind(name)?.unwrap_or(Kind::Other),
-                t => kind_of(t),
-            };
-            out.push((name.to_string(), kind));
-        }
-        out.sort();
-        Ok(out)
     }
 
     /// The names in the directory, whatever their bytes (for names pipov did not choose).
@@ -456,10 +432,8 @@ mod tests {
         root.hard_link("a", &sub, "b").unwrap();
         assert!(root.rename_new("a", &sub, "b").is_err());
         root.rename_new("a", &sub, "c").unwrap();
-        assert_eq!(
-            sub.entries().unwrap(),
-            [("b".to_string(), Kind::File), ("c".to_string(), Kind::File)]
-        );
+        assert_eq!(sub.raw_entries().unwrap(), ["b", "c"]);
+        assert_eq!(sub.kind("c").unwrap(), Some(Kind::File));
         assert_eq!(sub.len("b").unwrap(), Some(1));
         let (name, _) = root.new_sub(".new.").unwrap();
         assert!(name.starts_with(".new.") && name.len() == 17, "{name}");
