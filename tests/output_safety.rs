@@ -359,11 +359,26 @@ fn start_demo(d: &Path, size: &[&str], povray: &str, env: &[(&str, &Path)]) -> s
     child
 }
 
+/// Whether a POV-Ray worker (not one asked its version) runs in `d`.
+fn rendering_in(d: &Path) -> bool {
+    processes_in(d).iter().any(|pid| {
+        let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
+        let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        comm.trim() == "povray" && !String::from_utf8_lossy(&cmdline).contains("--version")
+    })
+}
+
 #[test]
 fn a_second_run_into_the_same_directory_is_refused_and_a_stale_lock_taken_over() {
     let dir = copy_scene("scenes/demo");
     let d = dir.path();
     let mut first = start_demo(d, &["+W320", "+H240"], "povray", &[]);
+    // Its SIGINT below comes once it renders (its pool handles the signal from then on).
+    let t0 = Instant::now();
+    while !rendering_in(d) {
+        assert!(t0.elapsed() < Duration::from_secs(20), "no POV-Ray started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let r = pipov(
         d,
         &["render", "demo.ini", "+W32", "+H24", "--mode", "complete"],
