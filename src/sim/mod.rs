@@ -1,7 +1,8 @@
-//! The scale model (issue 15): a discrete-event simulation of the manager/worker pool over MPI
+//! The scale model: a discrete-event simulation of the manager/worker pool over MPI
 //! ([`engine`]), given a run's tasks and the measured costs of a distributed run ([`model`]),
 //! the tasks and costs read from a run report ([`fit`]), and what it predicts for more workers.
-//! Pure: no clocks, no I/O, no processes; `cli` reads the files and writes the results.
+//! Pure but for [`workflow`] (no clocks, no processes): `pipov simulate`'s reading of the files
+//! and writing of the results lives there, so the model itself can be tested without them.
 //! docs/SCALE.md describes the model, its parameters and its check against real runs.
 
 pub mod chart;
@@ -9,6 +10,7 @@ pub mod engine;
 pub mod fit;
 pub mod model;
 pub mod paper;
+pub mod workflow;
 
 use serde::{Deserialize, Serialize};
 
