@@ -295,3 +295,44 @@ fn report_verify_error_plan_job_and_event_never_import_render() {
         bad.join("\n")
     );
 }
+
+/// The most lines a source file under `src/` may have: past it, a file holds more than one
+/// concern and a newcomer cannot find their way in it: split it into submodules.
+const MAX_LINES: usize = 1000;
+
+/// Every `.rs` file under `src/`, at any depth.
+fn all_source_files() -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut dirs = vec![src()];
+    while let Some(dir) = dirs.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn no_source_file_is_longer_than_a_thousand_lines() {
+    let files = all_source_files();
+    assert!(files.len() > 10, "found too few source files under src/");
+    let long: Vec<String> = (files.iter())
+        .filter_map(|f| {
+            let lines = std::fs::read_to_string(f).unwrap().lines().count();
+            let shown = f.strip_prefix(src()).unwrap_or(f).display();
+            (lines > MAX_LINES).then(|| format!("src/{shown}: {lines} lines"))
+        })
+        .collect();
+    assert!(
+        long.is_empty(),
+        "these files have more than {MAX_LINES} lines; split each into submodules named for \
+         their concerns:\n{}",
+        long.join("\n")
+    );
+}
