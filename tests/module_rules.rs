@@ -295,3 +295,105 @@ fn report_verify_error_plan_job_and_event_never_import_render() {
         bad.join("\n")
     );
 }
+
+/// The places in `text` that name an issue by number ("issue 14", "Issue #14", "(issue 16)",
+/// "issues 14-15"), as 1-based line numbers. A comment or a user document says why something is
+/// so; which issue brought it is history, kept in git and docs/BENCHMARKS.md.
+fn issue_mentions(text: &str) -> Vec<usize> {
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let lower = line.to_lowercase();
+        let mut from = 0;
+        while let Some(at) = lower[from..].find("issue") {
+            let at = from + at;
+            from = at + "issue".len();
+            if lower[..at].ends_with(is_ident) {
+                continue;
+            }
+            let rest = lower[from..].strip_prefix('s').unwrap_or(&lower[from..]);
+            let rest = rest.trim_start_matches([' ', '\t', '(']);
+            let rest = rest.strip_prefix('#').unwrap_or(rest);
+            if rest.starts_with(|c: char| c.is_ascii_digit()) {
+                found.push(n + 1);
+                break;
+            }
+        }
+    }
+    found
+}
+
+/// Every `.rs` file under `src/`, and the user documents: README.md and docs/*.md but for
+/// docs/BENCHMARKS.md (the record of what each change measured).
+fn sources_and_user_docs() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    let mut docs: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md") && !p.ends_with("BENCHMARKS.md"))
+        .collect();
+    docs.sort();
+    files.extend(docs);
+    let mut dirs = vec![src()];
+    let mut code = Vec::new();
+    while let Some(dir) = dirs.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                code.push(p);
+            }
+        }
+    }
+    code.sort();
+    files.extend(code);
+    files
+}
+
+#[test]
+fn the_issue_checker_catches_every_form() {
+    for bad in [
+        "// issue 14",
+        "/// Measured with the cheap probes (issue 14), incremental",
+        "//! The scale model (Issue 15): a",
+        "# Across machines: MPI (ISSUE #15, first part)",
+        "see issue #16",
+        "issues 14-15 asked",
+        "Issue\t5's target",
+        "fixed in (issue(16))",
+    ] {
+        assert_eq!(issue_mentions(bad), [1], "not caught: {bad}");
+    }
+    for good in [
+        "// the issue's measure",
+        "the [MPI issue](CLUSTER.md) needs",
+        "before the issue); every scene",
+        "let reissue5 = 3;",
+        "issued 5 tasks",
+        "no issue at all",
+    ] {
+        assert!(issue_mentions(good).is_empty(), "wrongly caught: {good}");
+    }
+    assert_eq!(issue_mentions("a\nb issue 3\nc\nissue #4 issue 5"), [2, 4]);
+}
+
+#[test]
+fn comments_and_user_docs_name_no_issue_numbers() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut bad = Vec::new();
+    for f in sources_and_user_docs() {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for line in issue_mentions(&text) {
+            let shown = f.strip_prefix(root).unwrap_or(&f).display().to_string();
+            let said = text.lines().nth(line - 1).unwrap_or("").trim();
+            bad.push(format!("{shown}:{line}: {said}"));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "say why, not which issue brought it (history is in git and docs/BENCHMARKS.md):\n{}",
+        bad.join("\n")
+    );
+}

@@ -47,7 +47,7 @@ pub struct Changed {
     pub blocks: u64,
 }
 
-/// Block size of the changed-block measure (the issue's, independent of Render_Block_Size).
+/// Block size of the changed-block measure (the target's, independent of Render_Block_Size).
 pub const CHANGE_BLOCK: u32 = 32;
 
 /// The frames a task renders, in order.

@@ -1,6 +1,6 @@
 //! The executor seam: "carry out these tasks and hand back each one's output or its failure".
-//! Whatever carries the tasks out (local POV-Ray processes here; MPI workers and farm tasks
-//! later), the manager sees the same [`Pool`]: events in plan order of completion, and
+//! Whatever carries the tasks out (local POV-Ray processes here, MPI workers, farm tasks), the
+//! manager sees the same [`Pool`]: events in plan order of completion, and
 //! [`Control`](super::Control) requests to cancel or drop tasks.
 
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-//! The scale model (issue 15): a discrete-event simulation of the manager/worker pool over MPI
+//! The scale model: a discrete-event simulation of the manager/worker pool over MPI
 //! ([`engine`]), given a run's tasks and the measured costs of a distributed run ([`model`]),
 //! the tasks and costs read from a run report ([`fit`]), and what it predicts for more workers.
 //! Pure: no clocks, no I/O, no processes; `cli` reads the files and writes the results.

@@ -26,7 +26,7 @@ use crate::run::{
 };
 
 /// The side of the blocks counted as changed and rendered alone (POV-Ray's default render
-/// block, and the issue's measure).
+/// block, and the measure the target is set in).
 pub const BLOCK: u32 = 32;
 
 /// What `bound` is asked to do.
@@ -64,7 +64,7 @@ pub struct Bound {
     pub changed_fraction: f64,
     /// (the reference's share of the measured frames + the blocks alone) / the frames whole.
     pub bound: f64,
-    /// Issue 5's target for incremental rendering: (changed fraction + 0.15) x complete.
+    /// The target for incremental rendering: (changed fraction + 0.15) x complete.
     pub target: f64,
 }
 
