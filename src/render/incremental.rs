@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use super::assemble::{self, Assembler};
 use super::in_order_reason;
-use super::phase::{Droppable, Phase, run_phase};
+use super::phase::{Droppable, Phase, PhaseHandlers, run_phase};
 use crate::error::{PassError, RenderError};
 use crate::event::{IncrementalStats, RenderEvent};
 use crate::image::{self, FrameImage, Mask};
@@ -62,25 +62,34 @@ pub enum Then {
     Complete { note: Option<String> },
 }
 
-/// Render `frames` in `mode` (`Auto`: the estimate, then incremental rendering of the frames
-/// left or complete rendering; `Incremental`); `analysis` from [`eligibility`]. The one driver
+/// What the planned phases are asked to render.
+#[derive(Debug, Clone, Copy)]
+pub struct Request<'a> {
+    /// `Auto` (the estimate, then incremental rendering of the frames left or complete
+    /// rendering) or `Incremental`.
+    pub mode: Mode,
+    /// POV-Ray processes at once.
+    pub jobs: usize,
+    /// The frames to render.
+    pub frames: &'a [i64],
+}
+
+/// Render the frames `request` names in its mode; `analysis` from [`eligibility`]. The one driver
 /// of the planned phases: each phase the planner names runs over the phase loop, and what it
 /// measured goes back to the planner, until it is done or leaves the frames to complete
 /// rendering (also when the incremental mode fails before writing a frame: complete rendering
 /// reproduces stock's behaviour, parse errors...).
 ///
 /// [`eligibility`]: crate::plan::eligibility
-#[allow(clippy::too_many_arguments)]
 pub fn render_planned(
     cfg: &RenderConfig,
     p: &Job,
     analysis: &Analysis,
-    mode: Mode,
-    jobs: usize,
-    frames: &[i64],
+    request: Request,
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Planned, RenderError> {
+    let Request { mode, jobs, frames } = request;
     let o = &p.options;
     let fallback = |why: String| Planned {
         frames_written: 0,
@@ -328,79 +337,81 @@ impl Run<'_> {
                 ..passes.phase(spec.name, work)
             },
             passes.dir(),
-            on_event,
-            &mut |task, mut output, ev| match outputs[&task.id] {
-                Output::Extents => {
-                    texts.insert(task.id, output.debug);
-                    Ok(())
-                }
-                Output::Reference => {
-                    planner.reference_traced(output.max_trace_level());
-                    let img = only_image(&mut output)?;
-                    reference_parts.push((img, task.window.expect("reference windows")));
-                    Ok(())
-                }
-                Output::Samples { antialiased } => {
-                    let img = only_image(&mut output)?;
-                    (sample_parts.entry(antialiased).or_default())
-                        .push((img, task.window.expect("sample windows")));
-                    Ok(())
-                }
-                Output::Probe { node, probe } => {
-                    let img = only_image(&mut output)?;
-                    images
-                        .entry((node, probe))
-                        .or_default()
-                        .push((task.window.unwrap_or(window), img));
-                    Ok(())
-                }
-                Output::ProbeRun { scene } => {
-                    // One image per frame, in the order of their names, as the run lists them.
-                    let files = std::mem::take(&mut output.images);
-                    if files.len() != runs[scene].len() {
-                        return Err(PassError::Output(format!(
-                            "a run of {} probes wrote {} images",
-                            runs[scene].len(),
-                            files.len()
-                        ))
-                        .into());
+            PhaseHandlers {
+                on_event,
+                done: &mut |task, mut output, ev| match outputs[&task.id] {
+                    Output::Extents => {
+                        texts.insert(task.id, output.debug);
+                        Ok(())
                     }
-                    for (img, key) in files.into_iter().zip(&runs[scene]) {
-                        (images.entry(*key).or_default())
+                    Output::Reference => {
+                        planner.reference_traced(output.max_trace_level());
+                        let img = only_image(&mut output)?;
+                        reference_parts.push((img, task.window.expect("reference windows")));
+                        Ok(())
+                    }
+                    Output::Samples { antialiased } => {
+                        let img = only_image(&mut output)?;
+                        (sample_parts.entry(antialiased).or_default())
+                            .push((img, task.window.expect("sample windows")));
+                        Ok(())
+                    }
+                    Output::Probe { node, probe } => {
+                        let img = only_image(&mut output)?;
+                        images
+                            .entry((node, probe))
+                            .or_default()
                             .push((task.window.unwrap_or(window), img));
+                        Ok(())
                     }
-                    Ok(())
-                }
-                Output::Estimate { probe } => {
-                    planner.probe_done(task, output.cpu_seconds());
-                    low.insert(probe, only_image(&mut output)?);
-                    let samples_in = low_samples.len() == low_samples_expected;
-                    choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
-                }
-                Output::EstimateSamples { antialiased } => {
-                    planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
-                    low_samples.insert(antialiased, only_image(&mut output)?);
-                    if let (Some(centres), Some(finals)) =
-                        (low_samples.get(&false), low_samples.get(&true))
-                    {
-                        let (centres, finals) = (
-                            decode(centres).map_err(PassError::from)?,
-                            decode(finals).map_err(PassError::from)?,
-                        );
-                        planner.estimate_samples(centres.samples(), finals.samples());
+                    Output::ProbeRun { scene } => {
+                        // One image per frame, in the order of their names, as the run lists them.
+                        let files = std::mem::take(&mut output.images);
+                        if files.len() != runs[scene].len() {
+                            return Err(PassError::Output(format!(
+                                "a run of {} probes wrote {} images",
+                                runs[scene].len(),
+                                files.len()
+                            ))
+                            .into());
+                        }
+                        for (img, key) in files.into_iter().zip(&runs[scene]) {
+                            (images.entry(*key).or_default())
+                                .push((task.window.unwrap_or(window), img));
+                        }
+                        Ok(())
                     }
-                    let samples_in = low_samples.len() == low_samples_expected;
-                    choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
-                }
-                Output::Frames => {
-                    planner.frame_done(task, output.cpu_seconds());
-                    assembler
-                        .as_mut()
-                        .expect("the assembler of a phase of frames")
-                        .task_done(task, output, ev)
-                }
+                    Output::Estimate { probe } => {
+                        planner.probe_done(task, output.cpu_seconds());
+                        low.insert(probe, only_image(&mut output)?);
+                        let samples_in = low_samples.len() == low_samples_expected;
+                        choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
+                    }
+                    Output::EstimateSamples { antialiased } => {
+                        planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
+                        low_samples.insert(antialiased, only_image(&mut output)?);
+                        if let (Some(centres), Some(finals)) =
+                            (low_samples.get(&false), low_samples.get(&true))
+                        {
+                            let (centres, finals) = (
+                                decode(centres).map_err(PassError::from)?,
+                                decode(finals).map_err(PassError::from)?,
+                            );
+                            planner.estimate_samples(centres.samples(), finals.samples());
+                        }
+                        let samples_in = low_samples.len() == low_samples_expected;
+                        choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
+                    }
+                    Output::Frames => {
+                        planner.frame_done(task, output.cpu_seconds());
+                        assembler
+                            .as_mut()
+                            .expect("the assembler of a phase of frames")
+                            .task_done(task, output, ev)
+                    }
+                },
+                failed: None,
             },
-            None,
         )?;
         planner.took(&took, POVRAY_STARTUP.as_secs_f64());
         if !texts.is_empty() {
@@ -804,12 +815,14 @@ pub fn frame_views(
         p.frames.len(),
         passes.phase("extents", pass_work(tasks, &specs, |_| Expect::DebugStream)),
         passes.dir(),
-        on_event,
-        &mut |task, output, _| {
-            texts.insert(task.id, output.debug);
-            Ok(())
+        PhaseHandlers {
+            on_event,
+            done: &mut |task, output, _| {
+                texts.insert(task.id, output.debug);
+                Ok(())
+            },
+            failed: None,
         },
-        None,
     )?;
     let extents = parse_frame_extents(texts.values(), &p.frames)?;
     Ok(extents.into_iter().map(|(f, e)| (f, e.views)).collect())

@@ -19,7 +19,7 @@ use crate::job::unfollowed;
 use crate::options::{FileType, Options};
 use crate::plan::{self, PlanNote, TaskIds, Window};
 use crate::run::{WorkTask, WorkerArgs};
-use phase::{Phase, run_phase};
+use phase::{Phase, PhaseHandlers, run_phase};
 
 pub use assemble::Assembler;
 pub use commit::Committer;
@@ -320,9 +320,13 @@ fn render_frames(
         Mode::Single | Mode::Complete => None,
     };
     if let Some(analysis) = planned {
-        let planned = incremental::render_planned(
-            cfg, prepared, &analysis, mode, jobs, &frames, &mut ids, on_event,
-        )?;
+        let request = incremental::Request {
+            mode,
+            jobs,
+            frames: &frames,
+        };
+        let planned =
+            incremental::render_planned(cfg, prepared, &analysis, request, &mut ids, on_event)?;
         written_before = planned.frames_written;
         let summary = |frames_written| RenderSummary {
             frames_written,
@@ -426,10 +430,14 @@ fn render_frames(
         frames.len().max(1),
         phase,
         scratch.path(),
-        on_event,
-        &mut |task, output, ev| assembler.borrow_mut().task_done(task, output, ev),
-        // A run of frames in one process: keep the frames it finished, as stock would.
-        Some(&mut |task, _, output, ev| assembler.borrow_mut().salvage(task, output, ev)),
+        PhaseHandlers {
+            on_event,
+            done: &mut |task, output, ev| assembler.borrow_mut().task_done(task, output, ev),
+            // A run of frames in one process: keep the frames it finished, as stock would.
+            failed: Some(&mut |task, _, output, ev| {
+                assembler.borrow_mut().salvage(task, output, ev)
+            }),
+        },
     );
     let mut assembler = assembler.into_inner();
     match result {

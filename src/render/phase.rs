@@ -55,6 +55,16 @@ pub(super) type TaskFailed<'a> = dyn FnMut(
     ) -> Result<Option<i64>, RenderError>
     + 'a;
 
+/// What a phase's caller does with what the phase hands back as it runs.
+pub(super) struct PhaseHandlers<'a> {
+    /// Every event of the phase, pool events included.
+    pub on_event: &'a mut dyn FnMut(RenderEvent),
+    /// Each finished task and its output.
+    pub done: &'a mut TaskDone<'a>,
+    /// Each task that failed for good, if given (see [`TaskFailed`]).
+    pub failed: Option<&'a mut TaskFailed<'a>>,
+}
+
 fn phase_task(tasks: &[Task], id: usize) -> &Task {
     tasks
         .iter()
@@ -72,20 +82,22 @@ pub(super) fn error_from(e: &RenderError) -> i64 {
     }
 }
 
-/// Run a phase with the configured executor; `done` gets each finished task and its output,
-/// `failed` (if given) each task that failed for good. Returns each succeeded task's
+/// Run a phase with the configured executor; the handlers' `done` gets each finished task and
+/// its output, `failed` (if given) each task that failed for good. Returns each succeeded task's
 /// [`Took`], or the error at the earliest frame.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn run_phase(
     cfg: &RenderConfig,
     jobs: usize,
     frames: usize,
     phase: Phase,
     scratch: &Path,
-    on_event: &mut dyn FnMut(RenderEvent),
-    done: &mut TaskDone,
-    mut failed: Option<&mut TaskFailed>,
+    handlers: PhaseHandlers,
 ) -> Result<BTreeMap<usize, Took>, RenderError> {
+    let PhaseHandlers {
+        on_event,
+        done,
+        mut failed,
+    } = handlers;
     if phase.tasks.is_empty() {
         return Ok(BTreeMap::new());
     }

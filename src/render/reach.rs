@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use super::incremental::pass_work;
-use super::phase::{Phase, run_phase};
+use super::phase::{Phase, PhaseHandlers, run_phase};
 use super::{compositable, in_order_reason};
 use crate::error::RenderError;
 use crate::event::RenderEvent;
@@ -286,17 +286,19 @@ fn probe(
             droppable: None,
         },
         s,
-        &mut |e| {
-            if let RenderEvent::Pool(Event::Failed { output, task, .. }) = &e {
-                failed_texts.push((first_of(*task), output.debug.clone()));
-            }
-            on_event(e)
+        PhaseHandlers {
+            on_event: &mut |e| {
+                if let RenderEvent::Pool(Event::Failed { output, task, .. }) = &e {
+                    failed_texts.push((first_of(*task), output.debug.clone()));
+                }
+                on_event(e)
+            },
+            done: &mut |task, output, _| {
+                passes::read_reach(&output.debug, &nonce, first_of(task.id), &mut answer);
+                Ok(())
+            },
+            failed: None,
         },
-        &mut |task, output, _| {
-            passes::read_reach(&output.debug, &nonce, first_of(task.id), &mut answer);
-            Ok(())
-        },
-        None,
     );
     for (first, text) in &failed_texts {
         passes::read_reach(text, &nonce, *first, &mut answer);

@@ -68,9 +68,19 @@ pub struct Bound {
     pub target: f64,
 }
 
+/// The trace CPU seconds `bound` measured, each in POV-Ray's own statistics.
+#[derive(Debug, Clone, Copy)]
+struct TraceCpu {
+    /// The measured frames rendered whole.
+    frames: f64,
+    /// The static reference frame, rendered once.
+    reference: f64,
+    /// Every changed block, each rendered alone.
+    blocks: f64,
+}
+
 impl Bound {
     /// The figures and what follows from them.
-    #[allow(clippy::too_many_arguments)]
     fn new(
         scene: PathBuf,
         step: usize,
@@ -78,10 +88,13 @@ impl Bound {
         measured: Vec<i64>,
         blocks_per_frame: u64,
         changed_blocks: u64,
-        frames_cpu: f64,
-        reference_cpu: f64,
-        blocks_cpu: f64,
+        cpu: TraceCpu,
     ) -> Bound {
+        let TraceCpu {
+            frames: frames_cpu,
+            reference: reference_cpu,
+            blocks: blocks_cpu,
+        } = cpu;
         let n = measured.len();
         let changed_fraction = changed_blocks as f64 / (n as u64 * blocks_per_frame).max(1) as f64;
         let bound =
@@ -323,9 +336,11 @@ pub fn measure(
         measured,
         u64::from(width.div_ceil(BLOCK)) * u64::from(height.div_ceil(BLOCK)),
         block_tasks.len() as u64,
-        frames_cpu,
-        cpu[&reference.id],
-        blocks_cpu,
+        TraceCpu {
+            frames: frames_cpu,
+            reference: cpu[&reference.id],
+            blocks: blocks_cpu,
+        },
     ))
 }
 
@@ -486,7 +501,19 @@ Render Time:
     fn the_bound_counts_the_reference_s_share() {
         // 2 of 10 frames measured, 1 s each whole; the reference 1 s over 10 frames: 0.2 s for
         // the two; the blocks 0.3 s.
-        let b = Bound::new("s.ini".into(), 5, 10, vec![5, 10], 20, 4, 2.0, 1.0, 0.3);
+        let b = Bound::new(
+            "s.ini".into(),
+            5,
+            10,
+            vec![5, 10],
+            20,
+            4,
+            TraceCpu {
+                frames: 2.0,
+                reference: 1.0,
+                blocks: 0.3,
+            },
+        );
         assert!((b.bound - 0.25).abs() < 1e-9, "{b:?}");
         assert!((b.changed_fraction - 0.1).abs() < 1e-9);
         assert!((b.target - 0.25).abs() < 1e-9);
