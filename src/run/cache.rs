@@ -93,10 +93,8 @@ fn kept_for(work: &WorkTask) -> Option<BTreeSet<Option<i64>>> {
 /// Name the job in the cache's directory `dir` before its first result is kept. The cache
 /// lies in the state directory: neither is followed if it is a link.
 fn bind(dir: &Path, job: &str) -> std::io::Result<()> {
-    let name = dir
-        .file_name()
-        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
-    let cache = DirFd::open_under(dir.parent().unwrap_or(Path::new(".")), 1)?.sub(name, 0o700)?;
+    let (parent, name) = DirFd::parent_of(dir, 1)?;
+    let cache = parent.sub(name, 0o700)?;
     if cache.read(JOB).is_ok_and(|j| j == job.as_bytes()) {
         return Ok(());
     }
@@ -106,10 +104,8 @@ fn bind(dir: &Path, job: &str) -> std::io::Result<()> {
 /// Remove `path` and all in it, following no link at it or at the `levels - 1` directories
 /// above it (a link at `path` itself is removed).
 fn remove_under(path: &Path, levels: usize) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
-    DirFd::open_under(path.parent().unwrap_or(Path::new(".")), levels - 1)?.remove_all(name)
+    let (parent, name) = DirFd::parent_of(path, levels - 1)?;
+    parent.remove_all(name)
 }
 
 /// `work` with the scratch directory `scratch` written as [`SCRATCH`] in its arguments: the

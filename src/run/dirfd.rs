@@ -88,6 +88,16 @@ impl DirFd {
         Ok(dir)
     }
 
+    /// The directory holding `path`, opened as [`DirFd::open_under`] opens it with `levels`
+    /// components not followed (0: followed), and `path`'s last name in it.
+    pub fn parent_of(path: &Path, levels: usize) -> std::io::Result<(DirFd, &OsStr)> {
+        let name = path
+            .file_name()
+            .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
+        let parent = path.parent().unwrap_or(Path::new("."));
+        Ok((DirFd::open_under(parent, levels)?, name))
+    }
+
     /// The path it was opened at, for messages.
     pub fn path(&self) -> &Path {
         &self.path

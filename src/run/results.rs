@@ -123,10 +123,7 @@ pub fn write(
 /// without following a link at it or at its parent (the task directory, made canonical by
 /// every farm command, or the state directory the run checked); links above are the user's.
 fn sub_dir(dir: &Path) -> std::io::Result<DirFd> {
-    let name = dir
-        .file_name()
-        .ok_or_else(|| std::io::Error::from_raw_os_error(libc::EINVAL))?;
-    let parent = DirFd::open_under(dir.parent().unwrap_or(Path::new(".")), 1)?;
+    let (parent, name) = DirFd::parent_of(dir, 1)?;
     parent.sub(name, 0o755).map_err(|e| {
         if parent.kind(name).is_ok_and(|k| k == Some(Kind::Link)) {
             std::io::Error::other("a link, which pipov never writes through")
