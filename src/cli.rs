@@ -11,18 +11,20 @@ use clap::error::ErrorKind;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
 use crate::bench::{self, Contender};
-use crate::error::Error;
-use crate::event::RenderSummary;
+mod error;
 use crate::farm;
-use crate::job::{DEFAULT_ATTEMPTS, Job, Mode, RenderConfig, Resume, default_jobs};
+use crate::plan::Mode;
 use crate::plan::TaskIds;
 use crate::plan::marks::Marks;
 use crate::render;
+use crate::render::event::RenderSummary;
+use crate::render::job::{DEFAULT_ATTEMPTS, Job, RenderConfig, Resume, default_jobs};
 use crate::report::json::{self, Outcome, ReportBuilder};
 use crate::report::{Reporter, analysis};
 use crate::run;
 use crate::scene::analysis::Overrides;
 use crate::verify;
+pub use error::{BROKEN_PIPE_EXIT, EX_TEMPFAIL, Error};
 
 mod subcommands;
 use subcommands::*;
@@ -760,7 +762,7 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Status(s) => {
             let status = farm::status(&s.dir)?;
             out(&status.text)?;
-            status.error.map_or(Ok(()), Err)
+            status.error.map_or(Ok(()), |e| Err(e.into()))
         }
     }
 }

@@ -11,11 +11,8 @@
 
 pub mod bench;
 pub mod cli;
-pub mod error;
-pub mod event;
 pub mod farm;
 pub mod image;
-pub mod job;
 pub mod options;
 pub mod passes;
 pub mod plan;

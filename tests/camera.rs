@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use pipov::passes::Aabb;
+use pipov::scene::Aabb;
 use pipov::scene::SceneModel;
 use pipov::scene::analysis::{Kind, Overrides};
 use pipov::scene::camera::{Camera, Projection, camera};

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{BenchError, Contender, RUNS_FILE};
-use crate::job::Job;
+use crate::render::job::Job;
 
 #[derive(Debug, Clone)]
 pub(super) struct Layout {

@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::chart;
 use super::output::write_file;
 use super::{BenchConfig, BenchError, BenchEvent, BenchReport, Contender, bench};
-use crate::job::Job;
 use crate::options::Environment;
+use crate::render::job::Job;
 use crate::scene::analysis::Overrides;
 
 /// The files `pipov bench --matrix` writes in its output directory, beside a directory per scene.

@@ -23,7 +23,7 @@ pub mod results;
 use std::path::{Path, PathBuf};
 
 use crate::image::{self, FrameImage};
-use crate::job::Job;
+use crate::render::job::Job;
 use crate::report::json::RunReport;
 use crate::run;
 use crate::verify;

@@ -60,6 +60,7 @@ pub(super) fn assemble(a: &AssembleArgs) -> Result<(), Error> {
         Err(_) if started => reporter.abandon(),
         Err(_) => {}
     }
+    let result = result.map_err(Error::from);
     let (outcome, error) = match &result {
         Ok(_) => (Outcome::Ok, None),
         Err(e) if e.exit_code() == 2 => (Outcome::Interrupted, None),

@@ -5,14 +5,16 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::SystemTime;
 
+use super::FarmError;
 use super::executor::{Farm, Role, Stop};
 use super::failed::Failed;
 use super::{FORMAT, PlanFile, VERSION, identity, not_a_task_dir, trust};
-use crate::error::{Error, RenderError};
-use crate::event::{RenderEvent, RenderSummary};
-use crate::job::{Job, Mode, RenderConfig, Resume};
 use crate::options::Environment;
+use crate::plan::Mode;
 use crate::plan::marks::Marks;
+use crate::render::RenderError;
+use crate::render::event::{RenderEvent, RenderSummary};
+use crate::render::job::{Job, RenderConfig, Resume};
 use crate::render::{self, manifest::JobRecord};
 use crate::run::results::{self, HEARTBEAT, Unusable};
 use crate::run::{povray_program, povray_version};
@@ -36,12 +38,12 @@ pub struct PlanRequest {
     pub args: Vec<String>,
 }
 
-fn farm_err(e: impl std::fmt::Display) -> Error {
-    Error::Farm(e.to_string())
+fn farm_err(e: impl std::fmt::Display) -> FarmError {
+    FarmError::Refused(e.to_string())
 }
 
-fn current_dir() -> Result<PathBuf, Error> {
-    (std::env::current_dir().and_then(|d| d.canonicalize())).map_err(Error::CurrentDir)
+fn current_dir() -> Result<PathBuf, FarmError> {
+    (std::env::current_dir().and_then(|d| d.canonicalize())).map_err(FarmError::CurrentDir)
 }
 
 /// A plan read again and checked, with what this machine derives for it.
@@ -58,7 +60,7 @@ struct Opened {
 const PLAN_PARTS: [&str; 4] = [super::PLAN_FILE, "results", "failed", "running"];
 
 /// Ok if `dir` holds a plan (its plan.json), else why it is no task directory.
-pub fn task_dir(dir: &Path) -> Result<(), Error> {
+pub fn task_dir(dir: &Path) -> Result<(), FarmError> {
     let path = PlanFile::path(dir);
     match std::fs::metadata(&path) {
         Ok(m) if m.is_file() => Ok(()),
@@ -71,7 +73,7 @@ pub fn task_dir(dir: &Path) -> Result<(), Error> {
 
 /// `pipov plan ARGS --tasks DIR`: the plan and its first stage's tasks. Returns what to tell
 /// the user.
-pub fn plan(req: &PlanRequest) -> Result<String, Error> {
+pub fn plan(req: &PlanRequest) -> Result<String, FarmError> {
     let cwd = current_dir()?;
     let pipov = trust::pipov_command(req.pipov.as_deref(), &cwd).map_err(farm_err)?;
     if PlanFile::path(&req.dir).exists() {
@@ -100,7 +102,7 @@ pub fn plan(req: &PlanRequest) -> Result<String, Error> {
     let dir =
         (req.dir.canonicalize()).map_err(|e| farm_err(format!("{}: {e}", req.dir.display())))?;
     let job = Job::read(&req.args, req.overrides.clone())?;
-    let povray = povray_program(&RenderConfig::new(req.mode, req.povray.clone()))?;
+    let povray = povray_program(&req.povray).map_err(RenderError::from)?;
     let plan = PlanFile {
         format: FORMAT.into(),
         version: VERSION,
@@ -141,12 +143,12 @@ pub fn plan(req: &PlanRequest) -> Result<String, Error> {
 
 /// `pipov plan --next DIR`: the results of the last stage replayed, and the next stage written,
 /// its command lines naming `pipov` (`--pipov`) or this binary, never the plan's field.
-pub fn next(dir: &Path, pipov: Option<&Path>) -> Result<String, Error> {
+pub fn next(dir: &Path, pipov: Option<&Path>) -> Result<String, FarmError> {
     step(&open(dir, pipov)?)
 }
 
 /// Run the loop in the plan role: the stage it stops at written, or the plan marked complete.
-fn step(o: &Opened) -> Result<String, Error> {
+fn step(o: &Opened) -> Result<String, FarmError> {
     let dir = o.dir.as_path();
     let (result, farm) = drive(o, Role::Plan, &mut |_| {});
     let mut plan = farm.plan.lock().expect("not poisoned").clone();
@@ -173,7 +175,7 @@ fn step(o: &Opened) -> Result<String, Error> {
                     dir.display()
                 ));
             }
-            Err(Error::NotReady(format!(
+            Err(FarmError::NotReady(format!(
                 "stage {number} ({}) is not done: {}",
                 stage.phase,
                 listed(&plan, &left)
@@ -185,7 +187,7 @@ fn step(o: &Opened) -> Result<String, Error> {
 }
 
 /// `pipov task DIR K`: task K derived from the plan's job, run here, its result kept in DIR.
-pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
+pub fn task(dir: &Path, id: usize) -> Result<String, FarmError> {
     let o = open(dir, None)?;
     let (dir, plan) = (&o.dir, &o.plan);
     if plan.stage_of(id).is_none() && plan.complete {
@@ -196,7 +198,7 @@ pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
     }
     if plan.stage_of(id).is_none() {
         let planned = plan.stages.iter().map(|s| s.tasks.len()).sum::<usize>();
-        return Err(Error::NotReady(format!(
+        return Err(FarmError::NotReady(format!(
             "task {id} is in no stage planned yet ({planned} task(s) in {} stage(s)); \
              `pipov plan --next {}` plans the next stage",
             plan.stages.len(),
@@ -247,7 +249,7 @@ pub fn task(dir: &Path, id: usize) -> Result<String, Error> {
 pub fn assemble(
     dir: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<(Job, RenderSummary), Error> {
+) -> Result<(Job, RenderSummary), FarmError> {
     let o = open(dir, None)?;
     let (dir, plan) = (&o.dir, &o.plan);
     // First without writing anything: a missing or bad result, or a stage not planned yet,
@@ -280,11 +282,11 @@ pub fn assemble(
 pub struct Status {
     pub text: String,
     /// Tasks failed with an error in the scene: the plan cannot be done.
-    pub error: Option<Error>,
+    pub error: Option<FarmError>,
 }
 
 /// `pipov status DIR`: every stage's tasks done, running, failed and left.
-pub fn status(dir: &Path) -> Result<Status, Error> {
+pub fn status(dir: &Path) -> Result<Status, FarmError> {
     task_dir(dir)?;
     let plan = PlanFile::read(dir).map_err(farm_err)?;
     let mut scene = Vec::new();
@@ -358,7 +360,7 @@ fn scene_errors(failed: &[(usize, String)]) -> String {
 }
 
 /// The ids of the last stage's tasks without a result, comma-separated (`sbatch --array`).
-pub fn ids_left(dir: &Path) -> Result<String, Error> {
+pub fn ids_left(dir: &Path) -> Result<String, FarmError> {
     task_dir(dir)?;
     let plan = PlanFile::read(dir).map_err(farm_err)?;
     let ids: Vec<String> = (plan.stages.last().iter())
@@ -372,7 +374,7 @@ pub fn ids_left(dir: &Path) -> Result<String, Error> {
 
 /// The plan in `dir` and its job, read again and checked ([`trust`]), its command lines naming
 /// `pipov` (or this binary).
-fn open(dir: &Path, pipov: Option<&Path>) -> Result<Opened, Error> {
+fn open(dir: &Path, pipov: Option<&Path>) -> Result<Opened, FarmError> {
     task_dir(dir)?;
     let cwd = current_dir()?;
     let pipov = trust::pipov_command(pipov, &cwd).map_err(farm_err)?;
@@ -380,10 +382,10 @@ fn open(dir: &Path, pipov: Option<&Path>) -> Result<Opened, Error> {
     let mut plan = PlanFile::read(&dir).map_err(farm_err)?;
     trust::check_plan(&plan, &dir, &cwd).map_err(farm_err)?;
     plan.pipov = pipov;
-    let env = Environment::from_process().map_err(Error::CurrentDir)?;
+    let env = Environment::from_process().map_err(FarmError::CurrentDir)?;
     let job = Job::read_in(&plan.args, plan.overrides.clone(), env)?;
     trust::check_job(&job, &dir, &cwd).map_err(farm_err)?;
-    let povray = povray_program(&RenderConfig::new(plan.mode, "povray".into()))?;
+    let povray = povray_program(Path::new("povray")).map_err(RenderError::from)?;
     let here = record(&job, plan.mode, plan.marks, &povray);
     let changed = here.changes_since(&plan.job);
     if !changed.is_empty() {
@@ -451,7 +453,7 @@ fn listed(plan: &PlanFile, left: &[(usize, Option<String>)]) -> String {
     format!("{} task(s) left:\n  {}", left.len(), lines.join("\n  "))
 }
 
-fn stopped(plan: &PlanFile, stop: Stop) -> Error {
+fn stopped(plan: &PlanFile, stop: Stop) -> FarmError {
     match stop {
         Stop::Ran {
             id,
@@ -474,7 +476,7 @@ fn stopped(plan: &PlanFile, stop: Stop) -> Error {
             "stage {number} cannot be done: {}",
             scene_errors(&failed)
         )),
-        Stop::NotReady { id, waiting } => Error::NotReady(format!(
+        Stop::NotReady { id, waiting } => FarmError::NotReady(format!(
             "task {id} cannot start yet: {waiting}; run it again later"
         )),
         Stop::Refused(why) => farm_err(why),
@@ -483,6 +485,6 @@ fn stopped(plan: &PlanFile, stop: Stop) -> Error {
             listed(plan, &left)
         )),
         Stop::Ran { id, .. } => farm_err(format!("task {id} stopped")),
-        Stop::Interrupted => Error::Render(RenderError::Interrupted),
+        Stop::Interrupted => FarmError::Render(RenderError::Interrupted),
     }
 }

@@ -9,6 +9,7 @@
 //! hand is refused, not run. Every result and failure is bound to its plan's [`identity`].
 
 mod commands;
+mod error;
 mod executor;
 mod failed;
 mod trust;
@@ -18,8 +19,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use commands::{PlanRequest, Status, assemble, ids_left, next, plan, status, task, task_dir};
+pub use error::FarmError;
 
-use crate::job::Mode;
+use crate::plan::Mode;
 use crate::plan::marks::Marks;
 use crate::render::manifest::JobRecord;
 use crate::run::WorkTask;

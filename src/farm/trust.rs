@@ -10,8 +10,8 @@
 use std::path::{Component, Path, PathBuf};
 
 use super::PlanFile;
-use crate::job::Job;
 use crate::options::{self, Options};
+use crate::render::job::Job;
 
 /// The options a farm plan may set (POV-Ray's attribute names, as its INI keys).
 pub const ALLOWED: &[&str] = &[

@@ -10,7 +10,7 @@ mod boxes;
 mod reach;
 mod rewrite;
 
-pub use boxes::{Aabb, Extents, FrameExtents, parse_extents};
+pub use boxes::{Extents, FrameExtents, parse_extents};
 pub use reach::{ReachAnswer, reach_nonce, read_reach, write_reach};
 pub use rewrite::{Variant, write_variant};
 

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use super::PassError;
 use super::cost::{CostModel, Rate, Took};
 use super::incremental::{PassTask, extents_tasks};
 use super::incremental_planner::sample_args;
@@ -19,9 +20,9 @@ use super::phases::{
 use super::probes::Probe;
 use super::supersampling::{self, Method1};
 use super::{FrameRange, PlanInput, PlanNote, Task, Window, cover, plan_complete};
-use crate::error::PassError;
 use crate::image::{Mask, Samples};
-use crate::passes::{Aabb, Extents};
+use crate::passes::Extents;
+use crate::scene::Aabb;
 
 /// Incremental rendering is chosen when its estimate is below this fraction of complete's. The
 /// estimate leaves out every run's start-up, the phases' tails and the cover's excess over the

@@ -7,6 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
+use super::PassError;
 use super::cost::{CostModel, Took};
 use super::incremental as planned;
 use super::marks::Marks;
@@ -16,9 +17,9 @@ use super::phases::{
 use super::probes::{Leaf, Probe, ProbeHierarchy};
 use super::supersampling::{self, Method1};
 use super::{PlanNote, Task, list};
-use crate::error::PassError;
 use crate::image::{Mask, Samples};
-use crate::passes::{Aabb, Extents};
+use crate::passes::Extents;
+use crate::scene::Aabb;
 use crate::scene::camera::light::Light;
 use crate::scene::camera::{Projection, View};
 

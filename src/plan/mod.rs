@@ -4,10 +4,11 @@
 pub mod auto;
 mod complete;
 pub mod cost;
-pub mod eligibility;
+mod error;
 pub mod incremental;
 pub mod incremental_planner;
 pub mod marks;
+mod mode;
 pub mod phases;
 pub mod probes;
 mod single;
@@ -17,8 +18,9 @@ use serde::{Deserialize, Serialize};
 
 pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
 pub use cost::{CostModel, Rate, Took, core_seconds};
-pub use eligibility::{auto_declines, eligibility};
+pub use error::PassError;
 pub use incremental::cover;
+pub use mode::Mode;
 pub use single::{plan_rows, plan_single};
 
 /// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
@@ -173,7 +175,8 @@ mod testing {
     use super::Window;
     use super::cost::CostModel;
     use super::phases::Animation;
-    use crate::passes::{Aabb, Extents, FrameExtents};
+    use crate::passes::{Extents, FrameExtents};
+    use crate::scene::Aabb;
 
     pub fn counter() -> impl FnMut() -> usize {
         let mut next = 0;

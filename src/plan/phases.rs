@@ -7,15 +7,16 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use super::PassError;
 use super::auto::{AutoInput, AutoNext, AutoPlanner, LowSamples};
 use super::cost::Took;
 use super::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use super::marks::Marks;
 use super::probes::Probe;
 use super::{PlanNote, Task, Window};
-use crate::error::PassError;
 use crate::image::{Mask, Samples};
-use crate::passes::{Aabb, Extents};
+use crate::passes::Extents;
+use crate::scene::Aabb;
 
 /// What every planner of an animation's phases plans from, decided by the caller.
 #[derive(Debug, Clone)]

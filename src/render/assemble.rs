@@ -6,12 +6,12 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 
+use super::RenderError;
 use super::commit::Committer;
-use crate::error::RenderError;
-use crate::event::RenderEvent;
 use crate::image::{self, Rect};
-use crate::job::Job;
 use crate::plan::{Task, Window};
+use crate::render::event::RenderEvent;
+use crate::render::job::Job;
 use crate::run::{Expect, FrameFile, ImageFile, WorkOutput};
 
 struct FrameState {

@@ -17,8 +17,8 @@ use std::ffi::{OsStr, OsString};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::CommitError;
 use super::state::{self, NEW_PREFIX, OLD_PREFIX, STATE_DIR};
-use crate::error::CommitError;
 use crate::run::dirfd::{DirFd, Kind, random_suffix};
 
 /// Test hook: with `PIPOV_TEST_ENOSPC_FROM=<n>` in the environment, writing frame `n` or any

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use crate::error::DestinationError;
-use crate::job::Job;
+use super::DestinationError;
+use crate::render::job::Job;
 
 /// The directory of the first frame's file exists and takes a new file (a real file is created
 /// and removed: permissions, a read-only mount and ACLs all show).

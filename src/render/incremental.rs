@@ -21,14 +21,14 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::time::Instant;
 
+use super::RenderError;
 use super::assemble::{self, Assembler};
 use super::in_order_reason;
 use super::phase::{Droppable, Phase, PhaseHandlers, run_phase};
-use crate::error::{PassError, RenderError};
-use crate::event::{IncrementalStats, RenderEvent};
 use crate::image::{self, FrameImage, Mask};
-use crate::job::{Job, Mode, RenderConfig};
-use crate::passes::{self, Aabb, Extents, Variant};
+use crate::passes::{self, Extents, Variant};
+use crate::plan::Mode;
+use crate::plan::PassError;
 use crate::plan::auto::AutoInput;
 use crate::plan::cost;
 use crate::plan::incremental as planned;
@@ -40,8 +40,11 @@ use crate::plan::phases::{
 use crate::plan::probes::Probe;
 use crate::plan::supersampling::Method1;
 use crate::plan::{Task, TaskIds, Window};
+use crate::render::event::{IncrementalStats, RenderEvent};
+use crate::render::job::{Job, RenderConfig};
 use crate::run::{Expect, ImageFile, WorkOutput, WorkTask, WorkerArgs};
 use crate::run::{POVRAY_STARTUP, cores, povray_program, scratch_dir};
+use crate::scene::Aabb;
 use crate::scene::analysis::{Analysis, Kind, SceneStatement};
 use crate::scene::camera;
 
@@ -618,7 +621,7 @@ struct Passes {
 
 impl Passes {
     fn new(cfg: &RenderConfig, p: &Job, analysis: &Analysis) -> Result<Passes, RenderError> {
-        let povray = povray_program(cfg)?;
+        let povray = povray_program(&cfg.povray)?;
         let o = &p.options;
         let scratch = scratch_dir()?;
         let extents = passes::write_variant(

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::job::Job;
+use crate::render::job::Job;
 use crate::run::digest::file_sha256;
 use crate::run::dirfd::{DirFd, random_suffix};
 

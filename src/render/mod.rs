@@ -5,7 +5,11 @@
 mod assemble;
 mod commit;
 mod destination;
+mod eligibility;
+mod error;
+pub mod event;
 mod incremental;
+pub mod job;
 pub mod manifest;
 mod phase;
 mod reach;
@@ -15,24 +19,25 @@ mod state;
 use std::cell::RefCell;
 use std::time::Instant;
 
-use crate::job::unfollowed;
 use crate::options::{FileType, Options};
 use crate::plan::{self, PlanNote, TaskIds, Window};
+use crate::render::job::unfollowed;
 use crate::run::{WorkTask, WorkerArgs};
 use phase::{Phase, PhaseHandlers, run_phase};
 
 pub use assemble::Assembler;
 pub use commit::Committer;
 pub use destination::check_destination;
+pub use eligibility::{auto_declines, eligibility};
+pub use error::{CommitError, DestinationError, RenderError, StateError};
 use incremental::Then;
 pub use incremental::frame_views;
 pub use reach::{Reach, ask as ask_reach};
 pub use state::STATE_DIR;
 
-use crate::error::RenderError;
-use crate::event::{RenderEvent, RenderSummary};
-use crate::job::{Job, Mode, RenderConfig, Resume, default_jobs};
-use crate::plan::eligibility::{auto_declines, eligibility};
+use crate::plan::Mode;
+use crate::render::event::{RenderEvent, RenderSummary};
+use crate::render::job::{Job, RenderConfig, Resume, default_jobs};
 use crate::run::cache::{self, Cache};
 use crate::run::{povray_program, scratch_dir};
 
@@ -108,7 +113,7 @@ pub fn render(
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
-    let povray = povray_program(cfg)?;
+    let povray = povray_program(&cfg.povray)?;
     let o = &prepared.options;
     // Across machines, every one must read the scene's files as this one does.
     let inputs: Vec<_> = (o.ini_files.iter().cloned())

@@ -10,11 +10,12 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::rc::Rc;
 
-use crate::error::RenderError;
-use crate::event::RenderEvent;
-use crate::job::{Mode, RenderConfig};
+use super::RenderError;
+use crate::plan::Mode;
 use crate::plan::cost::{Took, core_seconds};
 use crate::plan::{self, Task};
+use crate::render::event::RenderEvent;
+use crate::render::job::RenderConfig;
 use crate::run::POVRAY_STARTUP;
 use crate::run::{
     Control, Event, Failure, PoolConfig, PoolOutcome, WorkOutput, WorkTask, WorkerArgs,

@@ -9,15 +9,15 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use super::RenderError;
 use super::incremental::pass_work;
 use super::phase::{Phase, PhaseHandlers, run_phase};
 use super::{compositable, in_order_reason};
-use crate::error::RenderError;
-use crate::event::RenderEvent;
-use crate::job::{Job, RenderConfig};
 use crate::passes::{self, ReachAnswer};
 use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
 use crate::plan::{list, split_evenly};
+use crate::render::event::RenderEvent;
+use crate::render::job::{Job, RenderConfig};
 use crate::run::{Event, Expect, WorkerArgs, povray_program, scratch_dir};
 use crate::scene::Finding;
 use crate::scene::reach::{Question, questions};
@@ -72,11 +72,7 @@ pub fn ask(
     // ended well and parsed every frame to its end.
     let answer = match error {
         // What would stop any render stops this one.
-        Some(
-            e @ (RenderError::Interrupted
-            | RenderError::Scratch(_)
-            | RenderError::PovrayMissing { .. }),
-        ) => return Err(e),
+        Some(e @ (RenderError::Interrupted | RenderError::Run(_))) => return Err(e),
         _ if !answer.reached.is_empty() => Ok(answer),
         Some(e) => Err(e.to_string()),
         None => check(&answer, frames).map(|()| answer),
@@ -211,13 +207,13 @@ fn probe(
 ) -> (ReachAnswer, Option<RenderError>) {
     let o = &p.options;
     let fail = |e| (ReachAnswer::default(), Some(e));
-    let povray = match povray_program(cfg) {
+    let povray = match povray_program(&cfg.povray) {
         Ok(p) => p,
-        Err(e) => return fail(e),
+        Err(e) => return fail(e.into()),
     };
     let scratch = match scratch_dir() {
         Ok(s) => s,
-        Err(e) => return fail(e),
+        Err(e) => return fail(e.into()),
     };
     let s = scratch.path();
     let nonce = cfg.reach_nonce.clone().unwrap_or_else(passes::reach_nonce);
@@ -371,7 +367,7 @@ mod eligibility_tests {
 
     /// An animation of `scene` (3 frames of 16x16) in a directory of its own.
     fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
-        crate::job::testing::job_in(scene, &["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"])
+        crate::render::job::testing::job_in(scene, &["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"])
     }
 
     /// An include the analysis cannot follow refuses incremental rendering, unless the reach

@@ -14,9 +14,9 @@ use std::os::unix::ffi::{OsStrExt, OsStringExt};
 use std::path::{Path, PathBuf};
 
 use super::manifest::TASKS;
-use crate::error::{CommitError, StateError};
-use crate::event::RenderEvent;
-use crate::job::Job;
+use super::{CommitError, StateError};
+use crate::render::event::RenderEvent;
+use crate::render::job::Job;
 use crate::run::dirfd::{DirFd, Kind};
 use crate::run::owner::{Owner, start_time};
 use crate::run::scratch::clean_dead_scratch;

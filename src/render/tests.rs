@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
 use super::*;
-use crate::job::testing::job_in as prepared;
 use crate::plan::{PlanNote, Task};
+use crate::render::job::testing::job_in as prepared;
 use crate::run::fake::{Fake, FakeResult, FakeScene};
 use crate::run::{Event, Expect, Failure, PovrayMessage, WorkOutput, WorkTask};
 
@@ -36,7 +36,7 @@ fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
         marks: crate::plan::marks::Marks::Exact,
         worker_cap: None,
         executor: Arc::new(fake),
-        resume: crate::job::Resume::Off,
+        resume: crate::render::job::Resume::Off,
         reach_nonce: None,
     }
 }

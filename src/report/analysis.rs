@@ -6,9 +6,10 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::RenderError;
-use crate::job::{Job, Mode};
+use crate::plan::Mode;
 use crate::plan::PlanNote;
+use crate::render::RenderError;
+use crate::render::job::Job;
 use crate::scene::analysis::{Analysis, Kind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -52,11 +53,11 @@ pub fn build(p: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisRepo
     let eligible = match mode {
         Mode::Complete => Err("--mode complete".to_string()),
         Mode::Single => Err("--mode single: single-image mode, frame after frame".to_string()),
-        Mode::Auto | Mode::Incremental => crate::plan::eligibility(p),
+        Mode::Auto | Mode::Incremental => crate::render::eligibility(p),
     };
     let eligible = match (mode, eligible) {
         (Mode::Auto, Ok(a)) => {
-            match crate::plan::auto_declines(p, p.frames.len(), crate::run::cores()) {
+            match crate::render::auto_declines(p, p.frames.len(), crate::run::cores()) {
                 Some(why) => Err(format!("auto: {why}")),
                 None => Ok(a),
             }

@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::event::{IncrementalStats, RenderEvent};
-use crate::job::Mode;
 use crate::options::Options;
+use crate::plan::Mode;
 use crate::plan::{FrameRange, PlanNote, Window};
+use crate::render::event::{IncrementalStats, RenderEvent};
 use crate::run::{Event, Place};
 
 /// Bumped whenever a field changes meaning or goes away (adding fields keeps the version).
@@ -591,7 +591,7 @@ mod tests {
     /// docs/report-schema.json, and a report of a run with each of them validates against it.
     #[test]
     fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
-        use crate::job::Mode;
+        use crate::plan::Mode;
         use crate::plan::Task;
         use crate::run::Failure;
         let tasks: Vec<Task> = (0..3)

@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::event::{IncrementalStats, RenderEvent, RenderSummary};
-use crate::job::Mode;
+use crate::plan::Mode;
 use crate::plan::{PlanNote, Task};
+use crate::render::event::{IncrementalStats, RenderEvent, RenderSummary};
 use crate::run::Event;
 use progress::{Progress, eta_text};
 

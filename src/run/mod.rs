@@ -11,12 +11,12 @@ mod command;
 mod console;
 pub mod digest;
 pub mod dirfd;
+mod error;
 mod executor;
 mod failure;
 pub mod fake;
 #[cfg(feature = "mpi")]
 pub mod mpi;
-mod one;
 pub(crate) mod owner;
 pub mod pool;
 mod program;
@@ -29,11 +29,11 @@ pub use buffer::{CHILDREN_FILE, remove_image_buffer};
 pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };
+pub use error::{POVRAY_PACKAGE, RunError};
 pub use executor::{
     Capacity, Executor, Local, default_executor, local, run_invocation, set_default_executor,
 };
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
-pub use one::run_one;
 pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome};
 pub use program::{POVRAY_STARTUP, cores, find_program, povray_program, povray_version};
 pub use scratch::scratch_dir;

@@ -4,8 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use crate::error::RenderError;
-use crate::job::RenderConfig;
+use super::RunError;
 
 /// The idle start-up time of one POV-Ray process (measured: ../shared/povray-notes.md).
 pub const POVRAY_STARTUP: Duration = Duration::from_millis(700);
@@ -14,10 +13,10 @@ pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// The POV-Ray binary `cfg` names, looked up; a clear error naming the package if missing.
-pub fn povray_program(cfg: &RenderConfig) -> Result<PathBuf, RenderError> {
-    find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-        program: cfg.povray.clone(),
+/// The POV-Ray binary `povray` names, looked up; a clear error naming the package if missing.
+pub fn povray_program(povray: &Path) -> Result<PathBuf, RunError> {
+    find_program(povray).ok_or_else(|| RunError::PovrayMissing {
+        program: povray.to_path_buf(),
     })
 }
 

@@ -8,11 +8,11 @@ use std::os::unix::ffi::OsStrExt;
 use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 
+use super::RunError;
 use super::owner::{Owner, start_time};
-use crate::error::RenderError;
 
 /// A private temporary directory (mode 0700) for one run's worker files.
-pub fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
+pub fn scratch_dir() -> Result<tempfile::TempDir, RunError> {
     tempfile::Builder::new()
         .prefix("pipov-")
         .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o700))
@@ -28,7 +28,7 @@ pub fn scratch_dir() -> Result<tempfile::TempDir, RenderError> {
             mark_scratch(t.path(), keep)?;
             Ok(t)
         })
-        .map_err(RenderError::Scratch)
+        .map_err(RunError::Scratch)
 }
 
 /// In a scratch directory: who made it (an [`Owner`] line).

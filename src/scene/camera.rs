@@ -25,7 +25,7 @@ use super::SceneModel;
 use super::analysis::lexer::SourceFile;
 use super::analysis::{Kind, SceneStatement};
 use super::fold::Bindings;
-use crate::passes::Aabb;
+use crate::scene::Aabb;
 use expr::{Expr, Reader};
 use read::{language_version, read_camera};
 use v3::{V3, add, cross, dot, length, normalize, rotate, scale, sub};

@@ -6,6 +6,7 @@
 //! includes, and folds only the conditions whose value is certain from the text (`fold`). The
 //! files are read once, into the scene model (`model`), which everything else takes them from.
 
+mod aabb;
 pub mod analysis;
 pub mod camera;
 mod fold;
@@ -17,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+pub use aabb::Aabb;
 use analysis::lexer::{SourceFile, Tk, Tok};
 pub use analysis::{Analysis, analyze};
 pub use model::SceneModel;

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 pub use engine::{Outcome, PhaseOutcome, simulate};
 pub use model::{Cluster, Costs, Network, RankSpec, SimPhase, SimTask, Workload};
+pub use workflow::SimulateError;
 
 /// One point of a scaling curve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

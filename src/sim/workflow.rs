@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::Error;
 use crate::report::json;
 
 /// What `pipov simulate` is asked, its command line parsed (see `pipov simulate --help`).
@@ -29,11 +28,10 @@ pub struct Request {
 
 /// `pipov simulate`: the costs, then a report's tasks on more ranks, or the paper's scenes. The
 /// text to print on the standard output.
-pub fn run(s: &Request) -> Result<String, Error> {
+pub fn run(s: &Request) -> Result<String, SimulateError> {
     use crate::sim::{self, Cluster, Costs, RankSpec};
-    let fail = |path: &Path, e: &dyn std::fmt::Display| {
-        Error::Simulate(format!("{}: {e}", path.display()))
-    };
+    let fail =
+        |path: &Path, e: &dyn std::fmt::Display| SimulateError(format!("{}: {e}", path.display()));
     let mut costs = match &s.costs {
         Some(path) => std::fs::read(path)
             .map_err(|e| fail(path, &e))
@@ -124,11 +122,14 @@ pub fn run(s: &Request) -> Result<String, Error> {
 }
 
 /// `pipov simulate --paper`: Table 1 beside the model's predictions, and the sweep's charts.
-fn simulate_paper(costs: &crate::sim::Costs, name: &str, dir: &Path) -> Result<String, Error> {
+fn simulate_paper(
+    costs: &crate::sim::Costs,
+    name: &str,
+    dir: &Path,
+) -> Result<String, SimulateError> {
     use crate::sim::{Network, chart, paper};
-    let fail = |path: &Path, e: &dyn std::fmt::Display| {
-        Error::Simulate(format!("{}: {e}", path.display()))
-    };
+    let fail =
+        |path: &Path, e: &dyn std::fmt::Display| SimulateError(format!("{}: {e}", path.display()));
     std::fs::create_dir_all(dir).map_err(|e| fail(dir, &e))?;
     let table = paper::table(costs, name);
     // The sweep: each scene's longest animation (and one frame of it), every mode, both
@@ -188,9 +189,9 @@ fn simulate_paper(costs: &crate::sim::Costs, name: &str, dir: &Path) -> Result<S
     };
     write(
         "scale.svg",
-        chart::svg(&figure).map_err(Error::Simulate)?.as_bytes(),
+        chart::svg(&figure).map_err(SimulateError)?.as_bytes(),
     )?;
-    write("scale.png", &chart::png(&figure).map_err(Error::Simulate)?)?;
+    write("scale.png", &chart::png(&figure).map_err(SimulateError)?)?;
     let doc = serde_json::json!({ "costs": costs, "table": table, "sweeps": sweeps });
     write(
         "scale.json",
@@ -231,3 +232,9 @@ fn paper_table(table: &[crate::sim::paper::Prediction]) -> String {
     }
     md
 }
+
+/// `pipov simulate`: a file it could not read or write (the message names it), or a chart it
+/// could not draw.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct SimulateError(pub String);

@@ -14,12 +14,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::RenderError;
-use crate::event::RenderEvent;
 use crate::image::{FrameImage, ImageError, Mask};
-use crate::job::Job;
 use crate::passes::{self, Variant};
 use crate::plan::{FrameRange, Task, TaskIds, Window};
+use crate::render::RenderError;
+use crate::render::event::RenderEvent;
+use crate::render::job::Job;
 use crate::run::{
     Control, Event, Executor, Expect, Failure, ImageFile, POVRAY_STARTUP, PoolConfig, PoolOutcome,
     WorkOutput, WorkTask, WorkerArgs,
@@ -213,12 +213,9 @@ pub fn measure(
     if p.frames.is_empty() {
         return Err(BoundError::Still(o.input_file.clone()));
     }
-    let analysis = crate::plan::eligibility(p).map_err(BoundError::NoReference)?;
-    let povray =
-        crate::run::find_program(&cfg.povray).ok_or_else(|| RenderError::PovrayMissing {
-            program: cfg.povray.clone(),
-        })?;
-    let scratch = crate::run::scratch_dir()?;
+    let analysis = crate::render::eligibility(p).map_err(BoundError::NoReference)?;
+    let povray = crate::run::povray_program(&cfg.povray).map_err(RenderError::from)?;
+    let scratch = crate::run::scratch_dir().map_err(RenderError::from)?;
     let s = scratch.path();
     let static_dir = s.join("static");
     let static_main = passes::write_variant(&p.scene, &analysis, &Variant::Static, &static_dir)

@@ -4,16 +4,17 @@
 //! the best incremental rendering could do for a scene.
 
 pub mod bound;
+mod stock_run;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::RenderError;
-use crate::event::RenderEvent;
 use crate::image::{self, Comparison};
-use crate::job::Job;
+use crate::render::RenderError;
+use crate::render::event::RenderEvent;
+use crate::render::job::Job;
 use crate::run;
 
 #[derive(Debug, thiserror::Error)]
@@ -126,11 +127,7 @@ pub fn render_stock(
     stock_dir: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<f64, VerifyError> {
-    let program = run::find_program(povray).ok_or_else(|| {
-        VerifyError::Render(RenderError::PovrayMissing {
-            program: povray.to_path_buf(),
-        })
-    })?;
+    let program = run::povray_program(povray).map_err(|e| VerifyError::Render(e.into()))?;
     std::fs::create_dir_all(stock_dir).map_err(|source| VerifyError::StockDir {
         path: stock_dir.to_path_buf(),
         source,
@@ -143,7 +140,7 @@ pub fn render_stock(
         true,
     );
     let started = Instant::now();
-    run::run_one(inv, on_event).map_err(|e| match e {
+    stock_run::run_one(inv, on_event).map_err(|e| match e {
         RenderError::Interrupted => VerifyError::Render(e),
         other => VerifyError::Stock(other),
     })?;

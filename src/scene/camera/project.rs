@@ -4,7 +4,7 @@
 
 use super::v3::{V3, add, cross, dot, length, scale, sub};
 use super::{CameraKind, Projection, View};
-use crate::passes::Aabb;
+use crate::scene::Aabb;
 
 impl View {
     /// See [`Camera::project`].

@@ -15,7 +15,7 @@
 use super::project::{pixels, span};
 use super::v3::{V3, add, cross, dot, length, scale, sub};
 use super::{CameraKind, Projection, View};
-use crate::passes::Aabb;
+use crate::scene::Aabb;
 
 impl View {
     /// The pixels whose camera rays can meet `b` or its shadow volume for a light whose

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use crate::job::Job;
 use crate::options::FileType;
+use crate::render::job::Job;
 use crate::scene::analysis::{Analysis, Kind};
 
 /// Whether the whole animation can be rendered incrementally; the analysis if so.
@@ -114,7 +114,7 @@ mod tests {
     fn job(scene: &str, args: &[&str]) -> (tempfile::TempDir, Job) {
         let mut all = vec!["+Is.pov", "+W16", "+H16"];
         all.extend(args);
-        crate::job::testing::job_in(scene, &all)
+        crate::render::job::testing::job_in(scene, &all)
     }
 
     const MOVING: &str = "camera { location <0, 0, -5> look_at 0 }\nsphere { <clock, 0, 0>, 1 }\n";

@@ -3,9 +3,11 @@
 
 use std::time::Duration;
 
-use super::{Event, Invocation, PoolConfig, PoolOutcome, WorkerArgs, run_invocation, scratch_dir};
-use crate::error::RenderError;
-use crate::event::RenderEvent;
+use crate::render::RenderError;
+use crate::render::event::RenderEvent;
+use crate::run::{
+    Event, Invocation, PoolConfig, PoolOutcome, WorkerArgs, run_invocation, scratch_dir,
+};
 
 /// Run one POV-Ray process to the end under the pool (so that SIGINT and SIGTERM stop it too).
 pub fn run_one(

@@ -6,7 +6,7 @@
 //! resolves an option again, and nothing changes a `Job` after it is built (the reach probe makes
 //! a new one, [`Job::with_facts`]).
 //!
-//! Must not: run POV-Ray, print, or import `render` (tests/module_rules.rs).
+//! Must not: run POV-Ray or print.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -14,8 +14,9 @@ use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::RenderError;
+use super::RenderError;
 use crate::options::{self, Environment, Options};
+use crate::plan::Mode;
 use crate::run;
 use crate::scene::analysis::{Overrides, Unfollowed};
 use crate::scene::{Finding, SceneFacts, SceneModel};
@@ -162,19 +163,6 @@ pub fn unfollowed(facts: &SceneFacts) -> Vec<String> {
         .iter()
         .map(|f| format!("{f}: not followed, so what it adds is unknown"))
         .collect()
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Mode {
-    /// The best mode for the scene: single-image mode for a still, incremental rendering for
-    /// animations (complete where the scene does not allow it).
-    Auto,
-    /// The paper's complete-animation mode.
-    Complete,
-    /// The paper's single-image mode (adaptive recursive subdivision), frame after frame.
-    Single,
-    /// Incremental rendering where the scene allows it (the rest completely, with the reason).
-    Incremental,
 }
 
 /// Attempts per task when POV-Ray crashes, hangs or writes garbage, unless the user says.

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::job::Mode;
+use crate::plan::Mode;
 use crate::plan::{PlanNote, Task};
 use crate::run::Event;
 
