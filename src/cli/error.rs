@@ -8,7 +8,7 @@ use crate::bench::BenchError;
 use crate::farm::FarmError;
 use crate::render::{DestinationError, RenderError};
 use crate::report::json::ReportError;
-use crate::sim::SimulateError;
+use crate::sim::workflow::SimulateError;
 use crate::verify::VerifyError;
 use crate::verify::bound::BoundError;
 

@@ -5,7 +5,9 @@ use std::path::Path;
 
 use super::frame::{Container, FrameImage, read_frame};
 use super::samples::{ColorLayout, Samples};
-use super::{Comparison, ImageError, bmp, png, pnm, tga};
+use serde::{Deserialize, Serialize};
+
+use super::{ImageError, bmp, png, pnm, tga};
 
 /// Compares the frames in two files: differing pixels, the largest channel difference, PSNR, and
 /// container differences (see [`compare_frames`]).
@@ -134,6 +136,23 @@ fn widen(s: &Samples, layout: ColorLayout, max: u16) -> Vec<u16> {
         }
     }
     out
+}
+
+/// Per-frame comparison of two images.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    pub width: u32,
+    pub height: u32,
+    pub differing_pixels: u64,
+    /// Largest difference of one channel sample, in the file's own sample scale.
+    pub max_channel_diff: u32,
+    /// Mean absolute difference over all channel samples, in the file's own sample scale.
+    #[serde(default)]
+    pub mean_abs_error: f64,
+    /// PSNR in dB over all channels (None when identical).
+    pub psnr: Option<f64>,
+    /// Container differences: missing or differing ancillary chunks, bit depth, colour type.
+    pub chunk_differences: Vec<String>,
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ use std::io::Write;
 use flate2::Crc;
 use flate2::write::ZlibEncoder;
 
+use super::ImageError;
 use super::samples::{ColorLayout, Samples};
 
 const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
@@ -600,4 +601,17 @@ mod tests {
             b"Comment\0Platform: y\n".to_vec()
         );
     }
+}
+
+/// The chunk types of a PNG file in order, consecutive IDAT chunks shown once.
+pub fn png_chunk_types(path: &std::path::Path) -> Result<Vec<String>, ImageError> {
+    let bytes = std::fs::read(path).map_err(|source| ImageError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    chunk_types(&bytes).map_err(|why| ImageError::Invalid {
+        path: path.to_path_buf(),
+        format: "PNG".into(),
+        why,
+    })
 }

@@ -11,10 +11,14 @@
 //! `povray` 3.7.0.10; `tests/options_vs_povray.rs` compares this model with the real binary and
 //! `docs/OPTIONS.md` lists every option and what pipov does with it.
 
+mod error;
+mod file_type;
 mod naming;
 mod parser;
 mod tables;
 
+pub use error::OptionsError;
+pub use file_type::FileType;
 pub use naming::render_state_path;
 use std::path::{Path, PathBuf};
 
@@ -41,63 +45,6 @@ impl Environment {
             home: std::env::var_os("HOME").map(PathBuf::from),
             system_ini: PathBuf::from("/etc/povray/3.7/povray.ini"),
         })
-    }
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum OptionsError {
-    #[error("cannot read ini file {path}: {source}")]
-    ReadIni {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("ini file {path} has no section [{section}]")]
-    MissingSection { path: PathBuf, section: String },
-    #[error("bad value for {option}: {value:?} ({why})")]
-    BadValue {
-        option: String,
-        value: String,
-        why: String,
-    },
-    #[error("no input file: give a .pov or .ini file, or Input_File_Name")]
-    NoInput,
-    #[error("{option} is not supported by pipov: {why}")]
-    Refused { option: String, why: String },
-}
-
-/// Output image formats POV-Ray 3.7 can write (`Output_File_Type`, `+F?`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum FileType {
-    /// `N`: PNG.
-    Png,
-    /// `T`: uncompressed Targa.
-    Tga,
-    /// `C`: run-length compressed Targa.
-    TgaCompressed,
-    /// `P`: PPM (PGM for grayscale).
-    Ppm,
-    /// `B`: BMP.
-    Bmp,
-    /// `J`: JPEG (lossy).
-    Jpeg,
-    /// `E`: OpenEXR.
-    Exr,
-    /// `H`: Radiance HDR.
-    Hdr,
-}
-
-impl FileType {
-    /// The extension POV-Ray appends to output names (`.png`, `.tga`, ...).
-    pub fn extension(self) -> &'static str {
-        match self {
-            FileType::Png => "png",
-            FileType::Tga | FileType::TgaCompressed => "tga",
-            FileType::Ppm => "ppm",
-            FileType::Bmp => "bmp",
-            FileType::Jpeg => "jpg",
-            FileType::Exr => "exr",
-            FileType::Hdr => "hdr",
-        }
     }
 }
 

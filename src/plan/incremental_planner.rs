@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use super::PassError;
 use super::cost::{CostModel, Took};
-use super::incremental as planned;
+use super::incremental::{self as planned, sample_args};
 use super::marks::Marks;
 use super::phases::{
     Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
@@ -76,21 +76,6 @@ enum Stage {
     Paths,
     Probes,
     Done,
-}
-
-/// The arguments of a render of the static scene's samples (`antialiased`: with the user's
-/// antialiasing, else without): 16 bits per channel, linear, RGB.
-pub(super) fn sample_args(static_main: &std::path::Path, antialiased: bool) -> Vec<String> {
-    let mut args = vec![
-        format!("+I{}", static_main.display()),
-        "+FN16".to_string(),
-        "File_Gamma=1.0".to_string(),
-        "Grayscale_Output=off".to_string(),
-    ];
-    if !antialiased {
-        args.push("-A".into());
-    }
-    args
 }
 
 /// The most probes one POV-Ray run renders (one per frame).

@@ -1,171 +1,34 @@
 //! Pure planning: the tasks for each mode, as plain serde values (a render farm or an MPI transport
 //! carries the same values). Knows nothing of processes; unit-tested without POV-Ray.
 
+mod animation;
 pub mod auto;
 mod complete;
 pub mod cost;
+mod cover;
 mod error;
 pub mod incremental;
 pub mod incremental_planner;
 pub mod marks;
 mod mode;
+mod note;
 pub mod phases;
+mod planner;
 pub mod probes;
 mod single;
 pub mod supersampling;
+mod task;
 
-use serde::{Deserialize, Serialize};
-
+pub use animation::Animation;
 pub use complete::{CompletePlan, PlanInput, plan_complete, split_rows};
 pub use cost::{CostModel, Rate, Took, core_seconds};
+pub use cover::cover;
 pub use error::PassError;
-pub use incremental::cover;
 pub use mode::Mode;
+pub use note::{PlanNote, ReachAsked};
+pub use planner::Planner;
 pub use single::{plan_rows, plan_single};
-
-/// A run of frames rendered by one POV-Ray process (`+SF{first} +EF{last}`); a still has none.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FrameRange {
-    pub first: i64,
-    pub last: i64,
-}
-
-/// A window of rows and columns, 1-based and inclusive, as passed to POV-Ray (`+SR +ER +SC +EC`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Window {
-    pub start_row: u32,
-    pub end_row: u32,
-    pub start_col: u32,
-    pub end_col: u32,
-}
-
-impl Window {
-    pub fn pixels(&self) -> u64 {
-        u64::from(self.end_row + 1 - self.start_row) * u64::from(self.end_col + 1 - self.start_col)
-    }
-}
-
-/// One unit of work for one POV-Ray worker.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Task {
-    /// Unique over the run's phases (a plan numbers its tasks from 0; [`TaskIds::renumber`]
-    /// moves them after the phases before it).
-    pub id: usize,
-    /// The frames this run renders; None for a still.
-    pub frames: Option<FrameRange>,
-    /// The window it renders; the user's whole render window when None.
-    pub window: Option<Window>,
-    /// Relative cost used to hand out the largest tasks first (pixels x frames).
-    pub weight: u64,
-}
-
-/// Hands out task ids, unique over every phase of one run (the reach probe, `auto`'s estimate,
-/// the incremental passes, complete rendering): the progress display and the report key tasks
-/// by id.
-#[derive(Debug, Default)]
-pub struct TaskIds {
-    next: usize,
-}
-
-impl TaskIds {
-    /// The next unused id.
-    pub fn next_id(&mut self) -> usize {
-        self.next += 1;
-        self.next - 1
-    }
-
-    /// How many ids were handed out.
-    pub fn used(&self) -> usize {
-        self.next
-    }
-
-    /// Give `tasks` (a plan's, numbered from 0 in order) the next ids, in their order.
-    pub fn renumber(&mut self, tasks: &mut [Task]) {
-        for t in tasks {
-            t.id = self.next_id();
-        }
-    }
-}
-
-/// Why a plan renders some frames differently from the default; shown to the user and reported.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub enum PlanNote {
-    /// The scene writes files: its frames render in order in one POV-Ray run.
-    InOrder { why: String },
-    /// Frames are rendered whole (no split windows), and why.
-    WholeFrames { why: String },
-    /// Frames are rendered completely, not incrementally, and why.
-    NotIncremental { why: String },
-    /// `--mode auto` chose incremental rendering, and why.
-    Auto { why: String },
-    /// The incremental mode marks with an approximate strategy (`--marks`): its frames may
-    /// differ from stock's, and `why`, what the strategy may miss.
-    Approximate { marks: marks::Marks, why: String },
-    /// Which samples the exact marks' probes trace in this scene, and why
-    /// (docs/INCREMENTAL.md, "Cheap probes, exact under antialiasing").
-    Probes { why: String },
-    /// Which paths the exact marks follow in this scene (the shadow-volume model or the
-    /// probes of every path), and why (docs/INCREMENTAL.md, "The shadow-volume model").
-    Paths { why: String },
-    /// Fewer POV-Ray processes run at once than asked, and why (the machine's memory, `/tmp`).
-    FewerWorkers { why: String },
-    /// The reach probe asked POV-Ray whether statements that would render the frames in order
-    /// run in any frame (docs/DESIGN.md, "Asking POV-Ray").
-    Reach {
-        /// The answer and what the run does with it, in a line.
-        why: String,
-        /// Each statement asked about, and the frames it was reached in.
-        asked: Vec<ReachAsked>,
-        /// None of them runs in any frame (and the probe ended well): rendered as if they were
-        /// absent.
-        none_ran: bool,
-        /// The probe's wall time, milliseconds.
-        millis: u64,
-    },
-}
-
-/// One statement the reach probe asked about.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct ReachAsked {
-    /// The statement and its place.
-    pub statement: String,
-    /// The frames POV-Ray reached it in (0 for a still); empty: never, or the probe failed.
-    pub ran_in: Vec<i64>,
-}
-
-/// `items` cut into `parts` consecutive runs of nearly equal length.
-pub fn split_evenly<T>(items: &[T], parts: usize) -> Vec<&[T]> {
-    let parts = parts.clamp(1, items.len().max(1));
-    let mut out = Vec::with_capacity(parts);
-    let mut start = 0;
-    for k in 0..parts {
-        let end = (items.len() * (k + 1)) / parts;
-        if end > start {
-            out.push(&items[start..end]);
-        }
-        start = end;
-    }
-    out
-}
-
-/// Frame numbers as runs: "1-3, 7".
-pub fn list(frames: &[i64]) -> String {
-    let mut out: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < frames.len() {
-        let mut j = i;
-        while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
-            j += 1;
-        }
-        out.push(if i == j {
-            frames[i].to_string()
-        } else {
-            format!("{}-{}", frames[i], frames[j])
-        });
-        i = j + 1;
-    }
-    out.join(", ")
-}
+pub use task::{FrameRange, Task, TaskIds, Window, list, split_evenly};
 
 /// Helpers for the planners' unit tests.
 #[cfg(test)]

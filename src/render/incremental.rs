@@ -29,13 +29,14 @@ use crate::image::{self, FrameImage, Mask};
 use crate::passes::{self, Extents, Variant};
 use crate::plan::Mode;
 use crate::plan::PassError;
+use crate::plan::Planner;
 use crate::plan::auto::AutoInput;
 use crate::plan::cost;
 use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use crate::plan::phases::{
-    AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, Planner, ProbeScene,
-    Spread, Step,
+    AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, ProbeScene, Spread,
+    Step,
 };
 use crate::plan::probes::Probe;
 use crate::plan::supersampling::Method1;

@@ -9,70 +9,21 @@
 mod aabb;
 pub mod analysis;
 pub mod camera;
+mod facts;
 mod fold;
+mod library_path;
 pub(crate) mod model;
 pub mod reach;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 pub use aabb::Aabb;
 use analysis::lexer::{SourceFile, Tk, Tok};
 pub use analysis::{Analysis, analyze};
+pub use facts::{Finding, Place, SceneError, SceneFacts};
+pub use library_path::{resolve_include, resolve_input};
 pub use model::SceneModel;
-
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    #[error("cannot read scene file {path}: {source}")]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-}
-
-/// A place in a scene file, for messages.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Place {
-    pub file: PathBuf,
-    pub line: u32,
-}
-
-impl std::fmt::Display for Place {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} line {}", self.file.display(), self.line)
-    }
-}
-
-/// A feature found in the scene, with where it was found.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Finding {
-    pub what: String,
-    pub place: Place,
-}
-
-impl std::fmt::Display for Finding {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} ({})", self.what, self.place)
-    }
-}
-
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct SceneFacts {
-    /// Every scene file read, the input first.
-    pub files: Vec<PathBuf>,
-    /// Features that make a stock render of a window differ from the same window of a full render.
-    pub not_window_invariant: Vec<Finding>,
-    /// Statements that write files.
-    pub writes_files: Vec<Finding>,
-    /// `#include`s whose file name is computed or was not found (not followed).
-    pub unresolved_includes: Vec<Finding>,
-    /// Findings left out because they are in the body of a macro that cannot run, or (features,
-    /// not directives) in a declaration the scene never uses.
-    #[serde(default)]
-    pub unreached: Vec<Finding>,
-}
 
 /// Scan `input` (and `header`, POV-Ray's `Include_Header`) and every file they include.
 /// `declared` are the names given by `Declare=` (their values are unknown here). The facts of
@@ -220,53 +171,6 @@ fn not_live(path: &Path) -> String {
         "in {}, which the scene includes only where the include never runs",
         path.display()
     )
-}
-
-impl Finding {
-    /// This finding, left out for `why`.
-    fn with(self, why: &str) -> Finding {
-        Finding {
-            what: format!("{} {why}", self.what),
-            place: self.place,
-        }
-    }
-}
-
-/// Where POV-Ray 3.7 finds `#include "name"` (measured with Debian's povray, cwd `.` and
-/// `+L./lib`): the candidate names are tried one after another, each in the current directory
-/// and then along Library_Path (entries relative to the current directory), never in the scene
-/// file's own directory. A name with an extension is tried as given first, then with `.inc`
-/// and `.INC` appended; a name without one is tried with `.inc` and `.INC` first, then bare
-/// (so `lib/z.inc` wins over `./z` for `#include "z"`). This is the one resolver: the scan, the
-/// time-dependence walk and the rewritten scene files must agree with POV-Ray and each other.
-pub fn resolve_include(name: &str, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
-    resolve(name, [".inc", ".INC"], cwd, library_paths)
-}
-
-/// Where POV-Ray 3.7 finds the scene file itself (`+I`, `Input_File_Name`): as an include, with
-/// `.pov` and `.POV` for extensions (measured: `+Id` reads `lib/d.pov` before `./d`, `+Id.pov`
-/// reads `./d.pov`, then `lib/d.pov`).
-pub fn resolve_input(input: &Path, cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
-    match input.to_str() {
-        Some(name) => resolve(name, [".pov", ".POV"], cwd, library_paths),
-        None => Some(cwd.join(input)).filter(|p| p.is_file()),
-    }
-}
-
-fn resolve(name: &str, exts: [&str; 2], cwd: &Path, library_paths: &[PathBuf]) -> Option<PathBuf> {
-    let with_ext = |e: &str| format!("{name}{e}");
-    let names = if Path::new(name).extension().is_some() {
-        [name.to_string(), with_ext(exts[0]), with_ext(exts[1])]
-    } else {
-        [with_ext(exts[0]), with_ext(exts[1]), name.to_string()]
-    };
-    let dirs: Vec<PathBuf> = std::iter::once(cwd.to_path_buf())
-        .chain(library_paths.iter().map(|d| cwd.join(d)))
-        .collect();
-    names
-        .iter()
-        .flat_map(|n| dirs.iter().map(move |d| d.join(n)))
-        .find(|p| p.is_file())
 }
 
 /// Keywords of features whose stock output in a window can differ from the same window of a

@@ -52,9 +52,9 @@ pub struct SceneModel {
     /// What the scan found, before anything asked POV-Ray (the reach probe).
     pub facts: SceneFacts,
     /// The analysis, once computed, with the overrides it was computed with.
-    analysis: Mutex<Option<(Overrides, Arc<Analysis>)>>,
+    pub(super) analysis: Mutex<Option<(Overrides, Arc<Analysis>)>>,
     /// How many times the analysis was computed (a test hook).
-    analyses: AtomicUsize,
+    pub(super) analyses: AtomicUsize,
 }
 
 impl SceneModel {
@@ -235,21 +235,6 @@ impl SceneModel {
     /// The header's file, if there is a header and it was found.
     pub(crate) fn header_file(&self) -> Option<usize> {
         self.header_file
-    }
-
-    /// The time-dependence analysis with `overrides` (docs/ANALYSIS.md), computed once: asked
-    /// again with the same overrides, the same analysis.
-    pub fn analysis(&self, overrides: &Overrides) -> Arc<Analysis> {
-        let mut cached = self.analysis.lock().expect("the analysis lock");
-        if let Some((o, a)) = cached.as_ref()
-            && o == overrides
-        {
-            return Arc::clone(a);
-        }
-        self.analyses.fetch_add(1, Ordering::Relaxed);
-        let a = Arc::new(super::analysis::analyze_model(self, overrides));
-        *cached = Some((overrides.clone(), Arc::clone(&a)));
-        a
     }
 
     /// How many times [`SceneModel::analysis`] computed the analysis.
