@@ -1,8 +1,10 @@
 //! Turning render events into output: text for people (plan notes, retries, warnings, `#debug`
 //! text, a progress bar on a terminal or periodic lines elsewhere, a summary) and the JSON run
 //! report. The run itself never prints; this is the only place that writes pipov's own messages.
+//! `chart` is the drawing stack under every chart (bench's, the scale model's): bytes, no files.
 
 pub mod analysis;
+pub mod chart;
 pub mod json;
 pub mod progress;
 

@@ -1,13 +1,13 @@
-//! The scale model's charts, drawn as `pipov bench` draws its own (plotters, SVG text and PNG
-//! bytes, DejaVu Sans compiled in): speed-up (log-log) and efficiency (log x) against workers,
-//! one line per curve of the model, and the paper's measured points as rings. Pure: returns
-//! bytes, writes nothing.
+//! The scale model's charts: speed-up (log-log) and efficiency (log x) against workers, one line
+//! per curve of the model, and the paper's measured points as rings, drawn on the shared chart
+//! stack (`report::chart`: SVG text and PNG bytes, DejaVu Sans compiled in) as `pipov bench`'s
+//! are. Pure: returns bytes, writes nothing.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bench::chart::{colour, encode_png, font, register_font};
+use crate::report::chart::{DrawResult, colour, font};
 
 pub const WIDTH: u32 = 1600;
 pub const HEIGHT: u32 = 700;
@@ -34,28 +34,12 @@ pub struct Figure {
 }
 
 pub fn svg(f: &Figure) -> Result<String, String> {
-    register_font();
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
-        draw(&root, f).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(text)
+    crate::report::chart::svg((WIDTH, HEIGHT), |root| draw(root, f))
 }
 
 pub fn png(f: &Figure) -> Result<Vec<u8>, String> {
-    register_font();
-    let mut rgb = vec![0u8; WIDTH as usize * HEIGHT as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
-        draw(&root, f).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    encode_png(WIDTH, HEIGHT, rgb)
+    crate::report::chart::png((WIDTH, HEIGHT), |root| draw(root, f))
 }
-
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Figure) -> DrawResult<DB> {
     root.fill(&WHITE)?;

@@ -4,8 +4,21 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{ErrorAxis, frame_span, frame_tick, trim};
-use super::{BenchReport, DrawResult, colour, font};
+use super::BenchReport;
+use crate::report::chart::axis::{ErrorAxis, frame_tick, trim};
+use crate::report::chart::{DrawResult, colour, font};
+
+/// The first and last frame numbers, for the per-frame panels' x axis (a still is frame 0).
+fn frame_span(r: &BenchReport) -> (f64, f64) {
+    let numbers: Vec<f64> = r.frames.iter().map(|f| f.unwrap_or(0) as f64).collect();
+    let lo = numbers.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = numbers.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if lo.is_finite() {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        (-0.5, 0.5)
+    }
+}
 
 pub(super) fn seconds_per_frame<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

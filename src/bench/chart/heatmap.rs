@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::super::matrix::{MatrixCell, MatrixReport, cell_text};
-use super::{font, register_font};
+use crate::report::chart::{DrawResult, font};
 
 const LABEL_WIDTH: i32 = 260;
 const CELL_WIDTH: i32 = 260;
@@ -35,10 +35,7 @@ pub fn colour(c: &MatrixCell) -> RGBColor {
     RGBColor(mix(240, 213), mix(228, 50), mix(66, 0))
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    r: &MatrixReport,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &MatrixReport) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     root.draw(&Text::new(
         "Stability: frames against stock +WT1 (share of differing pixels)",
@@ -78,28 +75,14 @@ fn draw<DB: DrawingBackend>(
 
 /// The heat map as SVG text.
 pub fn svg(r: &MatrixReport) -> Result<String, String> {
-    register_font();
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, size(r.rows.len(), r.contenders.len()))
-            .into_drawing_area();
-        draw(&root, r).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(text)
+    let size = size(r.rows.len(), r.contenders.len());
+    crate::report::chart::svg(size, |root| draw(root, r))
 }
 
 /// The heat map as a PNG file's bytes.
 pub fn png(r: &MatrixReport) -> Result<Vec<u8>, String> {
-    register_font();
-    let (w, h) = size(r.rows.len(), r.contenders.len());
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        draw(&root, r).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    super::encode_png(w, h, rgb)
+    let size = size(r.rows.len(), r.contenders.len());
+    crate::report::chart::png(size, |root| draw(root, r))
 }
 
 #[cfg(test)]

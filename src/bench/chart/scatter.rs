@@ -4,8 +4,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{ErrorAxis, trim};
-use super::{BenchReport, DrawResult, colour, font};
+use super::BenchReport;
+use crate::report::chart::axis::{ErrorAxis, trim};
+use crate::report::chart::{DrawResult, colour, font};
 
 /// Vertical offsets (pixels, from the point) tried in turn for a point's label.
 const LABEL_OFFSETS: [i32; 10] = [-24, 8, -46, 30, -68, 52, -90, 74, -112, 96];

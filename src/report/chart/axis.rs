@@ -1,11 +1,11 @@
-//! The charts' axes: the log error axis with its "exact" line below the floor, and the frame axis
-//! of the per-frame panels.
-
-use super::BenchReport;
+//! The charts' axes: a log axis of shares (0 to 1, errors say) that has a place for zero, below
+//! its floor, where a log axis has none; and the labels of ticks (trimmed numbers, percentages,
+//! powers of ten, whole frame numbers). Pure values and text: draws nothing, and takes plain
+//! numbers, not a tool's report.
 
 /// Where the log error axis starts and where exact results are drawn, below it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct ErrorAxis {
+pub struct ErrorAxis {
     /// The lowest labelled value (a power of ten).
     pub floor: f64,
     /// Where a zero error is drawn: half a decade below the floor.
@@ -63,29 +63,18 @@ impl ErrorAxis {
     }
 }
 
-pub(super) fn trim(v: f64) -> String {
+/// `v` to three decimals at most, without trailing zeros: a tick reads `1.5x`, not `1.500x`.
+pub fn trim(v: f64) -> String {
     let s = format!("{v:.3}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// A frame number on the per-frame panels' x axis: whole numbers only.
-pub(super) fn frame_tick(v: &f64) -> String {
+pub fn frame_tick(v: &f64) -> String {
     if (v - v.round()).abs() < 1e-6 {
         format!("{}", v.round())
     } else {
         String::new()
-    }
-}
-
-/// The first and last frame numbers, for the per-frame panels' x axis (a still is frame 0).
-pub(super) fn frame_span(r: &BenchReport) -> (f64, f64) {
-    let numbers: Vec<f64> = r.frames.iter().map(|f| f.unwrap_or(0) as f64).collect();
-    let lo = numbers.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = numbers.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if lo.is_finite() {
-        (lo - 0.5, hi + 0.5)
-    } else {
-        (-0.5, 0.5)
     }
 }
 
