@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{BenchError, Contender, RUNS_FILE};
+use super::{BenchError, Contender};
 use crate::render::job::Job;
 
 #[derive(Debug, Clone)]
@@ -72,3 +72,6 @@ pub(super) fn make_dir(dir: &Path) -> Result<(), BenchError> {
         source,
     })
 }
+
+/// Each run's times, written as soon as it ends: what a bench that fails later still leaves.
+pub const RUNS_FILE: &str = "runs.jsonl";

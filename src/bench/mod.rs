@@ -35,6 +35,7 @@ pub use progress::{BenchEvent, BenchProgress};
 pub use results::BenchReport;
 
 use contender::Setup;
+pub use layout::RUNS_FILE;
 use layout::{Layout, make_dir};
 use measure::RunTimes;
 use metrics::FrameError;
@@ -58,8 +59,6 @@ pub const JSON_FILE: &str = "bench.json";
 pub const CSV_FILE: &str = "bench.csv";
 pub const SVG_FILE: &str = "speed-accuracy.svg";
 pub const PNG_FILE: &str = "speed-accuracy.png";
-/// Each run's times, written as soon as it ends: what a bench that fails later still leaves.
-pub const RUNS_FILE: &str = "runs.jsonl";
 
 /// Bench `job` as `cfg` says, writing the results into `cfg.out`: the rounds, the comparison of
 /// every frame, the figures, the files.

@@ -247,6 +247,61 @@ pub mod sample {
     }
 }
 
+/// The matrix's results (docs/bench-schema.json does not cover it: this is its own, small
+/// format, `schema` "pipov-bench-matrix").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixReport {
+    pub schema: String,
+    pub version: u32,
+    /// The contenders, the columns.
+    pub contenders: Vec<String>,
+    pub rows: Vec<MatrixRow>,
+}
+
+/// One scene: its name (the scene file's stem) and one cell per contender.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixRow {
+    pub scene: String,
+    /// The bench's own directory, with its `bench.json`.
+    pub dir: PathBuf,
+    /// Why the scene could not be benched (stock fails on it, say); then no cells.
+    pub error: Option<String>,
+    pub cells: Vec<MatrixCell>,
+}
+
+/// One contender on one scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatrixCell {
+    pub contender: String,
+    pub meant_exact: bool,
+    /// No frame has a differing pixel.
+    pub exact: bool,
+    /// Differing pixels over all the pixels of all frames.
+    pub differing_share: f64,
+    pub frames_differing: usize,
+    pub frames: usize,
+    pub max_channel_diff: u32,
+    /// The lowest frame's PSNR (None: every frame identical).
+    pub worst_psnr: Option<f64>,
+    pub speedup: f64,
+    /// The mode the run took, from its report (`complete` where the scene is not incremental).
+    pub mode: Option<String>,
+}
+
+/// What a cell says: `exact`, or the share of differing pixels and the frames they are in.
+pub fn cell_text(c: &MatrixCell) -> String {
+    match c.exact {
+        true => "exact".into(),
+        false => format!(
+            "{:.3}% ({}/{} frames, max {})",
+            100.0 * c.differing_share,
+            c.frames_differing,
+            c.frames,
+            c.max_channel_diff
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

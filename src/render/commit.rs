@@ -76,27 +76,6 @@ struct Written {
     backup: Option<Backup>,
 }
 
-/// The refusal for a directory at a frame's name (stock cannot open it either).
-pub fn is_a_directory(frame: i64, path: &Path) -> CommitError {
-    CommitError {
-        frame,
-        path: path.to_path_buf(),
-        source: std::io::Error::from_raw_os_error(libc::EISDIR),
-    }
-}
-
-/// Check, before rendering, that every frame can be put at its name: none is a directory.
-pub fn check_destinations<'a>(
-    frames: impl IntoIterator<Item = (i64, &'a Path)>,
-) -> Result<(), CommitError> {
-    for (frame, path) in frames {
-        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_dir()) {
-            return Err(is_a_directory(frame, path));
-        }
-    }
-    Ok(())
-}
-
 impl Committer {
     /// Write `bytes` as frame `frame` at `path`.
     pub fn commit_bytes(

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use super::DestinationError;
+use super::{CommitError, DestinationError};
 use crate::render::job::Job;
 
 /// The directory of the first frame's file exists and takes a new file (a real file is created
@@ -37,6 +37,27 @@ fn check_dir(dir: &Path) -> Result<(), DestinationError> {
         .tempfile_in(&dir)
         .map(drop)
         .map_err(|source| DestinationError::Unwritable { dir, source })
+}
+
+/// The refusal for a directory at a frame's name (stock cannot open it either).
+pub fn is_a_directory(frame: i64, path: &Path) -> CommitError {
+    CommitError {
+        frame,
+        path: path.to_path_buf(),
+        source: std::io::Error::from_raw_os_error(libc::EISDIR),
+    }
+}
+
+/// Check, before rendering, that every frame can be put at its name: none is a directory.
+pub fn check_destinations<'a>(
+    frames: impl IntoIterator<Item = (i64, &'a Path)>,
+) -> Result<(), CommitError> {
+    for (frame, path) in frames {
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_dir()) {
+            return Err(is_a_directory(frame, path));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

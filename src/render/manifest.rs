@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::state::TASKS;
 use crate::render::job::Job;
 use crate::run::digest::file_sha256;
 use crate::run::dirfd::{DirFd, random_suffix};
@@ -214,9 +215,6 @@ impl Manifest {
         same_length && file_sha256(path).is_ok_and(|d| d == entry.sha256)
     }
 }
-
-/// In the state directory: the kept results of an interrupted run's tasks.
-pub const TASKS: &str = "tasks";
 
 /// Move the manifest in `state_dir`, which cannot be read, aside to
 /// `unread.<random>.manifest.json` there, a name the state directory's clean-up removes: the

@@ -11,6 +11,7 @@ pub mod event;
 mod incremental;
 pub mod job;
 pub mod manifest;
+mod order;
 mod phase;
 mod reach;
 pub mod resources;
@@ -19,9 +20,7 @@ mod state;
 use std::cell::RefCell;
 use std::time::Instant;
 
-use crate::options::{FileType, Options};
 use crate::plan::{self, PlanNote, TaskIds, Window};
-use crate::render::job::unfollowed;
 use crate::run::{WorkTask, WorkerArgs};
 use phase::{Phase, PhaseHandlers, run_phase};
 
@@ -32,6 +31,7 @@ pub use eligibility::{auto_declines, eligibility};
 pub use error::{CommitError, DestinationError, RenderError, StateError};
 use incremental::Then;
 pub use incremental::frame_views;
+use order::{compositable, in_order_reason};
 pub use reach::{Reach, ask as ask_reach};
 pub use state::STATE_DIR;
 
@@ -62,48 +62,6 @@ fn fit_workers(p: &Job, most: usize) -> Result<(usize, Option<String>), RenderEr
             )),
         )),
         Err(why) => Err(RenderError::TooLarge(why)),
-    }
-}
-
-/// Why the frames must be rendered in order in one POV-Ray run, if they must.
-fn in_order_reason(p: &Job) -> Option<String> {
-    let unknown = unfollowed(&p.facts);
-    if !unknown.is_empty() {
-        return Some(format!("the scene may write files: {}", unknown.join(", ")));
-    }
-    if !p.facts.writes_files.is_empty() {
-        let places: Vec<String> = p.facts.writes_files.iter().map(|f| f.to_string()).collect();
-        return Some(format!("the scene writes files: {}", places.join(", ")));
-    }
-    // Measured: with photons, frame k of a stock run depends on the frames the same process
-    // rendered before it (frame 2 alone differed from frame 2 of a run of frames 1-5 in 350 of
-    // 3072 pixels, with +WT1).
-    let photons: Vec<String> = p
-        .facts
-        .not_window_invariant
-        .iter()
-        .filter(|f| f.what == "photons")
-        .map(|f| f.to_string())
-        .collect();
-    if !photons.is_empty() {
-        return Some(format!(
-            "photons: a stock frame depends on the frames rendered before it in the same run ({})",
-            photons.join(", ")
-        ));
-    }
-    None
-}
-
-/// Can pipov composite windows of this output into a frame identical to stock's?
-fn compositable(o: &Options) -> Result<(), String> {
-    match o.output.file_type {
-        FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
-            Ok(())
-        }
-        other => Err(format!(
-            "{} output cannot be composited exactly",
-            other.extension()
-        )),
     }
 }
 
@@ -541,7 +499,7 @@ fn resume(
             ),
         });
     }
-    let kept_results = state_dir.join(manifest::TASKS);
+    let kept_results = state_dir.join(state::TASKS);
     let mut m = match earlier {
         Some(m) if resumes => {
             let changed = job.changes_since(&m.job);

@@ -13,7 +13,6 @@ use std::io::Write;
 use std::os::unix::ffi::{OsStrExt, OsStringExt};
 use std::path::{Path, PathBuf};
 
-use super::manifest::TASKS;
 use super::{CommitError, StateError};
 use crate::render::event::RenderEvent;
 use crate::render::job::Job;
@@ -355,8 +354,11 @@ pub(super) fn check_destinations(prepared: &Job, frames: &[i64]) -> Result<(), C
         .into_iter()
         .filter_map(|f| Some((f.unwrap_or(i64::MIN), prepared.final_path(f)?)))
         .collect();
-    super::commit::check_destinations(paths.iter().map(|(f, p)| (*f, p.as_path())))
+    super::destination::check_destinations(paths.iter().map(|(f, p)| (*f, p.as_path())))
 }
+
+/// In the state directory: the kept results of an interrupted run's tasks.
+pub const TASKS: &str = "tasks";
 
 #[cfg(test)]
 mod tests {

@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
-
 use super::{Place, SceneError, SceneModel};
 
 pub use dependence::{
