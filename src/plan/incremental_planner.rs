@@ -163,6 +163,23 @@ enum Kind {
     Other,
 }
 
+/// What a probe level probes for one node: its boxes and windows, and how.
+struct LevelProbe {
+    node: usize,
+    boxes: Vec<Aabb>,
+    windows: Vec<super::Window>,
+    every_sample: bool,
+}
+
+/// A probe level's scenes and tasks, and its tasks by kind for the cost model (the centres'
+/// probes, the every-sample probes).
+struct LevelTasks {
+    scenes: Vec<ProbeScene>,
+    tasks: Vec<PhaseTask>,
+    probe_tasks: Vec<Task>,
+    extra_tasks: Vec<Task>,
+}
+
 impl IncrementalPlanner {
     pub fn new(input: IncrementalInput) -> IncrementalPlanner {
         let a = &input.animation;
@@ -212,149 +229,165 @@ impl IncrementalPlanner {
     /// The next phase, its tasks numbered by `id`; an error when a dynamic object of a probed
     /// node is unbounded.
     pub fn next(&mut self, id: &mut dyn FnMut() -> usize) -> Result<Step, PassError> {
-        let (i, static_main) = (&self.input.animation, &self.input.static_main);
         match self.stage {
-            Stage::Extents => {
-                let first = i.frames[0];
-                let extents = match self.known {
-                    Some(_) => Vec::new(),
-                    None => {
-                        let jobs = i.spread().pass_jobs;
-                        planned::extents_tasks(&i.frames, jobs, &i.extents_main, id)
-                    }
-                };
-                let cores = i.spread().cores;
-                let reference = planned::reference_tasks(i.window, i.block_size, cores, first, id);
-                let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
-                let args: BTreeMap<usize, Vec<String>> = extents
-                    .iter()
-                    .map(|e| (e.task.id, e.args.clone()))
-                    .collect();
-                let samples: Vec<(Task, bool)> = match self.sampling {
-                    Sampling::Predicted { .. } => [true, false]
-                        .into_iter()
-                        .flat_map(|aa| {
-                            planned::reference_tasks(i.window, i.block_size, cores, first, id)
-                                .into_iter()
-                                .map(move |t| (t, aa))
-                        })
-                        .collect(),
-                    Sampling::Strategy => Vec::new(),
-                };
-                let sample_tasks = samples.iter().map(|(task, antialiased)| PhaseTask {
-                    task: task.clone(),
-                    output: Output::Samples {
-                        antialiased: *antialiased,
-                    },
-                    scene: None,
-                    args: sample_args(static_main, *antialiased),
-                });
-                let mut tasks: Vec<PhaseTask> = planned::first_phase_order(&extents, &reference)
-                    .into_iter()
-                    .map(|task| match extents_ids.contains(&task.id) {
-                        true => PhaseTask {
-                            args: args[&task.id].clone(),
-                            task,
-                            output: Output::Extents,
-                            scene: None,
-                        },
-                        false => PhaseTask {
-                            task,
-                            output: Output::Reference,
-                            scene: None,
-                            args: vec![format!("+I{}", static_main.display())],
-                        },
-                    })
-                    .collect();
-                // After the reference windows, before the extents runs.
-                let at = tasks
-                    .iter()
-                    .position(|t| t.output == Output::Extents)
-                    .unwrap_or(tasks.len());
-                tasks.splice(at..at, sample_tasks);
-                self.running = BTreeMap::from([
-                    (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
-                    (Kind::Reference, reference),
-                    (Kind::Other, samples.into_iter().map(|(t, _)| t).collect()),
-                ]);
-                let marks = self.marks;
-                let notes = (marks.misses().into_iter())
-                    .map(|why| PlanNote::Approximate {
-                        marks,
-                        why: why.into(),
-                    })
-                    .collect();
-                let jobs = i.pass_jobs;
-                // The phase after this one needs the extents, not this one's tasks.
-                if let Some(extents) = self.known.take() {
-                    self.extents(extents)?;
-                }
-                Ok(Step::Run(PhaseSpec {
-                    name: "extents",
-                    jobs,
-                    tasks,
-                    scenes: Vec::new(),
-                    notes,
-                    nodes: 0,
-                    assembly: Assembly::None,
-                    finish: Finish::Keep,
-                    droppable: Vec::new(),
-                    on_failure: OnFailure::Propagate,
-                }))
-            }
+            Stage::Extents => self.extents_phase(id),
             Stage::Paths => {
                 self.decide_paths();
                 self.stage = Stage::Probes;
                 self.next(id)
             }
             Stage::Probes if !self.probing.is_done() => self.probe_level(id).map(Step::Run),
-            Stage::Probes => {
-                let probing = std::mem::replace(
-                    &mut self.probing,
-                    ProbeHierarchy::new(Vec::new(), i.window, i.block_size, 0),
-                );
-                let leaves = probing.into_leaves();
-                let plan = planned::window_tasks(
-                    &leaves,
-                    &i.frames,
-                    &self.whole,
-                    i.window,
-                    &self.cost,
-                    i.spread().pass_jobs,
-                    id,
-                );
-                self.marked_pixels = plan.marked_pixels;
-                self.rendered_pixels = plan.rendered_pixels;
-                self.stage = Stage::Done;
-                let tasks = plan
-                    .tasks
-                    .into_iter()
-                    .map(|task| PhaseTask {
-                        task,
-                        output: Output::Frames,
-                        scene: None,
-                        args: Vec::new(),
-                    })
-                    .collect();
-                Ok(Step::Run(PhaseSpec {
-                    name: "windows",
-                    jobs: i.pass_jobs,
-                    tasks,
-                    scenes: Vec::new(),
-                    notes: (self.paths_note.take().into_iter())
-                        .chain(std::mem::take(&mut self.notes))
-                        .collect(),
-                    nodes: 0,
-                    assembly: Assembly::OnReference {
-                        frames: i.frames.clone(),
-                    },
-                    finish: Finish::All,
-                    droppable: Vec::new(),
-                    on_failure: OnFailure::RollBackUnfinished,
-                }))
-            }
+            Stage::Probes => Ok(self.windows_phase(id)),
             Stage::Done => Ok(Step::Done),
         }
+    }
+
+    /// The first phase: the frames' extents (unless known already) with the reference frame's
+    /// windows and, where supersampling is predicted, the static scene's samples.
+    fn extents_phase(&mut self, id: &mut dyn FnMut() -> usize) -> Result<Step, PassError> {
+        let tasks = self.first_tasks(id);
+        let marks = self.marks;
+        let notes = (marks.misses().into_iter())
+            .map(|why| PlanNote::Approximate {
+                marks,
+                why: why.into(),
+            })
+            .collect();
+        let jobs = self.input.animation.pass_jobs;
+        // The phase after this one needs the extents, not this one's tasks.
+        if let Some(extents) = self.known.take() {
+            self.extents(extents)?;
+        }
+        Ok(Step::Run(PhaseSpec {
+            name: "extents",
+            jobs,
+            tasks,
+            scenes: Vec::new(),
+            notes,
+            nodes: 0,
+            assembly: Assembly::None,
+            finish: Finish::Keep,
+            droppable: Vec::new(),
+            on_failure: OnFailure::Propagate,
+        }))
+    }
+
+    /// The first phase's tasks in hand-out order, each kind kept as running for the cost
+    /// model.
+    fn first_tasks(&mut self, id: &mut dyn FnMut() -> usize) -> Vec<PhaseTask> {
+        let (i, static_main) = (&self.input.animation, &self.input.static_main);
+        let first = i.frames[0];
+        let extents = match self.known {
+            Some(_) => Vec::new(),
+            None => {
+                let jobs = i.spread().pass_jobs;
+                planned::extents_tasks(&i.frames, jobs, &i.extents_main, id)
+            }
+        };
+        let cores = i.spread().cores;
+        let reference = planned::reference_tasks(i.window, i.block_size, cores, first, id);
+        let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
+        let args: BTreeMap<usize, Vec<String>> = extents
+            .iter()
+            .map(|e| (e.task.id, e.args.clone()))
+            .collect();
+        let samples: Vec<(Task, bool)> = match self.sampling {
+            Sampling::Predicted { .. } => [true, false]
+                .into_iter()
+                .flat_map(|aa| {
+                    planned::reference_tasks(i.window, i.block_size, cores, first, id)
+                        .into_iter()
+                        .map(move |t| (t, aa))
+                })
+                .collect(),
+            Sampling::Strategy => Vec::new(),
+        };
+        let sample_tasks = samples.iter().map(|(task, antialiased)| PhaseTask {
+            task: task.clone(),
+            output: Output::Samples {
+                antialiased: *antialiased,
+            },
+            scene: None,
+            args: sample_args(static_main, *antialiased),
+        });
+        let mut tasks: Vec<PhaseTask> = planned::first_phase_order(&extents, &reference)
+            .into_iter()
+            .map(|task| match extents_ids.contains(&task.id) {
+                true => PhaseTask {
+                    args: args[&task.id].clone(),
+                    task,
+                    output: Output::Extents,
+                    scene: None,
+                },
+                false => PhaseTask {
+                    task,
+                    output: Output::Reference,
+                    scene: None,
+                    args: vec![format!("+I{}", static_main.display())],
+                },
+            })
+            .collect();
+        // After the reference windows, before the extents runs.
+        let at = tasks
+            .iter()
+            .position(|t| t.output == Output::Extents)
+            .unwrap_or(tasks.len());
+        tasks.splice(at..at, sample_tasks);
+        self.running = BTreeMap::from([
+            (Kind::Extents, extents.into_iter().map(|e| e.task).collect()),
+            (Kind::Reference, reference),
+            (Kind::Other, samples.into_iter().map(|(t, _)| t).collect()),
+        ]);
+        tasks
+    }
+
+    /// The last phase, once the probe hierarchy is done: the windows of every frame its leaves
+    /// marked, composited onto the reference.
+    fn windows_phase(&mut self, id: &mut dyn FnMut() -> usize) -> Step {
+        let i = &self.input.animation;
+        let probing = std::mem::replace(
+            &mut self.probing,
+            ProbeHierarchy::new(Vec::new(), i.window, i.block_size, 0),
+        );
+        let leaves = probing.into_leaves();
+        let plan = planned::window_tasks(
+            &leaves,
+            &i.frames,
+            &self.whole,
+            i.window,
+            &self.cost,
+            i.spread().pass_jobs,
+            id,
+        );
+        self.marked_pixels = plan.marked_pixels;
+        self.rendered_pixels = plan.rendered_pixels;
+        self.stage = Stage::Done;
+        let tasks = plan
+            .tasks
+            .into_iter()
+            .map(|task| PhaseTask {
+                task,
+                output: Output::Frames,
+                scene: None,
+                args: Vec::new(),
+            })
+            .collect();
+        Step::Run(PhaseSpec {
+            name: "windows",
+            jobs: i.pass_jobs,
+            tasks,
+            scenes: Vec::new(),
+            notes: (self.paths_note.take().into_iter())
+                .chain(std::mem::take(&mut self.notes))
+                .collect(),
+            nodes: 0,
+            assembly: Assembly::OnReference {
+                frames: i.frames.clone(),
+            },
+            finish: Finish::All,
+            droppable: Vec::new(),
+            on_failure: OnFailure::RollBackUnfinished,
+        })
     }
 
     /// The current probe level: each node's dark and bright probe scenes (for the nodes that
@@ -368,15 +401,63 @@ impl IncrementalPlanner {
             // The sample renders never came: every sample is probed.
             self.sampling = Sampling::Strategy;
         }
-        // What this level probes: per node, its boxes and windows, and how; then, where
-        // pixels are predicted to be supersampled, their every-sample probes as more nodes.
-        struct Job {
-            node: usize,
-            boxes: Vec<Aabb>,
-            windows: Vec<super::Window>,
-            every_sample: bool,
+        let nodes = self.probing.level().len();
+        let probes = self.level_probes()?;
+        // Probes of the same windows and arguments share POV-Ray runs, a probe per frame (the
+        // start-up paid once): as many as the run of consecutive frames with the reference's
+        // view allows.
+        let (_, run_len) = self.probe_frames;
+        let mut groups: Vec<Vec<(usize, Probe, Vec<Aabb>)>> = Vec::new();
+        let mut group_of: Vec<(Vec<super::Window>, bool)> = Vec::new();
+        for j in &probes {
+            let key = (j.windows.clone(), j.every_sample);
+            let k = match group_of.iter().position(|g| *g == key) {
+                Some(k) if groups[k].len() + 2 <= run_len => k,
+                _ => {
+                    group_of.push(key);
+                    groups.push(Vec::new());
+                    groups.len() - 1
+                }
+            };
+            for probe in Probe::BOTH {
+                groups[k].push((j.node, probe, j.boxes.clone()));
+            }
         }
-        let mut jobs: Vec<Job> = Vec::new();
+        let LevelTasks {
+            scenes,
+            mut tasks,
+            probe_tasks,
+            extra_tasks,
+        } = self.level_tasks(depth, groups, group_of, id);
+        // Largest first; stable, so equal weights keep their order.
+        tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
+        self.running =
+            BTreeMap::from([(Kind::Probe, probe_tasks), (Kind::ProbeExtra, extra_tasks)]);
+        let mut notes = Vec::new();
+        if depth == 0 {
+            notes.extend(self.paths_note.take());
+            notes.extend(self.model_note());
+        }
+        let nodes = nodes + self.supersampled_nodes.len();
+        Ok(PhaseSpec {
+            name: "probes",
+            jobs: self.input.animation.jobs,
+            tasks,
+            scenes,
+            notes,
+            nodes,
+            assembly: Assembly::None,
+            finish: Finish::Keep,
+            droppable: Vec::new(),
+            on_failure: OnFailure::Propagate,
+        })
+    }
+
+    /// What the current level probes: per node that has boxes, its boxes and windows; then,
+    /// where pixels are predicted to be supersampled, their every-sample probes as more nodes
+    /// (kept in `supersampled_nodes`). An error when a node's box is unbounded.
+    fn level_probes(&mut self) -> Result<Vec<LevelProbe>, PassError> {
+        let mut probes: Vec<LevelProbe> = Vec::new();
         for (ni, node) in self.probing.level().iter().enumerate() {
             let boxes: Vec<Aabb> = node
                 .frames
@@ -389,7 +470,7 @@ impl IncrementalPlanner {
                 });
             }
             if !boxes.is_empty() {
-                jobs.push(Job {
+                probes.push(LevelProbe {
                     node: ni,
                     boxes,
                     windows: node.windows.clone(),
@@ -406,13 +487,13 @@ impl IncrementalPlanner {
         } = &self.sampling
         {
             let mut extra = Vec::new();
-            for j in &jobs {
+            for j in &probes {
                 let within = inside(supersampled, &j.windows);
                 let windows = super::cover(&within.blocks(a.block_size), a.window);
                 if windows.is_empty() {
                     continue;
                 }
-                extra.push(Job {
+                extra.push(LevelProbe {
                     node: nodes + self.supersampled_nodes.len(),
                     boxes: j.boxes.clone(),
                     windows,
@@ -420,33 +501,28 @@ impl IncrementalPlanner {
                 });
                 self.supersampled_nodes.push((j.node, within));
             }
-            jobs.extend(extra);
+            probes.extend(extra);
         }
+        Ok(probes)
+    }
+
+    /// The level's probe scenes and their tasks, a scene per group of probes that share a
+    /// POV-Ray run (`groups`, of the windows and kind of probe in `group_of`), numbered by
+    /// `id`.
+    fn level_tasks(
+        &self,
+        depth: usize,
+        groups: Vec<Vec<(usize, Probe, Vec<Aabb>)>>,
+        group_of: Vec<(Vec<super::Window>, bool)>,
+        id: &mut dyn FnMut() -> usize,
+    ) -> LevelTasks {
+        let a = &self.input.animation;
         let centre_args = match self.sampling {
             Sampling::Predicted { .. } => vec!["+FN16".to_string(), "-A".to_string()],
             Sampling::Strategy => self.marks.probe_args(a.antialias, None),
         };
         let every_args = vec!["+FN16".to_string(), "Antialias_Threshold=0".to_string()];
-        // Probes of the same windows and arguments share POV-Ray runs, a probe per frame (the
-        // start-up paid once): as many as the run of consecutive frames with the reference's
-        // view allows.
         let (first, run_len) = self.probe_frames;
-        let mut groups: Vec<Vec<(usize, Probe, Vec<Aabb>)>> = Vec::new();
-        let mut group_of: Vec<(Vec<super::Window>, bool)> = Vec::new();
-        for j in &jobs {
-            let key = (j.windows.clone(), j.every_sample);
-            let k = match group_of.iter().position(|g| *g == key) {
-                Some(k) if groups[k].len() + 2 <= run_len => k,
-                _ => {
-                    group_of.push(key);
-                    groups.push(Vec::new());
-                    groups.len() - 1
-                }
-            };
-            for probe in Probe::BOTH {
-                groups[k].push((j.node, probe, j.boxes.clone()));
-            }
-        }
         let alone = self.marks.boxes_alone();
         let mut scenes = Vec::new();
         let mut tasks: Vec<PhaseTask> = Vec::new();
@@ -508,28 +584,12 @@ impl IncrementalPlanner {
                 }
             }
         }
-        // Largest first; stable, so equal weights keep their order.
-        tasks.sort_by_key(|t| std::cmp::Reverse(t.task.weight));
-        self.running =
-            BTreeMap::from([(Kind::Probe, probe_tasks), (Kind::ProbeExtra, extra_tasks)]);
-        let mut notes = Vec::new();
-        if depth == 0 {
-            notes.extend(self.paths_note.take());
-            notes.extend(self.model_note());
-        }
-        let nodes = nodes + self.supersampled_nodes.len();
-        Ok(PhaseSpec {
-            name: "probes",
-            jobs: self.input.animation.jobs,
-            tasks,
+        LevelTasks {
             scenes,
-            notes,
-            nodes,
-            assembly: Assembly::None,
-            finish: Finish::Keep,
-            droppable: Vec::new(),
-            on_failure: OnFailure::Propagate,
-        })
+            tasks,
+            probe_tasks,
+            extra_tasks,
+        }
     }
 
     /// The current phase's times: fit to the cost model.

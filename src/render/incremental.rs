@@ -89,7 +89,7 @@ pub fn render_planned(
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Planned, RenderError> {
-    let Request { mode, jobs, frames } = request;
+    let Request { mode, .. } = request;
     let o = &p.options;
     let fallback = |why: String| Planned {
         frames_written: 0,
@@ -105,46 +105,7 @@ pub fn render_planned(
         Err(e) if mode == Mode::Auto => return Ok(fallback(format!("auto: {e}"))),
         Err(e) => return Ok(fallback(format!("the incremental passes failed: {e}"))),
     };
-    let window = passes.window;
-    let cameras: BTreeMap<usize, Result<camera::View, String>> = (analysis.statements.iter())
-        .filter(|s| s.kind == Kind::Camera)
-        .map(|s| (s.id, camera_view(p, s)))
-        .collect();
-    let lights = camera::light::every_light_read(&p.scene, &analysis.statements).map(|()| {
-        (analysis.statements.iter())
-            .filter(|s| matches!(s.kind, Kind::Light { .. }))
-            .map(|s| (s.id, camera::light::light(&p.scene, s, o.width, o.height)))
-            .collect()
-    });
-    let input = IncrementalInput {
-        animation: Animation {
-            frames: frames.to_vec(),
-            window,
-            block_size: o.render_block_size,
-            cores: cfg.executor.cores(),
-            jobs,
-            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
-            antialias: o.antialias.enabled,
-            extents_main: passes.extents.clone(),
-            spread: spread(
-                cfg,
-                jobs,
-                cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
-            ),
-        },
-        probe_levels: cfg.probe_levels,
-        marks: cfg.marks,
-        size: (o.width, o.height),
-        cameras: cameras.clone(),
-        static_main,
-        supersampling: supersampling(p, &cameras),
-        lights,
-        no_shadow: (analysis.statements.iter())
-            .filter(|s| s.dynamic.is_some() && matches!(s.kind, Kind::Object { .. }))
-            .filter(|s| camera::light::casts_no_shadow(&p.scene, s))
-            .map(|s| s.id)
-            .collect(),
-    };
+    let input = incremental_input(cfg, p, analysis, &passes, static_main, request);
     let mut planner = match mode {
         Mode::Auto => Planner::auto(
             input,
@@ -224,6 +185,60 @@ pub fn render_planned(
     }
 }
 
+/// The incremental planner's input: the animation and its passes, and what pipov models of
+/// the scene's cameras, lights and supersampling.
+fn incremental_input(
+    cfg: &RenderConfig,
+    p: &Job,
+    analysis: &Analysis,
+    passes: &Passes,
+    static_main: PathBuf,
+    request: Request,
+) -> IncrementalInput {
+    let Request { jobs, frames, .. } = request;
+    let o = &p.options;
+    let window = passes.window;
+    let cameras: BTreeMap<usize, Result<camera::View, String>> = (analysis.statements.iter())
+        .filter(|s| s.kind == Kind::Camera)
+        .map(|s| (s.id, camera_view(p, s)))
+        .collect();
+    let lights = camera::light::every_light_read(&p.scene, &analysis.statements).map(|()| {
+        (analysis.statements.iter())
+            .filter(|s| matches!(s.kind, Kind::Light { .. }))
+            .map(|s| (s.id, camera::light::light(&p.scene, s, o.width, o.height)))
+            .collect()
+    });
+    IncrementalInput {
+        animation: Animation {
+            frames: frames.to_vec(),
+            window,
+            block_size: o.render_block_size,
+            cores: cfg.executor.cores(),
+            jobs,
+            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
+            antialias: o.antialias.enabled,
+            extents_main: passes.extents.clone(),
+            spread: spread(
+                cfg,
+                jobs,
+                cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
+            ),
+        },
+        probe_levels: cfg.probe_levels,
+        marks: cfg.marks,
+        size: (o.width, o.height),
+        cameras: cameras.clone(),
+        static_main,
+        supersampling: supersampling(p, &cameras),
+        lights,
+        no_shadow: (analysis.statements.iter())
+            .filter(|s| s.dynamic.is_some() && matches!(s.kind, Kind::Object { .. }))
+            .filter(|s| camera::light::casts_no_shadow(&p.scene, s))
+            .map(|s| s.id)
+            .collect(),
+    }
+}
+
 /// The driver's state between phases: what the phases measured for those after them.
 struct Run<'a> {
     cfg: &'a RenderConfig,
@@ -260,34 +275,49 @@ impl Run<'_> {
             .map(|sc| sc.run.iter().map(|(n, p, _)| (*n, *p)).collect())
             .collect();
         let droppable = spec.droppable;
-        let work: Vec<WorkTask> = (spec.tasks.into_iter())
-            .map(|t| {
-                let expect = match t.output {
-                    Output::Extents => Expect::DebugStream,
-                    Output::Reference
-                    | Output::Samples { .. }
-                    | Output::Probe { .. }
-                    | Output::Estimate { .. }
-                    | Output::EstimateSamples { .. } => Expect::OneImage,
-                    Output::ProbeRun { scene } => Expect::Images(runs[scene].len()),
-                    Output::Frames => assemble::expect(p, &t.task),
-                };
-                let mut pass_args: Vec<String> = (t.scene)
-                    .map(|k| format!("+I{}", mains[k].display()))
-                    .into_iter()
-                    .collect();
-                pass_args.extend(t.args);
-                WorkTask {
-                    // Frames the choice may leave to the incremental mode yield the cores to
-                    // the probes it is made from.
-                    idle: droppable.contains(&t.task.id),
-                    task: t.task,
-                    pass_args,
-                    expect,
-                }
-            })
-            .collect();
-        match spec.assembly {
+        let work = phase_work(p, spec.tasks, &mains, &runs, &droppable);
+        self.assemble(spec.assembly, &work, &outputs, on_event)?;
+        let chosen = Rc::new(Cell::new(None));
+        let mut gathering = Gathering::new(&outputs, &runs, passes.window, &chosen);
+        gathering.frames = planner.frames().len();
+        let droppable = (!droppable.is_empty()).then(|| Droppable {
+            chosen: chosen.clone(),
+            which: Box::new(move |t| droppable.contains(&t.id)),
+        });
+        let assembler = &mut self.assembler;
+        let took = run_phase(
+            self.cfg,
+            spec.jobs,
+            gathering.frames,
+            Phase {
+                notes: spec.notes,
+                droppable,
+                ..passes.phase(spec.name, work)
+            },
+            passes.dir(),
+            PhaseHandlers {
+                on_event,
+                done: &mut |task, output, ev| gathering.done(planner, assembler, task, output, ev),
+                failed: None,
+            },
+        )?;
+        planner.took(&took, POVRAY_STARTUP.as_secs_f64());
+        self.measured(planner, gathering, spec.nodes)?;
+        self.timed(spec.name, t0.elapsed().as_secs_f64());
+        self.finish(planner, spec.finish, on_event)
+    }
+
+    /// The assembler the phase's frames are written with, as `assembly` says: kept from the
+    /// phase before, new, or new over the reference frame the extents phase rendered.
+    fn assemble(
+        &mut self,
+        assembly: Assembly,
+        work: &[WorkTask],
+        outputs: &BTreeMap<usize, Output>,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        let p = self.p;
+        match assembly {
             Assembly::None | Assembly::Same => {}
             Assembly::New { frames, tasks } => {
                 self.assembler = Some(
@@ -306,114 +336,24 @@ impl Run<'_> {
                 self.assembler = Some(a);
             }
         }
-        let mut texts: BTreeMap<usize, String> = BTreeMap::new();
-        let mut reference_parts: Vec<(ImageFile, Window)> = Vec::new();
-        // The static scene's samples, by whether antialiased.
-        let mut sample_parts: BTreeMap<bool, Vec<(ImageFile, Window)>> = BTreeMap::new();
-        // Per node, its dark and bright images, window by window (same order for both).
-        let mut images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>> = BTreeMap::new();
-        // The estimate's low-resolution probes, and its renders of the static scene (by
-        // whether antialiased), which the choice waits for too.
-        let mut low: BTreeMap<Probe, ImageFile> = BTreeMap::new();
-        let mut low_samples: BTreeMap<bool, ImageFile> = BTreeMap::new();
-        let low_samples_expected = (outputs.values())
-            .filter(|o| matches!(o, Output::EstimateSamples { .. }))
-            .count();
-        let chosen = Rc::new(Cell::new(None));
-        let droppable = (!droppable.is_empty()).then(|| Droppable {
-            chosen: chosen.clone(),
-            which: Box::new(move |t| droppable.contains(&t.id)),
-        });
-        let window = passes.window;
-        let frames = planner.frames().len();
-        let assembler = &mut self.assembler;
-        let took = run_phase(
-            self.cfg,
-            spec.jobs,
-            frames,
-            Phase {
-                notes: spec.notes,
-                droppable,
-                ..passes.phase(spec.name, work)
-            },
-            passes.dir(),
-            PhaseHandlers {
-                on_event,
-                done: &mut |task, mut output, ev| match outputs[&task.id] {
-                    Output::Extents => {
-                        texts.insert(task.id, output.debug);
-                        Ok(())
-                    }
-                    Output::Reference => {
-                        planner.reference_traced(output.max_trace_level());
-                        let img = only_image(&mut output)?;
-                        reference_parts.push((img, task.window.expect("reference windows")));
-                        Ok(())
-                    }
-                    Output::Samples { antialiased } => {
-                        let img = only_image(&mut output)?;
-                        (sample_parts.entry(antialiased).or_default())
-                            .push((img, task.window.expect("sample windows")));
-                        Ok(())
-                    }
-                    Output::Probe { node, probe } => {
-                        let img = only_image(&mut output)?;
-                        images
-                            .entry((node, probe))
-                            .or_default()
-                            .push((task.window.unwrap_or(window), img));
-                        Ok(())
-                    }
-                    Output::ProbeRun { scene } => {
-                        // One image per frame, in the order of their names, as the run lists them.
-                        let files = std::mem::take(&mut output.images);
-                        if files.len() != runs[scene].len() {
-                            return Err(PassError::Output(format!(
-                                "a run of {} probes wrote {} images",
-                                runs[scene].len(),
-                                files.len()
-                            ))
-                            .into());
-                        }
-                        for (img, key) in files.into_iter().zip(&runs[scene]) {
-                            (images.entry(*key).or_default())
-                                .push((task.window.unwrap_or(window), img));
-                        }
-                        Ok(())
-                    }
-                    Output::Estimate { probe } => {
-                        planner.probe_done(task, output.cpu_seconds());
-                        low.insert(probe, only_image(&mut output)?);
-                        let samples_in = low_samples.len() == low_samples_expected;
-                        choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
-                    }
-                    Output::EstimateSamples { antialiased } => {
-                        planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
-                        low_samples.insert(antialiased, only_image(&mut output)?);
-                        if let (Some(centres), Some(finals)) =
-                            (low_samples.get(&false), low_samples.get(&true))
-                        {
-                            let (centres, finals) = (
-                                decode(centres).map_err(PassError::from)?,
-                                decode(finals).map_err(PassError::from)?,
-                            );
-                            planner.estimate_samples(centres.samples(), finals.samples());
-                        }
-                        let samples_in = low_samples.len() == low_samples_expected;
-                        choose_when_ready(planner, &low, samples_in, assembler, &chosen, frames, ev)
-                    }
-                    Output::Frames => {
-                        planner.frame_done(task, output.cpu_seconds());
-                        assembler
-                            .as_mut()
-                            .expect("the assembler of a phase of frames")
-                            .task_done(task, output, ev)
-                    }
-                },
-                failed: None,
-            },
-        )?;
-        planner.took(&took, POVRAY_STARTUP.as_secs_f64());
+        Ok(())
+    }
+
+    /// Hand what the phase's passes gathered to `planner`: the frames' extents, the reference
+    /// frame, the static scene's samples and each probe node's marks.
+    fn measured(
+        &mut self,
+        planner: &mut Planner,
+        gathering: Gathering,
+        nodes: usize,
+    ) -> Result<(), RenderError> {
+        let Gathering {
+            texts,
+            reference_parts,
+            mut sample_parts,
+            images,
+            ..
+        } = gathering;
         if !texts.is_empty() {
             let text: String = texts.values().map(String::as_str).collect();
             let extents = passes::parse_extents(&text).map_err(PassError::Extents)?;
@@ -429,9 +369,9 @@ impl Run<'_> {
             let (centres, finals) = (read_reference(centres)?, read_reference(finals)?);
             planner.samples(centres.samples(), finals.samples());
         }
-        if spec.nodes > 0 {
-            let o = &p.options;
-            let differences = (0..spec.nodes)
+        if nodes > 0 {
+            let o = &self.p.options;
+            let differences = (0..nodes)
                 .map(|ni| {
                     let dark = images.get(&(ni, Probe::Dark));
                     let bright = images.get(&(ni, Probe::Bright));
@@ -440,8 +380,12 @@ impl Run<'_> {
                 .collect::<Result<Vec<Mask>, RenderError>>()?;
             planner.marked(differences);
         }
-        let seconds = t0.elapsed().as_secs_f64();
-        match spec.name {
+        Ok(())
+    }
+
+    /// Record the phase `name`'s `seconds` for the incremental mode's statistics.
+    fn timed(&mut self, name: &str, seconds: f64) {
+        match name {
             "extents" => {
                 self.phase_seconds
                     .insert("extents, reference".into(), seconds);
@@ -454,7 +398,16 @@ impl Run<'_> {
                 self.phase_seconds.insert(name.into(), seconds);
             }
         }
-        match spec.finish {
+    }
+
+    /// What becomes of the phase's assembler once the phase is over, as `finish` says.
+    fn finish(
+        &mut self,
+        planner: &mut Planner,
+        finish: Finish,
+        on_event: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        match finish {
             Finish::Keep => {}
             Finish::Done => {
                 let a = self.assembler.as_mut().expect("a phase of frames");
@@ -494,6 +447,191 @@ impl Run<'_> {
             changed_pixels: a.changed.pixels,
             changed_blocks: a.changed.blocks,
         }
+    }
+}
+
+/// The pool's tasks for a phase's: each with its probe scene's main file (of `mains`) and what
+/// it must hand back (a probe run one image per entry of its `runs`).
+fn phase_work(
+    p: &Job,
+    tasks: Vec<crate::plan::phases::PhaseTask>,
+    mains: &[PathBuf],
+    runs: &[Vec<(usize, Probe)>],
+    droppable: &[usize],
+) -> Vec<WorkTask> {
+    (tasks.into_iter())
+        .map(|t| {
+            let expect = match t.output {
+                Output::Extents => Expect::DebugStream,
+                Output::Reference
+                | Output::Samples { .. }
+                | Output::Probe { .. }
+                | Output::Estimate { .. }
+                | Output::EstimateSamples { .. } => Expect::OneImage,
+                Output::ProbeRun { scene } => Expect::Images(runs[scene].len()),
+                Output::Frames => assemble::expect(p, &t.task),
+            };
+            let mut pass_args: Vec<String> = (t.scene)
+                .map(|k| format!("+I{}", mains[k].display()))
+                .into_iter()
+                .collect();
+            pass_args.extend(t.args);
+            WorkTask {
+                // Frames the choice may leave to the incremental mode yield the cores to
+                // the probes it is made from.
+                idle: droppable.contains(&t.task.id),
+                task: t.task,
+                pass_args,
+                expect,
+            }
+        })
+        .collect()
+}
+
+/// What a phase's passes hand back, gathered as their tasks finish, for the planner once the
+/// phase is over ([`Run::measured`]); `auto` chooses from the estimate's as soon as they are in.
+struct Gathering<'g> {
+    /// What each task hands back, by task id.
+    outputs: &'g BTreeMap<usize, Output>,
+    /// The probes of each run's frames, by scene.
+    runs: &'g [Vec<(usize, Probe)>],
+    window: Window,
+    /// The frames the planner renders.
+    frames: usize,
+    /// `auto`'s choice, for the phase's droppable tasks.
+    chosen: &'g Cell<Option<bool>>,
+    texts: BTreeMap<usize, String>,
+    reference_parts: Vec<(ImageFile, Window)>,
+    /// The static scene's samples, by whether antialiased.
+    sample_parts: BTreeMap<bool, Vec<(ImageFile, Window)>>,
+    /// Per node, its dark and bright images, window by window (same order for both).
+    images: BTreeMap<(usize, Probe), Vec<(Window, ImageFile)>>,
+    /// The estimate's low-resolution probes, and its renders of the static scene (by
+    /// whether antialiased), which the choice waits for too.
+    low: BTreeMap<Probe, ImageFile>,
+    low_samples: BTreeMap<bool, ImageFile>,
+    low_samples_expected: usize,
+}
+
+impl<'g> Gathering<'g> {
+    fn new(
+        outputs: &'g BTreeMap<usize, Output>,
+        runs: &'g [Vec<(usize, Probe)>],
+        window: Window,
+        chosen: &'g Cell<Option<bool>>,
+    ) -> Self {
+        Gathering {
+            outputs,
+            runs,
+            window,
+            frames: 0,
+            chosen,
+            texts: BTreeMap::new(),
+            reference_parts: Vec::new(),
+            sample_parts: BTreeMap::new(),
+            images: BTreeMap::new(),
+            low: BTreeMap::new(),
+            low_samples: BTreeMap::new(),
+            low_samples_expected: (outputs.values())
+                .filter(|o| matches!(o, Output::EstimateSamples { .. }))
+                .count(),
+        }
+    }
+
+    /// Keep what `task` handed back, by the output it was asked for; what the planner reads
+    /// as the tasks finish goes to it at once, a frame's windows to the `assembler`.
+    fn done(
+        &mut self,
+        planner: &mut Planner,
+        assembler: &mut Option<Assembler>,
+        task: &Task,
+        mut output: WorkOutput,
+        ev: &mut dyn FnMut(RenderEvent),
+    ) -> Result<(), RenderError> {
+        let (window, frames) = (self.window, self.frames);
+        match self.outputs[&task.id] {
+            Output::Extents => {
+                self.texts.insert(task.id, output.debug);
+                Ok(())
+            }
+            Output::Reference => {
+                planner.reference_traced(output.max_trace_level());
+                let img = only_image(&mut output)?;
+                (self.reference_parts).push((img, task.window.expect("reference windows")));
+                Ok(())
+            }
+            Output::Samples { antialiased } => {
+                let img = only_image(&mut output)?;
+                (self.sample_parts.entry(antialiased).or_default())
+                    .push((img, task.window.expect("sample windows")));
+                Ok(())
+            }
+            Output::Probe { node, probe } => {
+                let img = only_image(&mut output)?;
+                (self.images)
+                    .entry((node, probe))
+                    .or_default()
+                    .push((task.window.unwrap_or(window), img));
+                Ok(())
+            }
+            Output::ProbeRun { scene } => {
+                let runs = self.runs;
+                self.probe_run(task, &runs[scene], output)
+            }
+            Output::Estimate { probe } => {
+                planner.probe_done(task, output.cpu_seconds());
+                self.low.insert(probe, only_image(&mut output)?);
+                let samples_in = self.low_samples.len() == self.low_samples_expected;
+                let (low, chosen) = (&self.low, self.chosen);
+                choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
+            }
+            Output::EstimateSamples { antialiased } => {
+                planner.estimate_sample_done(task, output.cpu_seconds(), antialiased);
+                (self.low_samples).insert(antialiased, only_image(&mut output)?);
+                if let (Some(centres), Some(finals)) =
+                    (self.low_samples.get(&false), self.low_samples.get(&true))
+                {
+                    let (centres, finals) = (
+                        decode(centres).map_err(PassError::from)?,
+                        decode(finals).map_err(PassError::from)?,
+                    );
+                    planner.estimate_samples(centres.samples(), finals.samples());
+                }
+                let samples_in = self.low_samples.len() == self.low_samples_expected;
+                let (low, chosen) = (&self.low, self.chosen);
+                choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
+            }
+            Output::Frames => {
+                planner.frame_done(task, output.cpu_seconds());
+                assembler
+                    .as_mut()
+                    .expect("the assembler of a phase of frames")
+                    .task_done(task, output, ev)
+            }
+        }
+    }
+
+    /// Keep the images of a run of probes, one per frame of `run` (its node and probe).
+    fn probe_run(
+        &mut self,
+        task: &Task,
+        run: &[(usize, Probe)],
+        mut output: WorkOutput,
+    ) -> Result<(), RenderError> {
+        // One image per frame, in the order of their names, as the run lists them.
+        let files = std::mem::take(&mut output.images);
+        if files.len() != run.len() {
+            return Err(PassError::Output(format!(
+                "a run of {} probes wrote {} images",
+                run.len(),
+                files.len()
+            ))
+            .into());
+        }
+        for (img, key) in files.into_iter().zip(run) {
+            (self.images.entry(*key).or_default()).push((task.window.unwrap_or(self.window), img));
+        }
+        Ok(())
     }
 }
 

@@ -226,47 +226,15 @@ fn render_frames(
     };
     let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
     // Every phase runs at most as many POV-Ray processes as the machine has room for.
-    let capped;
-    // The incremental phases may start up to four processes per core by default.
-    let most = cfg
-        .jobs
-        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
-    let fit = match cfg.executor.sized_here() {
-        true => fit_workers(prepared, most)?,
-        false => (most, None),
-    };
-    let cfg = match fit {
-        (_, None) => cfg,
-        (cap, Some(why)) => {
-            on_event(RenderEvent::RunNote {
-                note: &PlanNote::FewerWorkers { why },
-            });
-            capped = RenderConfig {
-                worker_cap: Some(cap),
-                ..cfg.clone()
-            };
-            &capped
-        }
-    };
+    let capped = cap_to_machine(cfg, prepared, jobs, on_event)?;
+    let cfg = capped.as_ref().unwrap_or(cfg);
     let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
 
     // Continue_Trace without a `--resume` run's manifest: like stock, skip frames whose file
     // exists and is not empty.
     let resumed = recorder.as_ref().is_some_and(|r| r.borrow().resumes());
     if !resumed && o.continue_trace && o.output.to_file && !o.output.to_stdout {
-        frames.retain(|&f| {
-            let done = prepared
-                .final_path(Some(f))
-                .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() > 0));
-            if let Some(p) = &done {
-                on_event(RenderEvent::Skipped {
-                    frame: f,
-                    path: p,
-                    recorded: false,
-                });
-            }
-            done.is_none()
-        });
+        skip_existing(prepared, &mut frames, on_event);
     }
     // Every frame is there already.
     if (frames.is_empty() && !prepared.frames.is_empty()) || still_kept {
@@ -283,42 +251,20 @@ fn render_frames(
 
     // Where statements that may or may not run hold the scene to the in-order path, POV-Ray
     // is asked first whether they do.
-    let cleared;
     // Task ids are unique over every phase of the run: the progress display and the report
     // key tasks by id.
     let mut ids = TaskIds::default();
-    let prepared = match reach::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared {
-        Some(c) => {
-            cleared = c;
-            &cleared
-        }
-        None => prepared,
-    };
+    let cleared = reach::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared;
+    let prepared = cleared.as_ref().unwrap_or(prepared);
 
     // `auto` and the incremental mode: the planned phases, which may leave the frames (or
     // those they did not write) to complete rendering, and why.
-    let mut incremental_note = None;
     let mut written_before = 0;
-    let planned = match mode {
-        Mode::Auto | Mode::Incremental => match eligibility(prepared) {
-            Err(why) => {
-                incremental_note = Some(why);
-                None
-            }
-            Ok(_) if frames.is_empty() => {
-                incremental_note = Some("no frames left to render".into());
-                None
-            }
-            Ok(analysis) => match auto_declines(prepared, frames.len(), cfg.executor.cores()) {
-                Some(why) if mode == Mode::Auto => {
-                    incremental_note = Some(format!("auto: {why}"));
-                    None
-                }
-                _ => Some(analysis),
-            },
-        },
-        Mode::Single | Mode::Complete => None,
-    };
+    let (planned, mut incremental_note) =
+        match incremental_analysis(mode, prepared, &frames, cfg.executor.cores()) {
+            Ok(planned) => (planned, None),
+            Err(why) => (None, Some(why)),
+        };
     if let Some(analysis) = planned {
         let request = incremental::Request {
             mode,
@@ -350,6 +296,102 @@ fn render_frames(
         Mode::Single => Mode::Single,
         _ => Mode::Complete,
     };
+    let mut plan = plan_last(cfg, prepared, &frames, mode, jobs);
+    if let Some(why) = incremental_note {
+        plan.notes.insert(0, PlanNote::NotIncremental { why });
+    }
+    // After the ids of the phases before this one.
+    ids.renumber(&mut plan.tasks);
+
+    let last = LastPhase { mode, jobs, plan };
+    let frames_written = run_last(cfg, prepared, povray, &frames, last, on_event)? + written_before;
+    Ok(RenderSummary {
+        frames_written,
+        tasks: ids.used(),
+        jobs,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The configuration capped to the POV-Ray processes this machine has room for, announced,
+/// when that is fewer than any phase would start; None when it is not.
+fn cap_to_machine(
+    cfg: &RenderConfig,
+    prepared: &Job,
+    jobs: usize,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<Option<RenderConfig>, RenderError> {
+    // The incremental phases may start up to four processes per core by default.
+    let most = cfg
+        .jobs
+        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
+    let fit = match cfg.executor.sized_here() {
+        true => fit_workers(prepared, most)?,
+        false => (most, None),
+    };
+    match fit {
+        (_, None) => Ok(None),
+        (cap, Some(why)) => {
+            on_event(RenderEvent::RunNote {
+                note: &PlanNote::FewerWorkers { why },
+            });
+            Ok(Some(RenderConfig {
+                worker_cap: Some(cap),
+                ..cfg.clone()
+            }))
+        }
+    }
+}
+
+/// Stock's Continue_Trace: the frames whose file exists and is not empty are taken out of
+/// `frames` and reported as skipped.
+fn skip_existing(prepared: &Job, frames: &mut Vec<i64>, on_event: &mut dyn FnMut(RenderEvent)) {
+    frames.retain(|&f| {
+        let done = prepared
+            .final_path(Some(f))
+            .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() > 0));
+        if let Some(p) = &done {
+            on_event(RenderEvent::Skipped {
+                frame: f,
+                path: p,
+                recorded: false,
+            });
+        }
+        done.is_none()
+    });
+}
+
+/// The analysis the planned phases of `auto` and the incremental mode start from; None for
+/// the modes that plan no such phases, and why not where they would have.
+fn incremental_analysis(
+    mode: Mode,
+    prepared: &Job,
+    frames: &[i64],
+    cores: usize,
+) -> Result<Option<std::sync::Arc<crate::scene::analysis::Analysis>>, String> {
+    match mode {
+        Mode::Auto | Mode::Incremental => match eligibility(prepared) {
+            Err(why) => Err(why),
+            Ok(_) if frames.is_empty() => Err("no frames left to render".into()),
+            Ok(analysis) => match auto_declines(prepared, frames.len(), cores) {
+                Some(why) if mode == Mode::Auto => Err(format!("auto: {why}")),
+                _ => Ok(Some(analysis)),
+            },
+        },
+        Mode::Single | Mode::Complete => Ok(None),
+    }
+}
+
+/// The plan of the phase that renders the frames left: whole frames (halved at the end) or,
+/// for a still, the adaptive subdivision of its window.
+fn plan_last(
+    cfg: &RenderConfig,
+    prepared: &Job,
+    frames: &[i64],
+    mode: Mode,
+    jobs: usize,
+) -> plan::CompletePlan {
+    let o = &prepared.options;
     let split = if !prepared.window_invariant() {
         Err(format!(
             "not window-invariant: {}",
@@ -370,14 +412,14 @@ fn render_frames(
     // Over every machine the executor runs on (the worker ranks' under MPI).
     let capacity = cfg.executor.capacity(jobs);
     let input = plan::PlanInput {
-        frames: frames.clone(),
+        frames: frames.to_vec(),
         window,
         block_size: o.render_block_size,
         workers: capacity.workers,
         split,
         in_order,
     };
-    let mut plan = match mode {
+    match mode {
         // The paper's adaptive recursive subdivision, down to half an equal share.
         Mode::Single => plan::plan_single(
             &input,
@@ -389,13 +431,30 @@ fn render_frames(
             workers: capacity.workers.min(capacity.cores),
             ..input
         }),
-    };
-    if let Some(why) = incremental_note {
-        plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
-    // After the ids of the phases before this one.
-    ids.renumber(&mut plan.tasks);
+}
 
+/// The last phase of a run, complete or single-image: its mode, its processes at once and
+/// its plan (numbered after the phases before it).
+struct LastPhase {
+    mode: Mode,
+    jobs: usize,
+    plan: plan::CompletePlan,
+}
+
+/// Runs the last phase, each frame assembled and committed as soon as its parts are in; on
+/// a failure other than an interrupt, the frames it cannot vouch for are rolled back. The
+/// frames it wrote.
+fn run_last(
+    cfg: &RenderConfig,
+    prepared: &Job,
+    povray: &std::path::Path,
+    frames: &[i64],
+    last: LastPhase,
+    on_event: &mut dyn FnMut(RenderEvent),
+) -> Result<usize, RenderError> {
+    let LastPhase { mode, jobs, plan } = last;
+    let o = &prepared.options;
     let scratch = scratch_dir()?;
     // One thread per process (`run::worker_invocation`): more processes than cores fill the
     // cores instead.
@@ -422,7 +481,7 @@ fn render_frames(
         droppable: None,
     };
     let assembler = RefCell::new(
-        Assembler::new(prepared, &frames, &plan.tasks).writing(cfg.executor.writes_frames()),
+        Assembler::new(prepared, frames, &plan.tasks).writing(cfg.executor.writes_frames()),
     );
     let result = run_phase(
         cfg,
@@ -449,13 +508,7 @@ fn render_frames(
             return Err(e);
         }
     }
-    let frames_written = assembler.finish()? + written_before;
-    Ok(RenderSummary {
-        frames_written,
-        tasks: ids.used(),
-        jobs,
-        seconds: started.elapsed().as_secs_f64(),
-    })
+    assembler.finish()
 }
 
 /// This run's manifest, and under `--resume` (or `+C` where a `--resume` run left a manifest)
@@ -536,8 +589,33 @@ fn resume(
             ),
         });
     }
+    let mut m = next_manifest(cfg, earlier, job, resumes, &state_dir)?;
+    if resumes {
+        keep_recorded(p, &mut m, frames, still_kept, on_event);
+    }
+    let write = |e: std::io::Error| {
+        RenderError::Resume(format!(
+            "cannot write {}: {e}",
+            state_dir.join(manifest::MANIFEST).display()
+        ))
+    };
+    let recorder =
+        manifest::Recorder::new(state_dir.clone(), m, moved_aside, asked).map_err(write)?;
+    Ok(Some(recorder))
+}
+
+/// The manifest this run keeps: the earlier one's under a resume of an unchanged job, else a
+/// new one (the task results kept under the old one cleared); a changed job is refused under
+/// a resume, unless `--restart`.
+fn next_manifest(
+    cfg: &RenderConfig,
+    earlier: Option<manifest::Manifest>,
+    job: manifest::JobRecord,
+    resumes: bool,
+    state_dir: &std::path::Path,
+) -> Result<manifest::Manifest, RenderError> {
     let kept_results = state_dir.join(manifest::TASKS);
-    let mut m = match earlier {
+    Ok(match earlier {
         Some(m) if resumes => {
             let changed = job.changes_since(&m.job);
             match (changed.is_empty(), cfg.resume) {
@@ -565,19 +643,7 @@ fn resume(
             cache::clear(&kept_results);
             manifest::Manifest::new(job, resumes)
         }
-    };
-    if resumes {
-        keep_recorded(p, &mut m, frames, still_kept, on_event);
-    }
-    let write = |e: std::io::Error| {
-        RenderError::Resume(format!(
-            "cannot write {}: {e}",
-            state_dir.join(manifest::MANIFEST).display()
-        ))
-    };
-    let recorder =
-        manifest::Recorder::new(state_dir.clone(), m, moved_aside, asked).map_err(write)?;
-    Ok(Some(recorder))
+    })
 }
 
 /// The frames (or the still's image) `m` recorded whose files are unchanged, taken out of

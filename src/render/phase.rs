@@ -105,15 +105,7 @@ pub(super) fn run_phase(
     let tasks: Vec<Task> = phase.tasks.iter().map(|w| w.task.clone()).collect();
     on_event(RenderEvent::Planned {
         phase: phase.name,
-        mode: match phase.name {
-            // `auto`'s estimate has not chosen yet.
-            "estimate" => Mode::Auto,
-            // Before the mode is chosen.
-            "reach" => cfg.mode,
-            "complete" => Mode::Complete,
-            "single" => Mode::Single,
-            _ => Mode::Incremental,
-        },
+        mode: phase_mode(cfg, phase.name),
         frames,
         tasks: &tasks,
         // The POV-Ray processes the executor runs at once for it (over every worker rank).
@@ -149,30 +141,10 @@ pub(super) fn run_phase(
             })));
         }
     };
-    // (task, start, end, succeeded) of every attempt, for the cost model.
-    let mut starts: BTreeMap<(usize, usize), f64> = BTreeMap::new();
-    let mut spans: Vec<(usize, f64, f64, bool)> = Vec::new();
+    let mut attempts = Attempts::default();
     for event in pool.events.iter() {
         on_event(RenderEvent::Pool(&event));
-        match &event {
-            Event::Started {
-                task, worker, at, ..
-            } => {
-                starts.insert((*task, *worker), *at);
-            }
-            Event::Succeeded {
-                task, worker, at, ..
-            }
-            | Event::Failed {
-                task, worker, at, ..
-            } => {
-                let ok = matches!(event, Event::Succeeded { .. });
-                if let Some(start) = starts.remove(&(*task, *worker)) {
-                    spans.push((*task, start, *at, ok));
-                }
-            }
-            _ => {}
-        }
+        attempts.observe(&event);
         match event {
             // After a failure at frame k, tasks of frames before k still count.
             Event::Succeeded { task, output, .. }
@@ -215,5 +187,51 @@ pub(super) fn run_phase(
     if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
-    error.map_or(Ok(core_seconds(&spans, cfg.executor.cores())), Err)
+    error.map_or(Ok(core_seconds(&attempts.spans, cfg.executor.cores())), Err)
+}
+
+/// The mode a phase's `Planned` event names, by the phase's name.
+fn phase_mode(cfg: &RenderConfig, name: &str) -> Mode {
+    match name {
+        // `auto`'s estimate has not chosen yet.
+        "estimate" => Mode::Auto,
+        // Before the mode is chosen.
+        "reach" => cfg.mode,
+        "complete" => Mode::Complete,
+        "single" => Mode::Single,
+        _ => Mode::Incremental,
+    }
+}
+
+/// The span of every attempt, from the pool's events, for the cost model.
+#[derive(Default)]
+struct Attempts {
+    /// When each running attempt, by (task, worker), started.
+    starts: BTreeMap<(usize, usize), f64>,
+    /// (task, start, end, succeeded) of every attempt that ended.
+    spans: Vec<(usize, f64, f64, bool)>,
+}
+
+impl Attempts {
+    fn observe(&mut self, event: &Event) {
+        match event {
+            Event::Started {
+                task, worker, at, ..
+            } => {
+                self.starts.insert((*task, *worker), *at);
+            }
+            Event::Succeeded {
+                task, worker, at, ..
+            }
+            | Event::Failed {
+                task, worker, at, ..
+            } => {
+                let ok = matches!(event, Event::Succeeded { .. });
+                if let Some(start) = self.starts.remove(&(*task, *worker)) {
+                    self.spans.push((*task, start, *at, ok));
+                }
+            }
+            _ => {}
+        }
+    }
 }
