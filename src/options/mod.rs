@@ -511,17 +511,7 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
     let ini_files = parser.ini_files;
     let st = parser.store;
 
-    for (attr, switch, why) in REFUSED_STRINGS {
-        if st.str(attr).is_some_and(|v| !v.trim().is_empty()) {
-            let how = st.origin.get(attr).cloned().unwrap_or_default();
-            return Err(refused(&format!("{attr} ({switch}): {how}"), why));
-        }
-    }
-    for (attr, switch, why) in REFUSED_FLAGS {
-        if st.bool(attr) == Some(true) {
-            return Err(refused(&format!("{attr} ({switch})"), why));
-        }
-    }
+    refuse_unsupported(&st)?;
 
     let input = st.str("Input_File_Name").ok_or(OptionsError::NoInput)?;
     if input == "-" || input == "stdin" {
@@ -565,52 +555,13 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
         });
     }
 
-    let enabled = st.bool("Antialias").unwrap_or(false);
-    let jitter_amount = f64::from(st.float("Jitter_Amount").unwrap_or(1.0).clamp(0.0, 1.0));
-    let jitter = st.bool("Jitter").unwrap_or(true) && jitter_amount > 0.0;
-    let antialias = Antialias {
-        enabled,
-        method: st.int("Sampling_Method").unwrap_or(1).clamp(0, 3) as u8,
-        threshold: f64::from(
-            st.float("Antialias_Threshold")
-                .unwrap_or(0.3)
-                .clamp(0.0, 1.0),
-        ),
-        depth: st.int("Antialias_Depth").unwrap_or(3).clamp(1, 9) as u32,
-        jitter,
-        jitter_amount: if jitter { jitter_amount } else { 0.0 },
-        gamma: f64::from(st.float("Antialias_Gamma").unwrap_or(2.5)),
-    };
+    let antialias = antialias(&st);
 
     let animation = animation(&st);
 
-    let file_type = st
-        .str("Output_File_Type")
-        .and_then(|c| parser::file_type_code(c.as_bytes()[0]))
-        .unwrap_or(FileType::Png);
-    let bits = st.int("Bits_Per_Color").unwrap_or(8).clamp(5, 16) as u8;
-    let output = Output {
-        to_file: st.bool("Output_To_File").unwrap_or(true),
-        to_stdout: matches!(file_name.as_deref(), Some("-" | "stdout")),
-        file_type,
-        bit_depth: if file_type == FileType::Jpeg { 8 } else { bits },
-        alpha: st.bool("Output_Alpha").unwrap_or(false),
-        file_name,
-        grayscale: st.bool("Grayscale_Output").unwrap_or(false),
-        compression: st.int("Compression"),
-    };
+    let output = output(&st, file_name);
 
-    let mut library_paths: Vec<PathBuf> = Vec::new();
-    let mut all = st.library_paths.clone();
-    if ini.is_none() {
-        all.push(DEFAULT_LIBRARY_PATH.into());
-    }
-    for p in all {
-        let p = PathBuf::from(p);
-        if !library_paths.contains(&p) {
-            library_paths.push(p);
-        }
-    }
+    let library_paths = library_paths(&st, ini.is_none());
 
     Ok(Options {
         args: args.to_vec(),
@@ -638,6 +589,78 @@ pub fn resolve(args: &[String], env: &Environment) -> Result<Options, OptionsErr
         version: st.float("Version"),
         ini_files,
     })
+}
+
+/// Refuse the options pipov cannot honour when they are set.
+fn refuse_unsupported(st: &parser::Store) -> Result<(), OptionsError> {
+    for (attr, switch, why) in REFUSED_STRINGS {
+        if st.str(attr).is_some_and(|v| !v.trim().is_empty()) {
+            let how = st.origin.get(attr).cloned().unwrap_or_default();
+            return Err(refused(&format!("{attr} ({switch}): {how}"), why));
+        }
+    }
+    for (attr, switch, why) in REFUSED_FLAGS {
+        if st.bool(attr) == Some(true) {
+            return Err(refused(&format!("{attr} ({switch})"), why));
+        }
+    }
+    Ok(())
+}
+
+/// The antialiasing options, clamped as POV-Ray clamps them.
+fn antialias(st: &parser::Store) -> Antialias {
+    let enabled = st.bool("Antialias").unwrap_or(false);
+    let jitter_amount = f64::from(st.float("Jitter_Amount").unwrap_or(1.0).clamp(0.0, 1.0));
+    let jitter = st.bool("Jitter").unwrap_or(true) && jitter_amount > 0.0;
+    Antialias {
+        enabled,
+        method: st.int("Sampling_Method").unwrap_or(1).clamp(0, 3) as u8,
+        threshold: f64::from(
+            st.float("Antialias_Threshold")
+                .unwrap_or(0.3)
+                .clamp(0.0, 1.0),
+        ),
+        depth: st.int("Antialias_Depth").unwrap_or(3).clamp(1, 9) as u32,
+        jitter,
+        jitter_amount: if jitter { jitter_amount } else { 0.0 },
+        gamma: f64::from(st.float("Antialias_Gamma").unwrap_or(2.5)),
+    }
+}
+
+/// The output options; `file_name`: `Output_File_Name`, unless empty.
+fn output(st: &parser::Store, file_name: Option<String>) -> Output {
+    let file_type = st
+        .str("Output_File_Type")
+        .and_then(|c| parser::file_type_code(c.as_bytes()[0]))
+        .unwrap_or(FileType::Png);
+    let bits = st.int("Bits_Per_Color").unwrap_or(8).clamp(5, 16) as u8;
+    Output {
+        to_file: st.bool("Output_To_File").unwrap_or(true),
+        to_stdout: matches!(file_name.as_deref(), Some("-" | "stdout")),
+        file_type,
+        bit_depth: if file_type == FileType::Jpeg { 8 } else { bits },
+        alpha: st.bool("Output_Alpha").unwrap_or(false),
+        file_name,
+        grayscale: st.bool("Grayscale_Output").unwrap_or(false),
+        compression: st.int("Compression"),
+    }
+}
+
+/// The library paths in order, each once; POV-Ray's default last when no `povray.ini` is
+/// read (`no_ini`).
+fn library_paths(st: &parser::Store, no_ini: bool) -> Vec<PathBuf> {
+    let mut library_paths: Vec<PathBuf> = Vec::new();
+    let mut all = st.library_paths.clone();
+    if no_ini {
+        all.push(DEFAULT_LIBRARY_PATH.into());
+    }
+    for p in all {
+        let p = PathBuf::from(p);
+        if !library_paths.contains(&p) {
+            library_paths.push(p);
+        }
+    }
+    library_paths
 }
 
 /// The render window, as POV-Ray computes it (`View::StartRender`, and the same formula in the

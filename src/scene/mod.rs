@@ -109,20 +109,7 @@ fn scan_model(model: &SceneModel, declared: &[String]) -> SceneFacts {
         .map(|(f, src)| scan_tokens(src, &src.path, &fold::dead_branches(src, f, &bindings)))
         .collect();
     let target = |f: usize, k: usize| model.include(f, k);
-    // A file runs only if an include of it can run: from the input and the header, through
-    // includes outside the branches that never run.
-    let mut live: Vec<bool> = model.files().iter().map(|f| f.root).collect();
-    let mut todo: Vec<usize> = (0..live.len()).filter(|&f| live[f]).collect();
-    while let Some(f) = todo.pop() {
-        for ((_, _, k), _) in &scans[f].includes {
-            if let Some(&model::Target::File(g)) = target(f, *k)
-                && !live[g]
-            {
-                live[g] = true;
-                todo.push(g);
-            }
-        }
-    }
+    let live = live_files(model, &scans);
     for (finding, f, k) in model.unreadable_includes() {
         match scans[f].dead_at(k) {
             Some(why) if live[f] => facts.unreached.push(finding.with(why)),
@@ -181,36 +168,66 @@ fn scan_model(model: &SceneModel, declared: &[String]) -> SceneFacts {
     // What sits in the body of a macro that cannot run, or in a declaration the scene never
     // uses, cannot take effect.
     let reached = reachable_names(&mentions, &macros);
-    let mut keep = |v: Vec<Tagged<Finding>>, value: bool| -> Vec<Finding> {
-        let mut kept = Vec::new();
-        for (f, ctx) in v {
-            let needs = if value {
-                ctx.for_value()
-            } else {
-                ctx.for_running()
-            };
-            match needs {
-                Some(u) if !reached.contains(u) => {
-                    let why = if ctx.declaration.as_ref() == Some(u) {
-                        format!("in the declaration of {u}, which the scene never uses")
-                    } else {
-                        format!("in macro {u}, which the scene never invokes")
-                    };
-                    facts.unreached.push(f.with(&why));
-                }
-                _ => kept.push(f),
-            }
-        }
-        kept
-    };
-    let nwi = keep(not_window_invariant, true);
-    let writes = keep(writes_files, false);
-    let unresolved = keep(unresolved, false);
+    let unreached = &mut facts.unreached;
+    let nwi = keep_reached(not_window_invariant, true, &reached, unreached);
+    let writes = keep_reached(writes_files, false, &reached, unreached);
+    let unresolved = keep_reached(unresolved, false, &reached, unreached);
     facts.not_window_invariant = nwi;
     facts.writes_files = writes;
     // After a missing header and the includes that cannot be read.
     facts.unresolved_includes.extend(unresolved);
     facts
+}
+
+/// Which of the model's files run (of `scans`, by index): a file runs only if an include of it
+/// can run, from the input and the header, through includes outside the branches that never
+/// run.
+fn live_files(model: &SceneModel, scans: &[FileScan]) -> Vec<bool> {
+    let target = |f: usize, k: usize| model.include(f, k);
+    let mut live: Vec<bool> = model.files().iter().map(|f| f.root).collect();
+    let mut todo: Vec<usize> = (0..live.len()).filter(|&f| live[f]).collect();
+    while let Some(f) = todo.pop() {
+        for ((_, _, k), _) in &scans[f].includes {
+            if let Some(&model::Target::File(g)) = target(f, *k)
+                && !live[g]
+            {
+                live[g] = true;
+                todo.push(g);
+            }
+        }
+    }
+    live
+}
+
+/// The findings of `v` that can take effect (`value`: as a declared value, else as a
+/// statement that runs, by the names the scene `reached`); the others go to `unreached`,
+/// saying why.
+fn keep_reached(
+    v: Vec<Tagged<Finding>>,
+    value: bool,
+    reached: &HashSet<String>,
+    unreached: &mut Vec<Finding>,
+) -> Vec<Finding> {
+    let mut kept = Vec::new();
+    for (f, ctx) in v {
+        let needs = if value {
+            ctx.for_value()
+        } else {
+            ctx.for_running()
+        };
+        match needs {
+            Some(u) if !reached.contains(u) => {
+                let why = if ctx.declaration.as_ref() == Some(u) {
+                    format!("in the declaration of {u}, which the scene never uses")
+                } else {
+                    format!("in macro {u}, which the scene never invokes")
+                };
+                unreached.push(f.with(&why));
+            }
+            _ => kept.push(f),
+        }
+    }
+    kept
 }
 
 fn not_live(path: &Path) -> String {
@@ -381,6 +398,46 @@ fn closing_brace(tokens: &[Tok], open: usize) -> Option<usize> {
 }
 
 impl FileScan {
+    /// An empty scan of a file of `tokens` tokens, `dead` its branches that never run.
+    fn new(tokens: usize, dead: &[fold::Dead]) -> FileScan {
+        let mut dead_at = vec![None; tokens];
+        for (w, d) in dead.iter().enumerate() {
+            for k in d.toks.clone() {
+                // Nested: the outer branch says why.
+                dead_at[k].get_or_insert(w);
+            }
+        }
+        FileScan {
+            not_window_invariant: Vec::new(),
+            writes_files: Vec::new(),
+            includes: Vec::new(),
+            dead: Vec::new(),
+            dead_includes: Vec::new(),
+            dead_at,
+            dead_why: dead.iter().map(|d| d.why.clone()).collect(),
+            mentions: HashSet::new(),
+            macros: HashSet::new(),
+        }
+    }
+
+    /// Blocks that do not pair up in this file: where a macro body ends is not known, so
+    /// every finding and mention counts as outside every macro and declaration.
+    fn forget_contexts(&mut self) {
+        let clear = |v: &mut Vec<Tagged<Finding>>| {
+            v.iter_mut().for_each(|(_, c)| *c = Ctx::default());
+        };
+        clear(&mut self.not_window_invariant);
+        clear(&mut self.writes_files);
+        self.includes
+            .iter_mut()
+            .for_each(|(_, c)| *c = Ctx::default());
+        self.mentions = self
+            .mentions
+            .drain()
+            .map(|(w, _)| (w, Ctx::default()))
+            .collect();
+    }
+
     /// Why token `k` never runs, if it never does.
     fn dead_at(&self, k: usize) -> Option<&str> {
         let w = (*self.dead_at.get(k)?)?;
@@ -392,24 +449,7 @@ impl FileScan {
 /// run) is kept apart.
 fn scan_tokens(src: &SourceFile, file: &Path, dead: &[fold::Dead]) -> FileScan {
     let tokens = &src.toks[..];
-    let mut dead_at = vec![None; tokens.len()];
-    for (w, d) in dead.iter().enumerate() {
-        for k in d.toks.clone() {
-            // Nested: the outer branch says why.
-            dead_at[k].get_or_insert(w);
-        }
-    }
-    let mut scan = FileScan {
-        not_window_invariant: Vec::new(),
-        writes_files: Vec::new(),
-        includes: Vec::new(),
-        dead: Vec::new(),
-        dead_includes: Vec::new(),
-        dead_at,
-        dead_why: dead.iter().map(|d| d.why.clone()).collect(),
-        mentions: HashSet::new(),
-        macros: HashSet::new(),
-    };
+    let mut scan = FileScan::new(tokens.len(), dead);
     let place = |t: &Tok| Place {
         file: file.to_path_buf(),
         line: t.line,
@@ -469,59 +509,20 @@ fn scan_tokens(src: &SourceFile, file: &Path, dead: &[fold::Dead]) -> FileScan {
             }
             _ => {}
         }
-        // (finding, whether it is a feature rather than a file write)
-        let found: Option<(Finding, bool)> = match (&t.kind, t.text.as_str()) {
-            (Tk::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => Some((
-                Finding {
-                    what: w.into(),
-                    place: place(t),
-                },
-                true,
-            )),
-            (Tk::Word, "save_file") => Some((
-                Finding {
-                    what: "save_file".into(),
-                    place: place(t),
-                },
-                false,
-            )),
-            (Tk::Directive, "fopen") => {
-                // #fopen IDENT "name" read|write|append: the mode ends the statement.
-                tokens[i + 1..]
-                    .iter()
-                    .take(32)
-                    .find(|t| {
-                        t.kind == Tk::Word && matches!(t.text.as_str(), "read" | "write" | "append")
-                    })
-                    .map(|t| t.text.clone())
-                    .filter(|m| m != "read")
-                    .map(|mode| {
-                        let what = format!("#fopen ... {mode}");
-                        (
-                            Finding {
-                                what,
-                                place: place(t),
-                            },
-                            false,
-                        )
-                    })
-            }
-            (Tk::Directive, "include") => {
-                let name = match tokens.get(i + 1) {
-                    Some(n) if n.kind == Tk::Str => {
-                        // A literal only when the statement does not go on with `concat` etc.
-                        Some(n.text.clone())
-                    }
-                    _ => None,
-                };
-                match &dead_why {
-                    Some(why) => scan.dead_includes.push((name, place(t), i, why.clone())),
-                    None => scan.includes.push(((name, place(t), i), ctx.clone())),
+        if t.kind == Tk::Directive && t.text == "include" {
+            let name = match tokens.get(i + 1) {
+                Some(n) if n.kind == Tk::Str => {
+                    // A literal only when the statement does not go on with `concat` etc.
+                    Some(n.text.clone())
                 }
-                None
+                _ => None,
+            };
+            match &dead_why {
+                Some(why) => scan.dead_includes.push((name, place(t), i, why.clone())),
+                None => scan.includes.push(((name, place(t), i), ctx.clone())),
             }
-            _ => None,
-        };
+        }
+        let found = found_at(tokens, i, &place);
         match (found, dead_why) {
             (Some((f, _)), Some(why)) => scan.dead.push(f.with(&why)),
             (Some((f, true)), None) => scan.not_window_invariant.push((f, ctx)),
@@ -530,23 +531,48 @@ fn scan_tokens(src: &SourceFile, file: &Path, dead: &[fold::Dead]) -> FileScan {
         }
     }
     if !balanced || !blocks.is_empty() {
-        // Blocks that do not pair up in this file: where a macro body ends is not known, so
-        // every finding and mention counts as outside every macro and declaration.
-        let clear = |v: &mut Vec<Tagged<Finding>>| {
-            v.iter_mut().for_each(|(_, c)| *c = Ctx::default());
-        };
-        clear(&mut scan.not_window_invariant);
-        clear(&mut scan.writes_files);
-        scan.includes
-            .iter_mut()
-            .for_each(|(_, c)| *c = Ctx::default());
-        scan.mentions = scan
-            .mentions
-            .drain()
-            .map(|(w, _)| (w, Ctx::default()))
-            .collect();
+        scan.forget_contexts();
     }
     scan
+}
+
+/// What token `i` finds (`place`: where a token sits): a feature that breaks window
+/// invariance (true) or a statement that writes a file (false).
+fn found_at(tokens: &[Tok], i: usize, place: &dyn Fn(&Tok) -> Place) -> Option<(Finding, bool)> {
+    let t = &tokens[i];
+    match (&t.kind, t.text.as_str()) {
+        (Tk::Word, w) if NOT_WINDOW_INVARIANT.contains(&w) => Some((
+            Finding {
+                what: w.into(),
+                place: place(t),
+            },
+            true,
+        )),
+        (Tk::Word, "save_file") => Some((
+            Finding {
+                what: "save_file".into(),
+                place: place(t),
+            },
+            false,
+        )),
+        (Tk::Directive, "fopen") => {
+            // #fopen IDENT "name" read|write|append: the mode ends the statement.
+            tokens[i + 1..]
+                .iter()
+                .take(32)
+                .find(|t| {
+                    t.kind == Tk::Word && matches!(t.text.as_str(), "read" | "write" | "append")
+                })
+                .map(|t| t.text.clone())
+                .filter(|m| m != "read")
+                .map(|mode| {
+                    let what = format!("#fopen ... {mode}");
+                    let place = place(t);
+                    (Finding { what, place }, false)
+                })
+        }
+        _ => None,
+    }
 }
 
 /// The names that can take effect: those mentioned outside every macro body and declaration,

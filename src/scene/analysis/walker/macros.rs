@@ -122,17 +122,7 @@ impl Walker<'_> {
         let close = src.close_of(i + 1);
         let place = src.place(i);
         let args = Self::split_args(src, i + 2..close.min(src.toks.len()));
-        let mut arg_whys = Vec::new();
-        let mut any_arg: Option<Why> = None;
-        for a in &args {
-            let mut af = Found::default();
-            self.run(f, a.start, a.end, &ctx.expr(), &mut af);
-            if any_arg.is_none() {
-                any_arg = af.why.clone();
-            }
-            arg_whys.push(af.why.clone());
-            found.merge(af);
-        }
+        let (arg_whys, any_arg) = self.walk_args(f, &args, ctx, found);
         if m.light {
             found.light = true;
         }
@@ -163,24 +153,7 @@ impl Walker<'_> {
             }
             return close + 1;
         }
-        let params: Vec<Option<Why>> = m
-            .params
-            .iter()
-            .enumerate()
-            .map(|(k, _)| {
-                let w = if args.len() == m.params.len() {
-                    arg_whys[k].clone()
-                } else {
-                    any_arg.clone()
-                };
-                w.map(|w| {
-                    why(format!(
-                        "parameter of {name} bound at {place} to an argument that {}",
-                        w.text
-                    ))
-                })
-            })
-            .collect();
+        let params = Self::param_whys(&m, &name, &place, args.len(), &arg_whys, &any_arg);
         let body_ctx = Ctx {
             dynamic: ctx
                 .dynamic
@@ -200,16 +173,7 @@ impl Walker<'_> {
             state: self.state_hash(),
         };
         if let Some(memo) = self.memo.get(&key).cloned() {
-            for (n, w) in memo.added {
-                self.state.insert(n, w);
-            }
-            for n in &memo.removed {
-                self.state.remove(n);
-            }
-            for n in &memo.logged {
-                self.log(n);
-            }
-            found.merge(memo.found);
+            self.replay(memo, found);
             return close + 1;
         }
         let before = self.state.clone();
@@ -224,23 +188,7 @@ impl Walker<'_> {
         self.macro_stack.pop();
         self.pop_scope();
         let logged = self.assign_log.pop().unwrap_or_default();
-        let mut result = Found::default();
-        if let Some(w) = body.why.clone().or(body_ctx.dynamic.clone()) {
-            let text = format!(
-                "uses macro {name}, dynamic when called at {place}: {}",
-                w.text
-            );
-            if !self.dynamic_macros.iter().any(|(n, _)| *n == name) {
-                self.dynamic_macros.push((name.clone(), w.clone()));
-            }
-            let body_why = why(format!(
-                "in macro {name}, which is dynamic when called at {place}: {}",
-                w.text
-            ));
-            self.mark_body(&m, &body_why);
-            result.note(why(text), None);
-        }
-        result.merge(body);
+        let result = self.call_found(&m, &name, &place, body, body_ctx.dynamic.clone());
         let memo = Memo {
             added: self
                 .state
@@ -259,6 +207,102 @@ impl Walker<'_> {
         self.memo.insert(key, memo);
         found.merge(result);
         close + 1
+    }
+
+    /// Walk each argument of a call, what it finds merged into `found`; what makes each
+    /// argument dynamic, and the first that is.
+    fn walk_args(
+        &mut self,
+        f: usize,
+        args: &[Range<usize>],
+        ctx: &Ctx,
+        found: &mut Found,
+    ) -> (Vec<Option<Why>>, Option<Why>) {
+        let mut arg_whys = Vec::new();
+        let mut any_arg: Option<Why> = None;
+        for a in args {
+            let mut af = Found::default();
+            self.run(f, a.start, a.end, &ctx.expr(), &mut af);
+            if any_arg.is_none() {
+                any_arg = af.why.clone();
+            }
+            arg_whys.push(af.why.clone());
+            found.merge(af);
+        }
+        (arg_whys, any_arg)
+    }
+
+    /// What makes each parameter of `m` dynamic in the call of `name` at `place`: its own
+    /// argument, or any argument when the call has not one argument per parameter.
+    fn param_whys(
+        m: &Macro,
+        name: &str,
+        place: &str,
+        args: usize,
+        arg_whys: &[Option<Why>],
+        any_arg: &Option<Why>,
+    ) -> Vec<Option<Why>> {
+        m.params
+            .iter()
+            .enumerate()
+            .map(|(k, _)| {
+                let w = if args == m.params.len() {
+                    arg_whys[k].clone()
+                } else {
+                    any_arg.clone()
+                };
+                w.map(|w| {
+                    why(format!(
+                        "parameter of {name} bound at {place} to an argument that {}",
+                        w.text
+                    ))
+                })
+            })
+            .collect()
+    }
+
+    /// Replay what the walk of the same call in the same state did.
+    fn replay(&mut self, memo: Memo, found: &mut Found) {
+        for (n, w) in memo.added {
+            self.state.insert(n, w);
+        }
+        for n in &memo.removed {
+            self.state.remove(n);
+        }
+        for n in &memo.logged {
+            self.log(n);
+        }
+        found.merge(memo.found);
+    }
+
+    /// What the call of `name` at `place` finds, from its body's walk and what else makes it
+    /// `dynamic`: a dynamic call makes the macro dynamic, and every statement of its body.
+    fn call_found(
+        &mut self,
+        m: &Macro,
+        name: &str,
+        place: &str,
+        body: Found,
+        dynamic: Option<Why>,
+    ) -> Found {
+        let mut result = Found::default();
+        if let Some(w) = body.why.clone().or(dynamic) {
+            let text = format!(
+                "uses macro {name}, dynamic when called at {place}: {}",
+                w.text
+            );
+            if !self.dynamic_macros.iter().any(|(n, _)| *n == name) {
+                self.dynamic_macros.push((name.to_string(), w.clone()));
+            }
+            let body_why = why(format!(
+                "in macro {name}, which is dynamic when called at {place}: {}",
+                w.text
+            ));
+            self.mark_body(m, &body_why);
+            result.note(why(text), None);
+        }
+        result.merge(body);
+        result
     }
 
     pub(super) fn state_hash(&self) -> u64 {
