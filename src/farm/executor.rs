@@ -213,27 +213,51 @@ fn mismatch(stage: &Stage, derived: &[WorkTask], user_args: &[String]) -> Option
         .map(|(a, _)| format!("task {}", a.task.id))
 }
 
+/// What the farm's directory holds for the tasks of a stage.
+struct StageResults {
+    /// The whole results, by task id.
+    loaded: BTreeMap<usize, Loaded>,
+    /// The tasks left to run, each with why its result cannot be used, if it has one.
+    left: Vec<(usize, Option<String>)>,
+    /// The tasks whose results are another job's (`binding` names this one), with why.
+    foreign: Vec<(usize, String)>,
+}
+
+/// The results in the farm's `dir` of the `derived` tasks.
+fn load_results(dir: &std::path::Path, binding: &str, derived: &[WorkTask]) -> StageResults {
+    let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
+    let mut left: Vec<(usize, Option<String>)> = Vec::new();
+    let mut foreign: Vec<(usize, String)> = Vec::new();
+    for w in derived {
+        let id = w.task.id;
+        match results::load(&results::result_dir(dir, id), w, binding) {
+            Ok(Some(l)) => {
+                loaded.insert(id, l);
+            }
+            Ok(None) => left.push((id, None)),
+            Err(u @ Unusable::Foreign { .. }) => {
+                foreign.push((id, u.to_string()));
+                left.push((id, Some(u.to_string())));
+            }
+            Err(Unusable::Bad(why)) => left.push((id, Some(why))),
+        }
+    }
+    StageResults {
+        loaded,
+        left,
+        foreign,
+    }
+}
+
 impl Executor for Farm {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool {
         let scratch = config.scratch.to_string_lossy().into_owned();
         let derived: Vec<WorkTask> = tasks.iter().map(|w| scratch_named(w, &scratch)).collect();
-        let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
-        let mut left: Vec<(usize, Option<String>)> = Vec::new();
-        let mut foreign: Vec<(usize, String)> = Vec::new();
-        for w in &derived {
-            let id = w.task.id;
-            match results::load(&results::result_dir(&self.dir, id), w, &self.binding) {
-                Ok(Some(l)) => {
-                    loaded.insert(id, l);
-                }
-                Ok(None) => left.push((id, None)),
-                Err(u @ Unusable::Foreign { .. }) => {
-                    foreign.push((id, u.to_string()));
-                    left.push((id, Some(u.to_string())));
-                }
-                Err(Unusable::Bad(why)) => left.push((id, Some(why))),
-            }
-        }
+        let StageResults {
+            loaded,
+            left,
+            foreign,
+        } = load_results(&self.dir, &self.binding, &derived);
         let mut plan = self.plan.lock().expect("not poisoned");
         let first = derived[0].task.id;
         let known = (plan.stages.iter()).find(|s| s.tasks.iter().any(|t| t.task.id == first));

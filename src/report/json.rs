@@ -225,27 +225,7 @@ impl ReportBuilder {
                 r.mode = Some(*mode);
                 r.jobs = Some(*jobs);
                 r.notes.extend(notes.iter().cloned());
-                r.tasks.extend(tasks.iter().map(|t| {
-                    TaskRecord {
-                        id: t.id,
-                        phase: phase.to_string(),
-                        kind: if t.window.is_some() {
-                            "window"
-                        } else {
-                            "frames"
-                        }
-                        .into(),
-                        frames: t.frames,
-                        window: t.window,
-                        weight: t.weight,
-                        worker: None,
-                        start: None,
-                        seconds: None,
-                        exit_status: TaskStatus::Pending,
-                        retries: 0,
-                        attempts: Vec::new(),
-                    }
-                }));
+                r.tasks.extend(tasks.iter().map(|t| planned_task(phase, t)));
             }
             RenderEvent::Pool(Event::Started {
                 task,
@@ -297,23 +277,7 @@ impl ReportBuilder {
                 ..
             }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
-                    t.seconds = Some(*seconds);
-                    let cancelled = *failure == crate::run::Failure::Cancelled;
-                    if !will_retry {
-                        t.exit_status = match cancelled {
-                            true => TaskStatus::Cancelled,
-                            false => TaskStatus::Failed,
-                        };
-                    }
-                    if let Some(a) = t.attempts.last_mut() {
-                        a.seconds = Some(*seconds);
-                        a.result_bytes = Some(output_bytes(output));
-                        a.status = match cancelled {
-                            true => AttemptStatus::Cancelled,
-                            false => AttemptStatus::Failed,
-                        };
-                        a.failure = Some(failure.to_string());
-                    }
+                    record_failure(t, *seconds, failure, *will_retry, output);
                 }
             }
             RenderEvent::FrameWritten { frame, path } => r.frames.push(FrameRecord {
@@ -420,6 +384,56 @@ fn per_worker(tasks: &[TaskRecord], here: &str) -> (Vec<WorkerRecord>, Vec<HostR
 }
 
 /// The bytes of an attempt's output, as an MPI worker sends them (images, then the text).
+/// A task of a phase as planned, not started yet.
+fn planned_task(phase: &str, t: &crate::plan::Task) -> TaskRecord {
+    TaskRecord {
+        id: t.id,
+        phase: phase.to_string(),
+        kind: if t.window.is_some() {
+            "window"
+        } else {
+            "frames"
+        }
+        .into(),
+        frames: t.frames,
+        window: t.window,
+        weight: t.weight,
+        worker: None,
+        start: None,
+        seconds: None,
+        exit_status: TaskStatus::Pending,
+        retries: 0,
+        attempts: Vec::new(),
+    }
+}
+
+/// A failed attempt of `t`, after `seconds`: the task's status too unless it will be retried.
+fn record_failure(
+    t: &mut TaskRecord,
+    seconds: f64,
+    failure: &crate::run::Failure,
+    will_retry: bool,
+    output: &crate::run::WorkOutput,
+) {
+    t.seconds = Some(seconds);
+    let cancelled = *failure == crate::run::Failure::Cancelled;
+    if !will_retry {
+        t.exit_status = match cancelled {
+            true => TaskStatus::Cancelled,
+            false => TaskStatus::Failed,
+        };
+    }
+    if let Some(a) = t.attempts.last_mut() {
+        a.seconds = Some(seconds);
+        a.result_bytes = Some(output_bytes(output));
+        a.status = match cancelled {
+            true => AttemptStatus::Cancelled,
+            false => AttemptStatus::Failed,
+        };
+        a.failure = Some(failure.to_string());
+    }
+}
+
 fn output_bytes(o: &crate::run::WorkOutput) -> u64 {
     let images: usize = o.images.iter().map(|i| i.bytes.len()).sum();
     (images + o.debug.len() + o.warnings.len() + o.stderr.len()) as u64
@@ -589,8 +603,9 @@ mod tests {
 
     /// Statuses and the incremental figures are typed, serialise to the strings and object of
     /// docs/report-schema.json, and a report of a run with each of them validates against it.
-    #[test]
-    fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
+    /// The report of a run of three tasks that succeeded, failed and were cancelled, with
+    /// `stats` for its incremental figures.
+    fn three_tasks_report(stats: &IncrementalStats) -> RunReport {
         use crate::job::Mode;
         use crate::plan::Task;
         use crate::run::Failure;
@@ -646,16 +661,20 @@ mod tests {
         let why = "garbled".to_string();
         b.event(&RenderEvent::Pool(&failed(1, Failure::BadOutput { why })));
         b.event(&RenderEvent::Pool(&failed(2, Failure::Cancelled)));
+        b.event(&RenderEvent::Incremental { stats });
+        b.finish(Outcome::Failed, Some("frame 2: garbled".into()))
+            .clone()
+    }
+
+    #[test]
+    fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
         let stats = IncrementalStats {
             frames: 3,
             pixels_per_frame: 12,
             phase_seconds: [("windows".to_string(), 0.5)].into(),
             ..Default::default()
         };
-        b.event(&RenderEvent::Incremental { stats: &stats });
-        let report = b
-            .finish(Outcome::Failed, Some("frame 2: garbled".into()))
-            .clone();
+        let report = three_tasks_report(&stats);
         assert_eq!(
             report
                 .tasks

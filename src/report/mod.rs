@@ -60,6 +60,38 @@ pub fn incremental_line(s: &IncrementalStats) -> String {
     )
 }
 
+/// What a planner's note says to the user.
+fn note_line(n: &PlanNote) -> String {
+    match n {
+        PlanNote::InOrder { why } => {
+            format!("rendering the frames in order on one worker: {why}")
+        }
+        PlanNote::WholeFrames { why } => format!("rendering whole frames only: {why}"),
+        PlanNote::NotIncremental { why } => {
+            format!("rendering completely, not incrementally: {why}")
+        }
+        PlanNote::Auto { why } => format!("rendering incrementally: {why}"),
+        PlanNote::Approximate { marks, why } => format!(
+            "marking with `{marks}`, an approximation: frames may differ from \
+             stock's where it misses {why}"
+        ),
+        PlanNote::Probes { why } => format!("exact marks: {why}"),
+        PlanNote::Paths { why } => format!("exact marks, paths: {why}"),
+        PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => why.clone(),
+    }
+}
+
+/// The progress bar shown on a terminal.
+fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(BAR_STEPS), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}%  {msg}").expect("a valid template"),
+    );
+    // Redraw between events, so that the last message shows.
+    bar.enable_steady_tick(Duration::from_millis(250));
+    bar
+}
+
 /// One line for a planned phase, with the number of workers that will actually run: the pool
 /// starts no more workers than it has tasks.
 pub fn plan_line(frames: usize, tasks: usize, phase: &str, jobs: usize, mode: Mode) -> String {
@@ -153,42 +185,10 @@ impl Reporter {
                     self.say(&plan_line(*frames, tasks.len(), phase, *jobs, *mode));
                 }
                 for n in notes.iter() {
-                    match n {
-                        PlanNote::InOrder { why } => self.say(&format!(
-                            "rendering the frames in order on one worker: {why}"
-                        )),
-                        PlanNote::WholeFrames { why } => {
-                            self.say(&format!("rendering whole frames only: {why}"))
-                        }
-                        PlanNote::NotIncremental { why } => {
-                            self.say(&format!("rendering completely, not incrementally: {why}"))
-                        }
-                        PlanNote::Auto { why } => {
-                            self.say(&format!("rendering incrementally: {why}"))
-                        }
-                        PlanNote::Approximate { marks, why } => self.say(&format!(
-                            "marking with `{marks}`, an approximation: frames may differ from \
-                             stock's where it misses {why}"
-                        )),
-                        PlanNote::Probes { why } => self.say(&format!("exact marks: {why}")),
-                        PlanNote::Paths { why } => self.say(&format!("exact marks, paths: {why}")),
-                        PlanNote::FewerWorkers { why } | PlanNote::Reach { why, .. } => {
-                            self.say(why)
-                        }
-                    }
+                    self.say(&note_line(n));
                 }
                 if self.bar.is_none() && !self.quiet && std::io::stderr().is_terminal() {
-                    let bar = ProgressBar::with_draw_target(
-                        Some(BAR_STEPS),
-                        ProgressDrawTarget::stderr(),
-                    );
-                    bar.set_style(
-                        ProgressStyle::with_template("{bar:30} {percent:>3}%  {msg}")
-                            .expect("a valid template"),
-                    );
-                    // Redraw between events, so that the last message shows.
-                    bar.enable_steady_tick(Duration::from_millis(250));
-                    self.bar = Some(bar);
+                    self.bar = Some(progress_bar());
                 }
             }
             RenderEvent::Skipped {

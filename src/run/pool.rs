@@ -204,26 +204,16 @@ async fn run_pool(
             let (kill_tx, kill_rx) = oneshot::channel();
             kills.insert((id, worker), kill_tx);
             running_tasks.insert((id, worker), work.task.clone());
-            let attempt_at = attempter.attempt(Attempt {
-                work: work.clone(),
+            let next = Attempt {
+                work,
                 number: attempt,
                 worker,
                 dir,
                 invocation,
                 timeout: config.task_timeout,
                 kill: kill_rx,
-            });
-            running.spawn(async move {
-                let started = Instant::now();
-                let done = attempt_at.await;
-                AttemptResult {
-                    work,
-                    worker,
-                    attempt,
-                    seconds: started.elapsed().as_secs_f64(),
-                    done,
-                }
-            });
+            };
+            spawn_attempt(&mut running, &*attempter, next);
         }
         if running.is_empty() && agenda.is_empty() {
             return PoolOutcome::Finished;
@@ -241,60 +231,10 @@ async fn run_pool(
                 kills.remove(&(id, done.worker));
                 running_tasks.remove(&(id, done.worker));
                 free.push(done.worker);
-                let output = done.done.output;
-                match done.done.result {
-                    Ok(()) => send(Event::Succeeded {
-                        task: id,
-                        worker: done.worker,
-                        attempt: done.attempt,
-                        at: t0.elapsed().as_secs_f64(),
-                        seconds: done.seconds,
-                        output,
-                    }),
-                    Err(failure) => {
-                        let will_retry = failure.retryable() && done.attempt < config.max_attempts;
-                        if will_retry {
-                            // Retry next: it was among the largest when it started.
-                            agenda.push_front((done.work, done.attempt + 1));
-                        }
-                        send(Event::Failed {
-                            task: id,
-                            worker: done.worker,
-                            attempt: done.attempt,
-                            at: t0.elapsed().as_secs_f64(),
-                            seconds: done.seconds,
-                            failure,
-                            will_retry,
-                            output,
-                        });
-                    }
-                }
+                send(ended(done, t0, config.max_attempts, &mut agenda));
             }
             msg = control.recv(), if control_open => {
-                match msg {
-                    Some(Control::Cancel(pred)) => {
-                        agenda.retain(|(t, _)| !pred(&t.task));
-                        let doomed: Vec<(usize, usize)> = running_tasks
-                            .iter()
-                            .filter(|(_, t)| pred(t))
-                            .map(|(k, _)| *k)
-                            .collect();
-                        for key in doomed {
-                            if let Some(kill) = kills.remove(&key) {
-                                let _ = kill.send(());
-                            }
-                        }
-                    }
-                    Some(Control::Drop(pred)) => {
-                        agenda.retain(|(t, attempt)| *attempt > 1 || !pred(&t.task));
-                    }
-                    Some(Control::Unidle(pred)) => {
-                        for (t, _) in agenda.iter_mut().filter(|(t, _)| pred(&t.task)) {
-                            t.idle = false;
-                        }
-                    }
-                    None => control_open = false,
-                }
+                control_open = apply_control(msg, &mut agenda, &running_tasks, &mut kills);
             }
             _ = recv_signal(&mut sigint) => {
                 stop_all(&mut running, &mut kills).await;
@@ -308,6 +248,101 @@ async fn run_pool(
             }
         }
     }
+}
+
+/// Start `attempt` with the attempter, timed, among the `running` attempts.
+fn spawn_attempt(
+    running: &mut JoinSet<AttemptResult>,
+    attempter: &dyn Attempter,
+    attempt: Attempt,
+) {
+    let (work, worker, number) = (attempt.work.clone(), attempt.worker, attempt.number);
+    let attempt_at = attempter.attempt(attempt);
+    running.spawn(async move {
+        let started = Instant::now();
+        let done = attempt_at.await;
+        AttemptResult {
+            work,
+            worker,
+            attempt: number,
+            seconds: started.elapsed().as_secs_f64(),
+            done,
+        }
+    });
+}
+
+/// The event of an attempt that ended (`at` counted from `t0`); a failure worth another
+/// attempt puts its task back at the front of the `agenda` first.
+fn ended(
+    done: AttemptResult,
+    t0: Instant,
+    max_attempts: u32,
+    agenda: &mut VecDeque<(WorkTask, u32)>,
+) -> Event {
+    let id = done.work.task.id;
+    let output = done.done.output;
+    match done.done.result {
+        Ok(()) => Event::Succeeded {
+            task: id,
+            worker: done.worker,
+            attempt: done.attempt,
+            at: t0.elapsed().as_secs_f64(),
+            seconds: done.seconds,
+            output,
+        },
+        Err(failure) => {
+            let will_retry = failure.retryable() && done.attempt < max_attempts;
+            if will_retry {
+                // Retry next: it was among the largest when it started.
+                agenda.push_front((done.work, done.attempt + 1));
+            }
+            Event::Failed {
+                task: id,
+                worker: done.worker,
+                attempt: done.attempt,
+                at: t0.elapsed().as_secs_f64(),
+                seconds: done.seconds,
+                failure,
+                will_retry,
+                output,
+            }
+        }
+    }
+}
+
+/// Apply the consumer's request `msg` to the `agenda` and the running attempts; false once the
+/// consumer has hung up.
+fn apply_control(
+    msg: Option<Control>,
+    agenda: &mut VecDeque<(WorkTask, u32)>,
+    running_tasks: &HashMap<(usize, usize), Task>,
+    kills: &mut HashMap<(usize, usize), oneshot::Sender<()>>,
+) -> bool {
+    match msg {
+        Some(Control::Cancel(pred)) => {
+            agenda.retain(|(t, _)| !pred(&t.task));
+            let doomed: Vec<(usize, usize)> = running_tasks
+                .iter()
+                .filter(|(_, t)| pred(t))
+                .map(|(k, _)| *k)
+                .collect();
+            for key in doomed {
+                if let Some(kill) = kills.remove(&key) {
+                    let _ = kill.send(());
+                }
+            }
+        }
+        Some(Control::Drop(pred)) => {
+            agenda.retain(|(t, attempt)| *attempt > 1 || !pred(&t.task));
+        }
+        Some(Control::Unidle(pred)) => {
+            for (t, _) in agenda.iter_mut().filter(|(t, _)| pred(&t.task)) {
+                t.idle = false;
+            }
+        }
+        None => return false,
+    }
+    true
 }
 
 async fn sleep_until(at: Option<tokio::time::Instant>) {

@@ -254,55 +254,14 @@ pub fn measure(
             cfg.step
         ),
     });
-    let static_arg = format!("+I{}", static_main.display());
-    let work: Vec<WorkTask> = tasks
-        .iter()
-        .map(|t| WorkTask {
-            task: t.clone(),
-            pass_args: match t.id == reference.id {
-                true => vec![static_arg.clone()],
-                false => Vec::new(),
-            },
-            expect: Expect::OneImage,
-            idle: false,
-        })
-        .collect();
+    let work = whole_frames_work(&tasks, reference.id, &static_main);
     let mut cpu: BTreeMap<usize, f64> = BTreeMap::new();
-    let mut images: BTreeMap<usize, ImageFile> = BTreeMap::new();
-    run_tasks(
-        cfg.executor.as_ref(),
-        work,
-        cfg.jobs,
-        &worker,
-        &s.join("frames"),
-        on_event,
-        &mut |t, mut out| {
-            cpu.insert(t.id, trace_cpu(&out, &describe(t))?);
-            match out.images.len() {
-                1 => images.insert(t.id, out.images.remove(0)),
-                n => return Err(output(t, format!("expected exactly one image, found {n}"))),
-            };
-            Ok(())
-        },
-    )?;
+    let images = render_whole(cfg, work, &worker, &s.join("frames"), on_event, &mut cpu)?;
     let decode = |f: &ImageFile| FrameImage::from_bytes(&f.bytes, Path::new(&f.name));
     let reference_image = decode(&images[&reference.id])?;
     let (width, height) = (reference_image.width(), reference_image.height());
 
-    // Each changed block of each measured frame, alone.
-    let mut block_tasks = Vec::new();
-    for t in &tasks[1..] {
-        let frame: FrameImage = decode(&images[&t.id])?;
-        let mask = Mask::from_difference(&frame, &reference_image)?;
-        for w in changed_windows(&mask, width, height) {
-            block_tasks.push(Task {
-                id: ids.next_id(),
-                frames: t.frames,
-                window: Some(w),
-                weight: w.pixels(),
-            });
-        }
-    }
+    let block_tasks = changed_blocks(&tasks[1..], &images, &reference_image, &mut ids)?;
     drop(reference_image);
     on_event(RenderEvent::Note {
         text: &format!(
@@ -342,6 +301,80 @@ pub fn measure(
             blocks: blocks_cpu,
         },
     ))
+}
+
+/// The tasks of the whole frames: the reference frame's (`reference`) renders the static
+/// scene `static_main`, the measured frames' the scene itself.
+fn whole_frames_work(tasks: &[Task], reference: usize, static_main: &Path) -> Vec<WorkTask> {
+    let static_arg = format!("+I{}", static_main.display());
+    tasks
+        .iter()
+        .map(|t| WorkTask {
+            task: t.clone(),
+            pass_args: match t.id == reference {
+                true => vec![static_arg.clone()],
+                false => Vec::new(),
+            },
+            expect: Expect::OneImage,
+            idle: false,
+        })
+        .collect()
+}
+
+/// Render the whole frames of `work`, each to exactly one image, each task's trace CPU seconds
+/// kept in `cpu`; the images, by task id.
+fn render_whole(
+    cfg: &BoundConfig,
+    work: Vec<WorkTask>,
+    worker: &WorkerArgs,
+    scratch: &Path,
+    on_event: &mut dyn FnMut(RenderEvent),
+    cpu: &mut BTreeMap<usize, f64>,
+) -> Result<BTreeMap<usize, ImageFile>, BoundError> {
+    let mut images: BTreeMap<usize, ImageFile> = BTreeMap::new();
+    run_tasks(
+        cfg.executor.as_ref(),
+        work,
+        cfg.jobs,
+        worker,
+        scratch,
+        on_event,
+        &mut |t, mut out| {
+            cpu.insert(t.id, trace_cpu(&out, &describe(t))?);
+            match out.images.len() {
+                1 => images.insert(t.id, out.images.remove(0)),
+                n => return Err(output(t, format!("expected exactly one image, found {n}"))),
+            };
+            Ok(())
+        },
+    )?;
+    Ok(images)
+}
+
+/// Each changed block of each measured frame (`frames`, their `images` by task id) against
+/// the `reference`, as a task of its own, numbered by `ids`.
+fn changed_blocks(
+    frames: &[Task],
+    images: &BTreeMap<usize, ImageFile>,
+    reference: &FrameImage,
+    ids: &mut TaskIds,
+) -> Result<Vec<Task>, BoundError> {
+    let decode = |f: &ImageFile| FrameImage::from_bytes(&f.bytes, Path::new(&f.name));
+    let (width, height) = (reference.width(), reference.height());
+    let mut block_tasks = Vec::new();
+    for t in frames {
+        let frame: FrameImage = decode(&images[&t.id])?;
+        let mask = Mask::from_difference(&frame, reference)?;
+        for w in changed_windows(&mask, width, height) {
+            block_tasks.push(Task {
+                id: ids.next_id(),
+                frames: t.frames,
+                window: Some(w),
+                weight: w.pixels(),
+            });
+        }
+    }
+    Ok(block_tasks)
 }
 
 /// A task in words, for errors.

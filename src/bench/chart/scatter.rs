@@ -29,14 +29,10 @@ impl Box {
     }
 }
 
-pub(super) fn speed_accuracy<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    r: &BenchReport,
-) -> DrawResult<DB> {
-    let axis = ErrorAxis::for_errors(r.contenders.iter().map(|c| c.error.differing_share));
-    let xmax = r.contenders.iter().map(|c| c.speedup).fold(1.0, f64::max) * 1.25;
+/// The panel's title: the frames, their size, the rounds and the cores measured.
+fn caption(r: &BenchReport) -> String {
     let frames = r.frames.len();
-    let caption = format!(
+    format!(
         "Speed against accuracy: {} frame{} {}x{}, {} round{}, {} cores",
         frames,
         if frames == 1 { "" } else { "s" },
@@ -45,9 +41,17 @@ pub(super) fn speed_accuracy<DB: DrawingBackend>(
         r.rounds,
         if r.rounds == 1 { "" } else { "s" },
         r.cores
-    );
+    )
+}
+
+pub(super) fn speed_accuracy<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    r: &BenchReport,
+) -> DrawResult<DB> {
+    let axis = ErrorAxis::for_errors(r.contenders.iter().map(|c| c.error.differing_share));
+    let xmax = r.contenders.iter().map(|c| c.speedup).fold(1.0, f64::max) * 1.25;
     let mut chart = ChartBuilder::on(area)
-        .caption(caption, font(26))
+        .caption(caption(r), font(26))
         .margin(16)
         .x_label_area_size(50)
         .y_label_area_size(90)
