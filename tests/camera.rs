@@ -53,6 +53,13 @@ const fn case(
 }
 
 fn cases() -> Vec<Case> {
+    let mut cases = setting_cases();
+    cases.extend(written_cases());
+    cases
+}
+
+/// The camera's settings, one or two at a time.
+fn setting_cases() -> Vec<Case> {
     vec![
         case(
             "defaults",
@@ -113,6 +120,13 @@ fn cases() -> Vec<Case> {
             [-1.0, -1.0, -1.0],
             [0.5, 0.0, 1.0],
         ),
+    ]
+}
+
+/// Cameras as real scenes write them: through identifiers, transformed, out of order, with
+/// degenerate vectors, and boxes behind the camera or past the image's edge.
+fn written_cases() -> Vec<Case> {
+    vec![
         case(
             "declared identifiers",
             "#declare CamLoc = <-2, 3, -7>;\n#declare Target = <0.5, 0, 0>;\n\

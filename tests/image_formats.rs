@@ -255,6 +255,67 @@ fn check(label: &str, ext: &str, stock: &Path, made: &Path) -> Vec<String> {
     problems
 }
 
+/// The wide Targa frames, composited by rows and by columns, against the stock frame; what
+/// is wrong.
+fn check_wide_rle(dir: &Path, wide: &Renders) -> Vec<String> {
+    let mut problems = Vec::new();
+    let out = dir.join("wide_rle_rows.tga");
+    composite(
+        &wide.top,
+        &[
+            (
+                wide.top.clone(),
+                Rect {
+                    x0: 0,
+                    y0: 0,
+                    x1: 320,
+                    y1: 32,
+                },
+            ),
+            (
+                wide.bottom.clone(),
+                Rect {
+                    x0: 0,
+                    y0: 32,
+                    x1: 320,
+                    y1: 40,
+                },
+            ),
+        ],
+        &out,
+    )
+    .unwrap();
+    problems.extend(check("wide RLE rows", "tga", &wide.full, &out));
+    let out = dir.join("wide_rle_cols.tga");
+    composite(
+        &wide.left,
+        &[
+            (
+                wide.left.clone(),
+                Rect {
+                    x0: 0,
+                    y0: 0,
+                    x1: 32,
+                    y1: 40,
+                },
+            ),
+            (
+                wide.right.clone(),
+                Rect {
+                    x0: 32,
+                    y0: 0,
+                    x1: 320,
+                    y1: 40,
+                },
+            ),
+        ],
+        &out,
+    )
+    .unwrap();
+    problems.extend(check("wide RLE cols", "tga", &wide.full, &out));
+    problems
+}
+
 #[test]
 fn partial_renders_composite_to_the_stock_frame_in_every_format() {
     let tmp = tempfile::tempdir().unwrap();
@@ -321,60 +382,7 @@ fn partial_renders_composite_to_the_stock_frame_in_every_format() {
         }
     }
 
-    let out = tmp.path().join("wide_rle_rows.tga");
-    composite(
-        &wide.top,
-        &[
-            (
-                wide.top.clone(),
-                Rect {
-                    x0: 0,
-                    y0: 0,
-                    x1: 320,
-                    y1: 32,
-                },
-            ),
-            (
-                wide.bottom.clone(),
-                Rect {
-                    x0: 0,
-                    y0: 32,
-                    x1: 320,
-                    y1: 40,
-                },
-            ),
-        ],
-        &out,
-    )
-    .unwrap();
-    problems.extend(check("wide RLE rows", "tga", &wide.full, &out));
-    let out = tmp.path().join("wide_rle_cols.tga");
-    composite(
-        &wide.left,
-        &[
-            (
-                wide.left.clone(),
-                Rect {
-                    x0: 0,
-                    y0: 0,
-                    x1: 32,
-                    y1: 40,
-                },
-            ),
-            (
-                wide.right.clone(),
-                Rect {
-                    x0: 32,
-                    y0: 0,
-                    x1: 320,
-                    y1: 40,
-                },
-            ),
-        ],
-        &out,
-    )
-    .unwrap();
-    problems.extend(check("wide RLE cols", "tga", &wide.full, &out));
+    problems.extend(check_wide_rle(tmp.path(), &wide));
 
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
@@ -402,20 +410,9 @@ fn edit_png(bytes: &[u8], mut edit: impl FnMut(&[u8], &[u8]) -> Option<Vec<u8>>)
     out
 }
 
-#[test]
-fn compare_detects_changed_pixels_and_chunks() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path();
-    let mut batch = Batch::new(dir);
-    let png = batch.render("full.png", (WIDTH, HEIGHT), &["+FN8"]);
-    let png16 = batch.render("full16.png", (WIDTH, HEIGHT), &["+FN16"]);
-    let tga = batch.render("full.tga", (WIDTH, HEIGHT), &["+FC"]);
-    let jpeg = batch.render("full.jpg", (WIDTH, HEIGHT), &["+FJ"]);
-    let jpeg_top = batch.render("top.jpg", (WIDTH, HEIGHT), &["+FJ", "+SR1", "+ER32"]);
-    batch.wait();
-
-    // One changed sample.
-    for (stock, name) in [(&png, "changed.png"), (&tga, "changed.tga")] {
+/// One changed sample of the PNG and Targa frames is found, and measured.
+fn assert_one_changed_sample_found(dir: &Path, png: &Path, tga: &Path) {
+    for (stock, name) in [(png, "changed.png"), (tga, "changed.tga")] {
         let mut frame = read_frame(stock).unwrap();
         let px = frame.samples_mut().unwrap().pixel_mut(10, 20);
         px[1] = if px[1] >= 128 { px[1] - 7 } else { px[1] + 7 };
@@ -431,9 +428,11 @@ fn compare_detects_changed_pixels_and_chunks() {
         assert!(c.chunk_differences.is_empty(), "{name}: {c:?}");
         assert_eq!(compare(stock, stock).unwrap().psnr, None);
     }
+}
 
-    // Chunks: a missing one, a changed one, and the two that always differ.
-    let bytes = std::fs::read(&png).unwrap();
+/// PNG chunks: a missing one, a changed one, and the two that always differ.
+fn assert_png_chunks_compared(dir: &Path, png: &Path) {
+    let bytes = std::fs::read(png).unwrap();
     let write = |name: &str, data: Vec<u8>| {
         let path = dir.join(name);
         std::fs::write(&path, data).unwrap();
@@ -443,7 +442,7 @@ fn compare_detects_changed_pixels_and_chunks() {
         "no_sbit.png",
         edit_png(&bytes, |k, d| (k != b"sBIT").then(|| d.to_vec())),
     );
-    let c = compare(&png, &no_sbit).unwrap();
+    let c = compare(png, &no_sbit).unwrap();
     assert_eq!(c.differing_pixels, 0);
     assert_eq!(
         c.chunk_differences,
@@ -460,7 +459,7 @@ fn compare_detects_changed_pixels_and_chunks() {
             })
         }),
     );
-    let c = compare(&png, &other_software).unwrap();
+    let c = compare(png, &other_software).unwrap();
     assert_eq!(c.chunk_differences, vec!["chunk tEXt(Software) differs"]);
 
     let other_date = write(
@@ -483,8 +482,24 @@ fn compare_detects_changed_pixels_and_chunks() {
             })
         }),
     );
-    let c = compare(&png, &other_date).unwrap();
+    let c = compare(png, &other_date).unwrap();
     assert!(c.chunk_differences.is_empty(), "{c:?}");
+}
+
+#[test]
+fn compare_detects_changed_pixels_and_chunks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let mut batch = Batch::new(dir);
+    let png = batch.render("full.png", (WIDTH, HEIGHT), &["+FN8"]);
+    let png16 = batch.render("full16.png", (WIDTH, HEIGHT), &["+FN16"]);
+    let tga = batch.render("full.tga", (WIDTH, HEIGHT), &["+FC"]);
+    let jpeg = batch.render("full.jpg", (WIDTH, HEIGHT), &["+FJ"]);
+    let jpeg_top = batch.render("top.jpg", (WIDTH, HEIGHT), &["+FJ", "+SR1", "+ER32"]);
+    batch.wait();
+
+    assert_one_changed_sample_found(dir, &png, &tga);
+    assert_png_chunks_compared(dir, &png);
 
     // Bit depth: reported, samples compared on the 16-bit scale, compositing refused.
     let c = compare(&png, &png16).unwrap();
@@ -500,6 +515,11 @@ fn compare_detects_changed_pixels_and_chunks() {
     ));
 
     // A changed Targa extension field.
+    let write = |name: &str, data: Vec<u8>| {
+        let path = dir.join(name);
+        std::fs::write(&path, data).unwrap();
+        path
+    };
     let mut tga_bytes = std::fs::read(&tga).unwrap();
     let footer = tga_bytes.len() - 26;
     let ext_at = u32::from_le_bytes(tga_bytes[footer..footer + 4].try_into().unwrap()) as usize;

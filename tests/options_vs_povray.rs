@@ -409,6 +409,47 @@ fn split_output(v: &str) -> (String, String) {
     (v.to_string(), String::new())
 }
 
+/// The antialiasing settings as POV-Ray's option summary shows them.
+fn antialias_line(o: &Options) -> String {
+    let aa = &o.antialias;
+    if !aa.enabled {
+        "Off".to_string()
+    } else {
+        let jitter = if aa.jitter {
+            format!("{:.2}", aa.jitter_amount)
+        } else {
+            "Off".into()
+        };
+        format!(
+            "On  (Method {}, Threshold {:.3}, Depth {}, Jitter {jitter}, Gamma {:.2})",
+            aa.method, aa.threshold, aa.depth, aa.gamma
+        )
+    }
+}
+
+/// The output's format as POV-Ray's option summary shows it after the file name.
+fn format_line(o: &Options) -> String {
+    let out = &o.output;
+    let alpha = if out.alpha { " with alpha" } else { "" };
+    let t = type_name(out.file_type);
+    if out.file_type == FileType::Jpeg {
+        let q = out
+            .compression
+            .filter(|q| *q > 1)
+            .unwrap_or(85)
+            .clamp(0, 100);
+        format!(
+            "{} bpp, quality {q}%{alpha} {t}",
+            8 * if out.alpha { 4 } else { 3 }
+        )
+    } else if out.grayscale {
+        format!("grayscale{alpha} {t}")
+    } else {
+        let bpp = u32::from(out.bit_depth) * if out.alpha { 4 } else { 3 };
+        format!("{bpp} bpp{alpha} {t}")
+    }
+}
+
 fn compare(c: &Case, o: &Options, seen: &Seen) -> Vec<String> {
     let mut bad = Vec::new();
     let mut check = |what: &str, pov: String, ours: String| {
@@ -439,24 +480,10 @@ fn compare(c: &Case, o: &Options, seen: &Seen) -> Vec<String> {
             .collect::<Vec<_>>()
             .join(":"),
     );
-    let aa = &o.antialias;
-    let ours_aa = if !aa.enabled {
-        "Off".to_string()
-    } else {
-        let jitter = if aa.jitter {
-            format!("{:.2}", aa.jitter_amount)
-        } else {
-            "Off".into()
-        };
-        format!(
-            "On  (Method {}, Threshold {:.3}, Depth {}, Jitter {jitter}, Gamma {:.2})",
-            aa.method, aa.threshold, aa.depth, aa.gamma
-        )
-    };
     check(
         "antialiasing",
         seen.antialias.clone().unwrap_or_default(),
-        ours_aa,
+        antialias_line(o),
     );
 
     // frames and clocks, from the scene's own #debug line
@@ -509,26 +536,7 @@ fn compare(c: &Case, o: &Options, seen: &Seen) -> Vec<String> {
                     .unwrap_or_default()
             };
             check(&format!("output name #{i}"), name, ours_name);
-            let out = &o.output;
-            let alpha = if out.alpha { " with alpha" } else { "" };
-            let t = type_name(out.file_type);
-            let ours_rest = if out.file_type == FileType::Jpeg {
-                let q = out
-                    .compression
-                    .filter(|q| *q > 1)
-                    .unwrap_or(85)
-                    .clamp(0, 100);
-                format!(
-                    "{} bpp, quality {q}%{alpha} {t}",
-                    8 * if out.alpha { 4 } else { 3 }
-                )
-            } else if out.grayscale {
-                format!("grayscale{alpha} {t}")
-            } else {
-                let bpp = u32::from(out.bit_depth) * if out.alpha { 4 } else { 3 };
-                format!("{bpp} bpp{alpha} {t}")
-            };
-            check(&format!("output format #{i}"), rest, ours_rest);
+            check(&format!("output format #{i}"), rest, format_line(o));
         }
     }
     let _ = c;

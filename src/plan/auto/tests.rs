@@ -258,15 +258,8 @@ fn where_supersampling_is_predicted_the_estimate_renders_the_static_scene_small(
     assert_eq!(planner.low_sampled.centre_cpu.units, 64 * 64);
 }
 
-#[test]
-fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
-    let (anim, auto) = input(50, 256, 256);
-    let frames = anim.frames.clone();
-    let mut id = counter();
-    let mut planner = AutoPlanner::new(&anim, &auto, None, &mut id);
-
-    // The first phase: the extents runs, then the bands, into an assembler of every frame.
-    let first = run(planner.next(&mut id));
+/// The first phase: the extents runs, then the bands, into an assembler of every frame.
+fn assert_first_phase(planner: &AutoPlanner, first: &PhaseSpec, frames: &[i64]) {
     assert_eq!((first.name, first.jobs), ("estimate", 8 + 2 * 2));
     let n_ext = planner.plan().extents.len();
     assert!(
@@ -287,7 +280,7 @@ fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
     assert_eq!(
         first.assembly,
         Assembly::New {
-            frames: frames.clone(),
+            frames: frames.to_vec(),
             tasks: planner.plan().frame_tasks()
         }
     );
@@ -295,10 +288,11 @@ fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
         (first.finish, first.on_failure),
         (Finish::Keep, OnFailure::FallBackToComplete)
     );
-    let used = first.tasks.len() + planner.plan().rest.len();
+}
 
-    // A missing frame's extents is an error; an unbounded box leaves the frames to
-    // complete rendering.
+/// A missing frame's extents is an error; an unbounded box leaves the frames to complete
+/// rendering.
+fn assert_extents_checked(planner: &AutoPlanner, frames: &[i64], id: &mut dyn FnMut() -> usize) {
     let early = planner.plan().early;
     let mut missing = planner.clone();
     let e = missing.extents(extents(&frames[early + 1..], |_| 0, 0.0));
@@ -308,17 +302,16 @@ fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
         .extents(extents(&frames[early..], |_| 0, -1e10))
         .unwrap();
     assert_eq!(
-        unbounded.next(&mut id),
+        unbounded.next(id),
         AutoNext::Complete {
             note: Some("auto: a dynamic object is unbounded".into())
         }
     );
+}
 
-    // The second phase: the low probes of the boxes, then the other frames, droppable.
-    planner
-        .extents(extents(&frames[early..], |_| 0, 0.0))
-        .unwrap();
-    let second = run(planner.next(&mut id));
+/// The second phase: the low probes of the frames' `boxes`, numbered after the `used` ids of
+/// the first phase, then the other frames, droppable.
+fn assert_second_phase(planner: &AutoPlanner, second: &PhaseSpec, used: usize, boxes: usize) {
     assert_eq!(
         (second.name, second.jobs),
         ("estimate", 6),
@@ -342,13 +335,34 @@ fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
     );
     assert!(second.tasks[0].args.contains(&"+W64".to_string()));
     assert_eq!(second.scenes.len(), 2);
-    assert_eq!(second.scenes[0].boxes.len(), frames.len() - early);
+    assert_eq!(second.scenes[0].boxes.len(), boxes);
     let rest: Vec<usize> = planner.plan().rest.iter().map(|t| t.id).collect();
     assert_eq!(second.droppable, rest);
     assert_eq!(
-        (second.assembly, second.finish),
-        (Assembly::Same, Finish::Done)
+        (&second.assembly, second.finish),
+        (&Assembly::Same, Finish::Done)
     );
+}
+
+#[test]
+fn the_planner_probes_after_the_first_phase_chooses_mid_phase_then_hands_on() {
+    let (anim, auto) = input(50, 256, 256);
+    let frames = anim.frames.clone();
+    let mut id = counter();
+    let mut planner = AutoPlanner::new(&anim, &auto, None, &mut id);
+
+    let first = run(planner.next(&mut id));
+    assert_first_phase(&planner, &first, &frames);
+    let used = first.tasks.len() + planner.plan().rest.len();
+    let early = planner.plan().early;
+    assert_extents_checked(&planner, &frames, &mut id);
+
+    // The second phase: the low probes of the boxes, then the other frames, droppable.
+    planner
+        .extents(extents(&frames[early..], |_| 0, 0.0))
+        .unwrap();
+    let second = run(planner.next(&mut id));
+    assert_second_phase(&planner, &second, used, frames.len() - early);
 
     // Without times, no estimate: complete rendering, announced.
     let mut untimed = planner.clone();
