@@ -603,9 +603,8 @@ mod tests {
 
     /// Statuses and the incremental figures are typed, serialise to the strings and object of
     /// docs/report-schema.json, and a report of a run with each of them validates against it.
-    /// The report of a run of three tasks that succeeded, failed and were cancelled, with
-    /// `stats` for its incremental figures.
-    fn three_tasks_report(stats: &IncrementalStats) -> RunReport {
+    #[test]
+    fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
         use crate::job::Mode;
         use crate::plan::Task;
         use crate::run::Failure;
@@ -661,20 +660,16 @@ mod tests {
         let why = "garbled".to_string();
         b.event(&RenderEvent::Pool(&failed(1, Failure::BadOutput { why })));
         b.event(&RenderEvent::Pool(&failed(2, Failure::Cancelled)));
-        b.event(&RenderEvent::Incremental { stats });
-        b.finish(Outcome::Failed, Some("frame 2: garbled".into()))
-            .clone()
-    }
-
-    #[test]
-    fn statuses_and_incremental_figures_are_typed_and_in_the_schema() {
         let stats = IncrementalStats {
             frames: 3,
             pixels_per_frame: 12,
             phase_seconds: [("windows".to_string(), 0.5)].into(),
             ..Default::default()
         };
-        let report = three_tasks_report(&stats);
+        b.event(&RenderEvent::Incremental { stats: &stats });
+        let report = b
+            .finish(Outcome::Failed, Some("frame 2: garbled".into()))
+            .clone();
         assert_eq!(
             report
                 .tasks
@@ -686,7 +681,13 @@ mod tests {
         assert_eq!(report.incremental.as_ref(), Some(&stats));
         assert_eq!(report.totals.pixels_traced, 12);
 
-        let v = serde_json::to_value(&report).unwrap();
+        assert_typed_in_the_schema(&report);
+    }
+
+    /// `report` as JSON: its statuses and incremental figures typed, valid against
+    /// docs/report-schema.json, read back the same, and the incremental object closed.
+    fn assert_typed_in_the_schema(report: &RunReport) {
+        let v = serde_json::to_value(report).unwrap();
         assert_eq!(v["outcome"], "failed");
         let statuses: Vec<_> = v["tasks"]
             .as_array()
@@ -714,7 +715,7 @@ mod tests {
         // A report read back is the same report.
         let back: RunReport = serde_json::from_value(v).unwrap();
         assert_eq!(back.tasks[2].attempts[0].status, AttemptStatus::Cancelled);
-        let mut wrong = serde_json::to_value(&report).unwrap();
+        let mut wrong = serde_json::to_value(report).unwrap();
         wrong["incremental"]["marked"] = 1.into();
         assert!(!schema.is_valid(&wrong), "the incremental object is closed");
     }
