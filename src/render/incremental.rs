@@ -197,7 +197,6 @@ fn incremental_input(
 ) -> IncrementalInput {
     let Request { jobs, frames, .. } = request;
     let o = &p.options;
-    let window = passes.window;
     let cameras: BTreeMap<usize, Result<camera::View, String>> = (analysis.statements.iter())
         .filter(|s| s.kind == Kind::Camera)
         .map(|s| (s.id, camera_view(p, s)))
@@ -211,7 +210,7 @@ fn incremental_input(
     IncrementalInput {
         animation: Animation {
             frames: frames.to_vec(),
-            window,
+            window: passes.window,
             block_size: o.render_block_size,
             cores: cfg.executor.cores(),
             jobs,
@@ -268,18 +267,12 @@ impl Run<'_> {
         let mains = (spec.scenes.iter())
             .map(|sc| passes.write_probe(p, self.analysis, sc))
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
-        let outputs: BTreeMap<usize, Output> =
-            spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
-        // The probes of each run's frames, by scene.
-        let runs: Vec<Vec<(usize, Probe)>> = (spec.scenes.iter())
-            .map(|sc| sc.run.iter().map(|(n, p, _)| (*n, *p)).collect())
-            .collect();
-        let droppable = spec.droppable;
-        let work = phase_work(p, spec.tasks, &mains, &runs, &droppable);
-        self.assemble(spec.assembly, &work, &outputs, on_event)?;
         let chosen = Rc::new(Cell::new(None));
-        let mut gathering = Gathering::new(&outputs, &runs, passes.window, &chosen);
-        gathering.frames = planner.frames().len();
+        let frames = planner.frames().len();
+        let mut gathering = Gathering::new(&spec, passes.window, frames, chosen.clone());
+        let droppable = spec.droppable;
+        let work = phase_work(p, spec.tasks, &mains, &gathering.runs, &droppable);
+        self.assemble(spec.assembly, &work, &gathering.outputs, on_event)?;
         let droppable = (!droppable.is_empty()).then(|| Droppable {
             chosen: chosen.clone(),
             which: Box::new(move |t| droppable.contains(&t.id)),
@@ -288,7 +281,7 @@ impl Run<'_> {
         let took = run_phase(
             self.cfg,
             spec.jobs,
-            gathering.frames,
+            frames,
             Phase {
                 notes: spec.notes,
                 droppable,
@@ -303,7 +296,20 @@ impl Run<'_> {
         )?;
         planner.took(&took, POVRAY_STARTUP.as_secs_f64());
         self.measured(planner, gathering, spec.nodes)?;
-        self.timed(spec.name, t0.elapsed().as_secs_f64());
+        let seconds = t0.elapsed().as_secs_f64();
+        match spec.name {
+            "extents" => {
+                self.phase_seconds
+                    .insert("extents, reference".into(), seconds);
+                // The probe levels' times add up here (none: no frame to probe).
+                self.phase_seconds.insert("probes".into(), 0.0);
+            }
+            "probes" => *self.phase_seconds.entry("probes".into()).or_default() += seconds,
+            "estimate" => {}
+            name => {
+                self.phase_seconds.insert(name.into(), seconds);
+            }
+        }
         self.finish(planner, spec.finish, on_event)
     }
 
@@ -344,28 +350,22 @@ impl Run<'_> {
     fn measured(
         &mut self,
         planner: &mut Planner,
-        gathering: Gathering,
+        mut got: Gathering,
         nodes: usize,
     ) -> Result<(), RenderError> {
-        let Gathering {
-            texts,
-            reference_parts,
-            mut sample_parts,
-            images,
-            ..
-        } = gathering;
-        if !texts.is_empty() {
-            let text: String = texts.values().map(String::as_str).collect();
+        if !got.texts.is_empty() {
+            let text: String = got.texts.values().map(String::as_str).collect();
             let extents = passes::parse_extents(&text).map_err(PassError::Extents)?;
             self.debug = extents.iter().map(|(f, e)| (*f, e.debug.clone())).collect();
             planner.extents(extents)?;
         }
-        if !reference_parts.is_empty() {
-            self.reference = Some(read_reference(reference_parts)?);
+        if !got.reference_parts.is_empty() {
+            self.reference = Some(read_reference(got.reference_parts)?);
         }
-        if let (Some(centres), Some(finals)) =
-            (sample_parts.remove(&false), sample_parts.remove(&true))
-        {
+        if let (Some(centres), Some(finals)) = (
+            got.sample_parts.remove(&false),
+            got.sample_parts.remove(&true),
+        ) {
             let (centres, finals) = (read_reference(centres)?, read_reference(finals)?);
             planner.samples(centres.samples(), finals.samples());
         }
@@ -373,31 +373,14 @@ impl Run<'_> {
             let o = &self.p.options;
             let differences = (0..nodes)
                 .map(|ni| {
-                    let dark = images.get(&(ni, Probe::Dark));
-                    let bright = images.get(&(ni, Probe::Bright));
+                    let dark = got.images.get(&(ni, Probe::Dark));
+                    let bright = got.images.get(&(ni, Probe::Bright));
                     probe_difference(dark, bright, o.width, o.height)
                 })
                 .collect::<Result<Vec<Mask>, RenderError>>()?;
             planner.marked(differences);
         }
         Ok(())
-    }
-
-    /// Record the phase `name`'s `seconds` for the incremental mode's statistics.
-    fn timed(&mut self, name: &str, seconds: f64) {
-        match name {
-            "extents" => {
-                self.phase_seconds
-                    .insert("extents, reference".into(), seconds);
-                // The probe levels' times add up here (none: no frame to probe).
-                self.phase_seconds.insert("probes".into(), 0.0);
-            }
-            "probes" => *self.phase_seconds.entry("probes".into()).or_default() += seconds,
-            "estimate" => {}
-            name => {
-                self.phase_seconds.insert(name.into(), seconds);
-            }
-        }
     }
 
     /// What becomes of the phase's assembler once the phase is over, as `finish` says.
@@ -490,16 +473,16 @@ fn phase_work(
 
 /// What a phase's passes hand back, gathered as their tasks finish, for the planner once the
 /// phase is over ([`Run::measured`]); `auto` chooses from the estimate's as soon as they are in.
-struct Gathering<'g> {
+struct Gathering {
     /// What each task hands back, by task id.
-    outputs: &'g BTreeMap<usize, Output>,
+    outputs: BTreeMap<usize, Output>,
     /// The probes of each run's frames, by scene.
-    runs: &'g [Vec<(usize, Probe)>],
+    runs: Vec<Vec<(usize, Probe)>>,
     window: Window,
     /// The frames the planner renders.
     frames: usize,
     /// `auto`'s choice, for the phase's droppable tasks.
-    chosen: &'g Cell<Option<bool>>,
+    chosen: Rc<Cell<Option<bool>>>,
     texts: BTreeMap<usize, String>,
     reference_parts: Vec<(ImageFile, Window)>,
     /// The static scene's samples, by whether antialiased.
@@ -513,18 +496,22 @@ struct Gathering<'g> {
     low_samples_expected: usize,
 }
 
-impl<'g> Gathering<'g> {
+impl Gathering {
+    /// Nothing gathered yet of the phase `spec`'s tasks.
     fn new(
-        outputs: &'g BTreeMap<usize, Output>,
-        runs: &'g [Vec<(usize, Probe)>],
+        spec: &PhaseSpec,
         window: Window,
-        chosen: &'g Cell<Option<bool>>,
+        frames: usize,
+        chosen: Rc<Cell<Option<bool>>>,
     ) -> Self {
+        let outputs: BTreeMap<usize, Output> =
+            spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
         Gathering {
-            outputs,
-            runs,
+            runs: (spec.scenes.iter())
+                .map(|sc| sc.run.iter().map(|(n, p, _)| (*n, *p)).collect())
+                .collect(),
             window,
-            frames: 0,
+            frames,
             chosen,
             texts: BTreeMap::new(),
             reference_parts: Vec::new(),
@@ -535,6 +522,7 @@ impl<'g> Gathering<'g> {
             low_samples_expected: (outputs.values())
                 .filter(|o| matches!(o, Output::EstimateSamples { .. }))
                 .count(),
+            outputs,
         }
     }
 
@@ -574,15 +562,12 @@ impl<'g> Gathering<'g> {
                     .push((task.window.unwrap_or(window), img));
                 Ok(())
             }
-            Output::ProbeRun { scene } => {
-                let runs = self.runs;
-                self.probe_run(task, &runs[scene], output)
-            }
+            Output::ProbeRun { scene } => self.probe_run(task, scene, output),
             Output::Estimate { probe } => {
                 planner.probe_done(task, output.cpu_seconds());
                 self.low.insert(probe, only_image(&mut output)?);
                 let samples_in = self.low_samples.len() == self.low_samples_expected;
-                let (low, chosen) = (&self.low, self.chosen);
+                let (low, chosen) = (&self.low, &self.chosen);
                 choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
             }
             Output::EstimateSamples { antialiased } => {
@@ -598,7 +583,7 @@ impl<'g> Gathering<'g> {
                     planner.estimate_samples(centres.samples(), finals.samples());
                 }
                 let samples_in = self.low_samples.len() == self.low_samples_expected;
-                let (low, chosen) = (&self.low, self.chosen);
+                let (low, chosen) = (&self.low, &self.chosen);
                 choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
             }
             Output::Frames => {
@@ -611,13 +596,14 @@ impl<'g> Gathering<'g> {
         }
     }
 
-    /// Keep the images of a run of probes, one per frame of `run` (its node and probe).
+    /// Keep the images of a run of probes of `scene`, one per frame of its run.
     fn probe_run(
         &mut self,
         task: &Task,
-        run: &[(usize, Probe)],
+        scene: usize,
         mut output: WorkOutput,
     ) -> Result<(), RenderError> {
+        let run = &self.runs[scene];
         // One image per frame, in the order of their names, as the run lists them.
         let files = std::mem::take(&mut output.images);
         if files.len() != run.len() {
