@@ -238,12 +238,7 @@ fn render_frames(
     }
     // Every frame is there already.
     if (frames.is_empty() && !prepared.frames.is_empty()) || still_kept {
-        return Ok(RenderSummary {
-            frames_written: 0,
-            tasks: 0,
-            jobs,
-            seconds: started.elapsed().as_secs_f64(),
-        });
+        return Ok(summary(0, 0, jobs, started));
     }
 
     // A directory at a frame's name is refused before anything is rendered, never moved.
@@ -274,18 +269,12 @@ fn render_frames(
         let planned =
             incremental::render_planned(cfg, prepared, &analysis, request, &mut ids, on_event)?;
         written_before = planned.frames_written;
-        let summary = |frames_written| RenderSummary {
-            frames_written,
-            tasks: ids.used(),
-            jobs,
-            seconds: started.elapsed().as_secs_f64(),
-        };
         match planned.then {
-            Then::Done => return Ok(summary(written_before)),
+            Then::Done => return Ok(summary(written_before, ids.used(), jobs, started)),
             Then::Complete { note } => {
                 frames.retain(|f| !planned.done.contains(f));
                 if frames.is_empty() {
-                    return Ok(summary(written_before));
+                    return Ok(summary(written_before, ids.used(), jobs, started));
                 }
                 incremental_note = note;
             }
@@ -305,12 +294,17 @@ fn render_frames(
 
     let last = LastPhase { mode, jobs, plan };
     let frames_written = run_last(cfg, prepared, povray, &frames, last, on_event)? + written_before;
-    Ok(RenderSummary {
+    Ok(summary(frames_written, ids.used(), jobs, started))
+}
+
+/// The run's summary, its time counted from `started`.
+fn summary(frames_written: usize, tasks: usize, jobs: usize, started: Instant) -> RenderSummary {
+    RenderSummary {
         frames_written,
-        tasks: ids.used(),
+        tasks,
         jobs,
         seconds: started.elapsed().as_secs_f64(),
-    })
+    }
 }
 
 /// The configuration capped to the POV-Ray processes this machine has room for, announced,
