@@ -433,8 +433,8 @@ impl Run<'_> {
     }
 }
 
-/// The pool's tasks for a phase's: each with its probe scene's main file (of `mains`) and what
-/// it must hand back (a probe run one image per entry of its `runs`).
+/// The pool's tasks of a phase: each with its probe scene's main file (of `mains`) and what it
+/// must hand back (a probe run: one image per entry of its `runs`).
 fn phase_work(
     p: &Job,
     tasks: Vec<crate::plan::phases::PhaseTask>,
