@@ -225,27 +225,7 @@ impl ReportBuilder {
                 r.mode = Some(*mode);
                 r.jobs = Some(*jobs);
                 r.notes.extend(notes.iter().cloned());
-                r.tasks.extend(tasks.iter().map(|t| {
-                    TaskRecord {
-                        id: t.id,
-                        phase: phase.to_string(),
-                        kind: if t.window.is_some() {
-                            "window"
-                        } else {
-                            "frames"
-                        }
-                        .into(),
-                        frames: t.frames,
-                        window: t.window,
-                        weight: t.weight,
-                        worker: None,
-                        start: None,
-                        seconds: None,
-                        exit_status: TaskStatus::Pending,
-                        retries: 0,
-                        attempts: Vec::new(),
-                    }
-                }));
+                r.tasks.extend(tasks.iter().map(|t| planned_task(phase, t)));
             }
             RenderEvent::Pool(Event::Started {
                 task,
@@ -297,23 +277,7 @@ impl ReportBuilder {
                 ..
             }) => {
                 if let Some(t) = r.tasks.iter_mut().rev().find(|t| t.id == *task) {
-                    t.seconds = Some(*seconds);
-                    let cancelled = *failure == crate::run::Failure::Cancelled;
-                    if !will_retry {
-                        t.exit_status = match cancelled {
-                            true => TaskStatus::Cancelled,
-                            false => TaskStatus::Failed,
-                        };
-                    }
-                    if let Some(a) = t.attempts.last_mut() {
-                        a.seconds = Some(*seconds);
-                        a.result_bytes = Some(output_bytes(output));
-                        a.status = match cancelled {
-                            true => AttemptStatus::Cancelled,
-                            false => AttemptStatus::Failed,
-                        };
-                        a.failure = Some(failure.to_string());
-                    }
+                    record_failure(t, *seconds, failure, *will_retry, output);
                 }
             }
             RenderEvent::FrameWritten { frame, path } => r.frames.push(FrameRecord {
@@ -420,6 +384,56 @@ fn per_worker(tasks: &[TaskRecord], here: &str) -> (Vec<WorkerRecord>, Vec<HostR
 }
 
 /// The bytes of an attempt's output, as an MPI worker sends them (images, then the text).
+/// A task of a phase as planned, not started yet.
+fn planned_task(phase: &str, t: &crate::plan::Task) -> TaskRecord {
+    TaskRecord {
+        id: t.id,
+        phase: phase.to_string(),
+        kind: if t.window.is_some() {
+            "window"
+        } else {
+            "frames"
+        }
+        .into(),
+        frames: t.frames,
+        window: t.window,
+        weight: t.weight,
+        worker: None,
+        start: None,
+        seconds: None,
+        exit_status: TaskStatus::Pending,
+        retries: 0,
+        attempts: Vec::new(),
+    }
+}
+
+/// A failed attempt of `t`, after `seconds`: the task's status too unless it will be retried.
+fn record_failure(
+    t: &mut TaskRecord,
+    seconds: f64,
+    failure: &crate::run::Failure,
+    will_retry: bool,
+    output: &crate::run::WorkOutput,
+) {
+    t.seconds = Some(seconds);
+    let cancelled = *failure == crate::run::Failure::Cancelled;
+    if !will_retry {
+        t.exit_status = match cancelled {
+            true => TaskStatus::Cancelled,
+            false => TaskStatus::Failed,
+        };
+    }
+    if let Some(a) = t.attempts.last_mut() {
+        a.seconds = Some(seconds);
+        a.result_bytes = Some(output_bytes(output));
+        a.status = match cancelled {
+            true => AttemptStatus::Cancelled,
+            false => AttemptStatus::Failed,
+        };
+        a.failure = Some(failure.to_string());
+    }
+}
+
 fn output_bytes(o: &crate::run::WorkOutput) -> u64 {
     let images: usize = o.images.iter().map(|i| i.bytes.len()).sum();
     (images + o.debug.len() + o.warnings.len() + o.stderr.len()) as u64
@@ -667,7 +681,13 @@ mod tests {
         assert_eq!(report.incremental.as_ref(), Some(&stats));
         assert_eq!(report.totals.pixels_traced, 12);
 
-        let v = serde_json::to_value(&report).unwrap();
+        assert_typed_in_the_schema(&report);
+    }
+
+    /// `report` as JSON: its statuses and incremental figures typed, valid against
+    /// docs/report-schema.json, read back the same, and the incremental object closed.
+    fn assert_typed_in_the_schema(report: &RunReport) {
+        let v = serde_json::to_value(report).unwrap();
         assert_eq!(v["outcome"], "failed");
         let statuses: Vec<_> = v["tasks"]
             .as_array()
@@ -695,7 +715,7 @@ mod tests {
         // A report read back is the same report.
         let back: RunReport = serde_json::from_value(v).unwrap();
         assert_eq!(back.tasks[2].attempts[0].status, AttemptStatus::Cancelled);
-        let mut wrong = serde_json::to_value(&report).unwrap();
+        let mut wrong = serde_json::to_value(report).unwrap();
         wrong["incremental"]["marked"] = 1.into();
         assert!(!schema.is_valid(&wrong), "the incremental object is closed");
     }
