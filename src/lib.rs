@@ -1,13 +1,18 @@
 //! pipov: parallel, incremental rendering of POV-Ray animations with stock `povray` workers.
 //!
-//! Data flows one way: `options` (what POV-Ray would do with these arguments) -> `job` (the
-//! options resolved and the scene read once, `scene`) -> `plan` (tasks, pure) -> `run` (the
-//! executor: POV-Ray children, events) -> `render` (the phase loop; `image` composites and
-//! commits frames) -> `verify` (compare with stock) -> `report` (text and JSON). `bench` times
-//! and compares contenders on one scene (stock, the frame-parallel peer, pipov's modes run as
-//! child processes). `event` and `error` hold the plain values every stage may use; `report`,
-//! `verify`, `error`, `plan`, `job` and `event` never import `render` (tests/module_rules.rs).
-//! `cli` sits on top and is the only module that knows clap.
+//! Layers, from the bottom; a module imports only from its own layer or those below, and no
+//! files form a circle (tests/layers.rs reads every file and fails otherwise):
+//! 1. `options` (what POV-Ray would do with these arguments), `image` (frames in POV-Ray's
+//!    formats), `scene` (the scene's files read and analysed once, no POV-Ray run);
+//! 2. `passes` (the scene files pipov writes);
+//! 3. `sim::engine`, `sim::model` (the pure simulation of a schedule);
+//! 4. `plan` (the planners: tasks as data, measurements back; `Mode`);
+//! 5. `run` (the executor: POV-Ray children, events; `RunError`);
+//! 6. `render` (the engine: the `Job`, the phase loop, assembly, commits, the state directory,
+//!    the manifest, the events; `RenderError`);
+//! 7. `report` (progress, text, JSON, the chart stack);
+//! 8. the tools `verify`, `bench`, `farm` and the rest of `sim`;
+//! 9. `cli`, the only module that knows clap, with the top-level error and the exit codes.
 
 pub mod bench;
 pub mod cli;

@@ -15,7 +15,6 @@ mod failed;
 mod plan_file;
 mod trust;
 
-
 pub use commands::{PlanRequest, Status, assemble, ids_left, next, plan, status, task, task_dir};
 pub use error::FarmError;
 pub use plan_file::{FORMAT, PLAN_FILE, PlanFile, Stage, VERSION};
@@ -23,16 +22,3 @@ pub(crate) use plan_file::{identity, not_a_task_dir};
 
 /// In a stage's tasks' arguments: where the scratch directory of whoever derives them is.
 pub use crate::run::cache::SCRATCH;
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn command_words_are_quoted_only_where_a_shell_needs_it() {
-        assert_eq!(quoted("/usr/bin/pipov"), "/usr/bin/pipov");
-        assert_eq!(quoted("/tmp/my farm"), "'/tmp/my farm'");
-        assert_eq!(quoted("it's"), r"'it'\''s'");
-        assert_eq!(quoted(""), "''");
-    }
-}

@@ -183,3 +183,16 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn command_words_are_quoted_only_where_a_shell_needs_it() {
+        assert_eq!(quoted("/usr/bin/pipov"), "/usr/bin/pipov");
+        assert_eq!(quoted("/tmp/my farm"), "'/tmp/my farm'");
+        assert_eq!(quoted("it's"), r"'it'\''s'");
+        assert_eq!(quoted(""), "''");
+    }
+}

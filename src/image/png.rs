@@ -481,6 +481,19 @@ pub fn chunk_types(bytes: &[u8]) -> Result<Vec<String>, String> {
     Ok(types)
 }
 
+/// The chunk types of a PNG file in order, consecutive IDAT chunks shown once.
+pub fn png_chunk_types(path: &std::path::Path) -> Result<Vec<String>, ImageError> {
+    let bytes = std::fs::read(path).map_err(|source| ImageError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    chunk_types(&bytes).map_err(|why| ImageError::Invalid {
+        path: path.to_path_buf(),
+        format: "PNG".into(),
+        why,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -601,17 +614,4 @@ mod tests {
             b"Comment\0Platform: y\n".to_vec()
         );
     }
-}
-
-/// The chunk types of a PNG file in order, consecutive IDAT chunks shown once.
-pub fn png_chunk_types(path: &std::path::Path) -> Result<Vec<String>, ImageError> {
-    let bytes = std::fs::read(path).map_err(|source| ImageError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    chunk_types(&bytes).map_err(|why| ImageError::Invalid {
-        path: path.to_path_buf(),
-        format: "PNG".into(),
-        why,
-    })
 }

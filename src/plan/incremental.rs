@@ -287,7 +287,9 @@ pub(super) fn sample_args(static_main: &std::path::Path, antialiased: bool) -> V
 mod tests {
     use super::super::testing::{counter, image, measured};
     use super::*;
+    use crate::image::BlockMask;
     use crate::image::Mask;
+    use crate::plan::cover;
 
     fn win(start_col: u32, end_col: u32, start_row: u32, end_row: u32) -> Window {
         Window {

@@ -378,7 +378,7 @@ mod tests {
         let e = c.commit_bytes(1, &a, b"frame").unwrap_err();
         assert_eq!(e.source.raw_os_error(), Some(libc::EISDIR));
         assert!(e.to_string().contains("isdir.png"), "{e}");
-        assert!(check_destinations([(1, a.as_path())]).is_err());
+        assert!(super::super::destination::check_destinations([(1, a.as_path())]).is_err());
         c.finish();
         assert_eq!(names(dir.path()), ["isdir.png"]);
         assert_eq!(names(&a), ["keep"]);

@@ -1,7 +1,7 @@
 //! What a run tells its reporters: the events it emits as it goes and the summary at its end. The
 //! run never prints; `report` turns these into text and JSON.
 //!
-//! Must not: import `render` (tests/module_rules.rs), or hold anything but plain values.
+//! Must not: hold anything but plain values.
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -59,9 +59,8 @@ pub struct SceneModel {
 
 impl SceneModel {
     /// Read `input` (relative to `cwd`) and `header`, and every file they include by a literal
-    /// name, resolved as POV-Ray resolves them; then scan them. `declared` are the names given
-    /// by `Declare=` (their values are unknown here).
-    pub fn read(
+    /// name, resolved as POV-Ray resolves them, not scanned yet ([`SceneModel::read`] scans).
+    pub(super) fn load_files(
         input: &Path,
         header: Option<&str>,
         cwd: &Path,
@@ -76,7 +75,6 @@ impl SceneModel {
             ..SceneModel::default()
         };
         model.load(input, header)?;
-        model.facts = super::scan_model(&model, declared);
         Ok(model)
     }
 
