@@ -20,7 +20,7 @@ use crate::render;
 use crate::render::event::RenderSummary;
 use crate::render::job::{DEFAULT_ATTEMPTS, Job, RenderConfig, Resume, default_jobs};
 use crate::report::json::{self, Outcome, ReportBuilder};
-use crate::report::{Reporter, analysis};
+use crate::report::{Reporter, analysis_report};
 use crate::run;
 use crate::scene::analysis::Overrides;
 use crate::verify;
@@ -435,7 +435,7 @@ enum NetworkArg {
 impl NetworkArg {
     fn network(self) -> crate::sim::Network {
         match self {
-            NetworkArg::Loopback => crate::sim::model::MEASURED_HERE.network,
+            NetworkArg::Loopback => crate::sim::model_input::MEASURED_HERE.network,
             NetworkArg::Gigabit => crate::sim::Network::GIGABIT,
             NetworkArg::TenGigabit => crate::sim::Network::TEN_GIGABIT,
         }

@@ -5,7 +5,7 @@
 //! 1. `options` (what POV-Ray would do with these arguments), `image` (frames in POV-Ray's
 //!    formats), `scene` (the scene's files read and analysed once, no POV-Ray run);
 //! 2. `passes` (the scene files pipov writes);
-//! 3. `sim::engine`, `sim::model` (the pure simulation of a schedule);
+//! 3. `sim::engine`, `sim::model_input` (the pure simulation of a schedule);
 //! 4. `plan` (the planners: tasks as data, measurements back; `Mode`);
 //! 5. `run` (the executor: POV-Ray children, events; `RunError`);
 //! 6. `render` (the engine: the `Job`, the phase loop, assembly, commits, the state directory,

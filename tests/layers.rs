@@ -16,7 +16,7 @@ use syn::visit::Visit;
 const LAYERS: &[(&str, &[&str])] = &[
     ("base", &["options", "image", "scene"]),
     ("passes", &["passes"]),
-    ("simulation engine", &["sim::engine", "sim::model"]),
+    ("simulation engine", &["sim::engine", "sim::model_input"]),
     ("plan", &["plan"]),
     ("run", &["run"]),
     ("render", &["render"]),

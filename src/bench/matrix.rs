@@ -5,9 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
+use super::bench_report::{MatrixCell, MatrixReport, MatrixRow, cell_text};
 use super::chart;
 use super::output::write_file;
-use super::results::{MatrixCell, MatrixReport, MatrixRow, cell_text};
 use super::{BenchConfig, BenchError, BenchEvent, BenchReport, Contender, bench};
 use crate::options::Environment;
 use crate::render::job::Job;

@@ -4,11 +4,13 @@
 //! single-threaded stock's, and write `bench.json`, `bench.csv` and the speed-accuracy charts.
 //!
 //! The flow is one way: contenders -> command lines (`contender`, pure) -> timed runs
-//! (`measure`) -> per-frame errors (`metrics`) -> results (`results`, pure) -> files (`output`,
-//! `chart`). pipov's own modes run as child processes of this binary, as a user would run them,
-//! so the bench times what a user gets (and never imports `render`); nothing goes through a
-//! shell. It prints nothing: progress is events (`progress` shows them).
+//! (`measure`) -> per-frame errors (`metrics`) -> results (`bench_report`, pure) -> files
+//! (`output`, `chart`). pipov's own modes run as child processes of this binary, as a user would
+//! run them, so the bench times what a user gets (and never imports `render`); nothing goes
+//! through a shell. It prints nothing: progress is events (`bench_progress` shows them).
 
+pub mod bench_progress;
+pub mod bench_report;
 pub mod chart;
 pub mod contender;
 mod error;
@@ -17,8 +19,6 @@ pub mod matrix;
 pub mod measure;
 pub mod metrics;
 pub mod output;
-pub mod progress;
-pub mod results;
 
 use std::path::{Path, PathBuf};
 
@@ -28,18 +28,18 @@ use crate::report::json::RunReport;
 use crate::run;
 use crate::verify;
 
+pub use bench_progress::{BenchEvent, BenchProgress};
+pub use bench_report::BenchReport;
 pub use contender::{Contender, strategy_args};
 pub use error::BenchError;
 pub use output::format_table;
-pub use progress::{BenchEvent, BenchProgress};
-pub use results::BenchReport;
 
+use bench_report::{BENCH_VERSION, ContenderResult, FrameResult, Reference};
 use contender::Setup;
 pub use layout::RUNS_FILE;
 use layout::{Layout, make_dir};
 use measure::RunTimes;
 use metrics::FrameError;
-use results::{BENCH_VERSION, ContenderResult, FrameResult, Reference};
 
 /// What to bench.
 #[derive(Debug, Clone)]
@@ -224,7 +224,7 @@ fn figures(
         .iter()
         .map(|c| (c.speedup, c.error.differing_share))
         .collect();
-    let pareto_front = results::pareto_front(&points)
+    let pareto_front = bench_report::pareto_front(&points)
         .into_iter()
         .map(|i| contenders[i].name.clone())
         .collect();
@@ -265,7 +265,7 @@ fn baseline(cfg: &BenchConfig, times: &[Vec<RunTimes>], reference: &RunTimes) ->
 }
 
 fn median_wall(runs: &[RunTimes]) -> f64 {
-    results::median(&runs.iter().map(|t| t.wall_seconds).collect::<Vec<_>>())
+    bench_report::median(&runs.iter().map(|t| t.wall_seconds).collect::<Vec<_>>())
 }
 
 /// A pipov contender's run report of its last round.
@@ -293,7 +293,7 @@ fn result_of(
         .transpose()?;
     let last = runs.last();
     let frame_seconds = |frame: Option<i64>| match (&report, last) {
-        (Some(r), _) => results::frame_seconds(r, frame),
+        (Some(r), _) => bench_report::frame_seconds(r, frame),
         (None, Some(t)) => frame
             .and_then(|f| t.frame_seconds.iter().find(|(n, _)| *n == f))
             .map(|(_, s)| *s),
@@ -320,12 +320,12 @@ fn result_of(
             .and_then(|r| r.mode)
             .map(|m| format!("{m:?}")),
         wall_seconds,
-        cpu_seconds: results::median(&cpu),
+        cpu_seconds: bench_report::median(&cpu),
         runs,
         speedup: baseline_wall_seconds / wall_seconds.max(1e-9),
         error,
         frames,
-        incremental: report.as_ref().and_then(results::mark_shares),
+        incremental: report.as_ref().and_then(bench_report::mark_shares),
     })
 }
 

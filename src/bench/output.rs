@@ -5,9 +5,9 @@ use std::io::Write;
 use std::path::Path;
 
 use super::BenchError;
+use super::bench_report::BenchReport;
 use super::contender::Contender;
 use super::measure::RunTimes;
-use super::results::BenchReport;
 
 /// The human summary: one line per contender.
 pub fn format_table(r: &BenchReport) -> String {
@@ -144,7 +144,7 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), BenchError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::results::sample;
+    use crate::bench::bench_report::sample;
 
     #[test]
     fn the_json_validates_against_its_schema() {

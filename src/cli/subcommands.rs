@@ -130,14 +130,14 @@ pub(super) fn analyze(a: &AnalyzeArgs) -> Result<(), Error> {
         &mut |_| {},
     )?;
     let job = reach.cleared.unwrap_or(job);
-    let mut report = analysis::build(&job, cfg.mode, &mut |analysis| {
+    let mut report = analysis_report::build(&job, cfg.mode, &mut |analysis| {
         render::frame_views(&cfg, &job, analysis, &mut |_| {})
     })?;
     report.reach = reach.note;
     if a.json {
         json_out(&report)
     } else {
-        out(&analysis::format_table(&report))
+        out(&analysis_report::format_table(&report))
     }
 }
 

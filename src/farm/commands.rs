@@ -6,8 +6,8 @@ use std::sync::Arc;
 use std::time::SystemTime;
 
 use super::FarmError;
-use super::executor::{Farm, Role, Stop};
 use super::failed::Failed;
+use super::farm_executor::{Farm, Role, Stop};
 use super::{FORMAT, PlanFile, VERSION, identity, not_a_task_dir, trust};
 use crate::options::Environment;
 use crate::plan::Mode;
@@ -16,7 +16,7 @@ use crate::render::RenderError;
 use crate::render::event::{RenderEvent, RenderSummary};
 use crate::render::job::{Job, RenderConfig, Resume};
 use crate::render::{self, manifest::JobRecord};
-use crate::run::results::{self, HEARTBEAT, Unusable};
+use crate::run::result_store::{self, HEARTBEAT, Unusable};
 use crate::run::{povray_program, povray_version};
 use crate::scene::analysis::Overrides;
 
@@ -215,7 +215,7 @@ pub fn task(dir: &Path, id: usize) -> Result<String, FarmError> {
         .flat_map(|s| s.tasks.iter())
         .find(|t| t.task.id == id)
     {
-        match results::load(&results::result_dir(dir, id), listed, &o.binding) {
+        match result_store::load(&result_store::result_dir(dir, id), listed, &o.binding) {
             Ok(Some(_)) => return Ok(already),
             Err(why @ Unusable::Foreign { .. }) => {
                 return Err(farm_err(format!(
@@ -306,11 +306,11 @@ pub fn status(dir: &Path) -> Result<Status, FarmError> {
         let (mut done, mut running, mut failed, mut left) = (0, Vec::new(), Vec::new(), 0);
         for t in &stage.tasks {
             let id = t.task.id;
-            let beat = results::heartbeat_path(dir, id);
+            let beat = result_store::heartbeat_path(dir, id);
             let age = (std::fs::metadata(&beat).and_then(|m| m.modified()))
                 .ok()
                 .and_then(|m| now.duration_since(m).ok());
-            if results::has_result(dir, id) {
+            if result_store::has_result(dir, id) {
                 done += 1;
             } else if let Some(age) = age.filter(|a| *a < 3 * HEARTBEAT) {
                 let who = std::fs::read_to_string(&beat).unwrap_or_default();
@@ -321,7 +321,7 @@ pub fn status(dir: &Path) -> Result<Status, FarmError> {
                     scene.push((id, f.message.clone()));
                 }
                 failed.push(format!("{id}: {}", f.message));
-            } else if let Ok(why) = std::fs::read_to_string(results::failure_path(dir, id)) {
+            } else if let Ok(why) = std::fs::read_to_string(result_store::failure_path(dir, id)) {
                 failed.push(format!("{id}: {}", why.trim()));
             } else {
                 left += 1;
@@ -366,7 +366,7 @@ pub fn ids_left(dir: &Path) -> Result<String, FarmError> {
     let ids: Vec<String> = (plan.stages.last().iter())
         .flat_map(|s| s.tasks.iter())
         .map(|t| t.task.id)
-        .filter(|&id| !results::has_result(dir, id))
+        .filter(|&id| !result_store::has_result(dir, id))
         .map(|id| id.to_string())
         .collect();
     Ok(ids.join(","))

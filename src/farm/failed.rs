@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::run::WorkTask;
-use crate::run::results::{self, FAILED, failure_path};
+use crate::run::result_store::{self, FAILED, failure_path};
 
 /// The version of a failure record.
 const VERSION: u32 = 1;
@@ -57,7 +57,7 @@ impl Failed {
     pub(super) fn write(&self, dir: &Path, id: usize) {
         let mut text = serde_json::to_string_pretty(self).expect("failures serialise");
         text.push('\n');
-        let _ = results::put_in(dir, FAILED, &id.to_string(), text.as_bytes());
+        let _ = result_store::put_in(dir, FAILED, &id.to_string(), text.as_bytes());
     }
 
     /// Task `id`'s failure in `dir`, if there is one that this pipov reads.
@@ -69,7 +69,7 @@ impl Failed {
     }
 
     pub(super) fn remove(dir: &Path, id: usize) {
-        let _ = results::remove_in(dir, FAILED, &id.to_string());
+        let _ = result_store::remove_in(dir, FAILED, &id.to_string());
     }
 
     /// Whether this is a scene error of `work` as derived under `binding`.

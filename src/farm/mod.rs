@@ -1,7 +1,7 @@
 //! Farm tasks (docs/FARM.md): a render as a directory of plain commands that any farm manager
 //! can run (Slurm arrays, `xargs -P`, an ssh loop). `pipov plan` runs the one render loop with
-//! the [`Farm`](executor::Farm) executor, which writes each phase the planner asks for as a stage
-//! of tasks instead of running it; `pipov task DIR K` renders task K wherever it runs, into
+//! the [`Farm`](farm_executor::Farm) executor, which writes each phase the planner asks for as a
+//! stage of tasks instead of running it; `pipov task DIR K` renders task K wherever it runs, into
 //! `DIR/results/K`; `pipov plan --next` replays the results in to plan the next stage (the
 //! incremental phases depend on the ones before); `pipov assemble` replays every result and
 //! commits the frames. Because the planner is a function of the job and of what the phases
@@ -10,8 +10,8 @@
 
 mod commands;
 mod error;
-mod executor;
 mod failed;
+mod farm_executor;
 mod plan_file;
 mod trust;
 

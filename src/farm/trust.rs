@@ -5,7 +5,7 @@
 //! itself renders with: no shell-outs, no stream or INI files written, no radiosity files),
 //! every file they name must lie in the working directory, the task directory or POV-Ray's own
 //! include directory, the scene's inputs must have the digests the plan recorded, and the tasks
-//! are derived again from the job ([`super::executor`]), never read from the plan.
+//! are derived again from the job ([`super::farm_executor`]), never read from the plan.
 
 use std::path::{Component, Path, PathBuf};
 

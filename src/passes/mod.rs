@@ -7,11 +7,11 @@
 //! messages still point at the user's lines.
 
 mod boxes;
-mod reach;
+mod reach_markers;
 mod rewrite;
 pub mod templates;
 
 pub use boxes::{Extents, FrameExtents, parse_extents};
-pub use reach::{ReachAnswer, reach_nonce, read_reach, write_reach};
+pub use reach_markers::{ReachAnswer, reach_nonce, read_reach, write_reach};
 pub use rewrite::{Variant, write_variant};
 pub use templates::{EXTENT_MARKER, FRAME_MARKER, VIEW_MARKER};

@@ -145,7 +145,7 @@ pub(super) fn write_copies(
         // string in another encoding (a `text` object's) must reach POV-Ray unchanged.
         let mut file_edits = edits.remove(&src.path).unwrap_or_default();
         for (k, range) in include_literals(src) {
-            if let Some(crate::scene::model::Target::File(g)) = model.include(i, k) {
+            if let Some(crate::scene::scene_model::Target::File(g)) = model.include(i, k) {
                 let copy = copy_of(*g).to_string_lossy().into_owned();
                 file_edits.push((range, Edit::Replace(copy)));
             }

@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use super::PassError;
 use super::cost::{CostModel, Rate, Took};
-use super::incremental::sample_args;
-use super::incremental::{PassTask, extents_tasks};
+use super::incremental_tasks::sample_args;
+use super::incremental_tasks::{PassTask, extents_tasks};
 use super::marks::Marks;
 use super::phases::{
     Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene,

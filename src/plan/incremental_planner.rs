@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use super::PassError;
 use super::cost::{CostModel, Took};
-use super::incremental::{self as planned, sample_args};
+use super::incremental_tasks::{self, sample_args};
 use super::marks::Marks;
 use super::phases::{
     Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
@@ -267,11 +267,12 @@ impl IncrementalPlanner {
             Some(_) => Vec::new(),
             None => {
                 let jobs = i.spread().pass_jobs;
-                planned::extents_tasks(&i.frames, jobs, &i.extents_main, id)
+                incremental_tasks::extents_tasks(&i.frames, jobs, &i.extents_main, id)
             }
         };
         let cores = i.spread().cores;
-        let reference = planned::reference_tasks(i.window, i.block_size, cores, first, id);
+        let reference =
+            incremental_tasks::reference_tasks(i.window, i.block_size, cores, first, id);
         let extents_ids: Vec<usize> = extents.iter().map(|e| e.task.id).collect();
         let args: BTreeMap<usize, Vec<String>> = extents
             .iter()
@@ -281,7 +282,7 @@ impl IncrementalPlanner {
             Sampling::Predicted { .. } => [true, false]
                 .into_iter()
                 .flat_map(|aa| {
-                    planned::reference_tasks(i.window, i.block_size, cores, first, id)
+                    incremental_tasks::reference_tasks(i.window, i.block_size, cores, first, id)
                         .into_iter()
                         .map(move |t| (t, aa))
                 })
@@ -296,7 +297,7 @@ impl IncrementalPlanner {
             scene: None,
             args: sample_args(static_main, *antialiased),
         });
-        let mut tasks: Vec<PhaseTask> = planned::first_phase_order(&extents, &reference)
+        let mut tasks: Vec<PhaseTask> = incremental_tasks::first_phase_order(&extents, &reference)
             .into_iter()
             .map(|task| match extents_ids.contains(&task.id) {
                 true => PhaseTask {
@@ -336,7 +337,7 @@ impl IncrementalPlanner {
             ProbeHierarchy::new(Vec::new(), i.window, i.block_size, 0),
         );
         let leaves = probing.into_leaves();
-        let plan = planned::window_tasks(
+        let plan = incremental_tasks::window_tasks(
             &leaves,
             &i.frames,
             &self.whole,
@@ -599,7 +600,8 @@ impl IncrementalPlanner {
         if let Some(f) = a.frames.iter().find(|f| !extents.contains_key(f)) {
             return Err(PassError::NoExtents(*f));
         }
-        let (inc, whole, note) = planned::split_by_view(&a.frames, |f| extents[&f].views.clone());
+        let (inc, whole, note) =
+            incremental_tasks::split_by_view(&a.frames, |f| extents[&f].views.clone());
         let (window, block) = (a.window, a.block_size);
         self.notes.extend(note);
         let run = inc.windows(2).take_while(|w| w[1] == w[0] + 1).count() + 1;

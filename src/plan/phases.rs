@@ -1,6 +1,6 @@
 //! An animation's phases as data, and the one planner that names them: `auto`'s estimate and
 //! then the incremental mode over the frames left, or the incremental mode alone
-//! ([`Planner`]). The driver (`render::incremental::render_planned`) runs each phase it is
+//! ([`Planner`]). The driver (`render::incremental_run::render_planned`) runs each phase it is
 //! given over the one phase loop and hands back what the phase measured; the planner never
 //! runs POV-Ray, writes a file nor reads an image.
 

@@ -33,7 +33,7 @@ pub struct Job {
     #[serde(skip)]
     pub scene: Arc<SceneModel>,
     /// What the scan found (`scene.facts`), less the statements the reach probe proved never
-    /// run (`render::reach`): what rendering goes by.
+    /// run (`render::reach_probe`): what rendering goes by.
     pub facts: SceneFacts,
     /// Why a window of this scene can differ from the same window of a full render (empty: it
     /// cannot, and plain stock `povray` is the reference; otherwise stock with `+WT1` is).

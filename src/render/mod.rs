@@ -8,12 +8,12 @@ mod destination;
 mod eligibility;
 mod error;
 pub mod event;
-mod incremental;
+mod incremental_run;
 pub mod job;
 pub mod manifest;
 mod order;
 mod phase;
-mod reach;
+mod reach_probe;
 pub mod resources;
 mod state;
 
@@ -29,10 +29,10 @@ pub use commit::Committer;
 pub use destination::check_destination;
 pub use eligibility::{auto_declines, eligibility};
 pub use error::{CommitError, DestinationError, RenderError, StateError};
-use incremental::Then;
-pub use incremental::frame_views;
+use incremental_run::Then;
+pub use incremental_run::frame_views;
 use order::{compositable, in_order_reason};
-pub use reach::{Reach, ask as ask_reach};
+pub use reach_probe::{Reach, ask as ask_reach};
 pub use state::STATE_DIR;
 
 use crate::plan::Mode;
@@ -212,7 +212,7 @@ fn render_frames(
     // Task ids are unique over every phase of the run: the progress display and the report
     // key tasks by id.
     let mut ids = TaskIds::default();
-    let cleared = reach::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared;
+    let cleared = reach_probe::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared;
     let prepared = cleared.as_ref().unwrap_or(prepared);
 
     // `auto` and the incremental mode: the planned phases, which may leave the frames (or
@@ -224,13 +224,13 @@ fn render_frames(
             Err(why) => (None, Some(why)),
         };
     if let Some(analysis) = planned {
-        let request = incremental::Request {
+        let request = incremental_run::Request {
             mode,
             jobs,
             frames: &frames,
         };
         let planned =
-            incremental::render_planned(cfg, prepared, &analysis, request, &mut ids, on_event)?;
+            incremental_run::render_planned(cfg, prepared, &analysis, request, &mut ids, on_event)?;
         written_before = planned.frames_written;
         match planned.then {
             Then::Done => return Ok(summary(written_before, ids.used(), jobs, started)),

@@ -3,7 +3,7 @@
 //! report. The run itself never prints; this is the only place that writes pipov's own messages.
 //! `chart` is the drawing stack under every chart (bench's, the scale model's): bytes, no files.
 
-pub mod analysis;
+pub mod analysis_report;
 pub mod chart;
 pub mod json;
 pub mod progress;

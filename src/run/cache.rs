@@ -12,7 +12,7 @@
 //! `{scratch}`, the output expected), POV-Ray's arguments, and the bytes of every file of the
 //! pass directories its arguments name (the pass scenes pipov wrote, which include only files
 //! of their own directory and the user's). A result is kept only when POV-Ray ended well and
-//! its output was whole ([`super::results`] checks it again when read).
+//! its output was whole ([`super::result_store`] checks it again when read).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -20,7 +20,7 @@ use std::sync::{Arc, Mutex};
 
 use super::dirfd::DirFd;
 use super::replay::{Requests, replay_into};
-use super::results::{self, Loaded};
+use super::result_store::{self, Loaded};
 use super::{Capacity, Event, Executor, Expect, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
 
 /// In a task's arguments: where the scratch directory of the run that derived it is.
@@ -223,7 +223,7 @@ impl Executor for Cache {
             .collect();
         let mut loaded: BTreeMap<usize, Loaded> = BTreeMap::new();
         for (id, (dir, norm, frames)) in &keys {
-            if let Ok(Some(l)) = results::load(dir, norm, &self.job) {
+            if let Ok(Some(l)) = result_store::load(dir, norm, &self.job) {
                 loaded.insert(*id, l);
                 self.hold(dir, frames);
             }
@@ -279,7 +279,7 @@ impl Executor for Cache {
                     && let Some((dir, norm, frames)) = keys.get(task)
                     // Best effort: a result not kept is rendered again by a later resume.
                     && bind(&root, &job).is_ok()
-                    && results::write(dir, norm, &job, output, *seconds).is_ok()
+                    && result_store::write(dir, norm, &job, output, *seconds).is_ok()
                     && !frames.is_empty()
                 {
                     // Before the consumer sees the result, and so before its frames commit.

@@ -21,7 +21,7 @@ pub(crate) mod owner;
 pub mod pool;
 mod program;
 pub mod replay;
-pub mod results;
+pub mod result_store;
 pub(crate) mod scratch;
 mod work;
 

@@ -6,7 +6,7 @@ use std::sync::mpsc::SyncSender;
 
 use tokio::sync::mpsc::UnboundedReceiver;
 
-use super::results::Loaded;
+use super::result_store::Loaded;
 use super::{Control, Event, Failure, Pool, PoolOutcome, WorkOutput, WorkTask};
 use crate::plan::Task;
 

@@ -6,7 +6,7 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use super::analysis::lexer::{SourceFile, Tk, Tok};
-use super::{Finding, Place, SceneError, SceneFacts, SceneModel, fold, model};
+use super::{Finding, Place, SceneError, SceneFacts, SceneModel, fold, scene_model};
 
 /// Scan `input` (and `header`, POV-Ray's `Include_Header`) and every file they include.
 /// `declared` are the names given by `Declare=` (their values are unknown here). The facts of
@@ -77,7 +77,7 @@ fn scan_model(model: &SceneModel, declared: &[String]) -> SceneFacts {
     let unfollowed = |f: usize, name: &Option<String>, k: usize| -> Option<String> {
         match (name, target(f, k)) {
             (None, _) => Some("#include with a computed file name".to_string()),
-            (Some(n), Some(model::Target::NotFound)) => {
+            (Some(n), Some(scene_model::Target::NotFound)) => {
                 Some(format!("#include \"{n}\" (file not found)"))
             }
             // Followed (even from a macro that never runs: conservative).
@@ -141,7 +141,7 @@ fn live_files(model: &SceneModel, scans: &[FileScan]) -> Vec<bool> {
     let mut todo: Vec<usize> = (0..live.len()).filter(|&f| live[f]).collect();
     while let Some(f) = todo.pop() {
         for ((_, _, k), _) in &scans[f].includes {
-            if let Some(&model::Target::File(g)) = target(f, *k)
+            if let Some(&scene_model::Target::File(g)) = target(f, *k)
                 && !live[g]
             {
                 live[g] = true;

@@ -20,7 +20,7 @@ use std::collections::{BinaryHeap, VecDeque};
 
 use serde::{Deserialize, Serialize};
 
-use super::model::{Cluster, Costs, SimPhase, Workload};
+use super::model_input::{Cluster, Costs, SimPhase, Workload};
 
 /// What the simulated run did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -334,7 +334,7 @@ impl<'a> Pool<'a> {
         self.at(self.now + cost, Ev::ManagerDone);
     }
 
-    fn task(&self, s: usize) -> super::model::SimTask {
+    fn task(&self, s: usize) -> super::model_input::SimTask {
         self.phase.tasks[self.holds[s].expect("the slot holds a task")]
     }
 

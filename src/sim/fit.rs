@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::model::{Costs, SimPhase, SimTask, Workload};
+use super::model_input::{Costs, SimPhase, SimTask, Workload};
 use crate::report::json::{AttemptStatus, RunReport};
 
 /// What a report says about its run, beside its tasks.

@@ -1,5 +1,5 @@
 //! The scale model: a discrete-event simulation of the manager/worker pool over MPI
-//! ([`engine`]), given a run's tasks and the measured costs of a distributed run ([`model`]),
+//! ([`engine`]), given a run's tasks and the measured costs of a distributed run ([`model_input`]),
 //! the tasks and costs read from a run report ([`fit`]), and what it predicts for more workers.
 //! Pure but for [`workflow`] (no clocks, no processes): `pipov simulate`'s reading of the files
 //! and writing of the results lives there, so the model itself can be tested without them.
@@ -8,13 +8,13 @@
 pub mod chart;
 pub mod engine;
 pub mod fit;
-pub mod model;
+pub mod model_input;
 pub mod paper;
 mod point;
 pub mod workflow;
 
 pub use engine::{Outcome, PhaseOutcome, simulate};
-pub use model::{Cluster, Costs, Network, RankSpec, SimPhase, SimTask, Workload};
+pub use model_input::{Cluster, Costs, Network, RankSpec, SimPhase, SimTask, Workload};
 pub use point::{Point, point};
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::model::{SimPhase, SimTask, Workload};
+use super::model_input::{SimPhase, SimTask, Workload};
 use crate::plan::{PlanInput, Window, plan_complete, plan_rows};
 
 /// One row of the paper's Table 1.

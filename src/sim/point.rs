@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::engine::simulate;
-use super::model::{Cluster, Costs, Workload};
+use super::model_input::{Cluster, Costs, Workload};
 
 /// One point of a scaling curve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

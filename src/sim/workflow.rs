@@ -36,7 +36,7 @@ pub fn run(s: &Request) -> Result<String, SimulateError> {
         Some(path) => std::fs::read(path)
             .map_err(|e| fail(path, &e))
             .and_then(|b| serde_json::from_slice::<Costs>(&b).map_err(|e| fail(path, &e)))?,
-        None => sim::model::MEASURED_HERE,
+        None => sim::model_input::MEASURED_HERE,
     };
     costs.network = s.network;
     if s.paper {

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::super::results::{MatrixCell, MatrixReport, cell_text};
+use super::super::bench_report::{MatrixCell, MatrixReport, cell_text};
 use crate::report::chart::{DrawResult, font};
 
 const LABEL_WIDTH: i32 = 260;

@@ -12,7 +12,7 @@ mod scatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::results::BenchReport;
+use super::bench_report::BenchReport;
 use crate::report::chart::DrawResult;
 
 /// The figure's size in pixels.
@@ -43,7 +43,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &BenchReport) -> D
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::results::sample::report;
+    use crate::bench::bench_report::sample::report;
 
     #[test]
     fn draws_every_contender_as_svg_and_png() {

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use super::lexer::{SourceFile, Tk};
 use super::{Annotation, Kind, NotFollowed, SceneStatement, Unfollowed, Why};
 use crate::scene::Place;
-use crate::scene::model::{SceneModel, Target};
+use crate::scene::scene_model::{SceneModel, Target};
 
 mod control_flow;
 mod declare;

@@ -1,6 +1,6 @@
 //! The reach probe's scene: private copies of every scene file in which each statement asked
-//! about (`scene::reach::Question`) is replaced by a `#debug` marker carrying the run's nonce
-//! and the statement's id, so that it never executes and POV-Ray says whether it was reached;
+//! about (`scene::reach_questions::Question`) is replaced by a `#debug` marker carrying the run's
+//! nonce and the statement's id, so that it never executes and POV-Ray says whether it was reached;
 //! the input ends with a marker per frame, so that a frame parsed to its end is known. And
 //! reading POV-Ray's answer back from the debug stream. Runs nothing.
 
@@ -13,7 +13,7 @@ use super::rewrite::{Edit, write_copies};
 use super::templates;
 use crate::scene::SceneModel;
 use crate::scene::analysis::lexer::{SourceFile, Tk};
-use crate::scene::reach::Question;
+use crate::scene::reach_questions::Question;
 
 /// Starts the marker of a statement reached.
 const MARK: &str = "@@pipov-reach ";

@@ -15,7 +15,7 @@ use super::failed::{self, Failed, Kind};
 use super::{PlanFile, Stage};
 use crate::run::cache::scratch_named;
 use crate::run::replay::replay;
-use crate::run::results::{self, Loaded, Unusable};
+use crate::run::result_store::{self, Loaded, Unusable};
 use crate::run::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, local};
 
 /// What the render loop is run for.
@@ -109,7 +109,7 @@ impl Farm {
     /// machine, and keep its result.
     fn run_here(&self, work: WorkTask, kept: &WorkTask, config: PoolConfig, stage: usize) -> Stop {
         let id = work.task.id;
-        let _beat = results::heartbeat(&self.dir, id);
+        let _beat = result_store::heartbeat(&self.dir, id);
         let pool = local().start(vec![work], PoolConfig { jobs: 1, ..config });
         let mut error = Some(("the task did not run".to_string(), Kind::Transient));
         for event in pool.events.iter() {
@@ -117,8 +117,8 @@ impl Farm {
                 Event::Succeeded {
                     output, seconds, ..
                 } => {
-                    let target = results::result_dir(&self.dir, id);
-                    error = results::write(&target, kept, &self.binding, &output, seconds)
+                    let target = result_store::result_dir(&self.dir, id);
+                    error = result_store::write(&target, kept, &self.binding, &output, seconds)
                         .err()
                         .map(|why| (why, Kind::Transient));
                 }
@@ -230,7 +230,7 @@ fn load_results(dir: &std::path::Path, binding: &str, derived: &[WorkTask]) -> S
     let mut foreign: Vec<(usize, String)> = Vec::new();
     for w in derived {
         let id = w.task.id;
-        match results::load(&results::result_dir(dir, id), w, binding) {
+        match result_store::load(&result_store::result_dir(dir, id), w, binding) {
             Ok(Some(l)) => {
                 loaded.insert(id, l);
             }

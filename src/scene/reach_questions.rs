@@ -3,7 +3,7 @@
 //! in the body of a macro the scene mentions, inside an `#if`/`#while`/`#switch`/... block, or
 //! in a file included from such a place, may or may not run. This module only finds those
 //! statements and their bytes; it evaluates nothing (whether they run is POV-Ray's answer, see
-//! `passes::reach` and docs/DESIGN.md, "Asking POV-Ray").
+//! `passes::reach_markers` and docs/DESIGN.md, "Asking POV-Ray").
 
 use std::collections::HashSet;
 use std::ops::Range;
@@ -11,7 +11,7 @@ use std::ops::Range;
 use serde::{Deserialize, Serialize};
 
 use super::analysis::lexer::{SourceFile, Tk};
-use super::model::Target;
+use super::scene_model::Target;
 use super::{Finding, SceneFacts, SceneModel};
 
 /// A statement whose running POV-Ray is asked about.

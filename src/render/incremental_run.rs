@@ -32,8 +32,8 @@ use crate::plan::PassError;
 use crate::plan::Planner;
 use crate::plan::auto::AutoInput;
 use crate::plan::cost;
-use crate::plan::incremental as planned;
 use crate::plan::incremental_planner::{IncrementalInput, IncrementalPlanner};
+use crate::plan::incremental_tasks;
 use crate::plan::phases::{
     AfterFailure, Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, ProbeScene, Spread,
     Step,
@@ -809,7 +809,7 @@ impl Passes {
 }
 
 /// The extents pass's arguments, by task id.
-fn extents_specs(extents: &[planned::PassTask]) -> BTreeMap<usize, Vec<String>> {
+fn extents_specs(extents: &[incremental_tasks::PassTask]) -> BTreeMap<usize, Vec<String>> {
     extents
         .iter()
         .map(|e| (e.task.id, e.args.clone()))
@@ -933,7 +933,7 @@ pub fn frame_views(
     let jobs = cfg.jobs.unwrap_or_else(cores).max(1);
     let mut ids = TaskIds::default();
     let extents_tasks =
-        planned::extents_tasks(&p.frames, jobs, &passes.extents, &mut || ids.next_id());
+        incremental_tasks::extents_tasks(&p.frames, jobs, &passes.extents, &mut || ids.next_id());
     let specs = extents_specs(&extents_tasks);
     let tasks = extents_tasks.into_iter().map(|e| e.task);
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();

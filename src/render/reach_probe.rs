@@ -1,7 +1,7 @@
 //! The reach probe: where the only reasons to render a scene's frames in order are statements
-//! that may or may not run (`scene::reach`), POV-Ray parses every frame of a copy of the scene
-//! in which each of them is replaced by a marker (`passes::reach`), before any frame is
-//! rendered. No marker in any frame: none of them runs, and the scene renders as if they were
+//! that may or may not run (`scene::reach_questions`), POV-Ray parses every frame of a copy of
+//! the scene in which each of them is replaced by a marker (`passes::reach_markers`), before any
+//! frame is rendered. No marker in any frame: none of them runs, and the scene renders as if they were
 //! absent. A marker, or a probe that fails in any way: the in-order answer stands. The probe
 //! writes nothing of the user's: its images go nowhere (`-F`), its streams to its scratch
 //! directory (docs/DESIGN.md, "Asking POV-Ray").
@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use super::RenderError;
-use super::incremental::pass_work;
+use super::incremental_run::pass_work;
 use super::phase::{Phase, PhaseHandlers, run_phase};
 use super::{compositable, in_order_reason};
 use crate::passes::{self, ReachAnswer};
@@ -20,7 +20,7 @@ use crate::render::event::RenderEvent;
 use crate::render::job::{Job, RenderConfig};
 use crate::run::{Event, Expect, WorkerArgs, povray_program, scratch_dir};
 use crate::scene::Finding;
-use crate::scene::reach::{Question, questions};
+use crate::scene::reach_questions::{Question, questions};
 
 /// What the probe found.
 pub struct Reach {

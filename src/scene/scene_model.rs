@@ -369,7 +369,7 @@ mod tests {
         assert_eq!(a.statements, before.statements);
         assert_eq!(a.statements.len(), 2);
         assert!(a.statements[0].dynamic.is_some() && a.statements[1].dynamic.is_none());
-        let asked = crate::scene::reach::questions(&m, &m.facts).unwrap();
+        let asked = crate::scene::reach_questions::questions(&m, &m.facts).unwrap();
         assert_eq!(asked.len(), 1);
         let out = d.path().join("static");
         let main =
