@@ -1,7 +1,9 @@
-//! Rules about the files of the crate: none in `src/` is over 1,000 lines, and no comment or
-//! user document names an issue number (history belongs in git and docs/BENCHMARKS.md). The
+//! Rules about the files of the crate: none in `src/` is over 1,000 lines, no two share a name
+//! but for the names every module may have (`mod.rs`, `error.rs`, `tests.rs`), and no comment
+//! or user document names an issue number (history belongs in git and docs/BENCHMARKS.md). The
 //! layers and the absence of circles are checked by tests/layers.rs.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn src() -> PathBuf {
@@ -48,6 +50,76 @@ fn no_source_file_is_longer_than_a_thousand_lines() {
         "these files have more than {MAX_LINES} lines; split each into submodules named for \
          their concerns:\n{}",
         long.join("\n")
+    );
+}
+
+/// File names that every module may have, each for the same concept: the module's root, its
+/// own error type, its unit tests.
+const SHARED_NAMES: [&str; 3] = ["mod.rs", "error.rs", "tests.rs"];
+
+/// The file names that more than one of `files` has, but for [`SHARED_NAMES`], each with the
+/// files that have it: two files of one name are two things a newcomer cannot tell apart by
+/// name (`reach.rs` in three folders, each a different part of the reach probe).
+fn repeated_names(files: &[PathBuf]) -> BTreeMap<String, Vec<PathBuf>> {
+    let mut by_name: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
+    for f in files {
+        let Some(name) = f.file_name().and_then(|n| n.to_str()) else {
+            continue;
+        };
+        if !SHARED_NAMES.contains(&name) {
+            by_name.entry(name.to_string()).or_default().push(f.clone());
+        }
+    }
+    by_name.retain(|_, fs| fs.len() > 1);
+    by_name
+}
+
+#[test]
+fn the_name_checker_catches_a_repeat() {
+    let files: Vec<PathBuf> = [
+        "scene/reach.rs",
+        "passes/reach.rs",
+        "render/mod.rs",
+        "plan/mod.rs",
+        "plan/error.rs",
+        "run/error.rs",
+        "plan/auto/tests.rs",
+        "render/tests.rs",
+        "render/job.rs",
+    ]
+    .iter()
+    .map(PathBuf::from)
+    .collect();
+    let repeats = repeated_names(&files);
+    assert_eq!(repeats.keys().collect::<Vec<_>>(), ["reach.rs"]);
+    assert_eq!(
+        repeats["reach.rs"],
+        [
+            PathBuf::from("scene/reach.rs"),
+            PathBuf::from("passes/reach.rs")
+        ]
+    );
+    assert!(repeated_names(&files[2..]).is_empty());
+}
+
+#[test]
+fn no_two_source_files_share_a_name() {
+    let files = all_source_files();
+    assert!(files.len() > 10, "found too few source files under src/");
+    let shown: Vec<String> = (repeated_names(&files).into_iter())
+        .map(|(name, fs)| {
+            let paths: Vec<String> = (fs.iter())
+                .map(|f| format!("src/{}", f.strip_prefix(src()).unwrap_or(f).display()))
+                .collect();
+            format!("{name}: {}", paths.join(", "))
+        })
+        .collect();
+    assert!(
+        shown.is_empty(),
+        "these files share a name but hold different things; name each after its own concern \
+         (only {} may repeat):\n{}",
+        SHARED_NAMES.join(", "),
+        shown.join("\n")
     );
 }
 
