@@ -26,7 +26,7 @@ struct FrameState {
 }
 
 pub struct Assembler<'a> {
-    prepared: &'a Job,
+    job: &'a Job,
     order: Vec<Option<i64>>,
     index: HashMap<Option<i64>, usize>,
     states: Vec<FrameState>,
@@ -63,8 +63,8 @@ fn task_frames(task: &Task, order: &[Option<i64>]) -> Vec<Option<i64>> {
 }
 
 /// The name POV-Ray gives a frame's image in a worker's output directory.
-fn image_name(p: &Job, frame: Option<i64>) -> String {
-    let path = p.options.output_path_in(Path::new("."), frame);
+fn image_name(job: &Job, frame: Option<i64>) -> String {
+    let path = job.options.output_path_in(Path::new("."), frame);
     path.file_name()
         .map_or(String::new(), |n| n.to_string_lossy().into_owned())
 }
@@ -80,18 +80,18 @@ pub(super) fn rect(w: Window) -> Rect {
 
 /// What a frame task must hand back: every frame's image, whole and of the image's size.
 /// Checked by the worker, so that a garbled result is retried like a crash.
-pub fn expect(p: &Job, task: &Task) -> Expect {
-    let files = task_frames(task, &p.frame_keys())
+pub fn expect(job: &Job, task: &Task) -> Expect {
+    let files = task_frames(task, &job.frame_keys())
         .into_iter()
         .map(|frame| FrameFile {
             frame,
-            name: image_name(p, frame),
+            name: image_name(job, frame),
         })
         .collect();
     Expect::Frames {
         files,
-        width: p.options.width,
-        height: p.options.height,
+        width: job.options.width,
+        height: job.options.height,
     }
 }
 
@@ -102,8 +102,8 @@ fn decode(part: &ImageFile) -> Result<image::FrameImage, RenderError> {
 }
 
 impl<'a> Assembler<'a> {
-    pub fn new(prepared: &'a Job, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
-        let order: Vec<Option<i64>> = if prepared.frames.is_empty() {
+    pub fn new(job: &'a Job, frames: &[i64], tasks: &[Task]) -> Assembler<'a> {
+        let order: Vec<Option<i64>> = if job.frames.is_empty() {
             vec![None]
         } else {
             frames.iter().map(|&f| Some(f)).collect()
@@ -139,7 +139,7 @@ impl<'a> Assembler<'a> {
             }
         }
         Assembler {
-            prepared,
+            job,
             order,
             index,
             states,
@@ -181,7 +181,7 @@ impl<'a> Assembler<'a> {
         let Some(&i) = self.index.get(&frame) else {
             return Ok(());
         };
-        let name = image_name(self.prepared, frame);
+        let name = image_name(self.job, frame);
         let part = output
             .take_image(&name)
             .ok_or(RenderError::ImageMissing { name, frame })?;
@@ -257,15 +257,12 @@ impl<'a> Assembler<'a> {
             base.encode().map_err(err)?
         };
         s.done = true;
-        let out = &self.prepared.options.output;
+        let out = &self.job.options.output;
         if out.to_stdout {
             s.stdout = Some(bytes);
             on_event(RenderEvent::FrameWritten { frame, path: None });
         } else if out.to_file {
-            let path = self
-                .prepared
-                .final_path(frame)
-                .expect("file output has a name");
+            let path = self.job.final_path(frame).expect("file output has a name");
             self.committer
                 .commit_bytes(frame.unwrap_or(i64::MIN), &path, &bytes)?;
             // Stock deletes the frame's render state file when the frame is done; one left by
@@ -286,7 +283,7 @@ impl<'a> Assembler<'a> {
     fn flush(&mut self, on_event: &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> {
         while self.next_out < self.states.len() && self.states[self.next_out].done {
             let s = &mut self.states[self.next_out];
-            if self.prepared.options.debug_console && !s.debug.is_empty() {
+            if self.job.options.debug_console && !s.debug.is_empty() {
                 on_event(RenderEvent::Debug { text: &s.debug });
             }
             if let Some(bytes) = s.stdout.take() {
@@ -314,9 +311,9 @@ impl<'a> Assembler<'a> {
             let debug = output.debug.clone();
             for &frame in &frames {
                 // The worker handed back the frames the run finished, in order.
-                if output.image(&image_name(self.prepared, frame)).is_none() {
+                if output.image(&image_name(self.job, frame)).is_none() {
                     self.flush(on_event)?;
-                    if self.prepared.options.debug_console && !debug.is_empty() {
+                    if self.job.options.debug_console && !debug.is_empty() {
                         on_event(RenderEvent::Debug { text: &debug });
                     }
                     return Ok(frame);
@@ -344,7 +341,7 @@ impl<'a> Assembler<'a> {
     /// so that the report lists only what is on disk).
     pub fn roll_back_from(&mut self, first: i64, on_event: &mut dyn FnMut(RenderEvent)) {
         for f in self.committer.roll_back_from(first) {
-            let frame = (f != i64::MIN || !self.prepared.frames.is_empty()).then_some(f);
+            let frame = (f != i64::MIN || !self.job.frames.is_empty()).then_some(f);
             on_event(RenderEvent::RolledBack { frame });
         }
     }

@@ -10,13 +10,13 @@ use crate::render::job::Job;
 
 /// The directory of the first frame's file exists and takes a new file (a real file is created
 /// and removed: permissions, a read-only mount and ACLs all show).
-pub fn check_destination(p: &Job) -> Result<(), DestinationError> {
-    let out = &p.options.output;
+pub fn check_destination(job: &Job) -> Result<(), DestinationError> {
+    let out = &job.options.output;
     if !out.to_file || out.to_stdout {
         return Ok(());
     }
-    let first = p.frame_keys().into_iter().next().flatten();
-    let Some(path) = p.final_path(first) else {
+    let first = job.frame_keys().into_iter().next().flatten();
+    let Some(path) = job.final_path(first) else {
         return Ok(());
     };
     check_dir(path.parent().unwrap_or(Path::new(".")))

@@ -9,20 +9,20 @@ use crate::render::job::Job;
 use crate::scene::analysis::{Analysis, Kind};
 
 /// Whether the whole animation can be rendered incrementally; the analysis if so.
-pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
-    if p.frames.is_empty() {
+pub fn eligibility(job: &Job) -> Result<Arc<Analysis>, String> {
+    if job.frames.is_empty() {
         return Err("a still has nothing to reuse".into());
     }
-    if !p.window_invariant() {
+    if !job.window_invariant() {
         return Err(format!(
             "not window-invariant: {}",
-            p.not_window_invariant.join(", ")
+            job.not_window_invariant.join(", ")
         ));
     }
-    if !p.facts.writes_files.is_empty() {
+    if !job.facts.writes_files.is_empty() {
         return Err("the scene writes files".into());
     }
-    match p.options.output.file_type {
+    match job.options.output.file_type {
         FileType::Png | FileType::Tga | FileType::TgaCompressed | FileType::Ppm | FileType::Bmp => {
         }
         other => {
@@ -32,15 +32,15 @@ pub fn eligibility(p: &Job) -> Result<Arc<Analysis>, String> {
             ));
         }
     }
-    if p.options.animation.field_render {
+    if job.options.animation.field_render {
         return Err("field rendering".into());
     }
-    if p.options.include_header.is_some() {
+    if job.options.include_header.is_some() {
         return Err("an Include_Header is not analysed yet".into());
     }
-    let a = p.scene.analysis(&p.overrides);
+    let a = job.scene.analysis(&job.overrides);
     // An include the reach probe proved never runs in any frame adds nothing.
-    if let Some(what) = a.unfollowed.iter().find(|u| !p.never_runs(u)) {
+    if let Some(what) = a.unfollowed.iter().find(|u| !job.never_runs(u)) {
         return Err(format!(
             "the analysis cannot follow the whole scene: {what}"
         ));
@@ -85,8 +85,8 @@ pub const AUTO_MIN_LEFT: usize = 2;
 /// Why `auto` renders `frames` frames of this scene completely without estimating on `cores`
 /// cores (the estimate renders the first `cores` frames itself), if it does (`analyze` says
 /// the same).
-pub fn auto_declines(p: &Job, frames: usize, cores: usize) -> Option<String> {
-    let o = &p.options;
+pub fn auto_declines(job: &Job, frames: usize, cores: usize) -> Option<String> {
+    let o = &job.options;
     let left = if o.antialias.enabled {
         AUTO_MIN_LEFT_AA
     } else {

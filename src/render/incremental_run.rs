@@ -49,8 +49,8 @@ use crate::scene::Aabb;
 use crate::scene::analysis::{Analysis, Kind, SceneStatement};
 use crate::scene::camera;
 
-/// What the planned phases leave to `render`.
-pub struct Planned {
+/// What the planned phases hand over to `render`: the frames they wrote and what follows.
+pub struct Handover {
     pub frames_written: usize,
     /// The frames written before the planner left the others to complete rendering.
     pub done: Vec<i64>,
@@ -62,7 +62,7 @@ pub struct Planned {
 pub enum Then {
     /// Every frame is written.
     Done,
-    /// Render the frames not in [`Planned::done`] completely; `note`: why, unless announced.
+    /// Render the frames not in [`Handover::done`] completely; `note`: why, unless announced.
     Complete { note: Option<String> },
 }
 
@@ -87,21 +87,21 @@ pub struct Request<'a> {
 /// [`eligibility`]: crate::plan::eligibility
 pub fn render_planned(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     analysis: &Analysis,
     request: Request,
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
-) -> Result<Planned, RenderError> {
+) -> Result<Handover, RenderError> {
     let Request { mode, .. } = request;
-    let o = &p.options;
-    let fallback = |why: String| Planned {
+    let o = &job.options;
+    let fallback = |why: String| Handover {
         frames_written: 0,
         done: Vec::new(),
         then: Then::Complete { note: Some(why) },
     };
-    let setup = Passes::new(cfg, p, analysis).and_then(|passes| {
-        let static_main = passes.write_static(p, analysis)?;
+    let setup = Passes::new(cfg, job, analysis).and_then(|passes| {
+        let static_main = passes.write_static(job, analysis)?;
         Ok((passes, static_main))
     });
     let (passes, static_main) = match setup {
@@ -109,12 +109,12 @@ pub fn render_planned(
         Err(e) if mode == Mode::Auto => return Ok(fallback(format!("auto: {e}"))),
         Err(e) => return Ok(fallback(format!("the incremental passes failed: {e}"))),
     };
-    let input = incremental_input(cfg, p, analysis, &passes, static_main, request);
+    let input = incremental_input(cfg, job, analysis, &passes, static_main, request);
     let mut planner = match mode {
         Mode::Auto => Planner::auto(
             input,
             &AutoInput {
-                in_order: in_order_reason(p),
+                in_order: in_order_reason(job),
                 size: (o.width, o.height),
                 user_jobs: cfg.jobs,
             },
@@ -133,13 +133,13 @@ pub fn render_planned(
     };
     let mut run = Run {
         cfg,
-        p,
+        job,
         analysis,
         passes: &passes,
         debug: BTreeMap::new(),
         reference: None,
         assembler: None,
-        planned: Planned {
+        handover: Handover {
             frames_written: 0,
             done: Vec::new(),
             then: Then::Done,
@@ -159,13 +159,13 @@ pub fn render_planned(
             Ok(Step::Complete { note }) => {
                 if let Some(mut a) = run.assembler.take() {
                     let done = a.finish_done(&mut events)?;
-                    run.planned.frames_written += done.len();
-                    run.planned.done.extend(done);
+                    run.handover.frames_written += done.len();
+                    run.handover.done.extend(done);
                 }
-                run.planned.then = Then::Complete { note };
-                return Ok(run.planned);
+                run.handover.then = Then::Complete { note };
+                return Ok(run.handover);
             }
-            Ok(Step::Done) => return Ok(run.planned),
+            Ok(Step::Done) => return Ok(run.handover),
             Err(e) => (Err(e.into()), OnFailure::Propagate),
         };
         let Err(e) = step else { continue };
@@ -180,10 +180,10 @@ pub fn render_planned(
                 return Err(e);
             }
             AfterFailure::Fail | AfterFailure::RollBackUnfinished => {
-                run.planned.then = Then::Complete {
+                run.handover.then = Then::Complete {
                     note: Some(planner.failed(&e)),
                 };
-                return Ok(run.planned);
+                return Ok(run.handover);
             }
         }
     }
@@ -193,22 +193,22 @@ pub fn render_planned(
 /// the scene's cameras, lights and supersampling.
 fn incremental_input(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     analysis: &Analysis,
     passes: &Passes,
     static_main: PathBuf,
     request: Request,
 ) -> IncrementalInput {
     let Request { jobs, frames, .. } = request;
-    let o = &p.options;
+    let o = &job.options;
     let cameras: BTreeMap<usize, Result<camera::View, String>> = (analysis.statements.iter())
         .filter(|s| s.kind == Kind::Camera)
-        .map(|s| (s.id, camera_view(p, s)))
+        .map(|s| (s.id, camera_view(job, s)))
         .collect();
-    let lights = camera::light::every_light_read(&p.scene, &analysis.statements).map(|()| {
+    let lights = camera::light::every_light_read(&job.scene, &analysis.statements).map(|()| {
         (analysis.statements.iter())
             .filter(|s| matches!(s.kind, Kind::Light { .. }))
-            .map(|s| (s.id, camera::light::light(&p.scene, s, o.width, o.height)))
+            .map(|s| (s.id, camera::light::light(&job.scene, s, o.width, o.height)))
             .collect()
     });
     IncrementalInput {
@@ -232,11 +232,11 @@ fn incremental_input(
         size: (o.width, o.height),
         cameras: cameras.clone(),
         static_main,
-        supersampling: supersampling(p, &cameras),
+        supersampling: supersampling(job, &cameras),
         lights,
         no_shadow: (analysis.statements.iter())
             .filter(|s| s.dynamic.is_some() && matches!(s.kind, Kind::Object { .. }))
-            .filter(|s| camera::light::casts_no_shadow(&p.scene, s))
+            .filter(|s| camera::light::casts_no_shadow(&job.scene, s))
             .map(|s| s.id)
             .collect(),
     }
@@ -245,7 +245,7 @@ fn incremental_input(
 /// The driver's state between phases: what the phases measured for those after them.
 struct Run<'a> {
     cfg: &'a RenderConfig,
-    p: &'a Job,
+    job: &'a Job,
     analysis: &'a Analysis,
     passes: &'a Passes,
     /// Every frame's `#debug` text and the reference frame, from the extents phase.
@@ -253,7 +253,7 @@ struct Run<'a> {
     reference: Option<FrameImage>,
     /// The assembler of the phases that write frames.
     assembler: Option<Assembler<'a>>,
-    planned: Planned,
+    handover: Handover,
     /// The incremental mode's phases' seconds, for its statistics.
     phase_seconds: BTreeMap<String, f64>,
 }
@@ -266,16 +266,16 @@ impl Run<'_> {
         spec: PhaseSpec,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<(), RenderError> {
-        let (p, passes) = (self.p, self.passes);
+        let (job, passes) = (self.job, self.passes);
         let t0 = Instant::now();
         let mains = (spec.scenes.iter())
-            .map(|sc| passes.write_probe(p, self.analysis, sc))
+            .map(|sc| passes.write_probe(job, self.analysis, sc))
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
         let chosen = Rc::new(Cell::new(None));
         let frames = planner.frames().len();
         let mut gathering = Gathering::new(&spec, passes.window, frames, chosen.clone());
         let droppable = spec.droppable;
-        let work = phase_work(p, spec.tasks, &mains, &gathering.runs, &droppable);
+        let work = phase_work(job, spec.tasks, &mains, &gathering.runs, &droppable);
         self.assemble(spec.assembly, &work, &gathering.outputs, on_event)?;
         let droppable = (!droppable.is_empty()).then(|| Droppable {
             chosen: chosen.clone(),
@@ -326,12 +326,12 @@ impl Run<'_> {
         outputs: &BTreeMap<usize, Output>,
         on_event: &mut dyn FnMut(RenderEvent),
     ) -> Result<(), RenderError> {
-        let p = self.p;
+        let job = self.job;
         match assembly {
             Assembly::None | Assembly::Same => {}
             Assembly::New { frames, tasks } => {
                 self.assembler = Some(
-                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames()),
+                    Assembler::new(job, &frames, &tasks).writing(self.cfg.executor.writes_frames()),
                 );
             }
             Assembly::OnReference { frames } => {
@@ -340,7 +340,7 @@ impl Run<'_> {
                     .map(|w| w.task.clone())
                     .collect();
                 let mut a =
-                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames());
+                    Assembler::new(job, &frames, &tasks).writing(self.cfg.executor.writes_frames());
                 let reference = self.reference.take().ok_or(PassError::NoReference)?;
                 a.set_base(reference, &self.debug, on_event)?;
                 self.assembler = Some(a);
@@ -374,7 +374,7 @@ impl Run<'_> {
             planner.samples(centres.samples(), finals.samples());
         }
         if nodes > 0 {
-            let o = &self.p.options;
+            let o = &self.job.options;
             let differences = (0..nodes)
                 .map(|ni| {
                     let dark = got.images.get(&(ni, Probe::Dark));
@@ -400,13 +400,13 @@ impl Run<'_> {
                 let a = self.assembler.as_mut().expect("a phase of frames");
                 let done = a.finish_done(on_event)?;
                 self.assembler = None;
-                self.planned.frames_written += done.len();
-                self.planned.done.extend(done.iter().copied());
+                self.handover.frames_written += done.len();
+                self.handover.done.extend(done.iter().copied());
                 planner.written(done);
             }
             Finish::All => {
                 let a = self.assembler.as_mut().expect("a phase of frames");
-                self.planned.frames_written += a.finish()?;
+                self.handover.frames_written += a.finish()?;
                 let a = self.assembler.take().expect("a phase of frames");
                 if let Some(inc) = planner.incremental_planner() {
                     on_event(RenderEvent::Incremental {
@@ -420,7 +420,7 @@ impl Run<'_> {
 
     /// The incremental mode's statistics, after its windows were assembled by `a`.
     fn stats(&self, planner: &IncrementalPlanner, a: &Assembler) -> IncrementalStats {
-        let o = &self.p.options;
+        let o = &self.job.options;
         let (marked_pixels, rendered_pixels) = planner.pixels();
         IncrementalStats {
             marks: planner.marks(),
@@ -440,7 +440,7 @@ impl Run<'_> {
 /// The pool's tasks of a phase: each with its probe scene's main file (of `mains`) and what it
 /// must hand back (a probe run: one image per entry of its `runs`).
 fn phase_work(
-    p: &Job,
+    job: &Job,
     tasks: Vec<crate::plan::phases::PhaseTask>,
     mains: &[PathBuf],
     runs: &[Vec<(usize, Probe)>],
@@ -456,7 +456,7 @@ fn phase_work(
                 | Output::Estimate { .. }
                 | Output::EstimateSamples { .. } => Expect::OneImage,
                 Output::ProbeRun { scene } => Expect::Images(runs[scene].len()),
-                Output::Frames => assemble::expect(p, &t.task),
+                Output::Frames => assemble::expect(job, &t.task),
             };
             let mut pass_args: Vec<String> = (t.scene)
                 .map(|k| format!("+I{}", mains[k].display()))
@@ -687,10 +687,10 @@ fn spread(cfg: &RenderConfig, jobs: usize, pass_jobs: usize) -> Option<Spread> {
 /// every camera modelled (perspective or orthographic: they trace every pixel, where a fisheye
 /// leaves some untraced, with transmit 1).
 fn supersampling(
-    p: &Job,
+    job: &Job,
     cameras: &BTreeMap<usize, Result<camera::View, String>>,
 ) -> Option<Method1> {
-    let (o, aa) = (&p.options, &p.options.antialias);
+    let (o, aa) = (&job.options, &job.options.antialias);
     let ok = aa.enabled
         && aa.method == 1
         && aa.threshold > 0.0
@@ -705,13 +705,13 @@ fn supersampling(
 }
 
 /// The camera of statement `s` at the image's size, or why it is not modelled.
-fn camera_view(p: &Job, s: &SceneStatement) -> Result<camera::View, String> {
-    let o = &p.options;
+fn camera_view(job: &Job, s: &SceneStatement) -> Result<camera::View, String> {
+    let o = &job.options;
     // The model reads the camera as the language of 3.5 and later does.
     if let Some(v) = o.version.filter(|v| *v < 3.5) {
         return Err(format!("the language version {v} set by an option"));
     }
-    camera::camera(&p.scene, s).and_then(|c| c.view(o.width, o.height))
+    camera::camera(&job.scene, s).and_then(|c| c.view(o.width, o.height))
 }
 
 /// After a phase failed with `e`, put back the frames its failure policy says
@@ -745,12 +745,12 @@ struct Passes {
 }
 
 impl Passes {
-    fn new(cfg: &RenderConfig, p: &Job, analysis: &Analysis) -> Result<Passes, RenderError> {
+    fn new(cfg: &RenderConfig, job: &Job, analysis: &Analysis) -> Result<Passes, RenderError> {
         let povray = povray_program(&cfg.povray)?;
-        let o = &p.options;
+        let o = &job.options;
         let scratch = scratch_dir()?;
         let extents = passes::write_variant(
-            &p.scene,
+            &job.scene,
             analysis,
             &Variant::Extents,
             &scratch.path().join("extents"),
@@ -760,7 +760,7 @@ impl Passes {
             scratch,
             worker: WorkerArgs {
                 povray,
-                cwd: p.env.cwd.clone(),
+                cwd: job.env.cwd.clone(),
                 user_args: o.args.clone(),
                 animation: true,
             },
@@ -779,20 +779,20 @@ impl Passes {
     }
 
     /// Write the static scene (the reference frame's); returns its main file.
-    fn write_static(&self, p: &Job, analysis: &Analysis) -> Result<PathBuf, RenderError> {
+    fn write_static(&self, job: &Job, analysis: &Analysis) -> Result<PathBuf, RenderError> {
         let dir = self.dir().join("static");
-        let main = passes::write_variant(&p.scene, analysis, &Variant::Static, &dir);
+        let main = passes::write_variant(&job.scene, analysis, &Variant::Static, &dir);
         Ok(main.map_err(PassError::Write)?)
     }
 
     /// Write, under `name` in the scratch directory, a probe scene (`write_probe`).
     fn write_probe(
         &self,
-        p: &Job,
+        job: &Job,
         analysis: &Analysis,
         scene: &ProbeScene,
     ) -> Result<PathBuf, RenderError> {
-        let main = write_probe(p, analysis, scene, &self.dir().join(&scene.name));
+        let main = write_probe(job, analysis, scene, &self.dir().join(&scene.name));
         Ok(main.map_err(PassError::Write)?)
     }
 
@@ -820,7 +820,7 @@ fn extents_specs(extents: &[incremental_tasks::PassTask]) -> BTreeMap<usize, Vec
 /// with a box of the probe's template (dark or bright) for each of its boxes; returns its main
 /// file.
 fn write_probe(
-    p: &Job,
+    job: &Job,
     analysis: &Analysis,
     scene: &ProbeScene,
     dir: &Path,
@@ -862,7 +862,7 @@ fn write_probe(
     };
     std::fs::write(&dobs, text).map_err(|e| at(e, &dobs))?;
     let alone = scene.alone;
-    passes::write_variant(&p.scene, analysis, &Variant::Probe { dobs, alone }, dir)
+    passes::write_variant(&job.scene, analysis, &Variant::Probe { dobs, alone }, dir)
 }
 
 /// The reference frame, from its row windows.
@@ -925,22 +925,22 @@ fn parse_frame_extents<'a>(
 /// `pipov analyze`, which decides per frame as rendering would).
 pub fn frame_views(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     analysis: &Analysis,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> {
-    let passes = Passes::new(cfg, p, analysis)?;
+    let passes = Passes::new(cfg, job, analysis)?;
     let jobs = cfg.jobs.unwrap_or_else(cores).max(1);
     let mut ids = TaskIds::default();
     let extents_tasks =
-        incremental_tasks::extents_tasks(&p.frames, jobs, &passes.extents, &mut || ids.next_id());
+        incremental_tasks::extents_tasks(&job.frames, jobs, &passes.extents, &mut || ids.next_id());
     let specs = extents_specs(&extents_tasks);
     let tasks = extents_tasks.into_iter().map(|e| e.task);
     let mut texts: BTreeMap<usize, String> = BTreeMap::new();
     run_phase(
         cfg,
         jobs,
-        p.frames.len(),
+        job.frames.len(),
         passes.phase("extents", pass_work(tasks, &specs, |_| Expect::DebugStream)),
         passes.dir(),
         PhaseHandlers {
@@ -952,7 +952,7 @@ pub fn frame_views(
             failed: None,
         },
     )?;
-    let extents = parse_frame_extents(texts.values(), &p.frames)?;
+    let extents = parse_frame_extents(texts.values(), &job.frames)?;
     Ok(extents.into_iter().map(|(f, e)| (f, e.views)).collect())
 }
 

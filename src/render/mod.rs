@@ -43,8 +43,8 @@ use crate::run::{povray_program, scratch_dir};
 
 /// How many POV-Ray processes fit on this machine for this image (at most `most`, the most
 /// any phase would start), and why that is fewer, if it is; an error if not even one fits.
-fn fit_workers(p: &Job, most: usize) -> Result<(usize, Option<String>), RenderError> {
-    let o = &p.options;
+fn fit_workers(job: &Job, most: usize) -> Result<(usize, Option<String>), RenderError> {
+    let o = &job.options;
     let need = resources::Need::new(o.width, o.height, if o.output.alpha { 4 } else { 3 });
     let Some(machine) = resources::machine() else {
         return Ok((most, None));
@@ -67,37 +67,30 @@ fn fit_workers(p: &Job, most: usize) -> Result<(usize, Option<String>), RenderEr
 
 pub fn render(
     cfg: &RenderConfig,
-    prepared: &Job,
+    job: &Job,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<RenderSummary, RenderError> {
     let started = Instant::now();
     let povray = povray_program(&cfg.povray)?;
-    let o = &prepared.options;
+    let o = &job.options;
     // Across machines, every one must read the scene's files as this one does.
     let inputs: Vec<_> = (o.ini_files.iter().cloned())
-        .chain(prepared.scene.paths())
-        .chain(prepared.scene.data_files().0)
+        .chain(job.scene.paths())
+        .chain(job.scene.data_files().0)
         .collect();
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
     let _locks = match cfg.executor.writes_frames() {
-        true => state::begin_run(prepared, on_event)?,
+        true => state::begin_run(job, on_event)?,
         false => Vec::new(),
     };
     // Every run that writes frames keeps a manifest while it runs, so that however it ends it
     // can be resumed; under `--resume` (or `+C` where a `--resume` run left a manifest) the
     // frames it proves good stay. Dropped (and written) before the locks.
-    let mut frames = prepared.frames.clone();
+    let mut frames = job.frames.clone();
     let mut still_kept = false;
-    let recorder = resume(
-        cfg,
-        prepared,
-        &povray,
-        &mut frames,
-        &mut still_kept,
-        on_event,
-    )?
-    .map(RefCell::new);
+    let recorder =
+        resume(cfg, job, &povray, &mut frames, &mut still_kept, on_event)?.map(RefCell::new);
     // Under `--resume`, what the frames it commits cannot give back is kept until the run
     // ends (`run::cache`), so that a run interrupted again keeps its reference, probes and the
     // windows of the frames it had not finished, for this job alone.
@@ -124,7 +117,7 @@ pub fn render(
         recorder: &recorder,
         cache: cache.as_deref(),
     };
-    let result = render_frames(cfg, prepared, &povray, kept, started, on_event);
+    let result = render_frames(cfg, job, &povray, kept, started, on_event);
     if result.is_ok() {
         if let Some(c) = &cache {
             c.clear();
@@ -149,7 +142,7 @@ struct Kept<'a> {
 /// [`render`] once the frames to render are known.
 fn render_frames(
     cfg: &RenderConfig,
-    prepared: &Job,
+    job: &Job,
     povray: &std::path::Path,
     kept: Kept,
     started: Instant,
@@ -161,7 +154,7 @@ fn render_frames(
         recorder,
         cache,
     } = kept;
-    let o = &prepared.options;
+    let o = &job.options;
     let mut recording = |e: RenderEvent| {
         if let Some(r) = &recorder {
             match e {
@@ -172,7 +165,7 @@ fn render_frames(
                     }
                 }
                 RenderEvent::RolledBack { frame } => {
-                    let path = prepared.final_path(frame);
+                    let path = job.final_path(frame);
                     r.borrow_mut().observe(frame, None, path.as_deref());
                 }
                 _ => {}
@@ -184,12 +177,12 @@ fn render_frames(
     // `auto`: single-image mode for a still; for an animation, incremental rendering where
     // the scene allows it and the cost model expects it to pay, else complete.
     let mode = match cfg.mode {
-        Mode::Auto if prepared.frames.is_empty() => Mode::Single,
+        Mode::Auto if job.frames.is_empty() => Mode::Single,
         m => m,
     };
     let jobs = cfg.jobs.unwrap_or_else(|| default_jobs(mode)).max(1);
     // Every phase runs at most as many POV-Ray processes as the machine has room for.
-    let capped = cap_to_machine(cfg, prepared, jobs, on_event)?;
+    let capped = cap_to_machine(cfg, job, jobs, on_event)?;
     let cfg = capped.as_ref().unwrap_or(cfg);
     let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
 
@@ -197,45 +190,45 @@ fn render_frames(
     // exists and is not empty.
     let resumed = recorder.as_ref().is_some_and(|r| r.borrow().resumes());
     if !resumed && o.continue_trace && o.output.to_file && !o.output.to_stdout {
-        skip_existing(prepared, &mut frames, on_event);
+        skip_existing(job, &mut frames, on_event);
     }
     // Every frame is there already.
-    if (frames.is_empty() && !prepared.frames.is_empty()) || still_kept {
+    if (frames.is_empty() && !job.frames.is_empty()) || still_kept {
         return Ok(summary(0, 0, jobs, started));
     }
 
     // A directory at a frame's name is refused before anything is rendered, never moved.
-    state::check_destinations(prepared, &frames)?;
+    state::check_destinations(job, &frames)?;
 
     // Where statements that may or may not run hold the scene to the in-order path, POV-Ray
     // is asked first whether they do.
     // Task ids are unique over every phase of the run: the progress display and the report
     // key tasks by id.
     let mut ids = TaskIds::default();
-    let cleared = reach_probe::ask(cfg, prepared, &frames, jobs, &mut ids, on_event)?.cleared;
-    let prepared = cleared.as_ref().unwrap_or(prepared);
+    let cleared = reach_probe::ask(cfg, job, &frames, jobs, &mut ids, on_event)?.cleared;
+    let job = cleared.as_ref().unwrap_or(job);
 
     // `auto` and the incremental mode: the planned phases, which may leave the frames (or
     // those they did not write) to complete rendering, and why.
     let mut written_before = 0;
-    let (planned, mut incremental_note) =
-        match incremental_analysis(mode, prepared, &frames, cfg.executor.cores()) {
-            Ok(planned) => (planned, None),
+    let (analysis, mut incremental_note) =
+        match incremental_analysis(mode, job, &frames, cfg.executor.cores()) {
+            Ok(analysis) => (analysis, None),
             Err(why) => (None, Some(why)),
         };
-    if let Some(analysis) = planned {
+    if let Some(analysis) = analysis {
         let request = incremental_run::Request {
             mode,
             jobs,
             frames: &frames,
         };
-        let planned =
-            incremental_run::render_planned(cfg, prepared, &analysis, request, &mut ids, on_event)?;
-        written_before = planned.frames_written;
-        match planned.then {
+        let handover =
+            incremental_run::render_planned(cfg, job, &analysis, request, &mut ids, on_event)?;
+        written_before = handover.frames_written;
+        match handover.then {
             Then::Done => return Ok(summary(written_before, ids.used(), jobs, started)),
             Then::Complete { note } => {
-                frames.retain(|f| !planned.done.contains(f));
+                frames.retain(|f| !handover.done.contains(f));
                 if frames.is_empty() {
                     return Ok(summary(written_before, ids.used(), jobs, started));
                 }
@@ -248,7 +241,7 @@ fn render_frames(
         Mode::Single => Mode::Single,
         _ => Mode::Complete,
     };
-    let mut plan = plan_last(cfg, prepared, &frames, mode, jobs);
+    let mut plan = plan_last(cfg, job, &frames, mode, jobs);
     if let Some(why) = incremental_note {
         plan.notes.insert(0, PlanNote::NotIncremental { why });
     }
@@ -256,7 +249,7 @@ fn render_frames(
     ids.renumber(&mut plan.tasks);
 
     let last = LastPhase { mode, jobs, plan };
-    let frames_written = run_last(cfg, prepared, povray, &frames, last, on_event)? + written_before;
+    let frames_written = run_last(cfg, job, povray, &frames, last, on_event)? + written_before;
     Ok(summary(frames_written, ids.used(), jobs, started))
 }
 
@@ -274,7 +267,7 @@ fn summary(frames_written: usize, tasks: usize, jobs: usize, started: Instant) -
 /// when that is fewer than any phase would start; None when it is not.
 fn cap_to_machine(
     cfg: &RenderConfig,
-    prepared: &Job,
+    job: &Job,
     jobs: usize,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Option<RenderConfig>, RenderError> {
@@ -283,7 +276,7 @@ fn cap_to_machine(
         .jobs
         .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
     let fit = match cfg.executor.sized_here() {
-        true => fit_workers(prepared, most)?,
+        true => fit_workers(job, most)?,
         false => (most, None),
     };
     match fit {
@@ -302,9 +295,9 @@ fn cap_to_machine(
 
 /// Stock's Continue_Trace: the frames whose file exists and is not empty are taken out of
 /// `frames` and reported as skipped.
-fn skip_existing(prepared: &Job, frames: &mut Vec<i64>, on_event: &mut dyn FnMut(RenderEvent)) {
+fn skip_existing(job: &Job, frames: &mut Vec<i64>, on_event: &mut dyn FnMut(RenderEvent)) {
     frames.retain(|&f| {
-        let done = prepared
+        let done = job
             .final_path(Some(f))
             .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() > 0));
         if let Some(p) = &done {
@@ -322,15 +315,15 @@ fn skip_existing(prepared: &Job, frames: &mut Vec<i64>, on_event: &mut dyn FnMut
 /// the modes that plan no such phases, and why not where they would have.
 fn incremental_analysis(
     mode: Mode,
-    prepared: &Job,
+    job: &Job,
     frames: &[i64],
     cores: usize,
 ) -> Result<Option<std::sync::Arc<crate::scene::analysis::Analysis>>, String> {
     match mode {
-        Mode::Auto | Mode::Incremental => match eligibility(prepared) {
+        Mode::Auto | Mode::Incremental => match eligibility(job) {
             Err(why) => Err(why),
             Ok(_) if frames.is_empty() => Err("no frames left to render".into()),
-            Ok(analysis) => match auto_declines(prepared, frames.len(), cores) {
+            Ok(analysis) => match auto_declines(job, frames.len(), cores) {
                 Some(why) if mode == Mode::Auto => Err(format!("auto: {why}")),
                 _ => Ok(Some(analysis)),
             },
@@ -343,23 +336,23 @@ fn incremental_analysis(
 /// for a still, the adaptive subdivision of its window.
 fn plan_last(
     cfg: &RenderConfig,
-    prepared: &Job,
+    job: &Job,
     frames: &[i64],
     mode: Mode,
     jobs: usize,
 ) -> plan::CompletePlan {
-    let o = &prepared.options;
-    let split = if !prepared.window_invariant() {
+    let o = &job.options;
+    let split = if !job.window_invariant() {
         Err(format!(
             "not window-invariant: {}",
-            prepared.not_window_invariant.join(", ")
+            job.not_window_invariant.join(", ")
         ))
     } else if o.animation.field_render {
         Err("field rendering".into())
     } else {
         compositable(o)
     };
-    let in_order = in_order_reason(prepared);
+    let in_order = in_order_reason(job);
     let window = Window {
         start_row: o.window.start_row,
         end_row: o.window.end_row,
@@ -404,27 +397,27 @@ struct LastPhase {
 /// frames it wrote.
 fn run_last(
     cfg: &RenderConfig,
-    prepared: &Job,
+    job: &Job,
     povray: &std::path::Path,
     frames: &[i64],
     last: LastPhase,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<usize, RenderError> {
     let LastPhase { mode, jobs, plan } = last;
-    let o = &prepared.options;
+    let o = &job.options;
     let scratch = scratch_dir()?;
     // One thread per process (`run::worker_invocation`): more processes than cores fill the
     // cores instead.
     let worker = WorkerArgs {
         povray: povray.to_path_buf(),
-        cwd: prepared.env.cwd.clone(),
+        cwd: job.env.cwd.clone(),
         user_args: o.args.clone(),
-        animation: !prepared.frames.is_empty(),
+        animation: !job.frames.is_empty(),
     };
     let tasks = plan
         .tasks
         .iter()
-        .map(|t| WorkTask::frames(t.clone(), assemble::expect(prepared, t)))
+        .map(|t| WorkTask::frames(t.clone(), assemble::expect(job, t)))
         .collect();
     let phase = Phase {
         name: if mode == Mode::Single {
@@ -438,7 +431,7 @@ fn run_last(
         droppable: None,
     };
     let assembler = RefCell::new(
-        Assembler::new(prepared, frames, &plan.tasks).writing(cfg.executor.writes_frames()),
+        Assembler::new(job, frames, &plan.tasks).writing(cfg.executor.writes_frames()),
     );
     let result = run_phase(
         cfg,
@@ -476,16 +469,16 @@ fn run_last(
 /// `--resume` without `--restart`. None when the run writes no frame files here.
 fn resume(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     povray: &std::path::Path,
     frames: &mut Vec<i64>,
     still_kept: &mut bool,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Option<manifest::Recorder>, RenderError> {
-    let o = &p.options;
+    let o = &job.options;
     let to_files = o.output.to_file && !o.output.to_stdout;
-    let first = p.frame_keys().into_iter().next().flatten();
-    let state_dir = (p.final_path(first))
+    let first = job.frame_keys().into_iter().next().flatten();
+    let state_dir = (job.final_path(first))
         .and_then(|f| f.parent().map(|d| d.join(state::STATE_DIR)))
         .filter(|_| to_files);
     let Some(state_dir) = state_dir else {
@@ -532,23 +525,23 @@ fn resume(
         true => (asked.join().unwrap_or_else(|_| "unknown".into()), None),
         false => (String::new(), Some(asked)),
     };
-    let job = manifest::JobRecord::of(
-        p,
+    let record = manifest::JobRecord::of(
+        job,
         &format!("{:?}", cfg.mode),
         &format!("{:?}", cfg.marks),
         &version,
     );
-    if resumes && !job.unlisted.is_empty() {
+    if resumes && !record.unlisted.is_empty() {
         on_event(RenderEvent::Warning {
             text: &format!(
                 "--resume cannot prove these inputs unchanged (the scan cannot list them): {}",
-                job.unlisted.join("; ")
+                record.unlisted.join("; ")
             ),
         });
     }
-    let mut m = next_manifest(cfg, earlier, job, resumes, &state_dir)?;
+    let mut m = next_manifest(cfg, earlier, record, resumes, &state_dir)?;
     if resumes {
-        keep_recorded(p, &mut m, frames, still_kept, on_event);
+        keep_recorded(job, &mut m, frames, still_kept, on_event);
     }
     let write = |e: std::io::Error| {
         RenderError::Resume(format!(
@@ -567,23 +560,23 @@ fn resume(
 fn next_manifest(
     cfg: &RenderConfig,
     earlier: Option<manifest::Manifest>,
-    job: manifest::JobRecord,
+    record: manifest::JobRecord,
     resumes: bool,
     state_dir: &std::path::Path,
 ) -> Result<manifest::Manifest, RenderError> {
     let kept_results = state_dir.join(state::TASKS);
     Ok(match earlier {
         Some(m) if resumes => {
-            let changed = job.changes_since(&m.job);
+            let changed = record.changes_since(&m.job);
             match (changed.is_empty(), cfg.resume) {
                 (true, _) => manifest::Manifest {
-                    job,
+                    job: record,
                     resume: true,
                     ..m
                 },
                 (false, Resume::Restart) => {
                     cache::clear(&kept_results);
-                    manifest::Manifest::new(job, true)
+                    manifest::Manifest::new(record, true)
                 }
                 (false, _) => {
                     return Err(RenderError::Resume(format!(
@@ -598,7 +591,7 @@ fn next_manifest(
         // The manifest is replaced: results kept under it are not this run's.
         _ => {
             cache::clear(&kept_results);
-            manifest::Manifest::new(job, resumes)
+            manifest::Manifest::new(record, resumes)
         }
     })
 }
@@ -606,14 +599,14 @@ fn next_manifest(
 /// The frames (or the still's image) `m` recorded whose files are unchanged, taken out of
 /// `frames` and reported as skipped; the others forgotten, to be rendered again.
 fn keep_recorded(
-    p: &Job,
+    job: &Job,
     m: &mut manifest::Manifest,
     frames: &mut Vec<i64>,
     still_kept: &mut bool,
     on_event: &mut dyn FnMut(RenderEvent),
 ) {
-    if p.frames.is_empty()
-        && let Some(path) = p.final_path(None)
+    if job.frames.is_empty()
+        && let Some(path) = job.final_path(None)
     {
         *still_kept = m.keeps(&path);
         if *still_kept {
@@ -628,7 +621,7 @@ fn keep_recorded(
         }
     }
     frames.retain(|&f| {
-        let Some(path) = p.final_path(Some(f)) else {
+        let Some(path) = job.final_path(Some(f)) else {
             return true;
         };
         let kept = m.keeps(&path);

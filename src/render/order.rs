@@ -5,19 +5,24 @@ use crate::render::job::Job;
 use crate::render::job::unfollowed;
 
 /// Why the frames must be rendered in order in one POV-Ray run, if they must.
-pub(super) fn in_order_reason(p: &Job) -> Option<String> {
-    let unknown = unfollowed(&p.facts);
+pub(super) fn in_order_reason(job: &Job) -> Option<String> {
+    let unknown = unfollowed(&job.facts);
     if !unknown.is_empty() {
         return Some(format!("the scene may write files: {}", unknown.join(", ")));
     }
-    if !p.facts.writes_files.is_empty() {
-        let places: Vec<String> = p.facts.writes_files.iter().map(|f| f.to_string()).collect();
+    if !job.facts.writes_files.is_empty() {
+        let places: Vec<String> = job
+            .facts
+            .writes_files
+            .iter()
+            .map(|f| f.to_string())
+            .collect();
         return Some(format!("the scene writes files: {}", places.join(", ")));
     }
     // Measured: with photons, frame k of a stock run depends on the frames the same process
     // rendered before it (frame 2 alone differed from frame 2 of a run of frames 1-5 in 350 of
     // 3072 pixels, with +WT1).
-    let photons: Vec<String> = p
+    let photons: Vec<String> = job
         .facts
         .not_window_invariant
         .iter()

@@ -39,34 +39,34 @@ impl Reach {
     }
 }
 
-/// Ask POV-Ray, over `frames` (empty for a still), whether the statements that hold `p` to
+/// Ask POV-Ray, over `frames` (empty for a still), whether the statements that hold `job` to
 /// the in-order path run, where the scan leaves that open and nothing else holds it there;
 /// the note, if any, is also sent as a [`RenderEvent::RunNote`]. Only what would stop any
 /// render (an interrupt, no povray, no scratch directory) is an error: a probe that fails in
 /// any other way keeps the in-order answer.
 pub fn ask(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     frames: &[i64],
     jobs: usize,
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Reach, RenderError> {
-    let o = &p.options;
+    let o = &job.options;
     // The header is not rewritten: a statement in it would run for real.
-    if in_order_reason(p).is_none() || o.include_header.is_some() {
+    if in_order_reason(job).is_none() || o.include_header.is_some() {
         return Ok(Reach::nothing());
     }
-    let asked = match questions(&p.scene, &p.facts) {
+    let asked = match questions(&job.scene, &job.facts) {
         Ok(q) if !q.is_empty() => q,
         _ => return Ok(Reach::nothing()),
     };
-    let cleared = without(p, &asked);
+    let cleared = without(job, &asked);
     if in_order_reason(&cleared).is_some() || !splits(&cleared, frames) {
         return Ok(Reach::nothing());
     }
     let started = Instant::now();
-    let (answer, error) = probe(cfg, p, &asked, frames, jobs, ids, on_event);
+    let (answer, error) = probe(cfg, job, &asked, frames, jobs, ids, on_event);
     let millis = started.elapsed().as_millis() as u64;
     // A marker printed is an answer, however the probe ended; otherwise the probe must have
     // ended well and parsed every frame to its end.
@@ -145,18 +145,18 @@ pub fn ask(
     })
 }
 
-/// Whether rendering `frames` of `p` out of order can be more than one task: several frames,
+/// Whether rendering `frames` of `job` out of order can be more than one task: several frames,
 /// or one split into windows. Otherwise the in-order answer costs nothing and is not asked.
-fn splits(p: &Job, frames: &[i64]) -> bool {
-    let o = &p.options;
+fn splits(job: &Job, frames: &[i64]) -> bool {
+    let o = &job.options;
     frames.len() > 1
-        || (p.window_invariant() && !o.animation.field_render && compositable(o).is_ok())
+        || (job.window_invariant() && !o.animation.field_render && compositable(o).is_ok())
 }
 
-/// `p` without the findings of `asked`, which are listed as unreached instead.
-fn without(p: &Job, asked: &[Question]) -> Job {
+/// `job` without the findings of `asked`, which are listed as unreached instead.
+fn without(job: &Job, asked: &[Question]) -> Job {
     let findings: Vec<&Finding> = asked.iter().map(|q| &q.finding).collect();
-    let mut facts = p.facts.clone();
+    let mut facts = job.facts.clone();
     facts.writes_files.retain(|f| !findings.contains(&f));
     facts.unresolved_includes.retain(|f| !findings.contains(&f));
     for f in &findings {
@@ -168,7 +168,7 @@ fn without(p: &Job, asked: &[Question]) -> Job {
             facts.unreached.push(f);
         }
     }
-    p.with_facts(facts)
+    job.with_facts(facts)
 }
 
 /// Every frame must have been parsed to its end: a frame that stopped early may have stopped
@@ -198,14 +198,14 @@ fn check(a: &ReachAnswer, frames: &[i64]) -> Result<(), String> {
 /// tracing one pixel of each.
 fn probe(
     cfg: &RenderConfig,
-    p: &Job,
+    job: &Job,
     asked: &[Question],
     frames: &[i64],
     jobs: usize,
     ids: &mut TaskIds,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> (ReachAnswer, Option<RenderError>) {
-    let o = &p.options;
+    let o = &job.options;
     let fail = |e| (ReachAnswer::default(), Some(e));
     let povray = match povray_program(&cfg.povray) {
         Ok(p) => p,
@@ -217,7 +217,7 @@ fn probe(
     };
     let s = scratch.path();
     let nonce = cfg.reach_nonce.clone().unwrap_or_else(passes::reach_nonce);
-    let main = match passes::write_reach(&p.scene, asked, &nonce, &s.join("reach")) {
+    let main = match passes::write_reach(&job.scene, asked, &nonce, &s.join("reach")) {
         Ok(m) => m,
         Err(e) => {
             return fail(RenderError::WritePass {
@@ -228,7 +228,7 @@ fn probe(
     };
     let worker = WorkerArgs {
         povray,
-        cwd: p.env.cwd.clone(),
+        cwd: job.env.cwd.clone(),
         user_args: o.args.clone(),
         animation: !frames.is_empty(),
     };
@@ -366,7 +366,7 @@ mod eligibility_tests {
     use super::*;
 
     /// An animation of `scene` (3 frames of 16x16) in a directory of its own.
-    fn prepared(scene: &str) -> (tempfile::TempDir, Job) {
+    fn animation_job(scene: &str) -> (tempfile::TempDir, Job) {
         crate::render::job::testing::job_in(scene, &["+Is.pov", "+W16", "+H16", "+KFI1", "+KFF3"])
     }
 
@@ -375,19 +375,19 @@ mod eligibility_tests {
     /// the files as `Job::read` read them.
     #[test]
     fn an_include_the_probe_cleared_does_not_refuse_incremental_rendering() {
-        let (d, p) = prepared(
+        let (d, job) = animation_job(
             "#if (clock > 2)\n#include concat(\"x\", \".inc\")\n#end\nsphere { <clock, 0, 5>, 1 }\n",
         );
         std::fs::remove_file(d.path().join("s.pov")).unwrap();
-        let refused = super::super::eligibility(&p).unwrap_err();
+        let refused = super::super::eligibility(&job).unwrap_err();
         assert!(refused.contains("computed file name"), "{refused}");
-        let asked = questions(&p.scene, &p.facts).unwrap();
+        let asked = questions(&job.scene, &job.facts).unwrap();
         assert_eq!(asked.len(), 1);
         // As `ask` clears the scene when no marker was printed in any frame.
-        let cleared = without(&p, &asked);
+        let cleared = without(&job, &asked);
         let a = super::super::eligibility(&cleared).unwrap();
         assert_eq!(a.unfollowed.len(), 1, "still not followed, but never run");
-        assert_eq!(p.scene.analyses(), 1);
+        assert_eq!(job.scene.analyses(), 1);
     }
 
     /// The probe clears only what it asked about: an include the walk does not follow because
@@ -395,7 +395,7 @@ mod eligibility_tests {
     /// incremental rendering.
     #[test]
     fn only_what_the_probe_asked_about_is_cleared() {
-        let (d, p) = prepared(
+        let (d, job) = animation_job(
             "#if (clock > 2)\n#include concat(\"x\", \".inc\")\n#end\n#include \"r.inc\"\nsphere { <clock, 0, 5>, 1 }\n",
         );
         std::fs::write(
@@ -403,10 +403,10 @@ mod eligibility_tests {
             "#if (clock > 5) #include \"r.inc\" #end\n",
         )
         .unwrap();
-        let p = Job::read_in(&p.options.args, Default::default(), p.env.clone()).unwrap();
-        let asked = questions(&p.scene, &p.facts).unwrap();
+        let job = Job::read_in(&job.options.args, Default::default(), job.env.clone()).unwrap();
+        let asked = questions(&job.scene, &job.facts).unwrap();
         assert_eq!(asked.len(), 1, "only the computed include is asked about");
-        let cleared = without(&p, &asked);
+        let cleared = without(&job, &asked);
         let refused = super::super::eligibility(&cleared).unwrap_err();
         assert!(refused.contains("nested too deeply"), "{refused}");
     }

@@ -286,7 +286,7 @@ fn clean_state_dir(state: &DirFd, frames: &DirFd, cleaned: &mut Cleaned) {
 /// At the start of a render: clean up after killed runs, and lock the directories the frames go
 /// to. Notes for the user go out as [`RenderEvent::Note`].
 pub(super) fn begin_run(
-    prepared: &Job,
+    job: &Job,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Vec<RunLock>, StateError> {
     let buffers = clean_dead_scratch(&std::env::temp_dir());
@@ -295,10 +295,10 @@ pub(super) fn begin_run(
             text: &format!("removed {buffers} scratch file(s) that killed pipov runs left"),
         });
     }
-    let mut dirs: Vec<PathBuf> = prepared
+    let mut dirs: Vec<PathBuf> = job
         .frame_keys()
         .into_iter()
-        .filter_map(|f| Some(prepared.final_path(f)?.parent()?.to_path_buf()))
+        .filter_map(|f| Some(job.final_path(f)?.parent()?.to_path_buf()))
         .collect();
     dirs.sort();
     dirs.dedup();
@@ -344,15 +344,15 @@ pub(super) fn begin_run(
 }
 
 /// Before rendering: can every frame of `frames` (of a still: the image) be put at its name?
-pub(super) fn check_destinations(prepared: &Job, frames: &[i64]) -> Result<(), CommitError> {
-    let keys: Vec<Option<i64>> = if prepared.frames.is_empty() {
+pub(super) fn check_destinations(job: &Job, frames: &[i64]) -> Result<(), CommitError> {
+    let keys: Vec<Option<i64>> = if job.frames.is_empty() {
         vec![None]
     } else {
         frames.iter().map(|&f| Some(f)).collect()
     };
     let paths: Vec<(i64, PathBuf)> = keys
         .into_iter()
-        .filter_map(|f| Some((f.unwrap_or(i64::MIN), prepared.final_path(f)?)))
+        .filter_map(|f| Some((f.unwrap_or(i64::MIN), job.final_path(f)?)))
         .collect();
     super::destination::check_destinations(paths.iter().map(|(f, p)| (*f, p.as_path())))
 }

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use super::*;
 use crate::plan::{PlanNote, Task};
-use crate::render::job::testing::job_in as prepared;
+use crate::render::job::testing::job_in;
 use crate::run::fake::{Fake, FakeResult, FakeScene};
 use crate::run::{Event, Expect, Failure, PovrayMessage, WorkOutput, WorkTask};
 
@@ -65,9 +65,9 @@ struct Seen {
     rolled_back: Vec<Option<i64>>,
 }
 
-fn run(cfg: &RenderConfig, p: &Job) -> (Result<RenderSummary, RenderError>, Seen) {
+fn run(cfg: &RenderConfig, job: &Job) -> (Result<RenderSummary, RenderError>, Seen) {
     let mut seen = Seen::default();
-    let result = render(cfg, p, &mut |e| match e {
+    let result = render(cfg, job, &mut |e| match e {
         RenderEvent::Planned { tasks, .. } => {
             seen.windows += tasks.iter().filter(|t| t.window.is_some()).count();
         }
@@ -81,15 +81,15 @@ fn run(cfg: &RenderConfig, p: &Job) -> (Result<RenderSummary, RenderError>, Seen
     (result, seen)
 }
 
-/// These frames of `p` pipov wrote equal the fake scene's (`scene()`).
-fn assert_frames_are_the_fakes(p: &Job, frames: &[Option<i64>]) {
-    assert_frames_are(p, frames, &scene());
+/// These frames of `job` pipov wrote equal the fake scene's (`scene()`).
+fn assert_frames_are_the_fakes(job: &Job, frames: &[Option<i64>]) {
+    assert_frames_are(job, frames, &scene());
 }
 
-/// These frames of `p` pipov wrote equal `fake`'s.
-fn assert_frames_are(p: &Job, frames: &[Option<i64>], fake: &FakeScene) {
+/// These frames of `job` pipov wrote equal `fake`'s.
+fn assert_frames_are(job: &Job, frames: &[Option<i64>], fake: &FakeScene) {
     for &f in frames {
-        let file = p.final_path(f).unwrap();
+        let file = job.final_path(f).unwrap();
         let got = std::fs::read(&file).unwrap();
         assert_eq!(samples(&got), samples(&fake.frame(f)), "{}", file.display());
     }
@@ -97,26 +97,26 @@ fn assert_frames_are(p: &Job, frames: &[Option<i64>], fake: &FakeScene) {
 
 #[test]
 fn complete_mode_assembles_the_fakes_halves_into_its_frames() {
-    let (_d, p) = prepared(SPHERE, &ANIMATION);
-    let (result, seen) = run(&config(Mode::Complete, 4, faithful()), &p);
+    let (_d, job) = job_in(SPHERE, &ANIMATION);
+    let (result, seen) = run(&config(Mode::Complete, 4, faithful()), &job);
     let summary = result.unwrap();
     assert_eq!(summary.frames_written, 4);
     assert!(seen.windows >= 2, "the last frames are split in halves");
-    assert_frames_are_the_fakes(&p, &p.frame_keys());
+    assert_frames_are_the_fakes(&job, &job.frame_keys());
 }
 
 #[test]
 fn single_mode_assembles_a_still_from_windows() {
-    let (_d, p) = prepared(SPHERE, &["+Is.pov", "+W64", "+H64"]);
-    let (result, seen) = run(&config(Mode::Single, 2, faithful()), &p);
+    let (_d, job) = job_in(SPHERE, &["+Is.pov", "+W64", "+H64"]);
+    let (result, seen) = run(&config(Mode::Single, 2, faithful()), &job);
     assert_eq!(result.unwrap().frames_written, 1);
     assert!(seen.windows >= 2, "the still is cut into row windows");
-    assert_frames_are_the_fakes(&p, &[None]);
+    assert_frames_are_the_fakes(&job, &[None]);
 }
 
 #[test]
 fn a_crashed_task_is_retried() {
-    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let (_d, job) = job_in(SPHERE, &ANIMATION);
     let s = scene();
     let crashes = Arc::new(AtomicUsize::new(0));
     let counted = crashes.clone();
@@ -144,11 +144,11 @@ fn a_crashed_task_is_retried() {
             _ => FakeResult::ok(s.render(w)),
         }
     });
-    let (result, seen) = run(&config(Mode::Complete, 2, fake), &p);
+    let (result, seen) = run(&config(Mode::Complete, 2, fake), &job);
     assert_eq!(result.unwrap().frames_written, 4);
     assert_eq!(crashes.load(Ordering::SeqCst), 1);
     assert_eq!(seen.retried, 2);
-    assert_frames_are_the_fakes(&p, &p.frame_keys());
+    assert_frames_are_the_fakes(&job, &job.frame_keys());
 }
 
 fn parse_error() -> Failure {
@@ -163,9 +163,9 @@ fn parse_error() -> Failure {
 
 #[test]
 fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
-    let (d, p) = prepared(SPHERE, &ANIMATION);
+    let (d, job) = job_in(SPHERE, &ANIMATION);
     for f in [1, 4] {
-        std::fs::write(p.final_path(Some(f)).unwrap(), b"an earlier frame").unwrap();
+        std::fs::write(job.final_path(Some(f)).unwrap(), b"an earlier frame").unwrap();
     }
     let s = scene();
     let fake = Fake::new(move |w: &WorkTask, _| -> FakeResult {
@@ -175,7 +175,7 @@ fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
         }
     });
     // One worker: frame 1, then frame 2 fails, and the halves of frames 3 and 4 are cancelled.
-    let (result, seen) = run(&config(Mode::Complete, 1, fake), &p);
+    let (result, seen) = run(&config(Mode::Complete, 1, fake), &job);
     match result {
         Err(RenderError::Frame {
             frame: Some(2),
@@ -184,12 +184,12 @@ fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
         other => panic!("{other:?}"),
     }
     assert_eq!(seen.written, [Some(1)]);
-    assert_frames_are_the_fakes(&p, &[Some(1)]);
+    assert_frames_are_the_fakes(&job, &[Some(1)]);
     assert_eq!(
-        std::fs::read(p.final_path(Some(4)).unwrap()).unwrap(),
+        std::fs::read(job.final_path(Some(4)).unwrap()).unwrap(),
         b"an earlier frame"
     );
-    assert!(!p.final_path(Some(2)).unwrap().exists());
+    assert!(!job.final_path(Some(2)).unwrap().exists());
     // Nothing of pipov's is left but the manifest, for `--resume`: it records frame 1 alone.
     let state_dir = d.path().join(state::STATE_DIR);
     let left: Vec<_> = (std::fs::read_dir(&state_dir).unwrap())
@@ -206,7 +206,7 @@ fn a_failure_keeps_the_frames_before_it_and_puts_back_the_others() {
 fn a_failed_run_of_frames_keeps_the_frames_it_finished() {
     // A scene that writes a file renders its frames in order in one run.
     let text = format!("#fopen F \"log.txt\" append\n#write (F, clock)\n{SPHERE}");
-    let (_d, p) = prepared(&text, &ANIMATION);
+    let (_d, job) = job_in(&text, &ANIMATION);
     let s = scene();
     let fake = Fake::new(move |w: &WorkTask, _| -> FakeResult {
         assert_eq!(w.task.frames.map(|r| (r.first, r.last)), Some((1, 4)));
@@ -215,26 +215,26 @@ fn a_failed_run_of_frames_keeps_the_frames_it_finished() {
         output.images.retain(|i| i.frame.is_some_and(|f| f <= 2));
         FakeResult::failed(parse_error(), output)
     });
-    let (result, seen) = run(&config(Mode::Complete, 2, fake), &p);
+    let (result, seen) = run(&config(Mode::Complete, 2, fake), &job);
     assert!(
         matches!(result, Err(RenderError::Frame { frame: Some(3), .. })),
         "{result:?}"
     );
     assert_eq!(seen.written, [Some(1), Some(2)]);
-    assert_frames_are_the_fakes(&p, &[Some(1), Some(2)]);
-    assert!(!p.final_path(Some(3)).unwrap().exists());
+    assert_frames_are_the_fakes(&job, &[Some(1), Some(2)]);
+    assert!(!job.final_path(Some(3)).unwrap().exists());
 }
 
 #[test]
 fn frame_tasks_expect_every_frame_of_their_run_at_the_image_size() {
-    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let (_d, job) = job_in(SPHERE, &ANIMATION);
     let task = Task {
         id: 0,
         frames: Some(crate::plan::FrameRange { first: 2, last: 3 }),
         window: None,
         weight: 1,
     };
-    match assemble::expect(&p, &task) {
+    match assemble::expect(&job, &task) {
         Expect::Frames {
             files,
             width,
@@ -368,11 +368,11 @@ fn incremental_answer(size: u32) -> impl Fn(&WorkTask, u32) -> FakeResult + Send
 
 #[test]
 fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
-    let (_d, p) = prepared(SPHERE, &ANIMATION);
+    let (_d, job) = job_in(SPHERE, &ANIMATION);
     let mut written = 0;
     let mut rendered = None;
     let cfg = config(Mode::Incremental, 2, incremental_fake(64));
-    let summary = render(&cfg, &p, &mut |e| match e {
+    let summary = render(&cfg, &job, &mut |e| match e {
         RenderEvent::FrameWritten { .. } => written += 1,
         RenderEvent::Incremental { stats } => rendered = Some(stats.rendered_pixels),
         RenderEvent::Planned { notes, .. } => {
@@ -389,17 +389,17 @@ fn incremental_rendering_composites_the_marked_windows_on_the_reference() {
     assert_eq!(written, 4);
     // Only the top left block (the marks dilated by a pixel, on the 32-pixel block grid).
     assert_eq!(rendered, Some(4 * 32 * 32));
-    assert_frames_are(&p, &p.frame_keys(), &animation(64));
+    assert_frames_are(&job, &job.frame_keys(), &animation(64));
 }
 
 #[test]
 fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental() {
     let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
-    let (_d, p) = prepared(SPHERE, &args);
+    let (_d, job) = job_in(SPHERE, &args);
     let mut auto = Vec::new();
     let mut phases = Vec::new();
     let cfg = config(Mode::Auto, 2, incremental_fake(128));
-    let summary = render(&cfg, &p, &mut |e| {
+    let summary = render(&cfg, &job, &mut |e| {
         if let RenderEvent::Planned { phase, .. } = &e {
             phases.push(phase.to_string());
         }
@@ -421,13 +421,13 @@ fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental()
     // The frames the estimate did not render completely are rendered incrementally.
     assert_eq!(phases.first().map(String::as_str), Some("estimate"));
     assert!(phases.contains(&"windows".to_string()), "{phases:?}");
-    assert_frames_are(&p, &p.frame_keys(), &animation(128));
+    assert_frames_are(&job, &job.frame_keys(), &animation(128));
 }
 
 #[test]
 fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
     let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
-    let (_d, p) = prepared(SPHERE, &args);
+    let (_d, job) = job_in(SPHERE, &args);
     let answer = incremental_answer(128);
     // The estimate's probes fail, after the first frames were written in bands.
     let fake = Fake::new(move |w: &WorkTask, n| {
@@ -440,7 +440,7 @@ fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
     let mut phases = Vec::new();
     let mut why = Vec::new();
     let mut rolled_back = Vec::new();
-    let summary = render(&cfg, &p, &mut |e| match e {
+    let summary = render(&cfg, &job, &mut |e| match e {
         RenderEvent::Planned { phase, notes, .. } => {
             phases.push(phase.to_string());
             why.extend(notes.iter().map(|n| format!("{n:?}")));
@@ -456,13 +456,13 @@ fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
         "{why:?}"
     );
     assert_eq!(summary.frames_written, 12);
-    assert_frames_are(&p, &p.frame_keys(), &animation(128));
+    assert_frames_are(&job, &job.frame_keys(), &animation(128));
 }
 
 #[test]
 fn a_failed_window_keeps_the_frames_before_it_and_puts_back_the_others() {
-    let (_d, p) = prepared(SPHERE, &ANIMATION);
-    std::fs::write(p.final_path(Some(4)).unwrap(), b"an earlier frame").unwrap();
+    let (_d, job) = job_in(SPHERE, &ANIMATION);
+    std::fs::write(job.final_path(Some(4)).unwrap(), b"an earlier frame").unwrap();
     let answer = incremental_answer(64);
     let fake = Fake::new(move |w: &WorkTask, n| {
         let window_of_3 = w.pass_args.is_empty()
@@ -477,19 +477,19 @@ fn a_failed_window_keeps_the_frames_before_it_and_puts_back_the_others() {
             false => answer(w, n),
         }
     });
-    let (result, seen) = run(&config(Mode::Incremental, 2, fake), &p);
+    let (result, seen) = run(&config(Mode::Incremental, 2, fake), &job);
     assert!(
         matches!(result, Err(RenderError::Frame { frame: Some(3), .. })),
         "{result:?}"
     );
     assert_eq!(seen.written, [Some(1), Some(2)]);
     for f in [1, 2] {
-        let got = std::fs::read(p.final_path(Some(f)).unwrap()).unwrap();
+        let got = std::fs::read(job.final_path(Some(f)).unwrap()).unwrap();
         assert_eq!(samples(&got), samples(&animation(64).frame(Some(f))));
     }
-    assert!(!p.final_path(Some(3)).unwrap().exists());
+    assert!(!job.final_path(Some(3)).unwrap().exists());
     assert_eq!(
-        std::fs::read(p.final_path(Some(4)).unwrap()).unwrap(),
+        std::fs::read(job.final_path(Some(4)).unwrap()).unwrap(),
         b"an earlier frame"
     );
 }
@@ -498,10 +498,10 @@ fn a_failed_window_keeps_the_frames_before_it_and_puts_back_the_others() {
 /// the notes of every `Planned` event, the frames put back, and the summary.
 fn auto_run(fake: Fake) -> (Vec<String>, Vec<String>, usize, RenderSummary) {
     let args = ["+Is.pov", "+W128", "+H128", "+KFI1", "+KFF12"];
-    let (_d, p) = prepared(SPHERE, &args);
+    let (_d, job) = job_in(SPHERE, &args);
     let cfg = config(Mode::Auto, 2, fake);
     let (mut phases, mut notes, mut rolled_back) = (Vec::new(), Vec::new(), 0);
-    let summary = render(&cfg, &p, &mut |e| match e {
+    let summary = render(&cfg, &job, &mut |e| match e {
         RenderEvent::Planned {
             phase, notes: n, ..
         } => {
@@ -512,7 +512,7 @@ fn auto_run(fake: Fake) -> (Vec<String>, Vec<String>, usize, RenderSummary) {
         _ => {}
     })
     .unwrap();
-    assert_frames_are(&p, &p.frame_keys(), &animation(128));
+    assert_frames_are(&job, &job.frame_keys(), &animation(128));
     (phases, notes, rolled_back, summary)
 }
 

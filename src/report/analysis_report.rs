@@ -45,19 +45,19 @@ pub struct AnalysisReport {
 /// a camera or light is chosen by a time-dependent condition.
 pub type ViewsOf<'a> = dyn FnMut(&Analysis) -> Result<BTreeMap<i64, Vec<usize>>, RenderError> + 'a;
 
-pub fn build(p: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
-    let o = &p.options;
+pub fn build(job: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisReport, RenderError> {
+    let o = &job.options;
     // Computed once: the eligibility below takes the same analysis.
-    let a = p.scene.analysis(&p.overrides);
+    let a = job.scene.analysis(&job.overrides);
     // What `render --mode MODE` does before looking at single frames.
     let eligible = match mode {
         Mode::Complete => Err("--mode complete".to_string()),
         Mode::Single => Err("--mode single: single-image mode, frame after frame".to_string()),
-        Mode::Auto | Mode::Incremental => crate::render::eligibility(p),
+        Mode::Auto | Mode::Incremental => crate::render::eligibility(job),
     };
     let eligible = match (mode, eligible) {
         (Mode::Auto, Ok(a)) => {
-            match crate::render::auto_declines(p, p.frames.len(), crate::run::cores()) {
+            match crate::render::auto_declines(job, job.frames.len(), crate::run::cores()) {
                 Some(why) => Err(format!("auto: {why}")),
                 None => Ok(a),
             }
@@ -101,8 +101,8 @@ pub fn build(p: &Job, mode: Mode, views_of: &mut ViewsOf) -> Result<AnalysisRepo
         }
         _ => None,
     };
-    let first = p.frames.first().copied();
-    let frames = p
+    let first = job.frames.first().copied();
+    let frames = job
         .frames
         .iter()
         .map(|&f| {

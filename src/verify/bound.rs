@@ -203,33 +203,33 @@ pub fn changed_windows(mask: &Mask, width: u32, height: u32) -> Vec<Window> {
     out
 }
 
-/// Measure the bound for `p` (an animation whose static part pipov can write).
+/// Measure the bound for `job` (an animation whose static part pipov can write).
 pub fn measure(
-    p: &Job,
+    job: &Job,
     cfg: &BoundConfig,
     on_event: &mut dyn FnMut(RenderEvent),
 ) -> Result<Bound, BoundError> {
-    let o = &p.options;
-    if p.frames.is_empty() {
+    let o = &job.options;
+    if job.frames.is_empty() {
         return Err(BoundError::Still(o.input_file.clone()));
     }
-    let analysis = crate::render::eligibility(p).map_err(BoundError::NoReference)?;
+    let analysis = crate::render::eligibility(job).map_err(BoundError::NoReference)?;
     let povray = crate::run::povray_program(&cfg.povray).map_err(RenderError::from)?;
     let scratch = crate::run::scratch_dir().map_err(RenderError::from)?;
     let s = scratch.path();
     let static_dir = s.join("static");
-    let static_main = passes::write_variant(&p.scene, &analysis, &Variant::Static, &static_dir)
+    let static_main = passes::write_variant(&job.scene, &analysis, &Variant::Static, &static_dir)
         .map_err(|source| BoundError::StaticScene {
-            dir: static_dir.clone(),
-            source,
-        })?;
+        dir: static_dir.clone(),
+        source,
+    })?;
     let worker = WorkerArgs {
         povray,
-        cwd: p.env.cwd.clone(),
+        cwd: job.env.cwd.clone(),
         user_args: o.args.clone(),
         animation: true,
     };
-    let measured = measured_frames(&p.frames, cfg.step);
+    let measured = measured_frames(&job.frames, cfg.step);
     let mut ids = TaskIds::default();
     let whole = |ids: &mut TaskIds, f: i64| Task {
         id: ids.next_id(),
@@ -240,14 +240,14 @@ pub fn measure(
 
     // The reference frame (the static scene, as at the first frame) and the measured frames,
     // whole.
-    let reference = whole(&mut ids, p.frames[0]);
+    let reference = whole(&mut ids, job.frames[0]);
     let mut tasks = vec![reference.clone()];
     tasks.extend(measured.iter().map(|&f| whole(&mut ids, f)));
     on_event(RenderEvent::Note {
         text: &format!(
             "bound: the static reference frame and {} of {} frames (every {}), stock +WT1",
             measured.len(),
-            p.frames.len(),
+            job.frames.len(),
             cfg.step
         ),
     });
@@ -288,7 +288,7 @@ pub fn measure(
     Ok(Bound::new(
         o.input_file.clone(),
         cfg.step,
-        p.frames.len(),
+        job.frames.len(),
         measured,
         u64::from(width.div_ceil(BLOCK)) * u64::from(height.div_ceil(BLOCK)),
         block_tasks.len() as u64,

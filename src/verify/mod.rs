@@ -122,7 +122,7 @@ pub fn stock_temp_dir() -> Result<tempfile::TempDir, VerifyError> {
 
 /// Run stock POV-Ray into `stock_dir`; returns the wall time.
 pub fn render_stock(
-    prepared: &Job,
+    job: &Job,
     povray: &Path,
     stock_dir: &Path,
     on_event: &mut dyn FnMut(RenderEvent),
@@ -132,13 +132,7 @@ pub fn render_stock(
         path: stock_dir.to_path_buf(),
         source,
     })?;
-    let inv = run::stock_invocation(
-        &program,
-        &prepared.env.cwd,
-        &prepared.options.args,
-        stock_dir,
-        true,
-    );
+    let inv = run::stock_invocation(&program, &job.env.cwd, &job.options.args, stock_dir, true);
     let started = Instant::now();
     stock_run::run_one(inv, on_event).map_err(|e| match e {
         RenderError::Interrupted => VerifyError::Render(e),
@@ -148,15 +142,12 @@ pub fn render_stock(
 }
 
 /// Compare pipov's frames with the stock frames in `stock_dir`.
-pub fn compare_frames(prepared: &Job, stock_dir: &Path, tolerance: u32) -> Vec<FrameVerdict> {
-    prepared
-        .frame_keys()
+pub fn compare_frames(job: &Job, stock_dir: &Path, tolerance: u32) -> Vec<FrameVerdict> {
+    job.frame_keys()
         .into_iter()
         .map(|frame| {
-            let pipov = prepared
-                .final_path(frame)
-                .unwrap_or_else(|| PathBuf::from("-"));
-            let stock = prepared.options.output_path_in(stock_dir, frame);
+            let pipov = job.final_path(frame).unwrap_or_else(|| PathBuf::from("-"));
+            let stock = job.options.output_path_in(stock_dir, frame);
             verdict(frame, pipov, stock, tolerance)
         })
         .collect()
@@ -221,19 +212,19 @@ fn verdict(frame: Option<i64>, pipov: PathBuf, stock: PathBuf, tolerance: u32) -
 /// stock POV-Ray 3.7 with several threads is not repeatable on some scenes that use none of
 /// the random features (measured: balls, a ±1 difference in one pixel of some frames, other
 /// frames in another run), while with one thread it is.
-pub fn reference_name(prepared: &Job) -> String {
-    if prepared.window_invariant() {
+pub fn reference_name(job: &Job) -> String {
+    if job.window_invariant() {
         "stock povray +WT1".into()
     } else {
         format!(
             "stock povray +WT1 (not window-invariant: {})",
-            prepared.not_window_invariant.join(", ")
+            job.not_window_invariant.join(", ")
         )
     }
 }
 
-pub fn check_outputs(prepared: &Job) -> Result<(), VerifyError> {
-    let out = &prepared.options.output;
+pub fn check_outputs(job: &Job) -> Result<(), VerifyError> {
+    let out = &job.options.output;
     if out.to_stdout {
         return Err(VerifyError::NoFiles("to standard output (+O-)"));
     }
