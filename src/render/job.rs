@@ -95,9 +95,9 @@ impl Job {
     }
 
     /// Whether the reach probe proved that this include, which the analysis did not follow,
-    /// never runs in any frame: the scan could not follow it either, and it is no longer among
-    /// what the scene's facts cannot follow (the probe asked about every such include on its
-    /// line, and none ran).
+    /// never runs in any frame: the scan could not follow it either (the scene's facts list it),
+    /// and the job's facts do not (the probe asked about every such include on its line, and
+    /// none ran).
     pub fn never_runs(&self, include: &Unfollowed) -> bool {
         let at = |f: &&Finding| f.place == include.place;
         include.why.scan_cannot_follow()

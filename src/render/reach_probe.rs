@@ -1,9 +1,9 @@
 //! The reach probe: where the only reasons to render a scene's frames in order are statements
 //! that may or may not run (`scene::reach_questions`), POV-Ray parses every frame of a copy of
 //! the scene in which each of them is replaced by a marker (`passes::reach_markers`), before any
-//! frame is rendered. No marker in any frame: none of them runs, and the scene renders as if they were
-//! absent. A marker, or a probe that fails in any way: the in-order answer stands. The probe
-//! writes nothing of the user's: its images go nowhere (`-F`), its streams to its scratch
+//! frame is rendered. No marker in any frame: none of them runs, and the scene renders as if
+//! they were absent. A marker, or a probe that fails in any way: the in-order answer stands. The
+//! probe writes nothing of the user's: its images go nowhere (`-F`), its streams to its scratch
 //! directory (docs/DESIGN.md, "Asking POV-Ray").
 
 use std::collections::BTreeMap;
