@@ -431,7 +431,7 @@ fn drive(
     };
     let result = render::render(&cfg, &o.job, &mut |e| {
         if let RenderEvent::Planned { phase, .. } = &e {
-            *farm.phase.lock().expect("not poisoned") = phase.to_string();
+            *farm.phase.lock().expect("not poisoned") = phase.name().to_string();
         }
         on_event(e)
     });

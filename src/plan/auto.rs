@@ -15,7 +15,8 @@ use super::incremental::sample_args;
 use super::incremental::{PassTask, extents_tasks};
 use super::marks::Marks;
 use super::phases::{
-    Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene,
+    Animation, Announce, Assembly, Finish, OnFailure, Output, PhaseKind, PhaseSpec, PhaseTask,
+    ProbeScene,
 };
 use super::probes::Probe;
 use super::supersampling::{self, Method1};
@@ -383,7 +384,7 @@ impl AutoPlanner {
             })
             .collect();
         PhaseSpec {
-            name: "estimate",
+            kind: PhaseKind::Estimate,
             jobs: self.first_jobs,
             tasks,
             scenes: Vec::new(),
@@ -448,7 +449,7 @@ impl AutoPlanner {
             args: Vec::new(),
         }));
         PhaseSpec {
-            name: "estimate",
+            kind: PhaseKind::Estimate,
             // As many as complete rendering runs: two probes at a sixteenth of the pixels are
             // over soon, and more processes per core than complete rendering's cost CPU time
             // (measured on the demo: 8 on 2 cores took 24% more CPU time than 6).

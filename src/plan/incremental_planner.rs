@@ -12,7 +12,8 @@ use super::cost::{CostModel, Took};
 use super::incremental::{self as planned, sample_args};
 use super::marks::Marks;
 use super::phases::{
-    Animation, Assembly, Finish, OnFailure, Output, PhaseSpec, PhaseTask, ProbeScene, Step,
+    Animation, Assembly, Finish, OnFailure, Output, PhaseKind, PhaseSpec, PhaseTask, ProbeScene,
+    Step,
 };
 use super::probes::{Leaf, Probe, ProbeHierarchy};
 use super::supersampling::{self, Method1};
@@ -245,7 +246,7 @@ impl IncrementalPlanner {
             self.extents(extents)?;
         }
         Ok(Step::Run(PhaseSpec {
-            name: "extents",
+            kind: PhaseKind::Extents,
             jobs,
             tasks,
             scenes: Vec::new(),
@@ -359,7 +360,7 @@ impl IncrementalPlanner {
             })
             .collect();
         Step::Run(PhaseSpec {
-            name: "windows",
+            kind: PhaseKind::Windows,
             jobs: i.pass_jobs,
             tasks,
             scenes: Vec::new(),
@@ -426,7 +427,7 @@ impl IncrementalPlanner {
         }
         let nodes = nodes + self.supersampled_nodes.len();
         Ok(PhaseSpec {
-            name: "probes",
+            kind: PhaseKind::Probes,
             jobs: self.input.animation.jobs,
             tasks,
             scenes,

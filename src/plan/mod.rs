@@ -26,6 +26,7 @@ pub use cover::cover;
 pub use error::PassError;
 pub use mode::Mode;
 pub use note::{PlanNote, ReachAsked};
+pub use phases::PhaseKind;
 pub use planner::Planner;
 pub use single::{plan_rows, plan_single};
 pub use task::{FrameRange, Task, TaskIds, Window, list, split_evenly};

@@ -4,10 +4,70 @@
 //! given over the one phase loop and hands back what the phase measured; the planner never
 //! runs POV-Ray, writes a file nor reads an image.
 
+use super::Mode;
 pub use super::animation::{Animation, Spread};
 use super::probes::Probe;
 use super::{PlanNote, Task};
 use crate::scene::Aabb;
+
+/// What a phase is for. The reports name it ([`PhaseKind::name`]); what the driver and the
+/// reporters do with a phase follows from it, never from its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum PhaseKind {
+    /// The reach probe: which statements of the scene run, before the mode is chosen.
+    Reach,
+    /// Complete mode: whole frames, the last ones split.
+    Complete,
+    /// Single-image mode: windows of rows, frame after frame.
+    Single,
+    /// `auto`'s estimate: low-resolution probes, and the frames it renders on the way.
+    Estimate,
+    /// The incremental mode's extents pass and reference frame.
+    Extents,
+    /// The incremental mode's probes.
+    Probes,
+    /// The incremental mode's windows of the frames.
+    Windows,
+}
+
+impl PhaseKind {
+    /// Its name in events, the report and the progress bar.
+    pub fn name(self) -> &'static str {
+        match self {
+            PhaseKind::Reach => "reach",
+            PhaseKind::Complete => "complete",
+            PhaseKind::Single => "single",
+            PhaseKind::Estimate => "estimate",
+            PhaseKind::Extents => "extents",
+            PhaseKind::Probes => "probes",
+            PhaseKind::Windows => "windows",
+        }
+    }
+
+    /// The mode the phase's plan is announced in; `asked`: the run's, which the reach probe
+    /// and `auto`'s estimate render before a mode is chosen.
+    pub fn mode(self, asked: Mode) -> Mode {
+        match self {
+            PhaseKind::Reach => asked,
+            PhaseKind::Estimate => Mode::Auto,
+            PhaseKind::Complete => Mode::Complete,
+            PhaseKind::Single => Mode::Single,
+            PhaseKind::Extents | PhaseKind::Probes | PhaseKind::Windows => Mode::Incremental,
+        }
+    }
+
+    /// Whether its tasks render frames of the animation, which a progress bar counts (the
+    /// incremental passes render what the plan needs, not frames).
+    pub fn renders_frames(self) -> bool {
+        !matches!(self, PhaseKind::Extents | PhaseKind::Probes)
+    }
+}
+
+impl std::fmt::Display for PhaseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// What a task of a phase hands back, and what the driver does with it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,8 +193,7 @@ pub enum Finish {
 /// A planned phase.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseSpec {
-    /// The phase's name in events and the report.
-    pub name: &'static str,
+    pub kind: PhaseKind,
     pub jobs: usize,
     /// In hand-out order.
     pub tasks: Vec<PhaseTask>,

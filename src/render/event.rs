@@ -9,18 +9,24 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::plan::Mode;
-use crate::plan::{PlanNote, Task};
+use crate::plan::{PhaseKind, PlanNote, Task};
 use crate::run::Event;
 
 /// What happened, for the reporters.
 #[derive(Debug)]
 pub enum RenderEvent<'a> {
     Planned {
-        /// "complete", "single", or an incremental phase ("extents", "probes", "windows").
-        phase: &'a str,
+        phase: PhaseKind,
         mode: Mode,
         frames: usize,
         tasks: &'a [Task],
+        jobs: usize,
+        notes: &'a [PlanNote],
+    },
+    /// `auto`'s choice, made mid-estimate: the mode the frames left are rendered in.
+    Chosen {
+        mode: Mode,
+        frames: usize,
         jobs: usize,
         notes: &'a [PlanNote],
     },

@@ -18,7 +18,6 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
 use std::time::Instant;
 
 use super::RenderError;
@@ -29,7 +28,6 @@ use crate::image::{self, FrameImage, Mask};
 use crate::passes::{self, Extents, Variant};
 use crate::plan::Mode;
 use crate::plan::PassError;
-use crate::plan::Planner;
 use crate::plan::auto::AutoInput;
 use crate::plan::cost;
 use crate::plan::incremental as planned;
@@ -40,6 +38,7 @@ use crate::plan::phases::{
 };
 use crate::plan::probes::Probe;
 use crate::plan::supersampling::Method1;
+use crate::plan::{PhaseKind, Planner};
 use crate::plan::{Task, TaskIds, Window};
 use crate::render::event::{IncrementalStats, RenderEvent};
 use crate::render::job::{Job, RenderConfig};
@@ -271,16 +270,13 @@ impl Run<'_> {
         let mains = (spec.scenes.iter())
             .map(|sc| passes.write_probe(p, self.analysis, sc))
             .collect::<Result<Vec<PathBuf>, RenderError>>()?;
-        let chosen = Rc::new(Cell::new(None));
         let frames = planner.frames().len();
-        let mut gathering = Gathering::new(&spec, passes.window, frames, chosen.clone());
+        let mut gathering = Gathering::new(&spec, passes.window, frames);
         let droppable = spec.droppable;
         let work = phase_work(p, spec.tasks, &mains, &gathering.runs, &droppable);
         self.assemble(spec.assembly, &work, &gathering.outputs, on_event)?;
-        let droppable = (!droppable.is_empty()).then(|| Droppable {
-            chosen: chosen.clone(),
-            which: Box::new(move |t| droppable.contains(&t.id)),
-        });
+        let droppable = (!droppable.is_empty())
+            .then(|| Box::new(move |t: &Task| droppable.contains(&t.id)) as Box<_>);
         let assembler = &mut self.assembler;
         let took = run_phase(
             self.cfg,
@@ -289,29 +285,38 @@ impl Run<'_> {
             Phase {
                 notes: spec.notes,
                 droppable,
-                ..passes.phase(spec.name, work)
+                ..passes.phase(spec.kind, work)
             },
             passes.dir(),
             PhaseHandlers {
                 on_event,
-                done: &mut |task, output, ev| gathering.done(planner, assembler, task, output, ev),
+                done: &mut |task, output, ev| {
+                    gathering.done(planner, assembler, task, output, ev)?;
+                    Ok(gathering.chosen.take())
+                },
                 failed: None,
             },
         )?;
         planner.took(&took, POVRAY_STARTUP.as_secs_f64());
         self.measured(planner, gathering, spec.nodes)?;
         let seconds = t0.elapsed().as_secs_f64();
-        match spec.name {
-            "extents" => {
+        match spec.kind {
+            PhaseKind::Extents => {
                 self.phase_seconds
                     .insert("extents, reference".into(), seconds);
                 // The probe levels' times add up here (none: no frame to probe).
-                self.phase_seconds.insert("probes".into(), 0.0);
+                self.phase_seconds
+                    .insert(PhaseKind::Probes.name().into(), 0.0);
             }
-            "probes" => *self.phase_seconds.entry("probes".into()).or_default() += seconds,
-            "estimate" => {}
-            name => {
-                self.phase_seconds.insert(name.into(), seconds);
+            PhaseKind::Probes => {
+                *self
+                    .phase_seconds
+                    .entry(spec.kind.name().into())
+                    .or_default() += seconds;
+            }
+            PhaseKind::Estimate => {}
+            kind => {
+                self.phase_seconds.insert(kind.name().into(), seconds);
             }
         }
         self.finish(planner, spec.finish, on_event)
@@ -485,8 +490,8 @@ struct Gathering {
     window: Window,
     /// The frames the planner renders.
     frames: usize,
-    /// `auto`'s choice, for the phase's droppable tasks.
-    chosen: Rc<Cell<Option<bool>>>,
+    /// `auto`'s choice for the phase's droppable tasks, until the phase loop takes it.
+    chosen: Option<Droppable>,
     texts: BTreeMap<usize, String>,
     reference_parts: Vec<(ImageFile, Window)>,
     /// The static scene's samples, by whether antialiased.
@@ -502,12 +507,7 @@ struct Gathering {
 
 impl Gathering {
     /// Nothing gathered yet of the phase `spec`'s tasks.
-    fn new(
-        spec: &PhaseSpec,
-        window: Window,
-        frames: usize,
-        chosen: Rc<Cell<Option<bool>>>,
-    ) -> Self {
+    fn new(spec: &PhaseSpec, window: Window, frames: usize) -> Self {
         let outputs: BTreeMap<usize, Output> =
             spec.tasks.iter().map(|t| (t.task.id, t.output)).collect();
         Gathering {
@@ -516,7 +516,7 @@ impl Gathering {
                 .collect(),
             window,
             frames,
-            chosen,
+            chosen: None,
             texts: BTreeMap::new(),
             reference_parts: Vec::new(),
             sample_parts: BTreeMap::new(),
@@ -571,7 +571,7 @@ impl Gathering {
                 planner.probe_done(task, output.cpu_seconds());
                 self.low.insert(probe, only_image(&mut output)?);
                 let samples_in = self.low_samples.len() == self.low_samples_expected;
-                let (low, chosen) = (&self.low, &self.chosen);
+                let (low, chosen) = (&self.low, &mut self.chosen);
                 choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
             }
             Output::EstimateSamples { antialiased } => {
@@ -587,7 +587,7 @@ impl Gathering {
                     planner.estimate_samples(centres.samples(), finals.samples());
                 }
                 let samples_in = self.low_samples.len() == self.low_samples_expected;
-                let (low, chosen) = (&self.low, &self.chosen);
+                let (low, chosen) = (&self.low, &mut self.chosen);
                 choose_when_ready(planner, low, samples_in, assembler, chosen, frames, ev)
             }
             Output::Frames => {
@@ -633,7 +633,7 @@ fn choose_when_ready(
     low: &BTreeMap<Probe, ImageFile>,
     samples_in: bool,
     assembler: &Option<Assembler>,
-    chosen: &Cell<Option<bool>>,
+    chosen: &mut Option<Droppable>,
     frames: usize,
     ev: &mut dyn FnMut(RenderEvent),
 ) -> Result<(), RenderError> {
@@ -645,15 +645,16 @@ fn choose_when_ready(
     let difference = low_difference(dark, bright)?;
     let a = assembler.as_ref().expect("the estimate's assembler");
     let announce = planner.choose(&difference, &|f| a.frames_left(f));
-    chosen.set(Some(announce.drop));
-    ev(RenderEvent::Planned {
-        phase: "auto",
+    *chosen = Some(match announce.drop {
+        true => Droppable::Cancel,
+        false => Droppable::Keep,
+    });
+    ev(RenderEvent::Chosen {
         mode: match announce.incremental {
             true => Mode::Incremental,
             false => Mode::Complete,
         },
         frames,
-        tasks: &[],
         jobs: announce.jobs,
         notes: &[announce.note],
     });
@@ -797,9 +798,9 @@ impl Passes {
     }
 
     /// A phase of `tasks` over this worker, without notes.
-    fn phase(&self, name: &'static str, tasks: Vec<WorkTask>) -> Phase {
+    fn phase(&self, kind: PhaseKind, tasks: Vec<WorkTask>) -> Phase {
         Phase {
-            name,
+            kind,
             tasks,
             notes: Vec::new(),
             worker: self.worker.clone(),
@@ -941,13 +942,16 @@ pub fn frame_views(
         cfg,
         jobs,
         p.frames.len(),
-        passes.phase("extents", pass_work(tasks, &specs, |_| Expect::DebugStream)),
+        passes.phase(
+            PhaseKind::Extents,
+            pass_work(tasks, &specs, |_| Expect::DebugStream),
+        ),
         passes.dir(),
         PhaseHandlers {
             on_event,
             done: &mut |task, output, _| {
                 texts.insert(task.id, output.debug);
-                Ok(())
+                Ok(None)
             },
             failed: None,
         },

@@ -20,7 +20,7 @@ mod state;
 use std::cell::RefCell;
 use std::time::Instant;
 
-use crate::plan::{self, PlanNote, TaskIds, Window};
+use crate::plan::{self, PhaseKind, PlanNote, TaskIds, Window};
 use crate::run::{WorkTask, WorkerArgs};
 use phase::{Phase, PhaseHandlers, run_phase};
 
@@ -427,10 +427,10 @@ fn run_last(
         .map(|t| WorkTask::frames(t.clone(), assemble::expect(prepared, t)))
         .collect();
     let phase = Phase {
-        name: if mode == Mode::Single {
-            "single"
+        kind: if mode == Mode::Single {
+            PhaseKind::Single
         } else {
-            "complete"
+            PhaseKind::Complete
         },
         tasks,
         notes: plan.notes,
@@ -448,7 +448,12 @@ fn run_last(
         scratch.path(),
         PhaseHandlers {
             on_event,
-            done: &mut |task, output, ev| assembler.borrow_mut().task_done(task, output, ev),
+            done: &mut |task, output, ev| {
+                assembler
+                    .borrow_mut()
+                    .task_done(task, output, ev)
+                    .map(|()| None)
+            },
             // A run of frames in one process: keep the frames it finished, as stock would.
             failed: Some(&mut |task, _, output, ev| {
                 assembler.borrow_mut().salvage(task, output, ev)

@@ -5,15 +5,12 @@
 //! Every mode's phases run here (complete, single, the reach probe, `auto`'s estimate, the
 //! incremental passes).
 
-use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::rc::Rc;
 
 use super::RenderError;
-use crate::plan::Mode;
 use crate::plan::cost::{Took, core_seconds};
-use crate::plan::{self, Task};
+use crate::plan::{self, PhaseKind, Task};
 use crate::render::event::RenderEvent;
 use crate::render::job::RenderConfig;
 use crate::run::POVRAY_STARTUP;
@@ -24,25 +21,28 @@ use crate::run::{
 /// One phase: its tasks (each with its pass's arguments and the output to expect), and the
 /// command line every worker starts from.
 pub(super) struct Phase {
-    pub(super) name: &'static str,
+    pub(super) kind: PhaseKind,
     pub(super) tasks: Vec<WorkTask>,
     pub(super) notes: Vec<plan::PlanNote>,
     pub(super) worker: WorkerArgs,
-    /// Tasks left to what the phase's `done` chooses mid-phase.
-    pub(super) droppable: Option<Droppable>,
+    /// Tasks left to what the phase's `done` chooses mid-phase ([`Droppable`]).
+    pub(super) droppable: Option<crate::run::TaskFilter>,
 }
 
-/// Tasks that a choice made inside a phase leaves to another mode, or keeps.
-pub(super) struct Droppable {
-    /// Set by the phase's `done`: Some(true) cancels them (dropped from the queue, stopped where
-    /// they run), Some(false) keeps them, at the usual priority from then on.
-    pub(super) chosen: Rc<Cell<Option<bool>>>,
-    pub(super) which: Box<dyn Fn(&Task) -> bool + Send>,
+/// What a choice made inside a phase does with the phase's droppable tasks, which run idle
+/// until it is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Droppable {
+    /// Dropped from the queue, stopped where they run: another mode renders their frames.
+    Cancel,
+    /// Kept, at the usual priority from then on.
+    Keep,
 }
 
-/// What a phase does with each finished task's output.
-pub(super) type TaskDone<'a> =
-    dyn FnMut(&Task, WorkOutput, &mut dyn FnMut(RenderEvent)) -> Result<(), RenderError> + 'a;
+/// What a phase does with each finished task's output; a choice about the droppable tasks, the
+/// first time it is made.
+pub(super) type TaskDone<'a> = dyn FnMut(&Task, WorkOutput, &mut dyn FnMut(RenderEvent)) -> Result<Option<Droppable>, RenderError>
+    + 'a;
 
 /// What a phase does with a task that failed for good (not cancelled), and what it finished:
 /// returns the frame the failure counts from (None: the task's whole still), after keeping the
@@ -105,8 +105,8 @@ pub(super) fn run_phase(
     let jobs = cfg.worker_cap.map_or(jobs, |c| jobs.min(c));
     let tasks: Vec<Task> = phase.tasks.iter().map(|w| w.task.clone()).collect();
     on_event(RenderEvent::Planned {
-        phase: phase.name,
-        mode: phase_mode(cfg, phase.name),
+        phase: phase.kind,
+        mode: phase.kind.mode(cfg.mode),
         frames,
         tasks: &tasks,
         // The POV-Ray processes the executor runs at once for it (over every worker rank).
@@ -152,13 +152,17 @@ pub(super) fn run_phase(
                 if phase_task(&tasks, task).frames.map_or(i64::MIN, |r| r.last) < stop_from =>
             {
                 let task = phase_task(&tasks, task);
-                if let Err(e) = done(task, output, on_event) {
-                    stop(e, &mut error, &mut stop_from);
-                } else if let Some(d) = droppable.take_if(|d| d.chosen.get().is_some()) {
-                    let _ = control_tx.send(match d.chosen.get() {
-                        Some(true) => Control::Cancel(d.which),
-                        _ => Control::Unidle(d.which),
-                    });
+                match done(task, output, on_event) {
+                    Err(e) => stop(e, &mut error, &mut stop_from),
+                    Ok(Some(choice)) => {
+                        if let Some(which) = droppable.take() {
+                            let _ = control_tx.send(match choice {
+                                Droppable::Cancel => Control::Cancel(which),
+                                Droppable::Keep => Control::Unidle(which),
+                            });
+                        }
+                    }
+                    Ok(None) => {}
                 }
             }
             Event::Failed {
@@ -189,19 +193,6 @@ pub(super) fn run_phase(
         return Err(RenderError::Interrupted);
     }
     error.map_or(Ok(core_seconds(&attempts.spans, cfg.executor.cores())), Err)
-}
-
-/// The mode a phase's `Planned` event names, by the phase's name.
-fn phase_mode(cfg: &RenderConfig, name: &str) -> Mode {
-    match name {
-        // `auto`'s estimate has not chosen yet.
-        "estimate" => Mode::Auto,
-        // Before the mode is chosen.
-        "reach" => cfg.mode,
-        "complete" => Mode::Complete,
-        "single" => Mode::Single,
-        _ => Mode::Incremental,
-    }
 }
 
 /// The span of every attempt, from the pool's events, for the cost model.

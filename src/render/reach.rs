@@ -14,7 +14,7 @@ use super::incremental::pass_work;
 use super::phase::{Phase, PhaseHandlers, run_phase};
 use super::{compositable, in_order_reason};
 use crate::passes::{self, ReachAnswer};
-use crate::plan::{FrameRange, PlanNote, ReachAsked, Task, TaskIds};
+use crate::plan::{FrameRange, PhaseKind, PlanNote, ReachAsked, Task, TaskIds};
 use crate::plan::{list, split_evenly};
 use crate::render::event::RenderEvent;
 use crate::render::job::{Job, RenderConfig};
@@ -275,7 +275,7 @@ fn probe(
         jobs,
         frames.len().max(1),
         Phase {
-            name: "reach",
+            kind: PhaseKind::Reach,
             tasks: pass_work(tasks, &specs, |_| Expect::DebugStream),
             notes: Vec::new(),
             worker,
@@ -291,7 +291,7 @@ fn probe(
             },
             done: &mut |task, output, _| {
                 passes::read_reach(&output.debug, &nonce, first_of(task.id), &mut answer);
-                Ok(())
+                Ok(None)
             },
             failed: None,
         },

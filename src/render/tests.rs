@@ -403,13 +403,7 @@ fn auto_estimates_from_the_fakes_probes_and_statistics_and_chooses_incremental()
         if let RenderEvent::Planned { phase, .. } = &e {
             phases.push(phase.to_string());
         }
-        if let RenderEvent::Planned {
-            phase: "auto",
-            mode,
-            notes,
-            ..
-        } = e
-        {
+        if let RenderEvent::Chosen { mode, notes, .. } = e {
             auto.push((mode, notes.to_vec()));
         }
     })
@@ -443,6 +437,10 @@ fn a_failed_estimate_puts_back_its_frames_and_renders_completely() {
     let summary = render(&cfg, &p, &mut |e| match e {
         RenderEvent::Planned { phase, notes, .. } => {
             phases.push(phase.to_string());
+            why.extend(notes.iter().map(|n| format!("{n:?}")));
+        }
+        RenderEvent::Chosen { notes, .. } => {
+            phases.push("chosen".into());
             why.extend(notes.iter().map(|n| format!("{n:?}")));
         }
         RenderEvent::RolledBack { frame } => rolled_back.push(frame),
@@ -508,6 +506,10 @@ fn auto_run(fake: Fake) -> (Vec<String>, Vec<String>, usize, RenderSummary) {
             phases.push(phase.to_string());
             notes.extend(n.iter().map(|n| format!("{n:?}")));
         }
+        RenderEvent::Chosen { notes: n, .. } => {
+            phases.push("chosen".into());
+            notes.extend(n.iter().map(|n| format!("{n:?}")));
+        }
         RenderEvent::RolledBack { .. } => rolled_back += 1,
         _ => {}
     })
@@ -537,7 +539,7 @@ fn auto_keeps_the_estimates_frames_when_it_chooses_complete_rendering() {
     });
     let (phases, notes, rolled_back, summary) = auto_run(fake);
     // Complete rendering chosen, the frames queued behind the probes render every frame left.
-    assert_eq!(phases, ["estimate", "estimate", "auto"]);
+    assert_eq!(phases, ["estimate", "estimate", "chosen"]);
     assert!(
         notes.iter().any(|n| n.contains("NotIncremental")),
         "{notes:?}"

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::options::Options;
 use crate::plan::Mode;
-use crate::plan::{FrameRange, PlanNote, Window};
+use crate::plan::{FrameRange, PhaseKind, PlanNote, Window};
 use crate::render::event::{IncrementalStats, RenderEvent};
 use crate::run::{Event, Place};
 
@@ -225,7 +225,15 @@ impl ReportBuilder {
                 r.mode = Some(*mode);
                 r.jobs = Some(*jobs);
                 r.notes.extend(notes.iter().cloned());
-                r.tasks.extend(tasks.iter().map(|t| planned_task(phase, t)));
+                r.tasks
+                    .extend(tasks.iter().map(|t| planned_task(*phase, t)));
+            }
+            RenderEvent::Chosen {
+                mode, jobs, notes, ..
+            } => {
+                r.mode = Some(*mode);
+                r.jobs = Some(*jobs);
+                r.notes.extend(notes.iter().cloned());
             }
             RenderEvent::Pool(Event::Started {
                 task,
@@ -385,10 +393,10 @@ fn per_worker(tasks: &[TaskRecord], here: &str) -> (Vec<WorkerRecord>, Vec<HostR
 
 /// The bytes of an attempt's output, as an MPI worker sends them (images, then the text).
 /// A task of a phase as planned, not started yet.
-fn planned_task(phase: &str, t: &crate::plan::Task) -> TaskRecord {
+fn planned_task(phase: PhaseKind, t: &crate::plan::Task) -> TaskRecord {
     TaskRecord {
         id: t.id,
-        phase: phase.to_string(),
+        phase: phase.name().to_string(),
         kind: if t.window.is_some() {
             "window"
         } else {
@@ -621,7 +629,7 @@ mod tests {
             .collect();
         let mut b = ReportBuilder::new(&["x.ini".to_string()], None);
         b.event(&RenderEvent::Planned {
-            phase: "complete",
+            phase: PhaseKind::Complete,
             mode: Mode::Complete,
             frames: 3,
             tasks: &tasks,

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::plan::Mode;
-use crate::plan::{PlanNote, Task};
+use crate::plan::{PhaseKind, PlanNote, Task};
 use crate::render::event::{IncrementalStats, RenderEvent, RenderSummary};
 use crate::run::Event;
 use progress::{Progress, eta_text};
@@ -96,7 +96,7 @@ fn progress_bar() -> ProgressBar {
 
 /// One line for a planned phase, with the number of workers that will actually run: the pool
 /// starts no more workers than it has tasks.
-pub fn plan_line(frames: usize, tasks: usize, phase: &str, jobs: usize, mode: Mode) -> String {
+pub fn plan_line(frames: usize, tasks: usize, phase: PhaseKind, jobs: usize, mode: Mode) -> String {
     format!(
         "{frames} frame(s): {tasks} {phase} task(s) on {} worker(s), {mode:?} mode",
         jobs.min(tasks)
@@ -168,6 +168,15 @@ impl Reporter {
         }
     }
 
+    fn notes_and_bar(&mut self, notes: &[PlanNote]) {
+        for n in notes {
+            self.say(&note_line(n));
+        }
+        if self.bar.is_none() && !self.quiet && std::io::stderr().is_terminal() {
+            self.bar = Some(progress_bar());
+        }
+    }
+
     pub fn event(&mut self, e: &RenderEvent) {
         match e {
             RenderEvent::Planned {
@@ -178,21 +187,15 @@ impl Reporter {
                 jobs,
                 notes,
             } => {
-                if !tasks.is_empty() {
-                    // The labels are the current phase's tasks (ids are unique over the run;
-                    // the `auto` choice plans nothing and changes no label).
-                    self.tasks = tasks.to_vec();
-                    self.planned = true;
-                    self.progress.phase(phase, tasks);
-                    self.say(&plan_line(*frames, tasks.len(), phase, *jobs, *mode));
-                }
-                for n in notes.iter() {
-                    self.say(&note_line(n));
-                }
-                if self.bar.is_none() && !self.quiet && std::io::stderr().is_terminal() {
-                    self.bar = Some(progress_bar());
-                }
+                // The labels are the current phase's tasks (ids are unique over the run).
+                self.tasks = tasks.to_vec();
+                self.planned = true;
+                self.progress.phase(*phase, tasks);
+                self.say(&plan_line(*frames, tasks.len(), *phase, *jobs, *mode));
+                self.notes_and_bar(notes);
             }
+            // `auto`'s choice plans nothing and changes no label.
+            RenderEvent::Chosen { notes, .. } => self.notes_and_bar(notes),
             RenderEvent::Skipped {
                 frame,
                 path,
@@ -297,10 +300,12 @@ mod tests {
     #[test]
     fn the_plan_line_counts_the_workers_that_run() {
         assert_eq!(
-            plan_line(7, 7, "complete", 100000, Mode::Complete),
+            plan_line(7, 7, PhaseKind::Complete, 100000, Mode::Complete),
             "7 frame(s): 7 complete task(s) on 7 worker(s), Complete mode"
         );
-        assert!(plan_line(60, 90, "windows", 8, Mode::Incremental).contains("on 8 worker(s)"));
+        assert!(
+            plan_line(60, 90, PhaseKind::Windows, 8, Mode::Incremental).contains("on 8 worker(s)")
+        );
     }
 
     #[test]

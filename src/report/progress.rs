@@ -11,10 +11,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::plan::Task;
-
-/// Phases that only prepare (their images are not frames).
-const PASS_PHASES: [&str; 2] = ["extents", "probes"];
+use crate::plan::{PhaseKind, Task};
 
 #[derive(Debug, Clone, Default)]
 pub struct Progress {
@@ -67,7 +64,7 @@ impl Progress {
 
     /// A new phase: the one before it is over. Its rate is measured afresh: phases differ in
     /// how much wall time a pixel costs (the extents pass is nearly all POV-Ray start-up).
-    pub fn phase(&mut self, name: &str, tasks: &[Task]) {
+    pub fn phase(&mut self, kind: PhaseKind, tasks: &[Task]) {
         self.first = None;
         self.since_first = 0;
         self.closed += self.done;
@@ -77,20 +74,20 @@ impl Progress {
         self.pending.clear();
         for t in tasks {
             self.pending
-                .insert(t.id, (t.weight, self.frames_of(name, t)));
+                .insert(t.id, (t.weight, self.frames_of(kind, t)));
         }
     }
 
     /// The frames `t` writes: none for a pass, the frames of its range for a frame's window or
     /// a whole frame. (`auto`'s estimate phase runs the extents pass and the probes among the
     /// first frames: those are whole-image tasks smaller than a frame.)
-    fn frames_of(&self, phase: &str, t: &Task) -> Vec<i64> {
+    fn frames_of(&self, kind: PhaseKind, t: &Task) -> Vec<i64> {
         let Some(r) = t.frames else {
             return vec![i64::MIN];
         };
         let n = (r.last - r.first + 1).max(1) as u64;
-        let is_frame = !PASS_PHASES.contains(&phase)
-            && (t.window.is_some() || t.weight >= self.frame_pixels * n);
+        let is_frame =
+            kind.renders_frames() && (t.window.is_some() || t.weight >= self.frame_pixels * n);
         if is_frame {
             (r.first..=r.last).collect()
         } else {
@@ -242,7 +239,7 @@ mod tests {
     fn nothing_done_is_zero_with_no_eta() {
         let mut p = Progress::new(4, 100);
         p.phase(
-            "complete",
+            PhaseKind::Complete,
             &(0..4)
                 .map(|i| frame(i, i as i64 + 1, 100))
                 .collect::<Vec<_>>(),
@@ -284,21 +281,21 @@ mod tests {
             seen.push(f);
         };
         p.phase(
-            "extents",
+            PhaseKind::Extents,
             &[frame(0, 1, 10), window(1, 1, 50), window(2, 1, 50)],
         );
         for id in 0..3 {
             p.task_done(id);
             step(&mut p);
         }
-        p.phase("probes", &[frame(3, 1, 100), frame(4, 1, 100)]);
+        p.phase(PhaseKind::Probes, &[frame(3, 1, 100), frame(4, 1, 100)]);
         step(&mut p);
         p.task_done(3);
         step(&mut p);
         p.task_done(4);
         step(&mut p);
         let windows: Vec<Task> = (0..10).map(|i| window(5 + i, i as i64 + 1, 20)).collect();
-        p.phase("windows", &windows);
+        p.phase(PhaseKind::Windows, &windows);
         step(&mut p);
         for i in 0..10 {
             p.task_done(5 + i);
@@ -315,14 +312,14 @@ mod tests {
         // incremental rendering wins.
         let mut p = Progress::new(4, 100);
         let tasks: Vec<Task> = (0..4).map(|i| frame(i, i as i64 + 1, 100)).collect();
-        p.phase("estimate", &tasks);
+        p.phase(PhaseKind::Estimate, &tasks);
         for i in 0..2 {
             p.task_done(i);
             p.frame_written(Some(i as i64 + 1));
         }
         let before = p.fraction(1.0);
         assert_eq!(before, 0.5);
-        p.phase("windows", &[window(10, 3, 10), window(11, 4, 10)]);
+        p.phase(PhaseKind::Windows, &[window(10, 3, 10), window(11, 4, 10)]);
         let after = p.fraction(2.0);
         assert!(after > before, "cheaper windows: {after}");
         p.task_done(10);
@@ -335,14 +332,17 @@ mod tests {
     #[test]
     fn each_phase_measures_its_own_rate() {
         let mut p = Progress::new(3, 100);
-        p.phase("extents", &[frame(0, 1, 1), frame(1, 2, 1), frame(2, 3, 1)]);
+        p.phase(
+            PhaseKind::Extents,
+            &[frame(0, 1, 1), frame(1, 2, 1), frame(2, 3, 1)],
+        );
         for (id, t) in [(0, 1.0), (1, 5.0), (2, 9.0)] {
             p.task_done(id);
             p.fraction(t);
         }
         assert!(p.eta().is_some());
         let windows: Vec<Task> = (0..3).map(|i| window(3 + i, i as i64 + 1, 10)).collect();
-        p.phase("windows", &windows);
+        p.phase(PhaseKind::Windows, &windows);
         let start = p.fraction(9.0);
         assert_eq!(p.eta(), None, "no rate in this phase yet");
         for i in 0..2 {
@@ -359,7 +359,7 @@ mod tests {
     fn running_tasks_count_at_the_measured_pace() {
         let mut p = Progress::new(4, 100);
         let tasks: Vec<Task> = (0..4).map(|i| frame(i, i as i64 + 1, 100)).collect();
-        p.phase("complete", &tasks);
+        p.phase(PhaseKind::Complete, &tasks);
         p.task_started(0, 0.0);
         p.task_started(1, 0.0);
         // No pace yet: running tasks count for nothing.
@@ -383,7 +383,7 @@ mod tests {
     fn not_all_done_while_a_frame_is_to_come() {
         // A big task done, and a small window over the last frame running.
         let mut p = Progress::new(2, 1000);
-        p.phase("windows", &[window(0, 1, 1000), window(1, 2, 1)]);
+        p.phase(PhaseKind::Windows, &[window(0, 1, 1000), window(1, 2, 1)]);
         p.task_started(0, 0.0);
         p.task_started(1, 0.0);
         p.task_took(0, 1.0);
@@ -399,7 +399,7 @@ mod tests {
     fn skipped_frames_are_not_counted() {
         let mut p = Progress::new(3, 100);
         p.skipped();
-        p.phase("complete", &[frame(0, 3, 100), frame(1, 2, 100)]);
+        p.phase(PhaseKind::Complete, &[frame(0, 3, 100), frame(1, 2, 100)]);
         p.task_done(0);
         p.frame_written(Some(3));
         assert_eq!(p.frames(), (1, 2));

@@ -34,7 +34,7 @@ pub use executor::{
     Capacity, Executor, Local, default_executor, local, run_invocation, set_default_executor,
 };
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
-pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome};
+pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome, TaskFilter};
 pub use program::{POVRAY_STARTUP, cores, find_program, povray_program, povray_version};
 pub use scratch::scratch_dir;
 pub use work::{Expect, FrameFile, ImageFile, WorkOutput, WorkTask, collect};

@@ -132,16 +132,19 @@ pub enum Event {
     Interrupted { signal: i32 },
 }
 
+/// Which tasks a [`Control`] request is about.
+pub type TaskFilter = Box<dyn Fn(&Task) -> bool + Send>;
+
 /// Requests from the manager's consumer to the pool.
 pub enum Control {
     /// Drop queued tasks, and kill running ones, for which the predicate holds.
-    Cancel(Box<dyn Fn(&Task) -> bool + Send>),
+    Cancel(TaskFilter),
     /// Drop queued tasks not yet attempted for which the predicate holds; running tasks, and
     /// tasks waiting for a retry, go on.
-    Drop(Box<dyn Fn(&Task) -> bool + Send>),
+    Drop(TaskFilter),
     /// Queued tasks for which the predicate holds run at the usual priority after all
     /// ([`WorkTask::idle`]); running ones keep theirs (a process may not take it back).
-    Unidle(Box<dyn Fn(&Task) -> bool + Send>),
+    Unidle(TaskFilter),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

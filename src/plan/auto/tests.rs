@@ -1,5 +1,6 @@
 use super::super::testing::{animation, counter, extents, image as window};
 use super::*;
+use crate::plan::PhaseKind;
 
 #[test]
 fn bands_are_whole_block_rows_covering_the_window_once() {
@@ -260,7 +261,7 @@ fn where_supersampling_is_predicted_the_estimate_renders_the_static_scene_small(
 
 /// The first phase: the extents runs, then the bands, into an assembler of every frame.
 fn assert_first_phase(planner: &AutoPlanner, first: &PhaseSpec, frames: &[i64]) {
-    assert_eq!((first.name, first.jobs), ("estimate", 8 + 2 * 2));
+    assert_eq!((first.kind, first.jobs), (PhaseKind::Estimate, 8 + 2 * 2));
     let n_ext = planner.plan().extents.len();
     assert!(
         first.tasks[..n_ext]
@@ -313,8 +314,8 @@ fn assert_extents_checked(planner: &AutoPlanner, frames: &[i64], id: &mut dyn Fn
 /// the first phase, then the other frames, droppable.
 fn assert_second_phase(planner: &AutoPlanner, second: &PhaseSpec, used: usize, boxes: usize) {
     assert_eq!(
-        (second.name, second.jobs),
-        ("estimate", 6),
+        (second.kind, second.jobs),
+        (PhaseKind::Estimate, 6),
         "complete's workers"
     );
     let ids: Vec<usize> = second.tasks[..2].iter().map(|t| t.task.id).collect();

@@ -1,6 +1,7 @@
 use super::super::phases::{AfterFailure, Spread};
 use super::super::testing::{animation, counter, extents, image};
 use super::*;
+use crate::plan::PhaseKind;
 
 fn input(frames: &[i64], probe_levels: usize) -> IncrementalInput {
     IncrementalInput {
@@ -48,7 +49,7 @@ fn known_extents_leave_the_first_phase_the_reference_alone() {
     let mut planner = IncrementalPlanner::known(input(&frames, 1), known, cost.clone());
     let mut id = counter();
     let first = run(planner.next(&mut id).unwrap());
-    assert_eq!(first.name, "extents");
+    assert_eq!(first.kind, PhaseKind::Extents);
     assert!(!first.tasks.is_empty());
     assert!(
         first.tasks.iter().all(|t| t.output == Output::Reference),
@@ -59,7 +60,7 @@ fn known_extents_leave_the_first_phase_the_reference_alone() {
     assert_eq!(planner.cost.frame_wall, cost.frame_wall);
     // No extents are handed back: the next phase probes the frames left, and only them.
     let level = run(planner.next(&mut id).unwrap());
-    assert_eq!((level.name, level.nodes), ("probes", 1));
+    assert_eq!((level.kind, level.nodes), (PhaseKind::Probes, 1));
     assert_eq!(planner.extents.keys().copied().collect::<Vec<_>>(), frames);
     let probed: Vec<i64> = (level.tasks.iter())
         .flat_map(|t| {
@@ -110,7 +111,7 @@ fn extents_and_reference_then_probe_levels_then_windows() {
     let mut id = counter();
 
     let first = run(planner.next(&mut id).unwrap());
-    assert_eq!(first.name, "extents");
+    assert_eq!(first.kind, PhaseKind::Extents);
     assert_eq!(first.jobs, 4);
     assert!(first.scenes.is_empty());
     assert_eq!(
@@ -137,7 +138,10 @@ fn extents_and_reference_then_probe_levels_then_windows() {
 
     // Level 0: the root, forced to split (`probe_levels` 1).
     let level = run(planner.next(&mut id).unwrap());
-    assert_eq!((level.name, level.jobs, level.nodes), ("probes", 2, 1));
+    assert_eq!(
+        (level.kind, level.jobs, level.nodes),
+        (PhaseKind::Probes, 2, 1)
+    );
     assert_eq!(
         (level.assembly, level.on_failure),
         (Assembly::None, OnFailure::Propagate)
@@ -163,7 +167,7 @@ fn extents_and_reference_then_probe_levels_then_windows() {
 
     // Level 1: the halves, in the root's marked windows; without times, no further split.
     let level = run(planner.next(&mut id).unwrap());
-    assert_eq!((level.name, level.nodes), ("probes", 2));
+    assert_eq!((level.kind, level.nodes), (PhaseKind::Probes, 2));
     // Both halves in one run per window: four probes, four frames.
     let names: Vec<&str> = level.scenes.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["probe-1-0-0-run"]);
@@ -185,7 +189,7 @@ fn extents_and_reference_then_probe_levels_then_windows() {
     planner.marked(vec![marked(4), marked(4)]);
 
     let windows = run(planner.next(&mut id).unwrap());
-    assert_eq!((windows.name, windows.jobs), ("windows", 4));
+    assert_eq!((windows.kind, windows.jobs), (PhaseKind::Windows, 4));
     assert_eq!(
         (windows.assembly, windows.on_failure),
         (
@@ -325,7 +329,7 @@ fn boxes_mark_the_projected_rectangles_without_probes() {
     // block but for the dilation, which reaches the blocks right and below.
     planner.extents(extents(&frames, |_| 0, -1.0)).unwrap();
     let windows = run(planner.next(&mut id).unwrap());
-    assert_eq!(windows.name, "windows", "no probe phase");
+    assert_eq!(windows.kind, PhaseKind::Windows, "no probe phase");
     assert_eq!(planner.marks(), Marks::Boxes);
     // The three frames share their windows: one run each window.
     let runs: Vec<(i64, i64)> = (windows.tasks.iter())
@@ -391,7 +395,7 @@ fn paths_note(spec: &PhaseSpec) -> String {
 #[test]
 fn shadow_volumes_mark_without_probes_where_nothing_reflects() {
     let (planner, windows) = lit(&[1, 2, 3], Some(1), centred());
-    assert_eq!(windows.name, "windows", "no probe phase");
+    assert_eq!(windows.kind, PhaseKind::Windows, "no probe phase");
     assert!(paths_note(&windows).contains("without probes"));
     assert_eq!(planner.marks(), Marks::Exact);
     // The box (pixels 31-32 each way) and its shadow straight down to the bottom edge,
@@ -417,7 +421,7 @@ fn shadow_volumes_bound_the_probes_where_many_frames_share_them() {
         max: [25.0, 25.0, 1.0],
     };
     let (_, probes) = lit(&frames, Some(1), corner);
-    assert_eq!(probes.name, "probes");
+    assert_eq!(probes.kind, PhaseKind::Probes);
     assert!(paths_note(&probes).contains("probing only there"));
     let area: u64 = (probes.tasks.iter())
         .map(|t| t.task.window.map_or(64 * 64, |w| w.pixels()))
@@ -439,7 +443,7 @@ fn without_statistics_every_path_is_probed() {
 #[test]
 fn a_static_scene_that_reflects_probes_every_path() {
     let (_, probes) = lit(&[1, 2, 3], Some(2), centred());
-    assert_eq!(probes.name, "probes");
+    assert_eq!(probes.kind, PhaseKind::Probes);
     let why = paths_note(&probes);
     assert!(
         why.contains("every path") && why.contains("level 2"),
@@ -459,7 +463,7 @@ fn boxes_fall_back_to_the_silhouette_where_the_camera_is_not_modelled() {
     run(planner.next(&mut id).unwrap());
     planner.extents(extents(&frames, |_| 0, -1.0)).unwrap();
     let level = run(planner.next(&mut id).unwrap());
-    assert_eq!(level.name, "probes");
+    assert_eq!(level.kind, PhaseKind::Probes);
     assert_eq!(planner.marks(), Marks::Silhouette);
     assert!(level.scenes.iter().all(|s| s.alone));
     assert!(
@@ -554,7 +558,7 @@ fn predicted_supersampling_probes_centres_and_every_sample_where_it_supersamples
     planner.marked(vec![Mask::new(64, 64), all]);
     let windows = loop {
         let step = run(planner.next(&mut id).unwrap());
-        if step.name == "windows" {
+        if step.kind == PhaseKind::Windows {
             break step;
         }
         let n = step.nodes;
