@@ -21,7 +21,7 @@ use crate::render::event::RenderSummary;
 use crate::render::job::{DEFAULT_ATTEMPTS, Job, RenderConfig, Resume, default_jobs};
 use crate::report::json::{self, Outcome, ReportBuilder};
 use crate::report::{Reporter, analysis};
-use crate::run;
+use crate::run::{self, Backend};
 use crate::scene::analysis::Overrides;
 use crate::verify;
 pub use error::{BROKEN_PIPE_EXIT, EX_TEMPFAIL, Error};
@@ -616,7 +616,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 impl RenderArgs {
-    fn config(&self) -> Result<RenderConfig, Error> {
+    fn config(&self, backend: &Backend) -> Result<RenderConfig, Error> {
         if self.povray_args.is_empty() {
             return Err(Error::Usage(
                 "no POV-Ray arguments: give a .ini or .pov file (see pipov --help)".into(),
@@ -636,7 +636,7 @@ impl RenderArgs {
                 (true, true) => Resume::Restart,
             },
             marks: marks_of(self.marks),
-            ..RenderConfig::new(mode_of(self.mode), self.povray.clone())
+            ..RenderConfig::new(mode_of(self.mode), self.povray.clone(), backend.clone())
         })
     }
 
@@ -655,8 +655,13 @@ fn marks_of(m: MarksArg) -> Marks {
     }
 }
 
-/// Run the command line; returns the process exit code.
+/// Run the command line with POV-Ray processes on this machine; returns the process exit code.
 pub fn main_with_args(args: Vec<OsString>) -> i32 {
+    main_on(args, Backend::local())
+}
+
+/// Run the command line, its tasks carried out by `backend`; returns the process exit code.
+fn main_on(args: Vec<OsString>, backend: Backend) -> i32 {
     let command = match parse(args) {
         Ok(c) => c,
         Err(e) => {
@@ -665,7 +670,7 @@ pub fn main_with_args(args: Vec<OsString>) -> i32 {
             return code;
         }
     };
-    match run(command) {
+    match run(command, &backend) {
         Ok(()) => 0,
         // A closed pipe (`pipov analyze s.ini | head -1`) ends pipov quietly, as SIGPIPE ends
         // `cat`, with the status a shell gives a program SIGPIPE ended.
@@ -696,8 +701,11 @@ pub fn main_mpi(args: Vec<OsString>) -> i32 {
     }
     let code = match cluster.manager(&povray) {
         Ok(exec) => {
-            run::set_default_executor(std::sync::Arc::new(exec));
-            main_with_args(args)
+            let backend = Backend {
+                deployment: exec.deployment(),
+                executor: std::sync::Arc::new(exec),
+            };
+            main_on(args, backend)
         }
         Err(e) => {
             let _ = writeln!(std::io::stderr(), "pipov: error: MPI: {e}");
@@ -745,12 +753,12 @@ fn json_out<T: serde::Serialize>(value: &T) -> Result<(), Error> {
 
 /// One subcommand, as the data flow: options -> scene (the [`Job`]) -> plan -> run -> assemble
 /// (`render::render`) -> verify -> report.
-fn run(command: Command) -> Result<(), Error> {
+fn run(command: Command, backend: &Backend) -> Result<(), Error> {
     match command {
-        Command::Render(a) => render(&a),
-        Command::Verify(v) => verify(&v),
-        Command::Analyze(a) => analyze(&a),
-        Command::Bound(b) => bound(&b),
+        Command::Render(a) => render(&a, backend),
+        Command::Verify(v) => verify(&v, backend),
+        Command::Analyze(a) => analyze(&a, backend),
+        Command::Bound(b) => bound(&b, backend),
         Command::Bench(b) => bench(&b),
         Command::Simulate(s) => simulate(&s),
         Command::Options(o) => options(&o),

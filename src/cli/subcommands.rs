@@ -75,8 +75,8 @@ pub(super) fn assemble(a: &AssembleArgs) -> Result<(), Error> {
 
 /// `pipov render`: the job, rendered and reported. The report's file comes first, so that a job
 /// that cannot be read is in the report too.
-pub(super) fn render(a: &RenderArgs) -> Result<(), Error> {
-    let cfg = a.config()?;
+pub(super) fn render(a: &RenderArgs, backend: &Backend) -> Result<(), Error> {
+    let cfg = a.config(backend)?;
     let mut report = RunReport::create(a)?;
     let result = a
         .job()
@@ -87,8 +87,8 @@ pub(super) fn render(a: &RenderArgs) -> Result<(), Error> {
 
 /// `pipov verify`: the job, rendered by pipov (unless `--no-render`) and by stock POV-Ray, and
 /// every frame compared.
-pub(super) fn verify(v: &VerifyArgs) -> Result<(), Error> {
-    let cfg = v.render.config()?;
+pub(super) fn verify(v: &VerifyArgs, backend: &Backend) -> Result<(), Error> {
+    let cfg = v.render.config(backend)?;
     let job = v.render.job()?;
     verify::check_outputs(&job)?;
     let quiet = v.render.quiet || v.json;
@@ -117,9 +117,9 @@ pub(super) fn verify(v: &VerifyArgs) -> Result<(), Error> {
 
 /// `pipov analyze`: the job, the reach probe asked as `render` would ask it, and how `render`
 /// would render each frame.
-pub(super) fn analyze(a: &AnalyzeArgs) -> Result<(), Error> {
+pub(super) fn analyze(a: &AnalyzeArgs, backend: &Backend) -> Result<(), Error> {
     let job = Job::read(&a.povray_args, a.overrides.overrides()?)?;
-    let cfg = RenderConfig::new(mode_of(a.mode), a.povray.clone());
+    let cfg = RenderConfig::new(mode_of(a.mode), a.povray.clone(), backend.clone());
     // As `render` would, before deciding anything per frame.
     let reach = render::ask_reach(
         &cfg,
@@ -142,7 +142,7 @@ pub(super) fn analyze(a: &AnalyzeArgs) -> Result<(), Error> {
 }
 
 /// `pipov bound`: the job, and the best incremental rendering could do for it.
-pub(super) fn bound(b: &BoundArgs) -> Result<(), Error> {
+pub(super) fn bound(b: &BoundArgs, backend: &Backend) -> Result<(), Error> {
     if b.povray_args.is_empty() {
         return Err(Error::Usage(
             "no POV-Ray arguments: give the animation's .ini or .pov file".into(),
@@ -153,7 +153,7 @@ pub(super) fn bound(b: &BoundArgs) -> Result<(), Error> {
         povray: b.povray.clone(),
         step: b.step,
         jobs: b.jobs.unwrap_or(4 * run::cores()),
-        executor: run::default_executor(),
+        executor: backend.executor.clone(),
     };
     let mut reporter = Reporter::new(b.quiet || b.json);
     let bound = verify::bound::measure(&job, &cfg, &mut |e| reporter.event(&e))?;

@@ -77,7 +77,7 @@ fn one_name_cannot_be_static_and_dynamic() {
     ]) else {
         panic!("render parses");
     };
-    let e = r.config().unwrap_err();
+    let e = r.config(&Backend::local()).unwrap_err();
     assert!(e.to_string().contains("'clock'"), "{e}");
 }
 

@@ -420,14 +420,17 @@ fn drive(
     let (mode, marks, count, attempts) = (plan.mode, plan.marks, plan.count, plan.attempts);
     let nonce = plan.nonce.clone();
     let farm = Arc::new(Farm::new(o.dir.clone(), plan, role, o.binding.clone()));
+    let backend = crate::run::Backend {
+        executor: farm.clone(),
+        deployment: farm.deployment(),
+    };
     let cfg = RenderConfig {
         jobs: Some(count),
         marks,
         max_attempts: attempts,
         resume: Resume::Off,
         reach_nonce: Some(nonce),
-        executor: farm.clone(),
-        ..RenderConfig::new(mode, o.povray.clone())
+        ..RenderConfig::new(mode, o.povray.clone(), backend)
     };
     let result = render::render(&cfg, &o.job, &mut |e| {
         if let RenderEvent::Planned { phase, .. } = &e {

@@ -16,7 +16,9 @@ use super::{PlanFile, Stage};
 use crate::run::cache::scratch_named;
 use crate::run::replay::replay;
 use crate::run::results::{self, Loaded, Unusable};
-use crate::run::{Capacity, Event, Executor, Pool, PoolConfig, PoolOutcome, WorkTask, local};
+use crate::run::{
+    Deployment, Event, Executor, Machines, Pool, PoolConfig, PoolOutcome, WorkTask, local,
+};
 
 /// What the render loop is run for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -344,23 +346,17 @@ impl Executor for Farm {
             }
         }
     }
+}
 
-    fn capacity(&self, jobs: usize) -> Capacity {
-        Capacity {
-            workers: jobs,
+impl Farm {
+    /// Where its tasks run: each on a farm node, planned for the cores the plan recorded; frames
+    /// are written only when the results are assembled.
+    pub fn deployment(&self) -> Deployment {
+        Deployment {
             cores: self.count,
+            machines: Machines::One,
+            writes_frames: self.role == Role::Assemble,
+            sized_here: false,
         }
-    }
-
-    fn cores(&self) -> usize {
-        self.count
-    }
-
-    fn writes_frames(&self) -> bool {
-        self.role == Role::Assemble
-    }
-
-    fn sized_here(&self) -> bool {
-        false
     }
 }

@@ -215,15 +215,15 @@ fn incremental_input(
             frames: frames.to_vec(),
             window: passes.window,
             block_size: o.render_block_size,
-            cores: cfg.executor.cores(),
+            cores: cfg.deployment.cores,
             jobs,
-            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
+            pass_jobs: cost::pass_jobs(cfg.jobs, jobs, cfg.deployment.cores),
             antialias: o.antialias.enabled,
             extents_main: passes.extents.clone(),
             spread: spread(
                 cfg,
                 jobs,
-                cost::pass_jobs(cfg.jobs, jobs, cfg.executor.cores()),
+                cost::pass_jobs(cfg.jobs, jobs, cfg.deployment.cores),
             ),
         },
         probe_levels: cfg.probe_levels,
@@ -336,7 +336,7 @@ impl Run<'_> {
             Assembly::None | Assembly::Same => {}
             Assembly::New { frames, tasks } => {
                 self.assembler = Some(
-                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames()),
+                    Assembler::new(p, &frames, &tasks).writing(self.cfg.deployment.writes_frames),
                 );
             }
             Assembly::OnReference { frames } => {
@@ -345,7 +345,7 @@ impl Run<'_> {
                     .map(|w| w.task.clone())
                     .collect();
                 let mut a =
-                    Assembler::new(p, &frames, &tasks).writing(self.cfg.executor.writes_frames());
+                    Assembler::new(p, &frames, &tasks).writing(self.cfg.deployment.writes_frames);
                 let reference = self.reference.take().ok_or(PassError::NoReference)?;
                 a.set_base(reference, &self.debug, on_event)?;
                 self.assembler = Some(a);
@@ -666,8 +666,8 @@ fn choose_when_ready(
 /// this machine's `jobs` and cores.
 fn spread(cfg: &RenderConfig, jobs: usize, pass_jobs: usize) -> Option<Spread> {
     let (all, passes) = (
-        cfg.executor.capacity(jobs),
-        cfg.executor.capacity(pass_jobs),
+        cfg.deployment.capacity(jobs),
+        cfg.deployment.capacity(pass_jobs),
     );
     let spread = Spread {
         cores: all.cores,
@@ -675,7 +675,7 @@ fn spread(cfg: &RenderConfig, jobs: usize, pass_jobs: usize) -> Option<Spread> {
         pass_jobs: passes.workers,
     };
     let here = Spread {
-        cores: cfg.executor.cores(),
+        cores: cfg.deployment.cores,
         jobs,
         pass_jobs,
     };

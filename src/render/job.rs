@@ -187,6 +187,8 @@ pub struct RenderConfig {
     pub worker_cap: Option<usize>,
     /// What carries the tasks out ([`crate::run::local`]: POV-Ray processes on this machine).
     pub executor: std::sync::Arc<dyn crate::run::Executor>,
+    /// Where the tasks run: the facts the plan and the run go by.
+    pub deployment: crate::run::Deployment,
     /// `--resume` (and `--restart`): keep the frames the manifest proves good.
     pub resume: Resume,
     /// The reach probe's marker nonce (None: a fresh random one); a farm plan's own, so that
@@ -206,9 +208,9 @@ pub enum Resume {
 }
 
 impl RenderConfig {
-    /// Rendering in `mode` with `povray`, and the defaults for the rest: the default number of
-    /// workers, [`DEFAULT_ATTEMPTS`], no time-out.
-    pub fn new(mode: Mode, povray: PathBuf) -> RenderConfig {
+    /// Rendering in `mode` with `povray` on `backend`, and the defaults for the rest: the
+    /// default number of workers, [`DEFAULT_ATTEMPTS`], no time-out.
+    pub fn new(mode: Mode, povray: PathBuf, backend: run::Backend) -> RenderConfig {
         RenderConfig {
             jobs: None,
             mode,
@@ -218,7 +220,8 @@ impl RenderConfig {
             probe_levels: 0,
             marks: crate::plan::marks::Marks::Exact,
             worker_cap: None,
-            executor: crate::run::default_executor(),
+            executor: backend.executor,
+            deployment: backend.deployment,
             resume: Resume::Off,
             reach_nonce: None,
         }
@@ -294,7 +297,7 @@ mod tests {
 
     #[test]
     fn the_config_s_defaults() {
-        let c = RenderConfig::new(Mode::Complete, "povray".into());
+        let c = RenderConfig::new(Mode::Complete, "povray".into(), run::Backend::local());
         assert_eq!(c.max_attempts, DEFAULT_ATTEMPTS);
         assert_eq!(c.jobs, None);
         assert!(c.task_timeout.is_none());

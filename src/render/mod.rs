@@ -80,7 +80,7 @@ pub fn render(
         .collect();
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
-    let _locks = match cfg.executor.writes_frames() {
+    let _locks = match cfg.deployment.writes_frames {
         true => state::begin_run(prepared, on_event)?,
         false => Vec::new(),
     };
@@ -219,7 +219,7 @@ fn render_frames(
     // those they did not write) to complete rendering, and why.
     let mut written_before = 0;
     let (planned, mut incremental_note) =
-        match incremental_analysis(mode, prepared, &frames, cfg.executor.cores()) {
+        match incremental_analysis(mode, prepared, &frames, cfg.deployment.cores) {
             Ok(planned) => (planned, None),
             Err(why) => (None, Some(why)),
         };
@@ -281,8 +281,8 @@ fn cap_to_machine(
     // The incremental phases may start up to four processes per core by default.
     let most = cfg
         .jobs
-        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
-    let fit = match cfg.executor.sized_here() {
+        .unwrap_or_else(|| jobs.max(4 * cfg.deployment.cores));
+    let fit = match cfg.deployment.sized_here {
         true => fit_workers(prepared, most)?,
         false => (most, None),
     };
@@ -367,7 +367,7 @@ fn plan_last(
         end_col: o.window.end_col,
     };
     // Over every machine the executor runs on (the worker ranks' under MPI).
-    let capacity = cfg.executor.capacity(jobs);
+    let capacity = cfg.deployment.capacity(jobs);
     let input = plan::PlanInput {
         frames: frames.to_vec(),
         window,
@@ -438,7 +438,7 @@ fn run_last(
         droppable: None,
     };
     let assembler = RefCell::new(
-        Assembler::new(prepared, frames, &plan.tasks).writing(cfg.executor.writes_frames()),
+        Assembler::new(prepared, frames, &plan.tasks).writing(cfg.deployment.writes_frames),
     );
     let result = run_phase(
         cfg,
@@ -502,7 +502,7 @@ fn resume(
         };
     };
     // A run that only replays results writes no frame here and holds no lock.
-    if cfg.resume == Resume::Off && !cfg.executor.writes_frames() {
+    if cfg.resume == Resume::Off && !cfg.deployment.writes_frames {
         return Ok(None);
     }
     let (earlier, moved_aside) = match manifest::Manifest::read(&state_dir) {

@@ -110,7 +110,7 @@ pub(super) fn run_phase(
         frames,
         tasks: &tasks,
         // The POV-Ray processes the executor runs at once for it (over every worker rank).
-        jobs: cfg.executor.capacity(jobs).workers,
+        jobs: cfg.deployment.capacity(jobs).workers,
         notes: &phase.notes,
     });
     let config = PoolConfig {
@@ -192,7 +192,7 @@ pub(super) fn run_phase(
     if let PoolOutcome::Interrupted(_) = pool.join() {
         return Err(RenderError::Interrupted);
     }
-    error.map_or(Ok(core_seconds(&attempts.spans, cfg.executor.cores())), Err)
+    error.map_or(Ok(core_seconds(&attempts.spans, cfg.deployment.cores)), Err)
 }
 
 /// The span of every attempt, from the pool's events, for the cost model.

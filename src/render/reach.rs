@@ -236,7 +236,7 @@ fn probe(
     // pass, unless the user chose how many.
     let jobs = cfg
         .jobs
-        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
+        .unwrap_or_else(|| jobs.max(4 * cfg.deployment.cores));
     let runs: Vec<Option<FrameRange>> = if frames.is_empty() {
         vec![None]
     } else {

@@ -36,6 +36,7 @@ fn config(mode: Mode, jobs: usize, fake: Fake) -> RenderConfig {
         marks: crate::plan::marks::Marks::Exact,
         worker_cap: None,
         executor: Arc::new(fake),
+        deployment: crate::run::Deployment::here(),
         resume: crate::render::job::Resume::Off,
         reach_nonce: None,
     }

@@ -21,7 +21,7 @@ use std::sync::{Arc, Mutex};
 use super::dirfd::DirFd;
 use super::replay::{Requests, replay_into};
 use super::results::{self, Loaded};
-use super::{Capacity, Event, Executor, Expect, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
+use super::{Event, Executor, Expect, Pool, PoolConfig, PoolOutcome, WorkTask, digest};
 
 /// In a task's arguments: where the scratch directory of the run that derived it is.
 pub const SCRATCH: &str = "{scratch}";
@@ -294,24 +294,8 @@ impl Executor for Cache {
         })
     }
 
-    fn capacity(&self, jobs: usize) -> Capacity {
-        self.inner.capacity(jobs)
-    }
-
     fn check_inputs(&self, files: &[PathBuf]) -> Result<(), String> {
         self.inner.check_inputs(files)
-    }
-
-    fn cores(&self) -> usize {
-        self.inner.cores()
-    }
-
-    fn writes_frames(&self) -> bool {
-        self.inner.writes_frames()
-    }
-
-    fn sized_here(&self) -> bool {
-        self.inner.sized_here()
     }
 }
 
@@ -487,7 +471,7 @@ mod tests {
             std::fs::create_dir_all(dir.join(k)).unwrap();
             std::fs::write(result(k), "{}").unwrap();
         };
-        let exec = || crate::run::default_executor();
+        let exec = crate::run::local;
         plant("k1");
         Cache::new(exec(), dir.clone(), JOB_A.into());
         assert!(!dir.exists(), "results of no named job were kept");

@@ -12,50 +12,19 @@ use super::work::WorkTask;
 /// Carries out tasks: hands them out in the order given (largest first, as planned) to
 /// `config.jobs` workers as each becomes free, retries crashed, hung or garbled attempts up to
 /// `config.max_attempts`, honours cancel and drop requests and time-outs, and stops every
-/// worker on SIGINT or SIGTERM.
+/// worker on SIGINT or SIGTERM. Where they run is the [`Deployment`](super::Deployment) passed
+/// beside it.
 pub trait Executor: Send + Sync + std::fmt::Debug {
     fn start(&self, tasks: Vec<WorkTask>, config: PoolConfig) -> Pool;
 
-    /// What a phase that asks for `jobs` POV-Ray processes has to run on: what the planner
-    /// plans for (complete mode's split tail frames, single-image mode's equal chunks).
-    fn capacity(&self, jobs: usize) -> Capacity {
-        Capacity {
-            workers: jobs,
-            cores: super::cores(),
-        }
-    }
-
     /// Whether every machine that renders reads `files` (the scene's inputs, its INI files)
     /// as this one does: an error naming the file and the machine where one differs. Called
-    /// once a job is read, before anything renders.
+    /// once a job is read, before anything renders. An exchange with the machines the executor
+    /// reaches (the files are the job's), so it is the executor's, not a fact of the
+    /// deployment.
     fn check_inputs(&self, _files: &[std::path::PathBuf]) -> Result<(), String> {
         Ok(())
     }
-
-    /// The cores the planner plans for (the cost model's share of the cores, the default
-    /// numbers of processes): this machine's, or what a farm plan recorded.
-    fn cores(&self) -> usize {
-        super::cores()
-    }
-
-    /// Whether the run writes its frames (and locks their directory): false where a farm
-    /// plan's results are only replayed to plan the next stage or to derive a task.
-    fn writes_frames(&self) -> bool {
-        true
-    }
-
-    /// Whether the processes run on this machine, so that its free memory and /tmp bound how
-    /// many run at once.
-    fn sized_here(&self) -> bool {
-        true
-    }
-}
-
-/// The POV-Ray processes a phase runs at once, and the cores they share, over every machine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Capacity {
-    pub workers: usize,
-    pub cores: usize,
 }
 
 /// The local executor: each attempt is a stock POV-Ray process on this machine, started with
@@ -85,19 +54,6 @@ pub(super) fn worker_builder(config: &PoolConfig) -> Builder {
 /// The local executor.
 pub fn local() -> Arc<dyn Executor> {
     Arc::new(Local)
-}
-
-static DEFAULT: std::sync::OnceLock<Arc<dyn Executor>> = std::sync::OnceLock::new();
-
-/// What pipov's commands carry their tasks out with: the local executor, unless the process
-/// set another at its start ([`set_default_executor`]: the MPI manager's).
-pub fn default_executor() -> Arc<dyn Executor> {
-    DEFAULT.get().cloned().unwrap_or_else(local)
-}
-
-/// Make `executor` the default for the rest of the process (once; false if one was set).
-pub fn set_default_executor(executor: Arc<dyn Executor>) -> bool {
-    DEFAULT.set(executor).is_ok()
 }
 
 /// Run one given command line (a stock reference run) as the one task of a local pool, so that

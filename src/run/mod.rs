@@ -9,6 +9,7 @@ mod buffer;
 pub mod cache;
 mod command;
 mod console;
+mod deployment;
 pub mod digest;
 pub mod dirfd;
 mod error;
@@ -29,10 +30,9 @@ pub use buffer::{CHILDREN_FILE, remove_image_buffer};
 pub use command::{
     DEBUG_FILE, Invocation, WARNING_FILE, WorkerArgs, stock_invocation, worker_invocation,
 };
+pub use deployment::{Backend, Capacity, Deployment, Machines, WorkerMachine};
 pub use error::{POVRAY_PACKAGE, RunError};
-pub use executor::{
-    Capacity, Executor, Local, default_executor, local, run_invocation, set_default_executor,
-};
+pub use executor::{Executor, Local, local, run_invocation};
 pub use failure::{Failure, PovrayMessage, parse_povray_message, parse_warnings};
 pub use pool::{Control, Event, Place, Pool, PoolConfig, PoolOutcome, TaskFilter};
 pub use program::{POVRAY_STARTUP, cores, find_program, povray_program, povray_version};

@@ -29,8 +29,9 @@ use serde::{Deserialize, Serialize};
 use tokio::sync::oneshot;
 
 use super::command::Invocation;
+use super::deployment::{Deployment, WorkerMachine};
 use super::digest::file_sha256;
-use super::executor::{Capacity, Executor, worker_builder};
+use super::executor::{Executor, worker_builder};
 use super::failure::Failure;
 use super::pool::{Attempt, Attempted, Attempter, Place, Pool, PoolConfig, Processes};
 pub use super::program::povray_version;
@@ -442,31 +443,29 @@ impl MpiExecutor {
     /// the user's `--jobs` per rank, or as many per core of the rank's machine as the phase
     /// asks per core here.
     pub fn slots(&self, jobs: usize) -> Vec<(i32, usize)> {
-        let here = super::cores().max(1);
+        let here = super::cores();
         (self.0.ranks.iter())
-            .map(|r| {
-                let n = r
-                    .hello
-                    .jobs
-                    .unwrap_or_else(|| (jobs * r.hello.cores).div_ceil(here));
-                (r.rank, n.max(1))
-            })
+            .map(|r| (r.rank, machine(r).slots(jobs, here)))
             .collect()
+    }
+
+    /// Where its tasks run: every worker rank's slots, the cores of every worker host, each
+    /// host once.
+    pub fn deployment(&self) -> Deployment {
+        Deployment::ranks(super::cores(), self.0.ranks.iter().map(machine).collect())
+    }
+}
+
+/// A worker rank as the deployment counts it.
+fn machine(r: &Rank) -> WorkerMachine {
+    WorkerMachine {
+        host: r.hello.host.clone(),
+        cores: r.hello.cores,
+        jobs: r.hello.jobs,
     }
 }
 
 impl Executor for MpiExecutor {
-    /// Every worker rank's slots; the cores of every worker host, each host once.
-    fn capacity(&self, jobs: usize) -> Capacity {
-        let hosts: BTreeMap<&str, usize> = (self.0.ranks.iter())
-            .map(|r| (r.hello.host.as_str(), r.hello.cores))
-            .collect();
-        Capacity {
-            workers: self.slots(jobs).iter().map(|&(_, n)| n).sum(),
-            cores: hosts.values().sum::<usize>().max(1),
-        }
-    }
-
     fn check_inputs(&self, files: &[PathBuf]) -> Result<(), String> {
         let (reply, answers) = mpsc::channel();
         let out = self.0.out.lock().expect("not poisoned").clone();

@@ -88,14 +88,14 @@ fn the_planner_is_told_every_rank_s_slots_and_every_host_s_cores() {
         on(2, "a", 2, Some(2)),
         on(3, "b", 4, Some(3)),
     ]);
-    let c = e.capacity(1);
+    let c = e.deployment().capacity(1);
     assert_eq!((c.workers, c.cores), (7, 6));
     // Without --jobs, each rank runs as many per core of its host as asked for here.
     let e = exec(vec![on(1, "a", 2, None), on(2, "b", 8, None)]);
     let here = crate::run::cores();
     let per = |cores: usize| (4 * cores).div_ceil(here).max(1);
-    assert_eq!(e.capacity(4).workers, per(2) + per(8));
-    assert_eq!(e.capacity(4).cores, 10);
+    assert_eq!(e.deployment().capacity(4).workers, per(2) + per(8));
+    assert_eq!(e.deployment().capacity(4).cores, 10);
 }
 
 #[test]
