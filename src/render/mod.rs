@@ -80,7 +80,7 @@ pub fn render(
         .collect();
     (cfg.executor.check_inputs(&inputs)).map_err(RenderError::Machines)?;
     // Held to the end of the run: no other run writes these frames meanwhile.
-    let _locks = match cfg.executor.writes_frames() {
+    let _locks = match cfg.deployment.writes_frames {
         true => state::begin_run(job, on_event)?,
         false => Vec::new(),
     };
@@ -212,7 +212,7 @@ fn render_frames(
     // those they did not write) to complete rendering, and why.
     let mut written_before = 0;
     let (analysis, mut incremental_note) =
-        match incremental_analysis(mode, job, &frames, cfg.executor.cores()) {
+        match incremental_analysis(mode, job, &frames, cfg.deployment.cores) {
             Ok(analysis) => (analysis, None),
             Err(why) => (None, Some(why)),
         };
@@ -274,8 +274,8 @@ fn cap_to_machine(
     // The incremental phases may start up to four processes per core by default.
     let most = cfg
         .jobs
-        .unwrap_or_else(|| jobs.max(4 * cfg.executor.cores()));
-    let fit = match cfg.executor.sized_here() {
+        .unwrap_or_else(|| jobs.max(4 * cfg.deployment.cores));
+    let fit = match cfg.deployment.sized_here {
         true => fit_workers(job, most)?,
         false => (most, None),
     };
@@ -360,7 +360,7 @@ fn plan_last(
         end_col: o.window.end_col,
     };
     // Over every machine the executor runs on (the worker ranks' under MPI).
-    let capacity = cfg.executor.capacity(jobs);
+    let capacity = cfg.deployment.capacity(jobs);
     let input = plan::PlanInput {
         frames: frames.to_vec(),
         window,
@@ -431,7 +431,7 @@ fn run_last(
         droppable: None,
     };
     let assembler = RefCell::new(
-        Assembler::new(job, frames, &plan.tasks).writing(cfg.executor.writes_frames()),
+        Assembler::new(job, frames, &plan.tasks).writing(cfg.deployment.writes_frames),
     );
     let result = run_phase(
         cfg,
@@ -495,7 +495,7 @@ fn resume(
         };
     };
     // A run that only replays results writes no frame here and holds no lock.
-    if cfg.resume == Resume::Off && !cfg.executor.writes_frames() {
+    if cfg.resume == Resume::Off && !cfg.deployment.writes_frames {
         return Ok(None);
     }
     let (earlier, moved_aside) = match manifest::Manifest::read(&state_dir) {
