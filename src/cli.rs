@@ -471,6 +471,11 @@ struct BenchArgs {
     /// The POV-Ray binary
     #[arg(long, default_value = "povray")]
     povray: PathBuf,
+    /// Another pipov binary (the one before a refactoring, say): each pipov contender runs
+    /// with it too, as NAME@against, with the same command line; the ratio of their medians
+    /// follows the table
+    #[arg(long, value_name = "PATH", conflicts_with = "matrix")]
+    against: Option<PathBuf>,
     /// No progress on standard error, and no table on standard output
     #[arg(long)]
     quiet: bool,

@@ -1,7 +1,9 @@
 //! `pipov bench` on a tiny animation with the real POV-Ray: its `bench.json` validates against
 //! docs/bench-schema.json, the exact contenders give 0 differing pixels, `bench.csv` has a row per
-//! contender and frame, and the charts are there with every contender's label; an unknown
-//! contender is refused by name; an interrupt stops the running contender and ends with status 2.
+//! contender and frame, and the charts are there with every contender's label; `--against` this
+//! very binary gives each pipov contender an exact twin and the ratio of their times; an unknown
+//! contender, or an `--against` that is no program, is refused by name; an interrupt stops the
+//! running contender and ends with status 2.
 
 mod common;
 
@@ -175,6 +177,79 @@ fn stock_and_the_frame_parallel_peer_against_a_reference_of_its_own() {
     );
     // Progress goes to standard error, a line per step off a terminal.
     assert!(stderr(&r).contains("round 1/1: xargs"), "{}", stderr(&r));
+}
+
+#[test]
+fn against_this_very_binary_each_pipov_contender_has_an_exact_twin() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    let mut args: Vec<&str> = vec!["bench"];
+    args.extend(SCENE);
+    args.extend(["--out", "out", "--rounds", "2", "--contenders"]);
+    args.extend([
+        "stock-wt1,complete",
+        "--against",
+        env!("CARGO_BIN_EXE_pipov"),
+    ]);
+    let r = pipov(d, &args);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let out = d.join("out");
+    let doc = valid_json(&out.join("bench.json"));
+    assert_eq!(names(&doc), ["stock-wt1", "complete", "complete@against"]);
+    assert_eq!(doc["pass"], true);
+    let twin = &doc["contenders"][2];
+    assert_eq!(twin["meant_exact"], true);
+    assert_eq!(twin["exact"], true);
+    assert_eq!(doc["contenders"][1]["exact"], true);
+    assert_eq!(twin["mode"], "Complete");
+    assert!(out.join("complete-against/orbit3.png").is_file());
+    assert!(out.join("reports/complete-against.json").is_file());
+    let ratio = &doc["against"]["ratios"][0];
+    assert_eq!(
+        (&ratio["contender"], &ratio["twin"]),
+        (&"complete".into(), &"complete@against".into())
+    );
+    assert!(ratio["wall_ratio"].as_f64().unwrap() > 0.0, "{ratio}");
+    assert_eq!(doc["against"]["ratios"].as_array().unwrap().len(), 1);
+    // The second round runs the other binary first; stock keeps its place.
+    let round = |n: u64, name: &str| (n, name.to_string());
+    assert_eq!(
+        runs(&out),
+        [
+            round(1, "stock-wt1"),
+            round(1, "complete"),
+            round(1, "complete@against"),
+            round(2, "stock-wt1"),
+            round(2, "complete@against"),
+            round(2, "complete"),
+        ]
+    );
+    assert_eq!(csv_rows(&out.join("bench.csv")).len(), 3 * 3);
+    assert_charts(&out, &["complete@against"]);
+    let table = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        table.contains("complete: ") && table.contains("x the time of complete@against"),
+        "{table}"
+    );
+}
+
+#[test]
+fn an_against_that_is_no_program_is_refused_by_name() {
+    let dir = copy_scene("scenes/test/orbit");
+    let d = dir.path();
+    for (path, why) in [
+        ("./orbit.ini", "not executable"),
+        ("old/pipov", "no such file"),
+    ] {
+        let r = pipov(
+            d,
+            &["bench", "orbit.ini", "--out", "out", "--against", path],
+        );
+        assert_eq!(r.status.code(), Some(1));
+        let e = stderr(&r);
+        assert!(e.contains(&format!("--against {path}: {why}")), "{e}");
+        assert!(!d.join("out").exists(), "nothing was rendered");
+    }
 }
 
 #[test]

@@ -28,7 +28,13 @@ pub enum Contender {
     /// `pipov render --mode incremental` with a marking strategy (`incremental:NAME` for each
     /// of `plan::marks::Marks::ALL`).
     Incremental(Marks),
+    /// A pipov contender run by the `--against` binary, with the very command line this binary
+    /// gets: its twin, named `NAME@against` ([`Contender::twin`] makes one).
+    Against(Box<Contender>),
 }
+
+/// What a twin's name adds to its contender's.
+pub const AGAINST_SUFFIX: &str = "@against";
 
 impl Contender {
     /// Every contender, in the order they run in a round.
@@ -87,6 +93,7 @@ impl Contender {
         match self {
             Contender::Complete | Contender::Auto => true,
             Contender::Incremental(m) => m.is_exact(),
+            Contender::Against(c) => c.meant_exact(),
             // The reference itself, and stock's own runs, are measured, not held to it.
             Contender::Stock | Contender::StockWt1 | Contender::Xargs => false,
         }
@@ -96,15 +103,63 @@ impl Contender {
     pub fn is_pipov(&self) -> bool {
         matches!(
             self,
-            Contender::Complete | Contender::Auto | Contender::Incremental(_)
+            Contender::Complete
+                | Contender::Auto
+                | Contender::Incremental(_)
+                | Contender::Against(_)
         )
     }
 
-    /// The name of its directory under the bench's output directory (no `:` in paths POV-Ray
-    /// is given).
-    pub fn slug(&self) -> String {
-        self.to_string().replace(':', "-")
+    /// The same pipov contender run by the `--against` binary; none for a stock contender or a
+    /// twin.
+    pub fn twin(&self) -> Option<Contender> {
+        match self {
+            Contender::Against(_) => None,
+            c if c.is_pipov() => Some(Contender::Against(Box::new(c.clone()))),
+            _ => None,
+        }
     }
+
+    /// The name of its directory under the bench's output directory (no `:` or `@` in paths
+    /// POV-Ray is given: `incremental:exact@against` is `incremental-exact-against`).
+    pub fn slug(&self) -> String {
+        self.to_string().replace([':', '@'], "-")
+    }
+}
+
+/// The contenders as the bench runs them: with `against`, each pipov contender followed by its
+/// twin; each once.
+pub fn with_twins(contenders: &[Contender], against: bool) -> Vec<Contender> {
+    let mut out: Vec<Contender> = Vec::new();
+    for c in contenders {
+        let twin = c.twin().filter(|_| against);
+        for c in std::iter::once(c.clone()).chain(twin) {
+            if !out.contains(&c) {
+                out.push(c);
+            }
+        }
+    }
+    out
+}
+
+/// The indices of `contenders` in the order they run in round `round` (the first is 1): as
+/// listed, but each contender and the twin right after it swap places in every even round, so
+/// that a machine that drifts over the run favours neither binary.
+pub fn round_order(contenders: &[Contender], round: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..contenders.len()).collect();
+    if round.is_multiple_of(2) {
+        let mut i = 0;
+        while i + 1 < contenders.len() {
+            match contenders[i].twin() == Some(contenders[i + 1].clone()) {
+                true => {
+                    order.swap(i, i + 1);
+                    i += 2;
+                }
+                false => i += 1,
+            }
+        }
+    }
+    order
 }
 
 impl fmt::Display for Contender {
@@ -116,6 +171,7 @@ impl fmt::Display for Contender {
             Contender::Complete => f.write_str("complete"),
             Contender::Auto => f.write_str("auto"),
             Contender::Incremental(s) => write!(f, "incremental:{s}"),
+            Contender::Against(c) => write!(f, "{c}{AGAINST_SUFFIX}"),
         }
     }
 }
@@ -135,6 +191,8 @@ pub struct Setup {
     pub povray: PathBuf,
     /// The pipov binary (this one).
     pub pipov: PathBuf,
+    /// The other pipov binary (`--against`), which the twins run.
+    pub against: Option<PathBuf>,
     /// The directory every run starts in (the one `pipov bench` was started in).
     pub cwd: PathBuf,
     /// The user's POV-Ray arguments, verbatim.
@@ -187,6 +245,18 @@ pub fn launch(contender: &Contender, setup: &Setup, out_dir: &Path, report: &Pat
             at_once: XARGS_AT_ONCE,
             frames: setup.frames.iter().map(|&n| Some(n)).collect(),
         },
+        Contender::Against(c) => {
+            // This binary's very command line: an older pipov may not know options added since.
+            let mut l = launch(c, setup, out_dir, report);
+            let other = setup
+                .against
+                .as_ref()
+                .expect("twins run only with --against");
+            for inv in &mut l.invocations {
+                inv.program = other.clone();
+            }
+            l
+        }
         Contender::Complete | Contender::Auto | Contender::Incremental(_) => {
             let mut args: Vec<String> = vec!["render".into()];
             match contender {
@@ -228,6 +298,7 @@ mod tests {
         Setup {
             povray: "/usr/bin/povray".into(),
             pipov: "/opt/pipov".into(),
+            against: Some("/old/pipov".into()),
             cwd: "/scenes/orbit".into(),
             povray_args: vec!["orbit.ini".into(), "+W64".into()],
             frames: vec![1, 2, 3],
@@ -340,5 +411,60 @@ mod tests {
             Path::new("/b/a.json"),
         );
         assert_eq!(l.invocations[0].args[1], "--quiet");
+    }
+
+    #[test]
+    fn with_against_each_pipov_contender_has_a_twin_right_after_it() {
+        let listed = [
+            Contender::Stock,
+            Contender::Complete,
+            Contender::Xargs,
+            Contender::Incremental(Marks::Exact),
+        ];
+        let names = |cs: &[Contender]| cs.iter().map(Contender::to_string).collect::<Vec<_>>();
+        assert_eq!(with_twins(&listed, false), listed);
+        let all = with_twins(&listed, true);
+        assert_eq!(
+            names(&all),
+            [
+                "stock",
+                "complete",
+                "complete@against",
+                "xargs",
+                "incremental:exact",
+                "incremental:exact@against"
+            ]
+        );
+        assert_eq!(with_twins(&all, true), all, "each once");
+        assert_eq!(all[5].slug(), "incremental-exact-against");
+        assert!(all[2].is_pipov() && all[2].meant_exact());
+        assert_eq!(all[2].twin(), None);
+        assert_eq!(Contender::Stock.twin(), None);
+        assert!(
+            Contender::parse("complete@against").is_err(),
+            "not a contender to name"
+        );
+        // Odd rounds run this binary first, even rounds the other; stock keeps its place.
+        assert_eq!(round_order(&all, 1), [0, 1, 2, 3, 4, 5]);
+        assert_eq!(round_order(&all, 2), [0, 2, 1, 3, 5, 4]);
+        assert_eq!(round_order(&all, 3), round_order(&all, 1));
+        assert_eq!(round_order(&listed, 2), [0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn a_twin_runs_the_other_binary_with_the_same_command_line() {
+        let s = setup();
+        let c = Contender::Incremental(Marks::Centre);
+        let ours = launch(&c, &s, Path::new("/b/i"), Path::new("/b/i.json"));
+        let theirs = launch(
+            &c.twin().unwrap(),
+            &s,
+            Path::new("/b/i"),
+            Path::new("/b/i.json"),
+        );
+        assert_eq!(theirs.invocations[0].program, PathBuf::from("/old/pipov"));
+        assert_eq!(theirs.invocations[0].args, ours.invocations[0].args);
+        assert_eq!(theirs.invocations[0].cwd, ours.invocations[0].cwd);
+        assert_eq!((theirs.at_once, theirs.frames), (ours.at_once, ours.frames));
     }
 }

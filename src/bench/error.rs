@@ -11,6 +11,8 @@ pub enum BenchError {
     Verify(#[from] VerifyError),
     #[error("povray not found ({0}): install it with `apt-get install povray`")]
     PovrayMissing(PathBuf),
+    #[error("--against {path}: {why}: give another pipov binary")]
+    Against { path: PathBuf, why: String },
     #[error("cannot find pipov's own binary: {0}")]
     OwnBinary(std::io::Error),
     #[error("cannot start {program}: {source}")]

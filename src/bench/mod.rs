@@ -2,6 +2,7 @@
 //! POV-Ray as a user runs it, single-threaded stock, the frame-parallel peer, pipov's modes and
 //! incremental marking strategies), time each over interleaved rounds, compare every frame with
 //! single-threaded stock's, and write `bench.json`, `bench.csv` and the speed-accuracy charts.
+//! With `--against`, each pipov contender also runs with another pipov binary, as its twin.
 //!
 //! The flow is one way: contenders -> command lines (`contender`, pure) -> timed runs
 //! (`measure`) -> per-frame errors (`metrics`) -> results (`results`, pure) -> files (`output`,
@@ -52,6 +53,9 @@ pub struct BenchConfig {
     pub contenders: Vec<Contender>,
     /// Rounds (at least 1): each renders every contender once, in order.
     pub rounds: usize,
+    /// Another pipov binary (a name is looked up on PATH): each pipov contender gets a twin,
+    /// `NAME@against`, that runs it with the same command line.
+    pub against: Option<PathBuf>,
 }
 
 /// The files `pipov bench` writes in its output directory.
@@ -68,10 +72,16 @@ pub fn bench(
     on_event: &mut dyn FnMut(BenchEvent),
 ) -> Result<BenchReport, BenchError> {
     verify::check_outputs(job)?;
+    let against = cfg.against.as_deref().map(other_binary).transpose()?;
+    let cfg = &BenchConfig {
+        contenders: contender::with_twins(&cfg.contenders, against.is_some()),
+        ..cfg.clone()
+    };
     let setup = Setup {
         povray: run::find_program(&cfg.povray)
             .ok_or_else(|| BenchError::PovrayMissing(cfg.povray.clone()))?,
         pipov: std::env::current_exe().map_err(BenchError::OwnBinary)?,
+        against,
         cwd: job.env.cwd.clone(),
         povray_args: job.options.args.clone(),
         frames: job.frames.clone(),
@@ -81,7 +91,11 @@ pub fn bench(
     measure::catch_interrupts();
     let (reference, times) = render_rounds(cfg, &setup, &layout, on_event)?;
     let errors = compare_all(job, cfg, &layout, on_event)?;
-    let report = figures(job, cfg, &layout, reference, times, errors)?;
+    let mut report = figures(job, cfg, &layout, reference, times, errors)?;
+    report.against = setup.against.map(|binary| results::Against {
+        binary,
+        ratios: results::twin_ratios(&report.contenders),
+    });
     measure::check_interrupt(|| "the comparisons".into())?;
     on_event(BenchEvent::Step {
         what: "charts".into(),
@@ -118,7 +132,8 @@ fn render_rounds(
     }
     let mut times: Vec<Vec<RunTimes>> = vec![Vec::new(); n];
     for round in 1..=rounds {
-        for (i, c) in cfg.contenders.iter().enumerate() {
+        for i in contender::round_order(&cfg.contenders, round) {
+            let c = &cfg.contenders[i];
             on_event(BenchEvent::Step {
                 what: format!("round {round}/{rounds}: {c}"),
             });
@@ -250,7 +265,28 @@ fn figures(
         pass: contenders.iter().all(|c| c.exact || !c.meant_exact),
         contenders,
         pareto_front,
+        against: None,
     })
+}
+
+/// The `--against` binary, looked up as POV-Ray is and made absolute (the contenders may start
+/// in another directory): it must be a file this user may run.
+fn other_binary(path: &Path) -> Result<PathBuf, BenchError> {
+    use std::os::unix::fs::PermissionsExt;
+    let err = |why: &str| BenchError::Against {
+        path: path.to_path_buf(),
+        why: why.into(),
+    };
+    let missing = match path.components().count() {
+        1 => "not found on PATH",
+        _ => "no such file",
+    };
+    let found = run::find_program(path).ok_or_else(|| err(missing))?;
+    let meta = std::fs::metadata(&found).map_err(|e| err(&e.to_string()))?;
+    if meta.permissions().mode() & 0o111 == 0 {
+        return Err(err("not executable"));
+    }
+    std::path::absolute(&found).map_err(|e| err(&e.to_string()))
 }
 
 /// `stock`'s median wall time if it ran, else `stock-wt1`'s (the reference run's if it is not

@@ -11,13 +11,17 @@ use super::results::BenchReport;
 
 /// The human summary: one line per contender.
 pub fn format_table(r: &BenchReport) -> String {
+    // Twins' names (`incremental:silhouette@against`) are longer than the usual column.
+    let w = (r.contenders.iter())
+        .map(|c| c.name.len())
+        .fold(20, usize::max);
     let mut s = format!(
         "{} round(s) on {} cores; median wall and CPU time; speed-up over {}; every frame \
          against stock +WT1\n",
         r.rounds, r.cores, r.baseline
     );
     s.push_str(&format!(
-        "{:<20} {:>9} {:>9} {:>8} {:>12} {:>9} {:>9} {:>8}  {}\n",
+        "{:<w$} {:>9} {:>9} {:>8} {:>12} {:>9} {:>9} {:>8}  {}\n",
         "contender",
         "wall s",
         "cpu s",
@@ -31,7 +35,7 @@ pub fn format_table(r: &BenchReport) -> String {
     for c in &r.contenders {
         let e = &c.error;
         s.push_str(&format!(
-            "{:<20} {:>9.2} {:>9.2} {:>7.2}x {:>12} {:>9} {:>9} {:>8.5}  {}\n",
+            "{:<w$} {:>9.2} {:>9.2} {:>7.2}x {:>12} {:>9} {:>9} {:>8.5}  {}\n",
             c.name,
             c.wall_seconds,
             c.cpu_seconds,
@@ -48,6 +52,15 @@ pub fn format_table(r: &BenchReport) -> String {
         ));
     }
     s.push_str(&format!("Pareto front: {}\n", r.pareto_front.join(", ")));
+    if let Some(a) = &r.against {
+        s.push_str(&format!("@against: {}\n", a.binary.display()));
+        for t in &a.ratios {
+            s.push_str(&format!(
+                "{}: {:.3}x the time of {} (CPU {:.3}x)\n",
+                t.contender, t.wall_ratio, t.twin, t.cpu_ratio
+            ));
+        }
+    }
     s
 }
 
@@ -160,6 +173,36 @@ mod tests {
         // An approximate contender's PSNR is a number; an exact one's is null (infinite).
         assert_eq!(doc["contenders"][3]["frames"][0]["psnr"], 40.0);
         assert!(doc["contenders"][1]["frames"][0]["psnr"].is_null());
+    }
+
+    #[test]
+    fn with_against_the_json_and_the_table_have_each_ratio() {
+        let r = sample::against();
+        let doc: serde_json::Value = serde_json::from_slice(&json(&r)).unwrap();
+        let schema: serde_json::Value =
+            serde_json::from_str(include_str!("../../docs/bench-schema.json")).unwrap();
+        let v = jsonschema::validator_for(&schema).unwrap();
+        assert!(
+            v.is_valid(&doc),
+            "{:#?}",
+            v.iter_errors(&doc).collect::<Vec<_>>()
+        );
+        assert_eq!(doc["against"]["binary"], "/old/pipov");
+        assert_eq!(doc["against"]["ratios"][0]["twin"], "complete@against");
+        assert!(
+            (serde_json::to_value(sample::report()).unwrap())
+                .get("against")
+                .is_none(),
+            "no field without --against"
+        );
+        let table = format_table(&r);
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines[lines.len() - 2], "@against: /old/pipov");
+        assert_eq!(
+            lines[lines.len() - 1],
+            "complete: 0.800x the time of complete@against (CPU 2.000x)"
+        );
+        assert!(lines[4].starts_with("complete@against "), "{table}");
     }
 
     #[test]

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use super::contender::AGAINST_SUFFIX;
 use super::measure::RunTimes;
 use super::metrics::{ErrorSummary, FrameError};
 use crate::report::json::RunReport;
@@ -36,6 +37,9 @@ pub struct BenchReport {
     pub pareto_front: Vec<String>,
     /// Every contender meant to be exact gave 0 differing pixels.
     pub pass: bool,
+    /// With `--against`: the other binary, and each pipov contender's times over its twin's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub against: Option<Against>,
 }
 
 impl BenchReport {
@@ -84,6 +88,42 @@ pub struct ContenderResult {
     /// Marked, truly changed and re-rendered shares of all frames' pixels, where its run
     /// report has them (an incremental run).
     pub incremental: Option<MarkShares>,
+}
+
+/// This binary against another (`--against`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Against {
+    /// The other pipov binary, which ran the twins (`NAME@against`).
+    pub binary: PathBuf,
+    pub ratios: Vec<TwinRatio>,
+}
+
+/// A pipov contender's median times over its twin's: below 1, this binary was faster.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TwinRatio {
+    pub contender: String,
+    pub twin: String,
+    pub wall_ratio: f64,
+    pub cpu_ratio: f64,
+}
+
+/// For each contender with a twin (`NAME@against`) among `contenders`, in their order, the ratio
+/// of its medians over the twin's.
+pub fn twin_ratios(contenders: &[ContenderResult]) -> Vec<TwinRatio> {
+    let ratio = |this: f64, other: f64| this / other.max(1e-9);
+    contenders
+        .iter()
+        .filter_map(|c| {
+            let twin_name = format!("{}{AGAINST_SUFFIX}", c.name);
+            let twin = contenders.iter().find(|t| t.name == twin_name)?;
+            Some(TwinRatio {
+                contender: c.name.clone(),
+                twin: twin_name,
+                wall_ratio: ratio(c.wall_seconds, twin.wall_seconds),
+                cpu_ratio: ratio(c.cpu_seconds, twin.cpu_seconds),
+            })
+        })
+        .collect()
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -243,7 +283,24 @@ pub mod sample {
                 "incremental:boxes".into(),
             ],
             pass: true,
+            against: None,
         }
+    }
+
+    /// The same bench with `--against`: `complete` and its twin, `complete@against`, a little
+    /// slower.
+    pub fn against() -> BenchReport {
+        let mut r = report();
+        let mut twin = r.contenders[1].clone();
+        twin.name = "complete@against".into();
+        twin.wall_seconds *= 1.25;
+        twin.cpu_seconds *= 0.5;
+        r.contenders.insert(2, twin);
+        r.against = Some(Against {
+            binary: "/old/pipov".into(),
+            ratios: twin_ratios(&r.contenders),
+        });
+        r
     }
 }
 
@@ -312,6 +369,21 @@ mod tests {
         assert_eq!(r.exact_frames_differing(), (0, 8));
         r.contenders[1].error.frames_differing = 2;
         assert_eq!(r.exact_frames_differing(), (2, 8));
+    }
+
+    #[test]
+    fn a_contender_with_a_twin_has_the_ratio_of_their_medians() {
+        let r = sample::against();
+        let ratios = twin_ratios(&r.contenders);
+        assert_eq!(ratios.len(), 1, "{ratios:?}");
+        let t = &ratios[0];
+        assert_eq!(
+            (t.contender.as_str(), t.twin.as_str()),
+            ("complete", "complete@against")
+        );
+        assert!((t.wall_ratio - 0.8).abs() < 1e-12, "{t:?}");
+        assert!((t.cpu_ratio - 2.0).abs() < 1e-12, "{t:?}");
+        assert!(twin_ratios(&sample::report().contenders).is_empty());
     }
 
     #[test]

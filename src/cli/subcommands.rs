@@ -202,6 +202,7 @@ pub(super) fn bench(b: &BenchArgs) -> Result<(), Error> {
         out: b.out.clone(),
         contenders: b.contenders.clone().map_or_else(Contender::all, |l| l.0),
         rounds: b.rounds.unwrap_or(3),
+        against: b.against.clone(),
     };
     let mut progress = bench::BenchProgress::new(b.quiet);
     let result = bench::bench(&job, &cfg, &mut |e| progress.event(&e));
@@ -242,6 +243,7 @@ pub(super) fn bench_matrix(b: &BenchArgs) -> Result<(), Error> {
         out: b.out.clone(),
         contenders: b.contenders.clone().map_or_else(strategies, |l| l.0),
         rounds: b.rounds.unwrap_or(1),
+        against: None,
     };
     let mut progress = bench::BenchProgress::new(b.quiet);
     let result = bench::matrix::matrix(&scenes, &args, &cfg, &mut |e| progress.event(&e));

@@ -154,6 +154,23 @@ fn bench_is_a_subcommand_with_its_contenders() {
         cmd(&["pipov", "bench", "a.ini"]).is_err(),
         "--out is needed"
     );
+    let Ok(Command::Bench(b)) = cmd(&["pipov", "bench", "a.ini", "--out", "b", "--against", "old"])
+    else {
+        panic!("--against parses");
+    };
+    assert_eq!(b.against, Some(PathBuf::from("old")));
+    let e = cmd(&[
+        "pipov",
+        "bench",
+        "--matrix",
+        "a.ini",
+        "--out",
+        "b",
+        "--against",
+        "old",
+    ])
+    .unwrap_err();
+    assert!(e.to_string().contains("--matrix"), "{e}");
 }
 
 #[test]
