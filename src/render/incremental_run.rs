@@ -83,7 +83,7 @@ pub struct Request<'a> {
 /// rendering (also when the incremental mode fails before writing a frame: complete rendering
 /// reproduces stock's behaviour, parse errors...).
 ///
-/// [`eligibility`]: crate::plan::eligibility
+/// [`eligibility`]: crate::render::eligibility
 pub fn render_planned(
     cfg: &RenderConfig,
     job: &Job,
