@@ -1,12 +1,14 @@
 //! plan.json: a farm plan's stages and tasks, and what binds a result to its plan.
 
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
 use crate::plan::Mode;
 use crate::plan::marks::Marks;
 use crate::render::manifest::JobRecord;
 use crate::run::WorkTask;
 use crate::scene::analysis::Overrides;
-use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 
 /// The plan's file in the task directory.
 pub const PLAN_FILE: &str = "plan.json";

@@ -1,7 +1,8 @@
 //! The animation a planner plans for: its frames and the machines' counts.
 
-use super::Window;
 use std::path::PathBuf;
+
+use super::Window;
 
 /// What every planner of an animation's phases plans from, decided by the caller.
 #[derive(Debug, Clone)]

@@ -1,15 +1,16 @@
 //! The planner a run gets for its mode: auto's or incremental rendering's, behind one set of calls.
 
+use std::collections::BTreeMap;
+
 use super::PassError;
 use super::Task;
 use super::auto::{AutoInput, AutoNext, AutoPlanner, LowSamples};
 use super::cost::Took;
 use super::incremental_planner::{IncrementalInput, IncrementalPlanner};
 use super::marks::Marks;
-use super::phases::*;
+use super::phases::{Announce, Step};
 use crate::image::{Mask, Samples};
 use crate::passes::Extents;
-use std::collections::BTreeMap;
 
 /// An animation's phases: `auto`'s estimate, then from its choice the incremental mode over the
 /// frames left (or complete rendering); or the incremental mode alone.
@@ -163,7 +164,7 @@ impl Planner {
         }
     }
 
-    /// The frames a phase that finished with [`Finish::Done`] wrote.
+    /// The frames a phase that finished with [`Finish::Done`](super::phases::Finish::Done) wrote.
     pub fn written(&mut self, frames: Vec<i64>) {
         if let Planner::Auto { auto, .. } = self {
             auto.written(frames);

@@ -1,4 +1,5 @@
-//! Whether a job's frames can be rendered out of order and in windows: what the user's options allow.
+//! Whether a job's frames can be rendered out of order and in windows: what the user's options
+//! allow.
 
 use crate::options::{FileType, Options};
 use crate::render::job::Job;

@@ -1,7 +1,9 @@
-//! What the scan finds in a scene's files, and where: the facts rendering goes by, and the errors of reading a scene.
+//! What the scan finds in a scene's files, and where: the facts rendering goes by, and the errors
+//! of reading a scene.
+
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {

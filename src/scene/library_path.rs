@@ -1,4 +1,5 @@
-//! A scene's files found as POV-Ray finds them: the input file and each include, in the current directory and then along Library_Path.
+//! A scene's files found as POV-Ray finds them: the input file and each include, in the current
+//! directory and then along Library_Path.
 
 use std::path::{Path, PathBuf};
 

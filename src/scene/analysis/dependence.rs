@@ -1,9 +1,12 @@
-//! What the time-dependence analysis found: each statement of the scene, whether it depends on time and why, what it could not follow, and the user's overrides.
+//! What the time-dependence analysis found: each statement of the scene, whether it depends on time
+//! and why, what it could not follow, and the user's overrides.
 
-use super::Place;
-use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::Place;
 
 /// What a scene-adding statement adds.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

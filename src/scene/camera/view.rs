@@ -1,8 +1,9 @@
 //! The camera as the scene declares it: its kind, where it stands and how it projects.
 
+use std::fmt;
+
 use super::expr::Expr;
 use super::v3::V3;
-use std::fmt;
 
 /// The projections modelled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
