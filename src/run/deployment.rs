@@ -77,12 +77,10 @@ impl Deployment {
         let hosts: BTreeMap<&str, usize> = (workers.iter())
             .map(|w| (w.host.as_str(), w.cores))
             .collect();
+        let cores = hosts.values().sum::<usize>().max(1);
         Deployment {
-            cores: hosts.values().sum::<usize>().max(1),
-            machines: Machines::Ranks {
-                here,
-                workers: workers.clone(),
-            },
+            cores,
+            machines: Machines::Ranks { here, workers },
             writes_frames: true,
             sized_here: false,
         }
